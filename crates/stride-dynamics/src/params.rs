@@ -1,0 +1,238 @@
+//! Constant robot parameters (Tables II and III of the paper), read from JSON and validated.
+//!
+//! The model is immutable: everything that depends on the state `q` is computed by the
+//! functions of the other modules from a [`Robot`] and plain values.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::error::ModelError;
+
+/// Centre-of-mass position of a foot, in the foot's own frame.
+///
+/// JSON accepts either a number (forward offset from the ankle joint, at the ankle's height)
+/// or a pair `[forward, below]` (forward offset from the ankle and depth below it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum FootCom {
+    /// Forward offset from the ankle joint, at the ankle's height.
+    Forward(f64),
+    /// `[forward, below]`: forward offset from the ankle and depth below it.
+    Offset([f64; 2]),
+}
+
+impl FootCom {
+    /// `(forward, below)` offsets from the ankle joint, in the foot's frame.
+    pub fn offsets(self) -> (f64, f64) {
+        match self {
+            FootCom::Forward(f) => (f, 0.0),
+            FootCom::Offset([f, b]) => (f, b),
+        }
+    }
+}
+
+/// One rigid link of the leg or the trunk.
+///
+/// `com` is the distance of the centre of mass from the proximal joint along the link
+/// (shin: from the knee; thigh: from the hip; trunk: from the hip upward).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Link {
+    /// Length of the link in m.
+    pub length: f64,
+    /// Mass in kg.
+    pub mass: f64,
+    /// Moment of inertia about the link's own centre of mass, in kg m^2.
+    pub inertia: f64,
+    /// Centre-of-mass distance from the proximal joint along the link, in m.
+    pub com: f64,
+}
+
+/// The foot link: same physical quantities as [`Link`], with a centre of mass given in the
+/// foot's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootLink {
+    /// Length of the foot (heel to toe) in m; informative, the contact geometry is in
+    /// [`FootGeometry`].
+    pub length: f64,
+    /// Mass in kg.
+    pub mass: f64,
+    /// Moment of inertia about the foot's centre of mass, in kg m^2.
+    pub inertia: f64,
+    /// Centre-of-mass position relative to the ankle joint.
+    pub com: FootCom,
+}
+
+/// The four link types of the 7-link biped; both legs are identical.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Links {
+    /// Foot (two of them).
+    pub foot: FootLink,
+    /// Shin (two of them).
+    pub shin: Link,
+    /// Thigh (two of them).
+    pub thigh: Link,
+    /// Trunk (one).
+    pub trunk: Link,
+}
+
+/// Contact geometry of the foot: heel `l_h` behind, toe `l_f` ahead of, and sole `l_a`
+/// below the ankle joint (Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootGeometry {
+    /// `l_h`: heel distance behind the ankle, in m.
+    pub heel: f64,
+    /// `l_f`: toe distance ahead of the ankle, in m.
+    pub toe: f64,
+    /// `l_a`: height of the ankle above the sole, in m.
+    pub height: f64,
+}
+
+/// Symmetric joint torque limits `|tau| <= tau_max`, in N m, the same on both legs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueLimits {
+    /// Ankle torque limit.
+    pub ankle: f64,
+    /// Knee torque limit.
+    pub knee: f64,
+    /// Hip torque limit.
+    pub hip: f64,
+}
+
+impl TorqueLimits {
+    /// The six limits in the order of the joint torques: stance ankle, knee, hip; swing hip,
+    /// knee, ankle.
+    pub fn as_array(&self) -> [f64; 6] {
+        [
+            self.ankle, self.knee, self.hip, self.hip, self.knee, self.ankle,
+        ]
+    }
+}
+
+/// The constant parameters of the planar 7-link biped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    /// Human-readable name of the parameter set.
+    pub name: String,
+    /// Gravitational acceleration in m/s^2 (positive, acting along `-z`).
+    pub gravity: f64,
+    /// Link parameters.
+    pub links: Links,
+    /// Foot contact geometry.
+    pub foot_geometry: FootGeometry,
+    /// Joint torque limits.
+    pub torque_limits: TorqueLimits,
+}
+
+fn check_positive(field: &str, v: f64) -> Result<(), ModelError> {
+    if !v.is_finite() {
+        return Err(ModelError::invalid(
+            field,
+            format!("must be a finite number, got {v}"),
+        ));
+    }
+    if v <= 0.0 {
+        return Err(ModelError::invalid(
+            field,
+            format!("must be positive, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_nonnegative(field: &str, v: f64) -> Result<(), ModelError> {
+    if !v.is_finite() {
+        return Err(ModelError::invalid(
+            field,
+            format!("must be a finite number, got {v}"),
+        ));
+    }
+    if v < 0.0 {
+        return Err(ModelError::invalid(
+            field,
+            format!("must not be negative, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_finite(field: &str, v: f64) -> Result<(), ModelError> {
+    if !v.is_finite() {
+        return Err(ModelError::invalid(
+            field,
+            format!("must be a finite number, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+impl Robot {
+    /// Parse and validate a robot from JSON text. `origin` names the source in errors.
+    pub fn from_json_str(text: &str, origin: &str) -> Result<Robot, ModelError> {
+        let robot: Robot = serde_json::from_str(text).map_err(|e| ModelError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        robot.validate()?;
+        Ok(robot)
+    }
+
+    /// Read, parse and validate a robot file.
+    pub fn from_path(path: &Path) -> Result<Robot, ModelError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        Robot::from_json_str(&text, &origin)
+    }
+
+    /// Check every physical quantity: lengths, masses and limits positive and finite,
+    /// inertias and centre-of-mass offsets finite and non-negative where they must be.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        check_positive("gravity", self.gravity)?;
+        let f = &self.links.foot;
+        check_positive("links.foot.length", f.length)?;
+        check_positive("links.foot.mass", f.mass)?;
+        check_nonnegative("links.foot.inertia", f.inertia)?;
+        let (fwd, below) = f.com.offsets();
+        check_finite("links.foot.com", fwd)?;
+        check_finite("links.foot.com", below)?;
+        for (name, l) in [
+            ("shin", &self.links.shin),
+            ("thigh", &self.links.thigh),
+            ("trunk", &self.links.trunk),
+        ] {
+            check_positive(&format!("links.{name}.length"), l.length)?;
+            check_positive(&format!("links.{name}.mass"), l.mass)?;
+            check_nonnegative(&format!("links.{name}.inertia"), l.inertia)?;
+            check_finite(&format!("links.{name}.com"), l.com)?;
+        }
+        let g = &self.foot_geometry;
+        check_nonnegative("foot_geometry.heel", g.heel)?;
+        check_nonnegative("foot_geometry.toe", g.toe)?;
+        check_positive("foot_geometry.height", g.height)?;
+        if g.heel + g.toe <= 0.0 {
+            return Err(ModelError::invalid(
+                "foot_geometry",
+                "heel + toe must be positive: the foot needs a support length".to_string(),
+            ));
+        }
+        let t = &self.torque_limits;
+        check_positive("torque_limits.ankle", t.ankle)?;
+        check_positive("torque_limits.knee", t.knee)?;
+        check_positive("torque_limits.hip", t.hip)?;
+        Ok(())
+    }
+
+    /// Total mass of the robot (two feet, shins, thighs and the trunk), in kg.
+    pub fn total_mass(&self) -> f64 {
+        let l = &self.links;
+        2.0 * (l.foot.mass + l.shin.mass + l.thigh.mass) + l.trunk.mass
+    }
+}

@@ -1,0 +1,1 @@
+//! One biped step assembled from robot and gait, and the step-length sweep.
