@@ -1,0 +1,506 @@
+//! The admissible region at one path sample: a convex polygon in the `(a, b) = (sddot,
+//! sdot^2)` plane, the intersection of half-planes `alpha a + beta b <= gamma` and `b >= 0`
+//! (Appendix, Eq 40; Pfeiffer and Johanni).
+//!
+//! Every edge remembers the constraint it came from ([`Source`]), so that the region can say
+//! which limits bound the speed at its top (the NFB), which limit saturates at `a_min(b)` and
+//! `a_max(b)` (the paper's Fig. 17), and which limits conflict where it closes.
+
+/// Which side of a two-sided limit `lo <= value <= hi` a half-plane encodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Bound {
+    /// `value >= lo`.
+    Lower,
+    /// `value <= hi`.
+    Upper,
+}
+
+/// One bound of one constrained row, `Lambda_row` at its `bound`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Limit {
+    /// Index of the constrained quantity (row of the canonical form).
+    pub row: usize,
+    /// Which of its bounds.
+    pub bound: Bound,
+}
+
+/// Where a half-plane of a [`Region`] comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Source {
+    /// A single row at one of its bounds (serial form, Eq 40).
+    Row(Limit),
+    /// Two rows at a bound each: a Fourier-Motzkin combination of a lower and an upper
+    /// bound on the eliminated null-space coordinate (parallel form, SPEC 6).
+    Pair(Limit, Limit),
+    /// `b = sdot^2 >= 0`.
+    NonNegativeSpeed,
+    /// The artificial bounding box `|a| <= A_BOX`, `b <= B_BOX`; an edge of this kind means
+    /// the true region is unbounded in that direction.
+    BoundingBox,
+}
+
+impl Source {
+    /// The constraint limits this source saturates (none for `b >= 0` and the box).
+    pub fn limits(&self) -> Vec<Limit> {
+        match *self {
+            Source::Row(l) => vec![l],
+            Source::Pair(l, u) => vec![l, u],
+            Source::NonNegativeSpeed | Source::BoundingBox => Vec::new(),
+        }
+    }
+}
+
+/// The half-plane `alpha a + beta b <= gamma`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfPlane {
+    /// Coefficient of `a = sddot`.
+    pub alpha: f64,
+    /// Coefficient of `b = sdot^2`.
+    pub beta: f64,
+    /// Right-hand side.
+    pub gamma: f64,
+    /// The constraint it comes from.
+    pub source: Source,
+}
+
+impl HalfPlane {
+    /// Signed distance-like residual `alpha a + beta b - gamma` (<= 0 inside).
+    #[inline]
+    pub fn residual(&self, a: f64, b: f64) -> f64 {
+        self.alpha * a + self.beta * b - self.gamma
+    }
+}
+
+/// Half-width of the artificial bounding box in `a`.
+pub const A_BOX: f64 = 1.0e6;
+/// Upper edge of the artificial bounding box in `b`.
+pub const B_BOX: f64 = 1.0e6;
+
+/// Rows whose normal `(alpha, beta)` is shorter than this (relative to `1 + |gamma|`) carry no
+/// information about `(a, b)`: they are either always true or make the region empty.
+pub const DEGENERATE_NORMAL: f64 = 1.0e-14;
+
+/// A vertex of the polygon and the two edges that meet there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vertex {
+    /// `a = sddot` coordinate.
+    pub a: f64,
+    /// `b = sdot^2` coordinate.
+    pub b: f64,
+    /// Source of the edge arriving at this vertex (counter-clockwise order).
+    pub incoming: Source,
+    /// Source of the edge leaving this vertex.
+    pub outgoing: Source,
+}
+
+/// The admissible `a` at one `b`: `[a_min, a_max]` and the constraints that bound it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slice {
+    /// Least admissible `sddot`.
+    pub a_min: f64,
+    /// Greatest admissible `sddot`.
+    pub a_max: f64,
+    /// Constraint saturated at `a_min`.
+    pub at_min: Source,
+    /// Constraint saturated at `a_max`.
+    pub at_max: Source,
+}
+
+/// A convex polygon in the `(a, b)` plane, stored as its vertices in counter-clockwise order
+/// with the source of each edge. Empty when no `(a, b)` satisfies every half-plane.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Region {
+    /// Vertices `v_0 .. v_{k-1}`; edge `i` runs from `v_i` to `v_{i+1}` and has source
+    /// `v_i.outgoing == v_{i+1}.incoming`.
+    vertices: Vec<Vertex>,
+}
+
+/// Relative tolerance used to decide that a vertex lies on a clipping line. Points whose
+/// residual is within `CLIP_TOL * (1 + |a| + |b|)` of a line are kept as on the line.
+pub const CLIP_TOL: f64 = 1.0e-12;
+
+impl Region {
+    /// The empty region.
+    pub fn empty() -> Region {
+        Region::default()
+    }
+
+    /// Intersection of the half-planes with `b >= 0` and the bounding box
+    /// (`|a| <= A_BOX`, `b <= B_BOX`), by successive clipping (Sutherland-Hodgman) of the box.
+    ///
+    /// Each half-plane is normalised so that `(alpha, beta)` has unit length; rows whose
+    /// normal is degenerate ([`DEGENERATE_NORMAL`]) are dropped when `gamma >= 0` and make the
+    /// region empty otherwise.
+    pub fn from_half_planes(half_planes: &[HalfPlane]) -> Region {
+        let bx = Source::BoundingBox;
+        let speed = Source::NonNegativeSpeed;
+        let corner = |a, b, incoming, outgoing, line| Corner {
+            v: Vertex {
+                a,
+                b,
+                incoming,
+                outgoing,
+            },
+            line,
+        };
+        // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
+        let mut poly = vec![
+            corner(-A_BOX, 0.0, bx, speed, [0.0, -1.0, 0.0]),
+            corner(A_BOX, 0.0, speed, bx, [1.0, 0.0, A_BOX]),
+            corner(A_BOX, B_BOX, bx, bx, [0.0, 1.0, B_BOX]),
+            corner(-A_BOX, B_BOX, bx, bx, [-1.0, 0.0, A_BOX]),
+        ];
+        let mut next = Vec::with_capacity(16);
+        for hp in half_planes {
+            let norm = hp.alpha.hypot(hp.beta);
+            if !(norm > DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())) {
+                if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
+                    return Region::empty();
+                }
+                continue;
+            }
+            let h = HalfPlane {
+                alpha: hp.alpha / norm,
+                beta: hp.beta / norm,
+                gamma: hp.gamma / norm,
+                source: hp.source,
+            };
+            clip(&poly, &h, &mut next);
+            std::mem::swap(&mut poly, &mut next);
+            if poly.is_empty() {
+                return Region::empty();
+            }
+        }
+        Region {
+            vertices: poly.into_iter().map(|c| c.v).collect(),
+        }
+    }
+
+    /// Whether no `(a, b)` is admissible.
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+
+    /// The vertices in counter-clockwise order.
+    pub fn vertices(&self) -> &[Vertex] {
+        &self.vertices
+    }
+
+    /// Whether an edge of the artificial bounding box is part of the boundary, i.e. the true
+    /// region is unbounded (in `a`, or in `b` above [`B_BOX`]).
+    pub fn touches_box(&self) -> bool {
+        self.vertices
+            .iter()
+            .any(|v| v.outgoing == Source::BoundingBox)
+    }
+
+    /// `b_max = sdot_max^2`, the highest admissible `b` (a point of the NFB), or `None` if
+    /// empty.
+    pub fn b_max(&self) -> Option<f64> {
+        self.vertices.iter().map(|v| v.b).reduce(f64::max)
+    }
+
+    /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible, SPEC 7).
+    pub fn b_min(&self) -> Option<f64> {
+        self.vertices.iter().map(|v| v.b).reduce(f64::min)
+    }
+
+    /// The top of the region: the vertex of greatest `b`. On the NFB the admissible `a` is a
+    /// single value `a*(s)` (generically a vertex); when the top is a horizontal edge the
+    /// vertex with the smaller `a` is returned and [`Region::slice`] at `b_max` gives the
+    /// whole edge.
+    pub fn top(&self) -> Option<Vertex> {
+        self.vertices.iter().copied().reduce(|best, v| {
+            if v.b > best.b || (v.b == best.b && v.a < best.a) {
+                v
+            } else {
+                best
+            }
+        })
+    }
+
+    /// The bottom of the region: the vertex of least `b` (and least `a` among ties).
+    pub fn bottom(&self) -> Option<Vertex> {
+        self.vertices.iter().copied().reduce(|best, v| {
+            if v.b < best.b || (v.b == best.b && v.a < best.a) {
+                v
+            } else {
+                best
+            }
+        })
+    }
+
+    /// `a*` at the NFB: the midpoint of the admissible `a` at `b_max` (a single value unless
+    /// the top is a horizontal edge).
+    pub fn a_at_b_max(&self) -> Option<f64> {
+        let b = self.b_max()?;
+        self.slice(b).map(|s| 0.5 * (s.a_min + s.a_max))
+    }
+
+    /// The admissible accelerations at speed `b = sdot^2`: `[a_min(b), a_max(b)]` with the
+    /// constraints saturated at each end, or `None` if `b` is outside `[b_min, b_max]`.
+    pub fn slice(&self, b: f64) -> Option<Slice> {
+        let n = self.vertices.len();
+        if n == 0 || !b.is_finite() {
+            return None;
+        }
+        let (b_lo, b_hi) = (self.b_min()?, self.b_max()?);
+        let tol = CLIP_TOL * (1.0 + b.abs());
+        if b < b_lo - tol || b > b_hi + tol {
+            return None;
+        }
+        let mut best: Option<Slice> = None;
+        let mut consider = |a: f64, src: Source| {
+            best = Some(match best {
+                None => Slice {
+                    a_min: a,
+                    a_max: a,
+                    at_min: src,
+                    at_max: src,
+                },
+                Some(mut s) => {
+                    if a < s.a_min {
+                        s.a_min = a;
+                        s.at_min = src;
+                    }
+                    if a > s.a_max {
+                        s.a_max = a;
+                        s.at_max = src;
+                    }
+                    s
+                }
+            });
+        };
+        for i in 0..n {
+            let p = self.vertices[i];
+            let q = self.vertices[(i + 1) % n];
+            if (p.b - b).abs() <= tol {
+                // A vertex at this height: saturates both of its edges; report the edge
+                // arriving at it (the one that continues below or above is found on its own).
+                consider(p.a, p.outgoing);
+                consider(p.a, p.incoming);
+            }
+            let (lo, hi) = if p.b <= q.b { (p.b, q.b) } else { (q.b, p.b) };
+            if b > lo + tol && b < hi - tol {
+                let t = (b - p.b) / (q.b - p.b);
+                consider(p.a + t * (q.a - p.a), p.outgoing);
+            }
+        }
+        best
+    }
+
+    /// Whether `(a, b)` lies in the region, up to `tol` in the normalised residual of every
+    /// edge.
+    pub fn contains(&self, a: f64, b: f64, tol: f64) -> bool {
+        let n = self.vertices.len();
+        if n == 0 {
+            return false;
+        }
+        if n == 1 {
+            let v = self.vertices[0];
+            return (v.a - a).hypot(v.b - b) <= tol;
+        }
+        (0..n).all(|i| {
+            let p = self.vertices[i];
+            let q = self.vertices[(i + 1) % n];
+            let (ex, eb) = (q.a - p.a, q.b - p.b);
+            let len = ex.hypot(eb);
+            if len == 0.0 {
+                return true;
+            }
+            // Counter-clockwise: inside is on the left of each edge.
+            let cross = ex * (b - p.b) - eb * (a - p.a);
+            cross / len >= -tol
+        })
+    }
+}
+
+/// A vertex together with the line `alpha a + beta b = gamma` of its outgoing edge, so that new
+/// vertices are computed as exact line intersections rather than by interpolation along the
+/// (possibly huge) bounding-box edges.
+#[derive(Debug, Clone, Copy)]
+struct Corner {
+    v: Vertex,
+    line: [f64; 3],
+}
+
+/// Clip the convex polygon `poly` by the (normalised) half-plane `h` into `out`.
+fn clip(poly: &[Corner], h: &HalfPlane, out: &mut Vec<Corner>) {
+    out.clear();
+    let n = poly.len();
+    let tol = |v: &Vertex| CLIP_TOL * (1.0 + v.a.abs() + v.b.abs());
+    let h_line = [h.alpha, h.beta, h.gamma];
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        let rp = h.residual(p.v.a, p.v.b);
+        let rq = h.residual(q.v.a, q.v.b);
+        let p_in = rp <= tol(&p.v);
+        let q_in = rq <= tol(&q.v);
+        if p_in {
+            push(out, p);
+        }
+        if p_in != q_in {
+            let (a, b) = intersect(&p.line, &h_line).unwrap_or_else(|| {
+                let t = (rp / (rp - rq)).clamp(0.0, 1.0);
+                (p.v.a + t * (q.v.a - p.v.a), p.v.b + t * (q.v.b - p.v.b))
+            });
+            let c = if p_in {
+                // Leaving: the edge p->q arrives, the clipping line leaves.
+                Corner {
+                    v: Vertex {
+                        a,
+                        b,
+                        incoming: p.v.outgoing,
+                        outgoing: h.source,
+                    },
+                    line: h_line,
+                }
+            } else {
+                // Entering: the clipping line arrives, the edge p->q leaves.
+                Corner {
+                    v: Vertex {
+                        a,
+                        b,
+                        incoming: h.source,
+                        outgoing: p.v.outgoing,
+                    },
+                    line: p.line,
+                }
+            };
+            push(out, c);
+        }
+    }
+    if out.len() >= 2 {
+        let first = out[0];
+        let last = out[out.len() - 1];
+        if same_point(&first.v, &last.v) {
+            out.pop();
+            out[0].v.incoming = last.v.incoming;
+        }
+    }
+    let m = out.len();
+    for i in 0..m {
+        out[i].v.incoming = out[(i + m - 1) % m].v.outgoing;
+    }
+}
+
+/// Intersection of two lines `alpha a + beta b = gamma` (Cramer's rule), `None` if they are
+/// (nearly) parallel.
+fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
+    let det = l1[0] * l2[1] - l1[1] * l2[0];
+    if det.abs() <= 1.0e-13 {
+        return None;
+    }
+    let a = (l1[2] * l2[1] - l1[1] * l2[2]) / det;
+    let b = (l1[0] * l2[2] - l1[2] * l2[0]) / det;
+    Some((a, b))
+}
+
+/// Append `c`, merging it with the previous vertex when they coincide.
+fn push(out: &mut Vec<Corner>, c: Corner) {
+    if let Some(last) = out.last_mut() {
+        if same_point(&last.v, &c.v) {
+            last.v.outgoing = c.v.outgoing;
+            last.line = c.line;
+            return;
+        }
+    }
+    out.push(c);
+}
+
+fn same_point(p: &Vertex, q: &Vertex) -> bool {
+    let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
+    (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(alpha: f64, beta: f64, gamma: f64, row: usize) -> HalfPlane {
+        HalfPlane {
+            alpha,
+            beta,
+            gamma,
+            source: Source::Row(Limit {
+                row,
+                bound: Bound::Upper,
+            }),
+        }
+    }
+
+    #[test]
+    fn triangle_top_and_slice() {
+        // b <= 2 - a, b <= 2 + a, b >= 0: top at (0, 2); slice at b = 1 is [-1, 1].
+        let r = Region::from_half_planes(&[row(1.0, 1.0, 2.0, 0), row(-1.0, 1.0, 2.0, 1)]);
+        assert_eq!(r.vertices().len(), 3);
+        assert!((r.b_max().unwrap() - 2.0).abs() < 1e-12);
+        assert!(r.a_at_b_max().unwrap().abs() < 1e-12);
+        let s = r.slice(1.0).unwrap();
+        assert!((s.a_min + 1.0).abs() < 1e-12 && (s.a_max - 1.0).abs() < 1e-12);
+        assert_eq!(
+            s.at_max,
+            Source::Row(Limit {
+                row: 0,
+                bound: Bound::Upper
+            })
+        );
+        assert_eq!(
+            s.at_min,
+            Source::Row(Limit {
+                row: 1,
+                bound: Bound::Upper
+            })
+        );
+        assert!(r.contains(0.0, 1.0, 0.0));
+        assert!(!r.contains(0.0, 2.5, 1e-9));
+        assert!(!r.touches_box());
+    }
+
+    #[test]
+    fn infeasible_rows_give_empty() {
+        let r = Region::from_half_planes(&[row(0.0, 1.0, -1.0, 0)]);
+        assert!(r.is_empty());
+        assert!(r.b_max().is_none() && r.slice(0.0).is_none());
+        let degenerate = Region::from_half_planes(&[row(0.0, 0.0, -1.0, 0)]);
+        assert!(degenerate.is_empty());
+        let harmless = Region::from_half_planes(&[row(0.0, 0.0, 1.0, 0), row(0.0, 1.0, 3.0, 1)]);
+        assert!((harmless.b_max().unwrap() - 3.0).abs() < 1e-12);
+        assert!(harmless.touches_box());
+    }
+
+    #[test]
+    fn duplicate_and_parallel_rows() {
+        let hps = [
+            row(1.0, 1.0, 2.0, 0),
+            row(1.0, 1.0, 2.0, 1),
+            row(2.0, 2.0, 4.0 + 1e-15, 2),
+            row(-1.0, 1.0, 2.0, 3),
+            row(-1.0, 1.0, 5.0, 4),
+        ];
+        let r = Region::from_half_planes(&hps);
+        assert_eq!(r.vertices().len(), 3);
+        assert!((r.b_max().unwrap() - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn band_with_positive_lower_boundary() {
+        // 1 <= b <= 3 - |a|: b_min = 1.
+        let lower = HalfPlane {
+            alpha: 0.0,
+            beta: -1.0,
+            gamma: -1.0,
+            source: Source::Row(Limit {
+                row: 2,
+                bound: Bound::Lower,
+            }),
+        };
+        let r = Region::from_half_planes(&[row(1.0, 1.0, 3.0, 0), row(-1.0, 1.0, 3.0, 1), lower]);
+        assert!((r.b_min().unwrap() - 1.0).abs() < 1e-12);
+        assert!(r.slice(0.5).is_none());
+        let s = r.slice(1.0).unwrap();
+        assert!((s.a_max - 2.0).abs() < 1e-12 && (s.a_min + 2.0).abs() < 1e-12);
+        assert_eq!(r.bottom().unwrap().b, 1.0);
+    }
+}
