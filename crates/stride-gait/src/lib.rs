@@ -1,1 +1,21 @@
-//! Walking pattern of the biped (Table I): q(s), q'(s), q''(s) and the path-projected constraint rows.
+//! Walking pattern of the biped (Section 3, Table I of the paper; SPEC 4): the posture
+//! `q(s)` along one step with its exact path derivatives `q'(s)`, `q''(s)`, and the
+//! path-projected constraint rows of SPEC 5.
+//!
+//! Read a [`Gait`] (SPEC 9 gait file), build a [`WalkingPattern`] for a robot, evaluate
+//! [`WalkingPattern::point`] at any `s`.
+
+pub mod error;
+pub mod gait;
+pub mod jet;
+pub mod path_point;
+pub mod polynomial;
+pub mod two_link;
+pub mod walking_pattern;
+
+pub use error::{GaitError, Leg};
+pub use gait::{Gait, Pattern};
+pub use jet::{Jet, PointJet};
+pub use path_point::{PathPoint, Phase};
+pub use polynomial::Polynomial;
+pub use walking_pattern::{TableI, Trajectories, WalkingPattern, REACH_MARGIN};

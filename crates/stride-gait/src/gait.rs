@@ -1,0 +1,173 @@
+//! The gait file (SPEC 9): step length, SSP ratio, friction coefficient and the Table I
+//! walking-pattern coefficients, read from JSON and validated.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::error::GaitError;
+
+/// Tolerance on the consistency `x_e - x_s = 1` of the Table I hip coefficients.
+const HIP_TRAVEL_TOLERANCE: f64 = 1e-9;
+
+/// The dimensionless coefficients of Table I. Every key is optional in JSON and defaults to
+/// the paper's value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Pattern {
+    /// Hip position at the start of SSP relative to the stance ankle, in units of the SSP
+    /// hip travel `s_c D_s`: `x_s = x_s_coef s_c D_s` (Table I: -0.545).
+    pub x_s: f64,
+    /// Hip position at the end of SSP relative to the stance ankle, in units of `s_c D_s`
+    /// (Table I: 0.455). Must equal `1 + x_s` since the hip travels `s_c D_s` during SSP.
+    pub x_e: f64,
+    /// Toe-off foot angle in units of `D_s / (l_a + l_sh + l_th)`: `theta_s = theta D_s /
+    /// (l_a + l_sh + l_th)`, `theta_e = -theta_s` (Table I: 0.28).
+    pub theta: f64,
+    /// Horizontal position of the swing ankle's apex in units of `D_s`: `d = apex_x D_s`
+    /// (Table I: -0.37).
+    pub apex_x: f64,
+    /// Height `h` of the swing ankle's apex, in m (Table I: 0.2).
+    pub apex_height: f64,
+    /// `H_max` is the straight-leg hip height at half a step less this, in m (Table I: 0.06).
+    pub hip_margin: f64,
+    /// `H_max - H_min`, the hip's vertical travel, in m (Table I: 0.02).
+    pub hip_bob: f64,
+}
+
+impl Default for Pattern {
+    /// The values of Table I.
+    fn default() -> Pattern {
+        Pattern {
+            x_s: -0.545,
+            x_e: 0.455,
+            theta: 0.28,
+            apex_x: -0.37,
+            apex_height: 0.2,
+            hip_margin: 0.06,
+            hip_bob: 0.02,
+        }
+    }
+}
+
+/// One step's walking specification: the gait file of SPEC 9.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gait {
+    /// Step length `D_s`, in m.
+    pub step_length: f64,
+    /// Fraction `s_c` of the step spent in single support, in `(0, 1)`.
+    pub s_c: f64,
+    /// Coulomb friction coefficient `mu` of the feet on the ground.
+    pub mu: f64,
+    /// Table I coefficients (optional in JSON; missing keys take the paper's values).
+    #[serde(default)]
+    pub pattern: Pattern,
+}
+
+fn finite(field: &str, v: f64) -> Result<(), GaitError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(GaitError::invalid(
+            field,
+            format!("must be a finite number, got {v}"),
+        ))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), GaitError> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(GaitError::invalid(
+            field,
+            format!("must be positive, got {v}"),
+        ))
+    }
+}
+
+fn nonnegative(field: &str, v: f64) -> Result<(), GaitError> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(GaitError::invalid(
+            field,
+            format!("must not be negative, got {v}"),
+        ))
+    }
+}
+
+impl Gait {
+    /// Parse and validate a gait from JSON text. `origin` names the source in errors.
+    pub fn from_json_str(text: &str, origin: &str) -> Result<Gait, GaitError> {
+        let gait: Gait = serde_json::from_str(text).map_err(|e| GaitError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        gait.validate()?;
+        Ok(gait)
+    }
+
+    /// Read, parse and validate a gait file.
+    pub fn from_path(path: &Path) -> Result<Gait, GaitError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| GaitError::Io {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        Gait::from_json_str(&text, &origin)
+    }
+
+    /// The same gait with another step length `D_s` (the `--step-length` override of
+    /// SPEC 9), validated.
+    pub fn with_step_length(self, step_length: f64) -> Result<Gait, GaitError> {
+        let gait = Gait {
+            step_length,
+            ..self
+        };
+        gait.validate()?;
+        Ok(gait)
+    }
+
+    /// Check the values that do not depend on the robot: `step_length > 0`, `0 < s_c < 1`,
+    /// `mu > 0`, all finite; the pattern finite with `apex_height > 0`, `hip_margin >= 0`,
+    /// `hip_bob >= 0` and `x_e = 1 + x_s` (the hip moves `s_c D_s` during SSP, Eq 15).
+    /// Conditions that involve the robot's dimensions are checked by
+    /// [`crate::WalkingPattern::new`].
+    pub fn validate(&self) -> Result<(), GaitError> {
+        positive("step_length", self.step_length)?;
+        finite("s_c", self.s_c)?;
+        if !(self.s_c > 0.0 && self.s_c < 1.0) {
+            return Err(GaitError::invalid(
+                "s_c",
+                format!(
+                    "must lie strictly between 0 and 1 (both phases must exist), got {}",
+                    self.s_c
+                ),
+            ));
+        }
+        positive("mu", self.mu)?;
+        let p = &self.pattern;
+        finite("pattern.x_s", p.x_s)?;
+        finite("pattern.x_e", p.x_e)?;
+        finite("pattern.theta", p.theta)?;
+        finite("pattern.apex_x", p.apex_x)?;
+        positive("pattern.apex_height", p.apex_height)?;
+        nonnegative("pattern.hip_margin", p.hip_margin)?;
+        nonnegative("pattern.hip_bob", p.hip_bob)?;
+        if (p.x_e - p.x_s - 1.0).abs() > HIP_TRAVEL_TOLERANCE {
+            return Err(GaitError::invalid(
+                "pattern.x_e",
+                format!(
+                    "must equal 1 + x_s = {} (the hip travels s_c D_s during single support, \
+                     from x_s s_c D_s to x_e s_c D_s), got {}",
+                    1.0 + p.x_s,
+                    p.x_e
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
