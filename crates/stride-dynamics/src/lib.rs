@@ -1,11 +1,24 @@
-//! The planar multibody model of the 7-link biped of the paper.
+//! The planar multibody model of the 7-link biped of the paper (Section 2, SPEC 2-3).
 //!
-//! Coordinates `q = [q1 .. q7, x, z]` (SPEC 2): absolute pitch angles of stance foot, stance
-//! shin, stance thigh, trunk, swing thigh, swing shin and swing foot, positive about `+y`
-//! (heel up, trunk forward), then the hip position. See `docs/model.md`.
+//! Coordinates `q = [q1 .. q7, x, z]` (SPEC 2, [`coords`]): absolute pitch angles of stance
+//! foot, stance shin, stance thigh, trunk, swing thigh, swing shin and swing foot, positive
+//! about `+y` (heel up, trunk forward), then the hip position. The equations of motion are
+//! `M(q) qdd + H(q, qd) = B tau + J^T F` (Eq 5):
+//! [`inertia::mass_matrix`], [`bias::bias`], [`actuation::actuation_matrix`] and the contact
+//! Jacobians of [`contact`]. Everything is closed form on fixed-size stack matrices.
 
+pub mod actuation;
+pub mod bias;
+pub mod contact;
+pub mod coords;
+pub mod energy;
 pub mod error;
+pub mod inertia;
+pub mod kinematics;
 pub mod params;
+pub mod zmp;
 
+pub use contact::ContactSet;
+pub use coords::{Coords, MassMatrix, Segment};
 pub use error::ModelError;
 pub use params::{FootCom, FootGeometry, FootLink, Link, Links, Robot, TorqueLimits};

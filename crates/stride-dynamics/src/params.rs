@@ -3,16 +3,19 @@
 //! The model is immutable: everything that depends on the state `q` is computed by the
 //! functions of the other modules from a [`Robot`] and plain values.
 
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
+use std::fmt;
 use std::path::Path;
 
+use crate::coords::Segment;
 use crate::error::ModelError;
 
 /// Centre-of-mass position of a foot, in the foot's own frame.
 ///
 /// JSON accepts either a number (forward offset from the ankle joint, at the ankle's height)
 /// or a pair `[forward, below]` (forward offset from the ankle and depth below it).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum FootCom {
     /// Forward offset from the ankle joint, at the ankle's height.
@@ -28,6 +31,52 @@ impl FootCom {
             FootCom::Forward(f) => (f, 0.0),
             FootCom::Offset([f, b]) => (f, b),
         }
+    }
+}
+
+/// Reads a number or a pair; any other JSON value is rejected with a message that says what
+/// the foot's `com` must look like.
+impl<'de> Deserialize<'de> for FootCom {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<FootCom, D::Error> {
+        struct FootComVisitor;
+
+        impl<'de> Visitor<'de> for FootComVisitor {
+            type Value = FootCom;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "the foot's centre of mass `com`: a number (forward offset from the ankle) \
+                     or a pair [forward, below]",
+                )
+            }
+
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<FootCom, E> {
+                Ok(FootCom::Forward(v))
+            }
+
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<FootCom, E> {
+                Ok(FootCom::Forward(v as f64))
+            }
+
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<FootCom, E> {
+                Ok(FootCom::Forward(v as f64))
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<FootCom, A::Error> {
+                let forward: f64 = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                let below: f64 = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    return Err(de::Error::invalid_length(3, &self));
+                }
+                Ok(FootCom::Offset([forward, below]))
+            }
+        }
+
+        deserializer.deserialize_any(FootComVisitor)
     }
 }
 
@@ -228,6 +277,28 @@ impl Robot {
         check_positive("torque_limits.knee", t.knee)?;
         check_positive("torque_limits.hip", t.hip)?;
         Ok(())
+    }
+
+    /// Mass of one of the seven segments, in kg.
+    pub fn segment_mass(&self, segment: Segment) -> f64 {
+        let l = &self.links;
+        match segment {
+            Segment::StanceFoot | Segment::SwingFoot => l.foot.mass,
+            Segment::StanceShin | Segment::SwingShin => l.shin.mass,
+            Segment::StanceThigh | Segment::SwingThigh => l.thigh.mass,
+            Segment::Trunk => l.trunk.mass,
+        }
+    }
+
+    /// Moment of inertia of one segment about its own centre of mass, in kg m^2.
+    pub fn segment_inertia(&self, segment: Segment) -> f64 {
+        let l = &self.links;
+        match segment {
+            Segment::StanceFoot | Segment::SwingFoot => l.foot.inertia,
+            Segment::StanceShin | Segment::SwingShin => l.shin.inertia,
+            Segment::StanceThigh | Segment::SwingThigh => l.thigh.inertia,
+            Segment::Trunk => l.trunk.inertia,
+        }
     }
 
     /// Total mass of the robot (two feet, shins, thighs and the trunk), in kg.
