@@ -97,6 +97,15 @@ pub enum GaitError {
         /// Shortest admissible hip-ankle distance, in m.
         min: f64,
     },
+    /// The contact matrix `A = [B J^T]` of Eq 6 (or the stability matrix `D`) is singular
+    /// at this point, so the path projection of SPEC 5 does not exist.
+    #[error("the contact matrix A = [B J^T] of the {phase} phase is singular at s = {s}")]
+    SingularContact {
+        /// The path parameter.
+        s: f64,
+        /// The phase whose contact matrix is singular.
+        phase: Phase,
+    },
     /// The path parameter is outside the step `[0, 1]` (or not a number).
     #[error("s = {s} is outside the step [0, 1]")]
     OutsideStep {

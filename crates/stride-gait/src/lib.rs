@@ -3,13 +3,14 @@
 //! path-projected constraint rows of SPEC 5.
 //!
 //! Read a [`Gait`] (SPEC 9 gait file), build a [`WalkingPattern`] for a robot, evaluate
-//! [`WalkingPattern::point`] at any `s`.
+//! [`WalkingPattern::point`] at any `s`, project the dynamics with [`projection::rows`].
 
 pub mod error;
 pub mod gait;
 pub mod jet;
 pub mod path_point;
 pub mod polynomial;
+pub mod projection;
 pub mod two_link;
 pub mod walking_pattern;
 
@@ -18,4 +19,5 @@ pub use gait::{Gait, Pattern};
 pub use jet::{Jet, PointJet};
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
+pub use projection::{lambda_names, rows, ConstraintRows, DspFamily, DspRows, SspRows};
 pub use walking_pattern::{TableI, Trajectories, WalkingPattern, REACH_MARGIN};

@@ -2,8 +2,8 @@
 
 use std::fmt;
 
-use nalgebra::SVector;
 use serde::Serialize;
+use stride_dynamics::Coords;
 
 /// The contact phase of the step (SPEC 1): single support for `s in [0, s_c]`, double
 /// support for `s in [s_c, 1]` (both are evaluable at `s_c`, as one-sided limits).
@@ -34,9 +34,9 @@ pub struct PathPoint {
     /// The phase whose constraints hold (at `s_c` either, as requested).
     pub phase: Phase,
     /// Generalised coordinates `q(s)`.
-    pub q: SVector<f64, 9>,
+    pub q: Coords,
     /// `q'(s) = dq/ds`.
-    pub dq: SVector<f64, 9>,
+    pub dq: Coords,
     /// `q''(s) = d^2 q/ds^2`.
-    pub ddq: SVector<f64, 9>,
+    pub ddq: Coords,
 }

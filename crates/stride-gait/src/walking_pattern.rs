@@ -8,8 +8,8 @@
 //! the ankles follow from the foot angles. Both legs then follow by two-link inverse
 //! kinematics (module [`crate::two_link`]).
 
-use nalgebra::{SVector, Vector2};
-use stride_dynamics::Robot;
+use nalgebra::Vector2;
+use stride_dynamics::{Coords, Robot};
 
 use crate::error::{GaitError, Leg};
 use crate::gait::Gait;
@@ -445,9 +445,9 @@ impl WalkingPattern {
         Ok(PathPoint {
             s,
             phase,
-            q: SVector::from_fn(|i, _| jets[i].value),
-            dq: SVector::from_fn(|i, _| jets[i].d1),
-            ddq: SVector::from_fn(|i, _| jets[i].d2),
+            q: Coords::from_fn(|i, _| jets[i].value),
+            dq: Coords::from_fn(|i, _| jets[i].d1),
+            ddq: Coords::from_fn(|i, _| jets[i].d2),
         })
     }
 
