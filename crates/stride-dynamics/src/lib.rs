@@ -12,6 +12,7 @@ pub mod bias;
 pub mod contact;
 pub mod coords;
 pub mod energy;
+pub mod eom;
 pub mod error;
 pub mod inertia;
 pub mod kinematics;
@@ -20,5 +21,6 @@ pub mod zmp;
 
 pub use contact::ContactSet;
 pub use coords::{Coords, MassMatrix, Segment};
+pub use eom::EquationsOfMotion;
 pub use error::ModelError;
 pub use params::{FootCom, FootGeometry, FootLink, Link, Links, Robot, TorqueLimits};

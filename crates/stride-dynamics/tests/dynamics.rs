@@ -11,7 +11,7 @@ use stride_dynamics::bias::{bias, gravity, velocity_terms};
 use stride_dynamics::energy::{kinetic_energy, potential_energy};
 use stride_dynamics::inertia::mass_matrix;
 use stride_dynamics::kinematics::{com_jacobian, com_jdot_qd};
-use stride_dynamics::{Coords, MassMatrix};
+use stride_dynamics::{Coords, EquationsOfMotion, MassMatrix};
 
 fn unit(i: usize) -> Coords {
     let mut e = Coords::zeros();
@@ -222,5 +222,18 @@ fn without_torques_or_contacts_the_centre_of_mass_falls_freely() {
                 a.y
             );
         }
+    }
+}
+
+#[test]
+fn equations_of_motion_bundle_the_separate_terms() {
+    let r = robot("table3.json");
+    let model = Model::load("table3.json");
+    for (q, qd) in samples(&model, 10, 8) {
+        let eom = EquationsOfMotion::new(&r, &q, &qd);
+        assert_eq!(eom.mass_matrix, mass_matrix(&r, &q));
+        assert_eq!(eom.velocity_terms, velocity_terms(&r, &q, &qd));
+        assert_eq!(eom.gravity, gravity(&r, &q));
+        assert_eq!(eom.bias(), bias(&r, &q, &qd));
     }
 }
