@@ -54,6 +54,7 @@ fn dsp_statics(r: &Robot, q: &Coords) -> (SVector<f64, 4>, f64, f64) {
 
 #[test]
 fn standing_in_ssp_carries_the_weight_with_the_zmp_under_the_com() {
+    let (mut worst_w, mut worst_x, mut worst_zmp): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for name in ROBOTS {
         let r = robot(name);
         let model = Model::load(name);
@@ -73,6 +74,8 @@ fn standing_in_ssp_carries_the_weight_with_the_zmp_under_the_com() {
             assert!(p.stance_heel.y.abs() < 1e-14 && p.stance_toe.y.abs() < 1e-14);
             let (_, f) = ssp_statics(&r, &q);
             let vertical = f[0] + f[1];
+            worst_w = worst_w.max((vertical - weight).abs() / weight);
+            worst_x = worst_x.max(f[2].abs() / weight);
             assert!(
                 (vertical - weight).abs() < 1e-9 * weight,
                 "{name}: F_A^z + F_B^z = {vertical}, weight {weight}"
@@ -84,9 +87,14 @@ fn standing_in_ssp_carries_the_weight_with_the_zmp_under_the_com() {
             );
             let zmp = zmp_ssp(&r, &q, &f).unwrap();
             let com = model.com(&q).0;
+            worst_zmp = worst_zmp.max((zmp - com).abs());
             assert!((zmp - com).abs() < 1e-9, "{name}: ZMP {zmp} vs COM x {com}");
         }
     }
+    println!(
+        "SSP statics: |sum F^z - mg|/mg <= {worst_w:e}, |F^x|/mg <= {worst_x:e}, \
+         |ZMP - x_com| <= {worst_zmp:e} m"
+    );
 }
 
 #[test]
@@ -183,6 +191,11 @@ fn standing_in_dsp_carries_the_weight_with_the_zmp_under_the_com() {
         assert!((f[1] + f[3] - weight).abs() < 1e-9 * weight);
         let zmp = zmp_dsp(&r, &q, &f).unwrap();
         let com = model.com(&q).0;
+        println!(
+            "{name} DSP statics: ZMP {zmp:.6} m, |ZMP - x_com| = {:e} m, F = {:?}",
+            (zmp - com).abs(),
+            f.as_slice()
+        );
         assert!((zmp - com).abs() < 1e-9, "{name}: ZMP {zmp} vs COM x {com}");
     }
 }
