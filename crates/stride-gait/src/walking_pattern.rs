@@ -388,11 +388,22 @@ impl WalkingPattern {
         ankle: &PointJet,
     ) -> Result<LegAngles, GaitError> {
         let g = &self.geometry;
-        two_link::solve(g.thigh, g.shin, hip, ankle).map_err(|e| GaitError::OutOfReach {
-            s,
-            leg,
-            distance: e.distance,
-            reach: self.reach.1,
+        two_link::solve(g.thigh, g.shin, hip, ankle).map_err(|e| {
+            if e.distance < 0.5 * (g.thigh + g.shin) {
+                GaitError::TooFolded {
+                    s,
+                    leg,
+                    distance: e.distance,
+                    min: self.reach.0,
+                }
+            } else {
+                GaitError::OutOfReach {
+                    s,
+                    leg,
+                    distance: e.distance,
+                    reach: self.reach.1,
+                }
+            }
         })
     }
 

@@ -4,10 +4,10 @@
 
 mod common;
 
-use common::{example1, example2, forward, grid};
+use common::{data, example1, example2, forward, grid};
 use nalgebra::Vector2;
 use stride_dynamics::Robot;
-use stride_gait::{Phase, WalkingPattern};
+use stride_gait::{Gait, Phase, WalkingPattern};
 
 const EXACT: f64 = 1e-12;
 
@@ -80,6 +80,33 @@ fn posture_satisfies_contact_and_task_equations() {
     check_equations(&robot, &pattern);
     let (robot, _, pattern) = example2();
     check_equations(&robot, &pattern);
+}
+
+/// Other step lengths and single-support ratios than the paper's examples.
+fn variants() -> Vec<(Robot, WalkingPattern)> {
+    let robot = Robot::from_path(&data("robots/table2.json")).unwrap();
+    let base = Gait::from_path(&data("gaits/example1.json")).unwrap();
+    let mut out = Vec::new();
+    for (step, s_c) in [(0.30, 0.6), (0.55, 0.7), (0.5, 0.9), (0.4, 0.85)] {
+        let gait = Gait {
+            s_c,
+            ..base.with_step_length(step).unwrap()
+        };
+        out.push((robot.clone(), WalkingPattern::new(&robot, &gait).unwrap()));
+    }
+    out
+}
+
+#[test]
+fn other_patterns_satisfy_the_equations_and_are_continuous() {
+    for (robot, pattern) in variants() {
+        check_equations(&robot, &pattern);
+        let s_c = pattern.s_c();
+        let ssp = pattern.point(s_c, Phase::Ssp).unwrap();
+        let dsp = pattern.point(s_c, Phase::Dsp).unwrap();
+        assert!((ssp.q - dsp.q).amax() < EXACT);
+        assert!((ssp.dq - dsp.dq).amax() < 1e-10);
+    }
 }
 
 #[test]
@@ -164,30 +191,36 @@ fn apex_crossing(pattern: &WalkingPattern) -> f64 {
 
 #[test]
 fn derivatives_match_central_differences() {
-    let h = 1e-5;
-    for (_, _, pattern) in [example1(), example2()] {
+    // Fourth-order central differences, f'(s) = (f(s-2h) - 8 f(s-h) + 8 f(s+h) - f(s+2h)) /
+    // (12 h): truncation ~ h^4 f^(5) / 30 stays far below the tolerance even in a short DSP
+    // (s_c = 0.9, where the quintics' high derivatives scale with (1 - s_c)^-k).
+    let h = 1e-4;
+    let patterns = [example1().2, example2().2]
+        .into_iter()
+        .chain(variants().into_iter().map(|(_, p)| p));
+    for pattern in patterns {
         let s_c = pattern.s_c();
         let apex = apex_crossing(&pattern);
         let mut worst = (0.0_f64, 0.0_f64);
         for (phase, a, b) in [(Phase::Ssp, 0.0, s_c), (Phase::Dsp, s_c, 1.0)] {
-            for s in grid(a + h, b - h, 150) {
-                if (s - apex).abs() <= h {
+            for s in grid(a + 2.0 * h, b - 2.0 * h, 150) {
+                if (s - apex).abs() <= 2.0 * h {
                     continue;
                 }
                 let p = pattern.point(s, phase).unwrap();
-                let plus = pattern.point(s + h, phase).unwrap();
-                let minus = pattern.point(s - h, phase).unwrap();
-                let dq = (plus.q - minus.q) / (2.0 * h);
-                let ddq = (plus.dq - minus.dq) / (2.0 * h);
+                let at = |k: f64| pattern.point(s + k * h, phase).unwrap();
+                let (m2, m1, p1, p2) = (at(-2.0), at(-1.0), at(1.0), at(2.0));
+                let dq = (m2.q - 8.0 * m1.q + 8.0 * p1.q - p2.q) / (12.0 * h);
+                let ddq = (m2.dq - 8.0 * m1.dq + 8.0 * p1.dq - p2.dq) / (12.0 * h);
                 let e1 = (dq - p.dq).amax() / (1.0 + p.dq.amax());
                 let e2 = (ddq - p.ddq).amax() / (1.0 + p.ddq.amax());
-                assert!(e1 < 1e-6, "q' at s = {s} ({phase}): relative error {e1:e}");
-                assert!(e2 < 1e-6, "q'' at s = {s} ({phase}): relative error {e2:e}");
+                assert!(e1 < 1e-8, "q' at s = {s} ({phase}): relative error {e1:e}");
+                assert!(e2 < 1e-8, "q'' at s = {s} ({phase}): relative error {e2:e}");
                 worst = (worst.0.max(e1), worst.1.max(e2));
             }
         }
         println!(
-            "D_s = {}: worst relative difference from central differences: q' {:.2e}, q'' {:.2e}",
+            "D_s = {}, s_c = {s_c}: worst relative difference from finite differences: q' {:.2e}, q'' {:.2e}",
             pattern.step_length(),
             worst.0,
             worst.1
