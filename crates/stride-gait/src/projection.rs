@@ -18,7 +18,8 @@
 //! Everything is fixed-size and on the stack.
 
 use nalgebra::{SMatrix, SVector};
-use stride_dynamics::{actuation, bias, contact, inertia, Coords, Robot};
+use stride_dynamics::eom::EquationsOfMotion;
+use stride_dynamics::{actuation, contact, Coords, Robot};
 
 use crate::error::GaitError;
 use crate::path_point::{PathPoint, Phase};
@@ -232,11 +233,13 @@ pub fn lambda_names(phase: Phase) -> [&'static str; 10] {
 
 /// `c = M q'`, `d = M q'' + C(q, q') q'`, `e = G(q)` at a path point (SPEC 5).
 fn path_dynamics(robot: &Robot, point: &PathPoint) -> [Coords; 3] {
-    let m = inertia::mass_matrix(robot, &point.q);
+    // At qd = q' the velocity terms are C(q, q') q'.
+    let eom = EquationsOfMotion::new(robot, &point.q, &point.dq);
+    let m = eom.mass_matrix;
     [
         m * point.dq,
-        m * point.ddq + bias::velocity_terms(robot, &point.q, &point.dq),
-        bias::gravity(robot, &point.q),
+        m * point.ddq + eom.velocity_terms,
+        eom.gravity,
     ]
 }
 
