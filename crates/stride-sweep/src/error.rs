@@ -1,0 +1,33 @@
+//! Typed errors of the assembly crate: bad input, never infeasibility (which is a value).
+
+use thiserror::Error;
+
+/// An error assembling or evaluating a biped step.
+#[derive(Debug, Error)]
+pub enum StepError {
+    /// The robot file or parameters are invalid.
+    #[error(transparent)]
+    Model(#[from] stride_dynamics::ModelError),
+    /// The gait file is invalid or the step cannot be reached by the legs.
+    #[error(transparent)]
+    Gait(#[from] stride_gait::GaitError),
+    /// The canonical form could not be turned into a region (malformed rows).
+    #[error("admissible region: {0}")]
+    Polygon(#[from] stride_polygon::PolygonError),
+    /// An option is outside its meaningful range.
+    #[error("invalid option `{option}`: {reason}")]
+    Option {
+        /// The option's name.
+        option: &'static str,
+        /// Why it is rejected.
+        reason: String,
+    },
+}
+
+impl StepError {
+    /// Whether the error says the legs cannot reach the step (a sweep marks the point
+    /// `out_of_reach` and goes on).
+    pub fn is_out_of_reach(&self) -> bool {
+        matches!(self, StepError::Gait(g) if g.is_out_of_reach())
+    }
+}
