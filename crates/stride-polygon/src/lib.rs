@@ -1,8 +1,42 @@
 //! Generic admissible regions in the `(a, b) = (sddot, sdot^2)` plane from path-projected
-//! linear constraints (the paper's Appendix, SPEC 6). Knows nothing about bipeds.
+//! linear constraints (the paper's Appendix, SPEC 5-7). Knows nothing about the system the
+//! constraints come from.
+//!
+//! - [`SerialRows`] (Eq 40): `lo <= c a + d b + e <= hi`, an intersection of strips.
+//! - [`ParallelRows`] (Eqs 41-42): `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi`, with
+//!   a one-dimensional null space of `Abar`; built exactly by eliminating the null-space
+//!   coordinate ([`Elimination`], Fourier-Motzkin) or by the paper's subsets (convex hull of
+//!   the union of the serial polygons `P_j,bound`, SPEC 6).
+//! - [`Region`]: the convex polygon, with `b_max` (the NFB), `b_min`, slices
+//!   `[a_min(b), a_max(b)]` and the constraint behind every edge.
+//! - [`nfb`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.
+//!
+//! Tolerances (all relative): [`CLIP_TOL`] (vertex on a line), [`DEGENERATE_NORMAL`]
+//! (row without `(a, b)` dependence), [`RANK_PIVOT_RATIO`] (rank of `Abar`),
+//! [`SUBSET_PIVOT_RATIO`] (singular subset block), [`NULL_TINY`] (null-vector component
+//! treated as zero), [`FEASIBILITY_TOL`] (choice of `Lambda` on the boundary). See
+//! `docs/algorithm.md`, "The admissible region".
 
+pub mod constraints;
+pub mod elimination;
+pub mod error;
+mod hull;
+pub mod nfb;
+pub mod parallel;
 pub mod region;
+pub mod serial;
 pub mod side;
+pub mod subsets;
 
-pub use region::{Bound, HalfPlane, Limit, Region, Slice, Source, Vertex};
+pub use constraints::{Constraints, IntoRegion, Method};
+pub use elimination::{Elimination, FEASIBILITY_TOL, NULL_TINY};
+pub use error::PolygonError;
+pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};
+pub use parallel::{ParallelRows, RANK_PIVOT_RATIO};
+pub use region::{
+    Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, A_BOX, B_BOX, CLIP_TOL,
+    DEGENERATE_NORMAL,
+};
+pub use serial::SerialRows;
 pub use side::Side;
+pub use subsets::{SubsetPolygon, SUBSET_PIVOT_RATIO};

@@ -29,8 +29,11 @@ pub struct Limit {
 pub enum Source {
     /// A single row at one of its bounds (serial form, Eq 40).
     Row(Limit),
-    /// Two rows at a bound each: a Fourier-Motzkin combination of a lower and an upper
-    /// bound on the eliminated null-space coordinate (parallel form, SPEC 6).
+    /// Two rows saturated together (parallel form, SPEC 6): a Fourier-Motzkin combination of
+    /// a lower and an upper bound on the eliminated null-space coordinate, or an edge of the
+    /// subset polygon `P_j,bound` (row `j` fixed at `bound`, the other row at its bound).
+    /// Built with [`Source::pair`], which stores the two limits in increasing order so that
+    /// both constructions name an edge the same way.
     Pair(Limit, Limit),
     /// `b = sdot^2 >= 0`.
     NonNegativeSpeed,
@@ -40,6 +43,16 @@ pub enum Source {
 }
 
 impl Source {
+    /// The source of an edge on which the limits `l1` and `l2` are both saturated, with the
+    /// two stored in increasing order (`Limit` order: row, then `Lower` before `Upper`).
+    pub fn pair(l1: Limit, l2: Limit) -> Source {
+        if l1 <= l2 {
+            Source::Pair(l1, l2)
+        } else {
+            Source::Pair(l2, l1)
+        }
+    }
+
     /// The constraint limits this source saturates (none for `b >= 0` and the box).
     pub fn limits(&self) -> Vec<Limit> {
         match *self {
@@ -125,6 +138,12 @@ impl Region {
         Region::default()
     }
 
+    /// A region from vertices already in counter-clockwise order with consistent edge
+    /// sources (used by the convex hull of the subset polygons).
+    pub(crate) fn from_vertices(vertices: Vec<Vertex>) -> Region {
+        Region { vertices }
+    }
+
     /// Intersection of the half-planes with `b >= 0` and the bounding box
     /// (`|a| <= A_BOX`, `b <= B_BOX`), by successive clipping (Sutherland-Hodgman) of the box.
     ///
@@ -152,7 +171,7 @@ impl Region {
         ];
         let mut next = Vec::with_capacity(16);
         for hp in half_planes {
-            let norm = hp.alpha.hypot(hp.beta);
+            let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
             if !(norm > DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())) {
                 if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
                     return Region::empty();
@@ -165,6 +184,14 @@ impl Region {
                 gamma: hp.gamma / norm,
                 source: hp.source,
             };
+            // Redundant half-planes (the common case once the polygon is small) cost one
+            // residual per vertex and no copy.
+            if poly
+                .iter()
+                .all(|c| h.residual(c.v.a, c.v.b) <= vertex_tol(&c.v))
+            {
+                continue;
+            }
             clip(&poly, &h, &mut next);
             std::mem::swap(&mut poly, &mut next);
             if poly.is_empty() {
@@ -228,6 +255,36 @@ impl Region {
                 best
             }
         })
+    }
+
+    /// The constraints saturated at the top of the region (the NFB point): the two edges
+    /// meeting at the top vertex, or the single edge when the top is horizontal (within
+    /// [`CLIP_TOL`]). Empty for an empty region.
+    pub fn top_sources(&self) -> Vec<Source> {
+        let n = self.vertices.len();
+        let Some(b_max) = self.b_max() else {
+            return Vec::new();
+        };
+        let tol = CLIP_TOL * (1.0 + b_max.abs());
+        let at_top = |v: &Vertex| v.b >= b_max - tol;
+        if n >= 2 {
+            for i in 0..n {
+                let p = &self.vertices[i];
+                let q = &self.vertices[(i + 1) % n];
+                if at_top(p) && at_top(q) {
+                    return vec![p.outgoing];
+                }
+            }
+        }
+        self.top()
+            .map(|v| {
+                if v.incoming == v.outgoing {
+                    vec![v.outgoing]
+                } else {
+                    vec![v.incoming, v.outgoing]
+                }
+            })
+            .unwrap_or_default()
     }
 
     /// `a*` at the NFB: the midpoint of the admissible `a` at `b_max` (a single value unless
@@ -324,27 +381,28 @@ struct Corner {
     line: [f64; 3],
 }
 
+/// Clipping tolerance at a vertex: residuals up to this count as on the line.
+fn vertex_tol(v: &Vertex) -> f64 {
+    CLIP_TOL * (1.0 + v.a.abs() + v.b.abs())
+}
+
 /// Clip the convex polygon `poly` by the (normalised) half-plane `h` into `out`.
 fn clip(poly: &[Corner], h: &HalfPlane, out: &mut Vec<Corner>) {
     out.clear();
     let n = poly.len();
-    let tol = |v: &Vertex| CLIP_TOL * (1.0 + v.a.abs() + v.b.abs());
     let h_line = [h.alpha, h.beta, h.gamma];
     for i in 0..n {
         let p = poly[i];
         let q = poly[(i + 1) % n];
         let rp = h.residual(p.v.a, p.v.b);
         let rq = h.residual(q.v.a, q.v.b);
-        let p_in = rp <= tol(&p.v);
-        let q_in = rq <= tol(&q.v);
+        let p_in = rp <= vertex_tol(&p.v);
+        let q_in = rq <= vertex_tol(&q.v);
         if p_in {
             push(out, p);
         }
         if p_in != q_in {
-            let (a, b) = intersect(&p.line, &h_line).unwrap_or_else(|| {
-                let t = (rp / (rp - rq)).clamp(0.0, 1.0);
-                (p.v.a + t * (q.v.a - p.v.a), p.v.b + t * (q.v.b - p.v.b))
-            });
+            let (a, b) = crossing(&p, &q, rp, rq, &h_line);
             let c = if p_in {
                 // Leaving: the edge p->q arrives, the clipping line leaves.
                 Corner {
@@ -383,6 +441,33 @@ fn clip(poly: &[Corner], h: &HalfPlane, out: &mut Vec<Corner>) {
     for i in 0..m {
         out[i].v.incoming = out[(i + m - 1) % m].v.outgoing;
     }
+}
+
+/// Where the clipping line `h_line` crosses the edge `p -> q` (residuals `rp`, `rq` of
+/// opposite status). The intersection of the two lines is exact to round-off even on the huge
+/// bounding-box edges, but it is ill-conditioned along the lines when they are nearly
+/// parallel; a point off the segment is then replaced by interpolation along the segment,
+/// which always stays on it (so the polygon stays convex).
+fn crossing(p: &Corner, q: &Corner, rp: f64, rq: f64, h_line: &[f64; 3]) -> (f64, f64) {
+    let (ea, eb) = (q.v.a - p.v.a, q.v.b - p.v.b);
+    let len2 = ea * ea + eb * eb;
+    if let Some((a, b)) = intersect(&p.line, h_line) {
+        let t = if len2 > 0.0 {
+            ((a - p.v.a) * ea + (b - p.v.b) * eb) / len2
+        } else {
+            0.0
+        };
+        let slack = 1.0e-9;
+        if (-slack..=1.0 + slack).contains(&t) {
+            return (a, b);
+        }
+    }
+    let t = if rp == rq {
+        0.5
+    } else {
+        (rp / (rp - rq)).clamp(0.0, 1.0)
+    };
+    (p.v.a + t * ea, p.v.b + t * eb)
 }
 
 /// Intersection of two lines `alpha a + beta b = gamma` (Cramer's rule), `None` if they are

@@ -1,0 +1,84 @@
+//! The canonical form at one path sample, serial (Eq 40) or parallel (Eq 41), and the choice
+//! of construction for the parallel region.
+
+use crate::error::PolygonError;
+use crate::parallel::ParallelRows;
+use crate::region::Region;
+use crate::serial::SerialRows;
+
+/// How to build the region of a parallel form (SPEC 6). The serial form has one construction
+/// and ignores it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Method {
+    /// Exact elimination of the null-space coordinate ([`ParallelRows::region_exact`]).
+    #[default]
+    Exact,
+    /// The paper's subsets, corrected to the convex hull of the union of the polygons
+    /// `P_j,bound` ([`ParallelRows::region_by_subsets`]).
+    Subsets,
+}
+
+/// The path-projected constraints at one sample.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Constraints {
+    /// `lo <= c a + d b + e <= hi` (Eq 40; single support).
+    Serial(SerialRows),
+    /// `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi` (Eq 41; double support).
+    Parallel(ParallelRows),
+}
+
+impl Constraints {
+    /// The admissible region in the `(a, b)` plane, by `method` for the parallel form.
+    pub fn region(&self, method: Method) -> Result<Region, PolygonError> {
+        match self {
+            Constraints::Serial(rows) => rows.region(),
+            Constraints::Parallel(rows) => match method {
+                Method::Exact => rows.region_exact(),
+                Method::Subsets => rows.region_by_subsets(),
+            },
+        }
+    }
+}
+
+impl From<SerialRows> for Constraints {
+    fn from(rows: SerialRows) -> Constraints {
+        Constraints::Serial(rows)
+    }
+}
+
+impl From<ParallelRows> for Constraints {
+    fn from(rows: ParallelRows) -> Constraints {
+        Constraints::Parallel(rows)
+    }
+}
+
+/// Anything a sample function may return for the NFB ([`crate::nfb`]): constraints to turn
+/// into a region with the given method, or a region already built.
+pub trait IntoRegion {
+    /// The region, built with `method` where that applies.
+    fn into_region(self, method: Method) -> Result<Region, PolygonError>;
+}
+
+impl IntoRegion for Region {
+    fn into_region(self, _method: Method) -> Result<Region, PolygonError> {
+        Ok(self)
+    }
+}
+
+impl IntoRegion for Constraints {
+    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
+        self.region(method)
+    }
+}
+
+impl IntoRegion for SerialRows {
+    fn into_region(self, _method: Method) -> Result<Region, PolygonError> {
+        self.region()
+    }
+}
+
+impl IntoRegion for ParallelRows {
+    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
+        Constraints::Parallel(self).region(method)
+    }
+}

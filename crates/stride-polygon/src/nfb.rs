@@ -1,0 +1,157 @@
+//! Step 1 of the phase-plane method (SPEC 7): the non-feasible boundary (NFB) `b_max(s)` and
+//! the lower boundary `b_min(s)` on a grid of path samples, each sample's region built
+//! independently (in parallel with `rayon`, or sequentially, with identical results).
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::constraints::{IntoRegion, Method};
+use crate::error::PolygonError;
+use crate::region::{Region, Source};
+use crate::side::Side;
+
+/// Grid points closer than this to a breakpoint are replaced by its two one-sided samples.
+pub const BREAKPOINT_MERGE: f64 = 1.0e-12;
+
+/// The admissible speeds at one sample: `b = sdot^2` in `[b_min, b_max]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// `b_max = sdot_max^2`: the NFB.
+    pub b_max: f64,
+    /// `b_min`: the lowest admissible `b` (positive where low speeds are inadmissible).
+    pub b_min: f64,
+    /// `a*`, the admissible `sddot` at `b_max` ([`Region::a_at_b_max`]).
+    pub a_star: f64,
+    /// The constraints saturated at the top ([`Region::top_sources`]).
+    pub top_sources: Vec<Source>,
+    /// Whether the region reaches the artificial bounding box (truly unbounded there).
+    pub unbounded: bool,
+}
+
+/// The NFB at one sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NfbSample {
+    /// Path parameter.
+    pub s: f64,
+    /// Which one-sided limit (matters at breakpoints only).
+    pub side: Side,
+    /// The band of admissible speeds; `None` when the region is empty (no admissible motion).
+    pub band: Option<Band>,
+    /// The region itself, for slices `[a_min(b), a_max(b)]` at this sample.
+    pub region: Region,
+}
+
+/// The NFB on a grid: one [`NfbSample`] per requested sample, in the same order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Nfb {
+    /// The samples.
+    pub samples: Vec<NfbSample>,
+}
+
+impl Nfb {
+    /// The first sample (in grid order) whose region is empty.
+    pub fn first_empty(&self) -> Option<&NfbSample> {
+        self.samples.iter().find(|p| p.band.is_none())
+    }
+}
+
+/// Why the NFB could not be built.
+#[derive(Debug, Error)]
+pub enum NfbError<E: std::error::Error + 'static> {
+    /// The sample function failed.
+    #[error("sample s = {s} ({side:?}): {source}")]
+    Sample {
+        /// Path parameter.
+        s: f64,
+        /// Side.
+        side: Side,
+        /// The error returned by the sample function.
+        source: E,
+    },
+    /// The constraints returned for a sample were malformed.
+    #[error("region at s = {s} ({side:?}): {source}")]
+    Region {
+        /// Path parameter.
+        s: f64,
+        /// Side.
+        side: Side,
+        /// The construction error.
+        source: PolygonError,
+    },
+}
+
+/// The band of one region (`None` if empty).
+pub fn band(region: &Region) -> Option<Band> {
+    Some(Band {
+        b_max: region.b_max()?,
+        b_min: region.b_min()?,
+        a_star: region.a_at_b_max()?,
+        top_sources: region.top_sources(),
+        unbounded: region.touches_box(),
+    })
+}
+
+/// Build the NFB at `samples`: `f(s, side)` gives the constraints (or region) there, turned
+/// into a region with `method`. With `parallel` the samples are processed by `rayon` and
+/// collected in order; the result is bitwise identical to the sequential one, because every
+/// sample is computed by the same code independently of the others. On failure the error of
+/// the first failing sample in grid order is returned.
+pub fn nfb<R, E, F>(
+    samples: &[(f64, Side)],
+    f: F,
+    method: Method,
+    parallel: bool,
+) -> Result<Nfb, NfbError<E>>
+where
+    R: IntoRegion,
+    E: std::error::Error + Send + 'static,
+    F: Fn(f64, Side) -> Result<R, E> + Sync,
+{
+    let one = |&(s, side): &(f64, Side)| -> Result<NfbSample, NfbError<E>> {
+        let region = f(s, side)
+            .map_err(|source| NfbError::Sample { s, side, source })?
+            .into_region(method)
+            .map_err(|source| NfbError::Region { s, side, source })?;
+        Ok(NfbSample {
+            s,
+            side,
+            band: band(&region),
+            region,
+        })
+    };
+    let results: Vec<Result<NfbSample, NfbError<E>>> = if parallel {
+        samples.par_iter().map(one).collect()
+    } else {
+        samples.iter().map(one).collect()
+    };
+    Ok(Nfb {
+        samples: results.into_iter().collect::<Result<_, _>>()?,
+    })
+}
+
+/// An even grid on `[0, 1]`: `s_i = i / intervals`, `i = 0..=intervals` (at least one
+/// interval), each with `Side::Before` (irrelevant away from breakpoints), plus both one-sided
+/// samples `(s_k, Before)` and `(s_k, After)` at every breakpoint `s_k` strictly inside
+/// `(0, 1)`; a grid point within [`BREAKPOINT_MERGE`] of a breakpoint is replaced by the pair.
+/// Sorted by `s`, then `Before` before `After`. Non-finite breakpoints are ignored.
+pub fn grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
+    let intervals = intervals.max(1);
+    let inner: Vec<f64> = breakpoints
+        .iter()
+        .copied()
+        .filter(|&b| b > 0.0 && b < 1.0)
+        .collect();
+    let near_break = |s: f64| inner.iter().any(|&b| (s - b).abs() <= BREAKPOINT_MERGE);
+    let mut out: Vec<(f64, Side)> = (0..=intervals)
+        .map(|i| i as f64 / intervals as f64)
+        .filter(|&s| !near_break(s))
+        .map(|s| (s, Side::Before))
+        .collect();
+    for &b in &inner {
+        out.push((b, Side::Before));
+        out.push((b, Side::After));
+    }
+    out.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+    out.dedup();
+    out
+}

@@ -1,0 +1,193 @@
+//! The serial form (Eq 40): every constrained quantity is an affine function of `(a, b)`,
+//! `lo_i <= c_i a + d_i b + e_i <= hi_i`. Each finite bound is one half-plane, so the region
+//! is the intersection of strips (Pfeiffer and Johanni).
+
+use crate::error::PolygonError;
+use crate::region::{Bound, HalfPlane, Limit, Region, Source};
+
+/// Rows `lo_i <= c_i a + d_i b + e_i <= hi_i` in `a = sddot`, `b = sdot^2` (Eq 40).
+///
+/// `lo_i` may be `-inf` and `hi_i` may be `+inf` (a one-sided or absent limit).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SerialRows {
+    /// Coefficients of `a`.
+    pub c: Vec<f64>,
+    /// Coefficients of `b`.
+    pub d: Vec<f64>,
+    /// Constant terms.
+    pub e: Vec<f64>,
+    /// Lower bounds (may be `-inf`).
+    pub lo: Vec<f64>,
+    /// Upper bounds (may be `+inf`).
+    pub hi: Vec<f64>,
+}
+
+impl SerialRows {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.c.len()
+    }
+
+    /// Whether there are no rows (the region is then `b >= 0`, clipped by the bounding box).
+    pub fn is_empty(&self) -> bool {
+        self.c.is_empty()
+    }
+
+    /// Check lengths, finiteness of the coefficients and validity of the bounds.
+    pub fn validate(&self) -> Result<(), PolygonError> {
+        let n = self.c.len();
+        for (what, v) in [
+            ("d", &self.d),
+            ("e", &self.e),
+            ("lo", &self.lo),
+            ("hi", &self.hi),
+        ] {
+            if v.len() != n {
+                return Err(PolygonError::DimensionMismatch {
+                    what,
+                    expected: n,
+                    found: v.len(),
+                });
+            }
+        }
+        check_finite("c", &self.c)?;
+        check_finite("d", &self.d)?;
+        check_finite("e", &self.e)?;
+        check_bounds(&self.lo, &self.hi)
+    }
+
+    /// The half-planes of every finite bound, with sources `Source::Row`.
+    pub fn half_planes(&self) -> Result<Vec<HalfPlane>, PolygonError> {
+        self.validate()?;
+        let mut out = Vec::with_capacity(2 * self.len());
+        for i in 0..self.len() {
+            push_strip(
+                &mut out,
+                [self.c[i], self.d[i], self.e[i]],
+                self.lo[i],
+                self.hi[i],
+                |bound| Source::Row(Limit { row: i, bound }),
+            );
+        }
+        Ok(out)
+    }
+
+    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`.
+    pub fn region(&self) -> Result<Region, PolygonError> {
+        Ok(Region::from_half_planes(&self.half_planes()?))
+    }
+}
+
+/// Push the half-planes of `lo <= c a + d b + e <= hi` (`row = [c, d, e]`) for its finite
+/// bounds: `c a + d b <= hi - e` and `-c a - d b <= e - lo`, with the source `source(bound)`.
+pub(crate) fn push_strip(
+    out: &mut Vec<HalfPlane>,
+    row: [f64; 3],
+    lo: f64,
+    hi: f64,
+    source: impl Fn(Bound) -> Source,
+) {
+    let [c, d, e] = row;
+    if hi < f64::INFINITY {
+        out.push(HalfPlane {
+            alpha: c,
+            beta: d,
+            gamma: hi - e,
+            source: source(Bound::Upper),
+        });
+    }
+    if lo > f64::NEG_INFINITY {
+        out.push(HalfPlane {
+            alpha: -c,
+            beta: -d,
+            gamma: e - lo,
+            source: source(Bound::Lower),
+        });
+    }
+}
+
+/// Every entry of `v` must be finite.
+pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), PolygonError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(PolygonError::NotFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// `lo_i <= hi_i`, no NaN, `lo_i < +inf`, `hi_i > -inf`. Lengths must already match.
+pub(crate) fn check_bounds(lo: &[f64], hi: &[f64]) -> Result<(), PolygonError> {
+    for (row, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+        if !(l <= h) || l == f64::INFINITY || h == f64::NEG_INFINITY {
+            return Err(PolygonError::InvalidBounds { row, lo: l, hi: h });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_make_a_box_with_row_sources() {
+        // 0 <= a + 1 <= 2 (a in [-1, 1]), b <= 3 from the second row, b - a >= -10.
+        let rows = SerialRows {
+            c: vec![1.0, 0.0, -1.0],
+            d: vec![0.0, 1.0, 1.0],
+            e: vec![1.0, 0.0, 0.0],
+            lo: vec![0.0, f64::NEG_INFINITY, -10.0],
+            hi: vec![2.0, 3.0, f64::INFINITY],
+        };
+        let r = rows.region().unwrap();
+        assert_eq!(r.vertices().len(), 4);
+        assert_eq!(r.b_max(), Some(3.0));
+        let s = r.slice(1.0).unwrap();
+        assert_eq!((s.a_min, s.a_max), (-1.0, 1.0));
+        assert_eq!(
+            s.at_max,
+            Source::Row(Limit {
+                row: 0,
+                bound: Bound::Upper
+            })
+        );
+        assert_eq!(
+            s.at_min,
+            Source::Row(Limit {
+                row: 0,
+                bound: Bound::Lower
+            })
+        );
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let mut rows = SerialRows {
+            c: vec![1.0],
+            d: vec![0.0],
+            e: vec![0.0],
+            lo: vec![0.0],
+            hi: vec![1.0],
+        };
+        rows.e = vec![];
+        assert!(matches!(
+            rows.region(),
+            Err(PolygonError::DimensionMismatch { what: "e", .. })
+        ));
+        rows.e = vec![f64::NAN];
+        assert!(matches!(
+            rows.region(),
+            Err(PolygonError::NotFinite {
+                what: "e",
+                index: 0
+            })
+        ));
+        rows.e = vec![0.0];
+        rows.lo = vec![2.0];
+        assert!(matches!(
+            rows.region(),
+            Err(PolygonError::InvalidBounds { row: 0, .. })
+        ));
+        rows.lo = vec![f64::NAN];
+        assert!(rows.region().is_err());
+    }
+}

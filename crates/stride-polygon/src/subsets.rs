@@ -1,0 +1,147 @@
+//! The paper's subset construction of the parallel-form region (Eqs 41-42, SPEC 6).
+//!
+//! Fix `Lambda_j` at one of its finite bounds, solve the remaining `n x n` system for the
+//! other `Lambda` as affine functions of `(a, b)` (Eq 42), and get a serial-form polygon
+//! `P_j,bound`. Every `P_j,bound` is admissible, and every admissible `(a, b)` lies in one of
+//! them (at the end of its interval of null-space coordinates some `Lambda_j` saturates), so
+//! the region is the union of the polygons, a convex set: their convex hull. The Appendix's
+//! reading, their intersection, is kept for comparison ([`ParallelRows::region_by_intersection`]).
+
+use faer::linalg::solvers::{FullPivLu, Solve};
+use faer::Mat;
+
+use crate::error::PolygonError;
+use crate::hull::convex_hull;
+use crate::parallel::{pivot_ratio, ParallelRows};
+use crate::region::{Bound, HalfPlane, Limit, Region, Source};
+use crate::serial::push_strip;
+
+/// A subset block (the `n x n` part of `Abar` left when column `j` is fixed) is skipped as
+/// singular when the pivot ratio `min |u_kk| / max |u_kk|` of its full-pivoting LU is below
+/// this (a rank-revealing estimate of its reciprocal condition number). A skipped block loses
+/// nothing generically: every boundary point of the region has two saturated limits
+/// (McCarthy and Bobrow) and lies in the polygon of the other one too.
+pub const SUBSET_PIVOT_RATIO: f64 = 1.0e-10;
+
+/// One serial polygon of the subset construction: `P_j,bound` with `Lambda_j` fixed at
+/// `bound`, or (`fixed = None`, when `m = n`) the single serial polygon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubsetPolygon {
+    /// The fixed limit, `None` when `Abar` is square.
+    pub fixed: Option<Limit>,
+    /// Its polygon; edges have `Source::Pair(fixed, other)` (or `Source::Row` when square).
+    pub region: Region,
+}
+
+impl ParallelRows {
+    /// Call `visit(fixed, half_planes)` for every subset polygon whose block is regular, with
+    /// the half-planes of its serial rows (Eq 42).
+    fn for_each_subset(
+        &self,
+        mut visit: impl FnMut(Option<Limit>, &[HalfPlane]),
+    ) -> Result<(), PolygonError> {
+        self.validate()?;
+        self.factor()?;
+        let n = self.equations();
+        let m = self.unknowns();
+        let mut half_planes = Vec::with_capacity(2 * m);
+        let mut rhs = Mat::<f64>::zeros(n, 4);
+        // With m = n there is one subset: nothing fixed.
+        let columns: Vec<Option<usize>> = if m == n {
+            vec![None]
+        } else {
+            (0..m).map(Some).collect()
+        };
+        for column in columns {
+            if !self.solve_block(column, &mut rhs) {
+                continue;
+            }
+            let choices: Vec<(Option<Limit>, f64)> = match column {
+                None => vec![(None, 0.0)],
+                Some(j) => [(Bound::Lower, self.lo[j]), (Bound::Upper, self.hi[j])]
+                    .into_iter()
+                    .filter(|(_, value)| value.is_finite())
+                    .map(|(bound, value)| (Some(Limit { row: j, bound }), value))
+                    .collect(),
+            };
+            for (fixed, value) in choices {
+                half_planes.clear();
+                for l in 0..n {
+                    let i = match column {
+                        Some(j) if l >= j => l + 1,
+                        _ => l,
+                    };
+                    // Lambda_i = cbar a + dbar b + ebar - value (A_a^-1 abar_j)_l (Eq 42).
+                    let row = [rhs[(l, 1)], rhs[(l, 2)], rhs[(l, 0)] - value * rhs[(l, 3)]];
+                    push_strip(&mut half_planes, row, self.lo[i], self.hi[i], |bound| {
+                        let limit = Limit { row: i, bound };
+                        fixed.map_or(Source::Row(limit), |f| Source::pair(f, limit))
+                    });
+                }
+                visit(fixed, &half_planes);
+            }
+        }
+        Ok(())
+    }
+
+    /// Factor the block of `Abar` without column `fixed` and solve it for the right-hand
+    /// sides `[e, c, d, abar_fixed]` (the last one zero when nothing is fixed) into `rhs`.
+    /// `false` when the block is singular ([`SUBSET_PIVOT_RATIO`]).
+    fn solve_block(&self, fixed: Option<usize>, rhs: &mut Mat<f64>) -> bool {
+        let n = self.equations();
+        let skip = |l: usize| match fixed {
+            Some(j) if l >= j => l + 1,
+            _ => l,
+        };
+        let block = Mat::from_fn(n, n, |i, l| self.abar[(i, skip(l))]);
+        let lu = FullPivLu::new(block.as_ref());
+        if pivot_ratio(lu.U(), n) < SUBSET_PIVOT_RATIO {
+            return false;
+        }
+        for i in 0..n {
+            rhs[(i, 0)] = self.e[i];
+            rhs[(i, 1)] = self.c[i];
+            rhs[(i, 2)] = self.d[i];
+            rhs[(i, 3)] = fixed.map_or(0.0, |j| self.abar[(i, j)]);
+        }
+        if n > 0 {
+            lu.solve_in_place(rhs.as_mut());
+        }
+        true
+    }
+
+    /// The serial polygons `P_j,bound` of every regular subset (up to `2 m`; 16 for a biped
+    /// in double support with 6 two-sided torques and 4 one-sided contact conditions).
+    pub fn subset_polygons(&self) -> Result<Vec<SubsetPolygon>, PolygonError> {
+        let mut out = Vec::new();
+        self.for_each_subset(|fixed, half_planes| {
+            out.push(SubsetPolygon {
+                fixed,
+                region: Region::from_half_planes(half_planes),
+            });
+        })?;
+        Ok(out)
+    }
+
+    /// The admissible region by the paper's subsets, corrected (SPEC 6): the convex hull of
+    /// the union of the polygons `P_j,bound`.
+    pub fn region_by_subsets(&self) -> Result<Region, PolygonError> {
+        let polygons: Vec<Region> = self
+            .subset_polygons()?
+            .into_iter()
+            .map(|p| p.region)
+            .filter(|r| !r.is_empty())
+            .collect();
+        Ok(convex_hull(&polygons))
+    }
+
+    /// The Appendix's reading, for comparison only: the intersection of the polygons
+    /// `P_j,bound` ("the interior area of their intersection shows the area of admissible
+    /// sddot, sdot"). It is contained in the true region and in general strictly smaller
+    /// (SPEC 6); do not use it to plan motion.
+    pub fn region_by_intersection(&self) -> Result<Region, PolygonError> {
+        let mut all = Vec::new();
+        self.for_each_subset(|_, half_planes| all.extend_from_slice(half_planes))?;
+        Ok(Region::from_half_planes(&all))
+    }
+}
