@@ -1,6 +1,7 @@
 //! The `stride` command: thin argument parsing and file input/output over the library
 //! crates. No physics lives here.
 
+mod figures;
 mod output;
 mod plot;
 

@@ -5,8 +5,12 @@
 
 pub mod error;
 pub mod inspect;
+pub mod solve;
 pub mod step;
+pub mod trajectory;
 
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
+pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
+pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};

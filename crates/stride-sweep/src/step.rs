@@ -3,7 +3,7 @@
 
 use faer::Mat;
 use stride_dynamics::Robot;
-use stride_gait::projection::{self, ConstraintRows};
+use stride_gait::projection::{self, ConstraintRows, DspRows, SspRows};
 use stride_gait::{Gait, PathPoint, Phase, WalkingPattern};
 use stride_polygon::{Constraints, Method, ParallelRows, Region, SerialRows, Side};
 
@@ -97,20 +97,30 @@ impl Step {
 /// The biped's rows in the generic canonical form of `stride-polygon`.
 pub fn canonical(rows: &ConstraintRows) -> Constraints {
     match rows {
-        ConstraintRows::Ssp(r) => Constraints::Serial(SerialRows {
-            c: r.cbar.to_vec(),
-            d: r.dbar.to_vec(),
-            e: r.ebar.to_vec(),
-            lo: r.lo.to_vec(),
-            hi: r.hi.to_vec(),
-        }),
-        ConstraintRows::Dsp(r) => Constraints::Parallel(ParallelRows {
-            c: r.c.to_vec(),
-            d: r.d.to_vec(),
-            e: r.e.to_vec(),
-            abar: Mat::from_fn(9, 10, |i, j| r.abar[(i, j)]),
-            lo: r.lo.to_vec(),
-            hi: r.hi.to_vec(),
-        }),
+        ConstraintRows::Ssp(r) => Constraints::Serial(serial_rows(r)),
+        ConstraintRows::Dsp(r) => Constraints::Parallel(parallel_rows(r)),
+    }
+}
+
+/// SSP rows (Eq 29) as the serial form (Eq 40).
+pub fn serial_rows(r: &SspRows) -> SerialRows {
+    SerialRows {
+        c: r.cbar.to_vec(),
+        d: r.dbar.to_vec(),
+        e: r.ebar.to_vec(),
+        lo: r.lo.to_vec(),
+        hi: r.hi.to_vec(),
+    }
+}
+
+/// DSP rows (Eq 30) as the parallel form (Eq 41).
+pub fn parallel_rows(r: &DspRows) -> ParallelRows {
+    ParallelRows {
+        c: r.c.to_vec(),
+        d: r.d.to_vec(),
+        e: r.e.to_vec(),
+        abar: Mat::from_fn(9, 10, |i, j| r.abar[(i, j)]),
+        lo: r.lo.to_vec(),
+        hi: r.hi.to_vec(),
     }
 }

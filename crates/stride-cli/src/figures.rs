@@ -1,0 +1,230 @@
+//! The paper's figures (Figs. 9-19) drawn from a solved step or a sweep. Each function
+//! writes `<dir>/<name>.svg` and `.png` and returns the stem written.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use stride_dynamics::kinematics;
+use stride_gait::projection::lambda_names;
+use stride_gait::Phase;
+use stride_sweep::{Step, Trajectory};
+
+use crate::plot::{render, Chart, Series, Style};
+
+/// A figure written to disk: its file stem and caption.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Path without extension (`.svg` and `.png` exist beside it).
+    pub stem: PathBuf,
+    /// One-line caption for the index page.
+    pub caption: String,
+}
+
+fn write(dir: &Path, name: &str, caption: &str, chart: &Chart) -> Result<Figure> {
+    let stem = dir.join(name);
+    render(chart, &stem)?;
+    Ok(Figure {
+        stem,
+        caption: caption.to_string(),
+    })
+}
+
+fn series_t(traj: &Trajectory, f: impl Fn(&stride_sweep::Sample) -> f64) -> Vec<(f64, f64)> {
+    traj.samples.iter().map(|p| (p.t, f(p))).collect()
+}
+
+fn limit_lines(t_end: f64, limit: f64, color: usize) -> [Series; 2] {
+    [
+        Series::new("limit", vec![(0.0, limit), (t_end, limit)], Style::Dashed, color),
+        Series::new("", vec![(0.0, -limit), (t_end, -limit)], Style::Dashed, color),
+    ]
+}
+
+/// Figs. 11-13: stance and swing torques of one joint kind against the limit.
+fn torque_figure(
+    dir: &Path,
+    traj: &Trajectory,
+    step: &Step,
+    joint: &str,
+    stance: usize,
+    swing: usize,
+    limit: f64,
+    fig: u32,
+) -> Result<Figure> {
+    let t_end = traj.samples.last().map_or(1.0, |p| p.t);
+    let mut chart = Chart::new(
+        &format!("Fig. {fig}: {joint} torques"),
+        "time t (s)",
+        &format!("{joint} torque (N m)"),
+    )
+    .with(Series::new(
+        &format!("stance {joint}"),
+        series_t(traj, |p| p.tau[stance]),
+        Style::Bold,
+        0,
+    ))
+    .with(Series::new(
+        &format!("swing {joint}"),
+        series_t(traj, |p| p.tau[swing]),
+        Style::Line,
+        1,
+    ));
+    for l in limit_lines(t_end, limit, 6) {
+        chart = chart.with(l);
+    }
+    chart = chart.with(heel_strike_marker(traj, step, -limit, limit));
+    write(
+        dir,
+        &format!("fig{fig}_{joint}_torques"),
+        &format!("Fig. {fig}: stance and swing {joint} torques against ±{limit} N m"),
+        &chart,
+    )
+}
+
+/// A dashed vertical line at the time of heel strike (`s = s_c`).
+fn heel_strike_marker(traj: &Trajectory, step: &Step, y0: f64, y1: f64) -> Series {
+    let s_c = step.pattern().s_c();
+    let t = traj
+        .samples
+        .iter()
+        .find(|p| p.s >= s_c)
+        .map_or(0.0, |p| p.t);
+    Series::new("heel strike", vec![(t, y0), (t, y1)], Style::Dashed, 7)
+}
+
+/// Figs. 11-18 from the trajectory of a solved step.
+pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Vec<Figure>> {
+    let lim = step.robot().torque_limits;
+    let mut out = vec![
+        torque_figure(dir, traj, step, "ankle", 0, 5, lim.ankle, 11)?,
+        torque_figure(dir, traj, step, "knee", 1, 4, lim.knee, 12)?,
+        torque_figure(dir, traj, step, "hip", 2, 3, lim.hip, 13)?,
+    ];
+    let weight = step.robot().total_mass() * step.robot().gravity;
+    let forces = Chart::new("Fig. 14: normal ground reaction forces", "time t (s)", "normal force (N)")
+        .with(Series::new("stance heel", series_t(traj, |p| p.forces.stance_heel_z), Style::Line, 0))
+        .with(Series::new("stance toe", series_t(traj, |p| p.forces.stance_toe_z), Style::Line, 1))
+        .with(Series::new("swing heel", series_t(traj, |p| p.forces.swing_heel_z), Style::Line, 2))
+        .with(Series::new("total", series_t(traj, |p| p.forces.normal()), Style::Bold, 3))
+        .with(Series::new("weight m g", series_t(traj, |_| weight), Style::Dashed, 6))
+        .with(heel_strike_marker(traj, step, 0.0, weight));
+    out.push(write(dir, "fig14_normal_forces", "Fig. 14: normal forces at heel and toe (must stay >= 0)", &forces)?);
+    let mu = step.pattern().mu();
+    let stance_margin = |p: &stride_sweep::Sample| match p.phase {
+        Phase::Ssp => mu * (p.forces.stance_heel_z + p.forces.stance_toe_z) - p.forces.stance_x.abs(),
+        Phase::Dsp => mu * p.forces.stance_toe_z - p.forces.stance_x.abs(),
+    };
+    let swing_margin = |p: &stride_sweep::Sample| match p.phase {
+        Phase::Ssp => f64::NAN,
+        Phase::Dsp => mu * p.forces.swing_heel_z - p.forces.swing_x.abs(),
+    };
+    let slip = Chart::new("Fig. 15: non-slip margins mu N - |F_x|", "time t (s)", "margin (N)")
+        .with(Series::new("stance foot", series_t(traj, stance_margin), Style::Bold, 0))
+        .with(Series::new("front heel (DSP)", series_t(traj, swing_margin), Style::Line, 1))
+        .with(Series::new("zero", series_t(traj, |_| 0.0), Style::Dashed, 6));
+    out.push(write(dir, "fig15_non_slip", "Fig. 15: friction margins (must stay >= 0)", &slip)?);
+    let robot = step.robot();
+    let support = |p: &stride_sweep::Sample, front: bool| {
+        let pts = kinematics::points(robot, &p.q);
+        match (p.phase, front) {
+            (Phase::Ssp, false) => pts.stance_heel.x,
+            (Phase::Ssp, true) => pts.stance_toe.x,
+            (Phase::Dsp, false) => pts.stance_toe.x,
+            (Phase::Dsp, true) => pts.swing_heel.x,
+        }
+    };
+    let zmp = Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
+        .with(Series::new("ZMP", series_t(traj, |p| p.zmp_x.unwrap_or(f64::NAN)), Style::Bold, 0))
+        .with(Series::new("rear edge of support", series_t(traj, |p| support(p, false)), Style::Dashed, 1))
+        .with(Series::new("front edge of support", series_t(traj, |p| support(p, true)), Style::Dashed, 2));
+    out.push(write(dir, "fig16_zmp", "Fig. 16: ZMP within the support polygon", &zmp)?);
+    out.push(saturation_figure(dir, traj)?);
+    out.push(stick_figure(dir, step, traj)?);
+    Ok(out)
+}
+
+/// Fig. 17: intervals of time in which each constraint is saturated.
+fn saturation_figure(dir: &Path, traj: &Trajectory) -> Result<Figure> {
+    let mut chart = Chart::new(
+        "Fig. 17: saturated constraints (SSP rows 0-9, DSP rows 10-19)",
+        "time t (s)",
+        "constraint (see legend)",
+    );
+    for (phase, offset) in [(Phase::Ssp, 0usize), (Phase::Dsp, 10usize)] {
+        let names = lambda_names(phase);
+        for (j, name) in names.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = traj
+                .samples
+                .iter()
+                .map(|p| {
+                    let on = p.phase == phase && p.saturated.contains(&j);
+                    (p.t, if on { (offset + j) as f64 } else { f64::NAN })
+                })
+                .collect();
+            if pts.iter().any(|p| p.1.is_finite()) {
+                chart = chart.with(Series::new(
+                    &format!("{}: {} {name}", offset + j, phase),
+                    pts,
+                    Style::Bold,
+                    offset + j,
+                ));
+            }
+        }
+    }
+    chart.y_range = Some((-1.0, 20.0));
+    write(dir, "fig17_saturation", "Fig. 17: which constraint is saturated when", &chart)
+}
+
+/// Fig. 18: stick diagram of the step at equal time intervals.
+fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+    let robot = step.robot();
+    let mut chart = Chart::new("Fig. 18: stick diagram of the step", "x (m)", "z (m)");
+    chart.equal_aspect = true;
+    let t_end = traj.samples.last().map_or(0.0, |p| p.t);
+    let frames = 12;
+    for k in 0..=frames {
+        let target = t_end * k as f64 / frames as f64;
+        let Some(p) = traj.samples.iter().min_by(|a, b| {
+            (a.t - target).abs().total_cmp(&(b.t - target).abs())
+        }) else {
+            continue;
+        };
+        let pts = kinematics::points(robot, &p.q);
+        let trunk_top = pts.hip
+            + nalgebra::Vector2::new(p.q[3].sin(), p.q[3].cos()) * robot.links.trunk.length;
+        let chain = [
+            pts.stance_toe, pts.stance_heel, pts.stance_ankle, pts.stance_toe, pts.stance_ankle,
+            pts.stance_knee, pts.hip, trunk_top, pts.hip, pts.swing_knee, pts.swing_ankle,
+            pts.swing_heel, pts.swing_toe, pts.swing_ankle,
+        ];
+        let label = if k == 0 { "posture" } else { "" };
+        chart = chart.with(Series::new(
+            label,
+            chain.iter().map(|v| (v.x, v.y)).collect(),
+            Style::Line,
+            if p.phase == Phase::Ssp { 0 } else { 1 },
+        ));
+    }
+    chart = chart.with(Series::new("ground", vec![(-0.6, 0.0), (0.8, 0.0)], Style::Dashed, 6));
+    write(dir, "fig18_stick_diagram", "Fig. 18: stick diagram (blue: SSP, red: DSP)", &chart)
+}
+
+/// Fig. 19: walking speed against step length from a sweep (`None` speeds are infeasible).
+pub fn speed_figure(dir: &Path, points: &[(f64, Option<f64>)], best: Option<(f64, f64)>) -> Result<Figure> {
+    let ok: Vec<(f64, f64)> = points.iter().filter_map(|&(d, v)| v.map(|v| (d, v))).collect();
+    let mut chart = Chart::new(
+        "Fig. 19: walking speed vs step length",
+        "step length D_s (m)",
+        "speed (km/h)",
+    )
+    .with(Series::new("fastest periodic step", ok.clone(), Style::Line, 0))
+    .with(Series::new("", ok, Style::Points, 0));
+    let bad: Vec<(f64, f64)> = points.iter().filter(|p| p.1.is_none()).map(|p| (p.0, 0.0)).collect();
+    if !bad.is_empty() {
+        chart = chart.with(Series::new("infeasible (plotted at 0)", bad, Style::Points, 1));
+    }
+    if let Some((d, v)) = best {
+        chart = chart.with(Series::new("best (refined)", vec![(d, v)], Style::Points, 2));
+    }
+    write(dir, "speed_vs_step_length", "Fig. 19: speed against step length", &chart)
+}

@@ -1,0 +1,283 @@
+//! One biped step solved: the biped as a [`RegionField`], the NI solver (and, on request,
+//! the reachability solver as a cross-check), the trajectory with its exact check, and the
+//! `summary.json` record of SPEC 9.
+
+use serde::Serialize;
+use stride_gait::projection::lambda_names;
+use stride_gait::Phase;
+use stride_phase::{
+    solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome,
+    PhasePlane, ReachOptions, RegionField, SwitchPoint,
+};
+use stride_polygon::{Bound, Region, Side, Source};
+
+use crate::error::StepError;
+use crate::step::Step;
+use crate::trajectory::{trajectory, ProfilePoint, Trajectory};
+
+/// The biped step seen by the generic solvers: the exact region at any `s`, and the one
+/// breakpoint `s_c` where single support ends.
+#[derive(Debug)]
+pub struct BipedField<'a> {
+    step: &'a Step,
+    breakpoints: [f64; 1],
+}
+
+impl<'a> BipedField<'a> {
+    /// The field of `step`.
+    pub fn new(step: &'a Step) -> BipedField<'a> {
+        BipedField {
+            step,
+            breakpoints: [step.pattern().s_c()],
+        }
+    }
+}
+
+impl RegionField for BipedField<'_> {
+    /// The region of [`Step::region`]. A sample that cannot be evaluated (which a validated
+    /// step never produces inside `[0, 1]`) is reported as an empty region, i.e. not
+    /// walkable there.
+    fn region(&self, s: f64, side: Side) -> Region {
+        self.step.region(s, side).unwrap_or_else(|_| Region::empty())
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.breakpoints
+    }
+}
+
+/// Options of one solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveOptions {
+    /// Options of the NI solver (integration step, boundary conditions, tolerances).
+    pub ni: NiOptions,
+    /// Also run the reachability solver with these options and report its step time.
+    pub cross_check: Option<ReachOptions>,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            ni: NiOptions::default(),
+            cross_check: None,
+        }
+    }
+}
+
+impl SolveOptions {
+    /// Options with `boundary` for both solvers.
+    pub fn with_boundary(mut self, boundary: Boundary) -> SolveOptions {
+        self.ni.boundary = boundary;
+        if let Some(r) = self.cross_check.as_mut() {
+            r.boundary = boundary;
+        }
+        self
+    }
+}
+
+/// Why a step cannot be walked, with the constraints named for people.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InfeasibleSummary {
+    /// Where the admissible band closes.
+    pub s: f64,
+    /// Machine-readable reason (`empty_region`, `disjoint_at_breakpoint`, ...).
+    pub reason: String,
+    /// Constraints bounding the speed from above there.
+    pub upper: Vec<String>,
+    /// Constraints bounding the speed from below there.
+    pub lower: Vec<String>,
+    /// One sentence for people.
+    pub message: String,
+}
+
+/// Largest violations of the exact check (SPEC 10) over the trajectory's samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MaxViolation {
+    /// Relative residual of `M qdd + H = B tau + J^T F`.
+    pub equations_of_motion: f64,
+    /// Largest violation of a torque limit, normal force or friction cone, relative to the
+    /// bound's scale (torque limit, or the robot's weight for forces).
+    pub inequalities: f64,
+}
+
+/// `summary.json` (SPEC 9): results only, no timings, so the same input gives the same bytes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// `"ok"` or `"infeasible"`.
+    pub status: String,
+    /// Step length `D_s`, m.
+    pub step_length_m: f64,
+    /// End of single support.
+    pub s_c: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Boundary condition solved for.
+    pub boundary: Boundary,
+    /// Minimum step time, s.
+    pub step_time_s: Option<f64>,
+    /// Walking speed `D_s / T`, km/h.
+    pub speed_kmh: Option<f64>,
+    /// `sdot(0)` of the optimal step.
+    pub sdot_start: Option<f64>,
+    /// `sdot(1)` of the optimal step.
+    pub sdot_end: Option<f64>,
+    /// Largest admissible `sdot(0)` (switching curve at `s = 0`).
+    pub sdot_i_max: Option<f64>,
+    /// Largest admissible `sdot(1)` (switching curve at `s = 1`).
+    pub sdot_f_max: Option<f64>,
+    /// Critical points of the NFB with their kind.
+    pub critical_points: Vec<CriticalPoint>,
+    /// Where the optimal profile switches between maximum and minimum acceleration.
+    pub switch_points: Vec<SwitchPoint>,
+    /// Number of NFB samples used.
+    pub samples: usize,
+    /// Exact check of the solution (SPEC 10).
+    pub max_violation: Option<MaxViolation>,
+    /// Step time found by the reachability solver, when asked for.
+    pub reachability_step_time_s: Option<f64>,
+    /// Why no step exists, when it does not.
+    pub infeasible: Option<InfeasibleSummary>,
+}
+
+/// A solved step: the phase plane, the trajectory and the summary.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Everything the NI solver found (NFB, critical points, branches, outcome).
+    pub phase_plane: PhasePlane,
+    /// The optimal step sampled along the path (empty when infeasible).
+    pub trajectory: Trajectory,
+    /// The summary record.
+    pub summary: Summary,
+}
+
+/// Human names of the constraints in `sources` at `(s, side)` of `step`.
+pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<String> {
+    let names = lambda_names(step.phase(s, side));
+    let mut out: Vec<String> = Vec::new();
+    for src in sources {
+        let text = match src {
+            Source::NonNegativeSpeed => "sdot^2 >= 0".to_string(),
+            Source::BoundingBox => "unbounded".to_string(),
+            other => other
+                .limits()
+                .iter()
+                .map(|l| {
+                    let side = match l.bound {
+                        Bound::Lower => "lower limit",
+                        Bound::Upper => "upper limit",
+                    };
+                    format!("{} ({side})", names.get(l.row).copied().unwrap_or("?"))
+                })
+                .collect::<Vec<_>>()
+                .join(" + "),
+        };
+        if !out.contains(&text) {
+            out.push(text);
+        }
+    }
+    out
+}
+
+fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
+    let side = if inf.s >= step.pattern().s_c() { Side::After } else { Side::Before };
+    let reason = serde_json::to_value(inf.reason)
+        .ok()
+        .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_string))
+        .unwrap_or_else(|| format!("{:?}", inf.reason));
+    let upper = source_names(step, inf.s, side, &inf.upper);
+    let lower = source_names(step, inf.s, side, &inf.lower);
+    let phase = match step.phase(inf.s, side) {
+        Phase::Ssp => "single support",
+        Phase::Dsp => "double support",
+    };
+    let message = format!(
+        "no step: at s = {:.4} ({phase}) the admissible speeds close ({}); bounded above by {} \
+         and below by {}",
+        inf.s,
+        reason.replace('_', " "),
+        if upper.is_empty() { "nothing".to_string() } else { upper.join(", ") },
+        if lower.is_empty() { "nothing".to_string() } else { lower.join(", ") },
+    );
+    InfeasibleSummary {
+        s: inf.s,
+        reason,
+        upper,
+        lower,
+        message,
+    }
+}
+
+/// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
+/// the summary. Infeasibility is a normal result (status `"infeasible"` with a reason).
+pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
+    let field = BipedField::new(step);
+    let phase_plane = solve(&field, &options.ni).map_err(|e| StepError::Option {
+        option: "solver",
+        reason: e.to_string(),
+    })?;
+    let gait = step.gait();
+    let mut summary = Summary {
+        status: "ok".to_string(),
+        step_length_m: gait.step_length,
+        s_c: gait.s_c,
+        mu: gait.mu,
+        boundary: options.ni.boundary,
+        step_time_s: None,
+        speed_kmh: None,
+        sdot_start: None,
+        sdot_end: None,
+        sdot_i_max: None,
+        sdot_f_max: None,
+        critical_points: phase_plane.critical_points.clone(),
+        switch_points: Vec::new(),
+        samples: phase_plane.nfb.len(),
+        max_violation: None,
+        reachability_step_time_s: None,
+        infeasible: None,
+    };
+    if let Some(reach) = &options.cross_check {
+        if let Ok(Outcome::Feasible(r)) = solve_reachability(&field, reach) {
+            summary.reachability_step_time_s = Some(r.step_time);
+        }
+    }
+    let trajectory = match &phase_plane.outcome {
+        Outcome::Infeasible(inf) => {
+            summary.status = "infeasible".to_string();
+            summary.infeasible = Some(infeasible_summary(step, inf));
+            Trajectory { samples: Vec::new() }
+        }
+        Outcome::Feasible(st) => {
+            summary.step_time_s = Some(st.step_time);
+            summary.speed_kmh = Some(3.6 * gait.step_length / st.step_time);
+            summary.sdot_start = Some(st.sdot_start);
+            summary.sdot_end = Some(st.sdot_end);
+            summary.sdot_i_max = Some(st.sdot_i_max);
+            summary.sdot_f_max = Some(st.sdot_f_max);
+            summary.switch_points = st.switch_points.clone();
+            let s_c = step.pattern().s_c();
+            let mut profile: Vec<ProfilePoint> = Vec::with_capacity(st.samples.len());
+            for p in &st.samples {
+                let side = if p.s < s_c
+                    || (p.s == s_c && profile.last().is_none_or(|q| q.s < s_c))
+                {
+                    Side::Before
+                } else {
+                    Side::After
+                };
+                profile.push(ProfilePoint { s: p.s, side, b: p.b, a: p.a });
+            }
+            let traj = trajectory(step, &profile)?;
+            let (eom, ineq) = traj.max_violation();
+            summary.max_violation = Some(MaxViolation {
+                equations_of_motion: eom,
+                inequalities: ineq,
+            });
+            traj
+        }
+    };
+    Ok(Solution {
+        phase_plane,
+        trajectory,
+        summary,
+    })
+}

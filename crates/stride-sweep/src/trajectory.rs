@@ -1,0 +1,254 @@
+//! The optimal step as a trajectory: from the phase-plane profile `(s, sdot^2, sddot)` to
+//! time, joint motion, torques, contact forces, ZMP and the saturated constraints, with the
+//! exact check of SPEC 10 at every sample.
+
+use nalgebra::SVector;
+use serde::Serialize;
+use stride_dynamics::eom::EquationsOfMotion;
+use stride_dynamics::{actuation, contact, kinematics, zmp, Coords};
+use stride_gait::projection::{lambda_names, ConstraintRows};
+use stride_gait::Phase;
+use stride_polygon::{ParallelRows, Side};
+
+use crate::error::StepError;
+use crate::step::{parallel_rows, Step};
+
+/// Relative distance to a bound within which a constraint counts as saturated
+/// (`|Lambda_j - bound_j| <= SATURATION_TOL (1 + |bound_j| + |Lambda_j|)`, and for the
+/// unbounded-above entries of `E`, relative to the largest normal force scale).
+pub const SATURATION_TOL: f64 = 1.0e-6;
+
+/// One point of the profile the solver returns: `s` (with its side at a breakpoint),
+/// `b = sdot^2` and `a = sddot` there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfilePoint {
+    /// Path parameter.
+    pub s: f64,
+    /// Which one-sided constraints hold (matters at `s_c` only).
+    pub side: Side,
+    /// `sdot^2`.
+    pub b: f64,
+    /// `sddot`.
+    pub a: f64,
+}
+
+/// Contact forces in one layout for both phases (N). SSP: stance heel and toe normal forces
+/// and the stance foot's tangential force; DSP: rear (stance) toe `B` and front (swing)
+/// heel `C`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ContactForces {
+    /// Normal force at the stance heel (0 in DSP).
+    pub stance_heel_z: f64,
+    /// Normal force at the stance toe (`F_B^z`).
+    pub stance_toe_z: f64,
+    /// Tangential force on the stance foot (`F_AB^x` in SSP, `F_B^x` in DSP).
+    pub stance_x: f64,
+    /// Normal force at the swing heel (`F_C^z`, 0 in SSP).
+    pub swing_heel_z: f64,
+    /// Tangential force at the swing heel (`F_C^x`, 0 in SSP).
+    pub swing_x: f64,
+}
+
+impl ContactForces {
+    /// Sum of the normal forces.
+    pub fn normal(&self) -> f64 {
+        self.stance_heel_z + self.stance_toe_z + self.swing_heel_z
+    }
+}
+
+/// The state and the efforts at one sample of the optimal step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time since the start of the step, s.
+    pub t: f64,
+    /// Path parameter.
+    pub s: f64,
+    /// Contact phase.
+    pub phase: Phase,
+    /// `sdot`, 1/s.
+    pub sdot: f64,
+    /// `sddot`, 1/s^2.
+    pub sddot: f64,
+    /// `q`.
+    pub q: Coords,
+    /// `qd = q' sdot`.
+    pub qd: Coords,
+    /// `qdd = q' sddot + q'' sdot^2`.
+    pub qdd: Coords,
+    /// Joint torques (stance ankle, knee, hip; swing hip, knee, ankle), N m.
+    pub tau: [f64; 6],
+    /// Contact forces, N.
+    pub forces: ContactForces,
+    /// `Lambda = [tau; E]`.
+    pub lambda: [f64; 10],
+    /// ZMP x-coordinate, m (`None` if the normal forces vanish).
+    pub zmp_x: Option<f64>,
+    /// Indices into `Lambda` of the saturated constraints.
+    pub saturated: Vec<usize>,
+    /// Relative residual of the equations of motion, `|M qdd + H - B tau - J^T F| / scale`.
+    pub eom_residual: f64,
+    /// Largest violation of a bound of `Lambda`, relative to the bound's scale.
+    pub bound_violation: f64,
+}
+
+/// The optimal step sampled along the path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Samples in path order.
+    pub samples: Vec<Sample>,
+}
+
+impl Trajectory {
+    /// Largest relative equations-of-motion residual and bound violation over the samples.
+    pub fn max_violation(&self) -> (f64, f64) {
+        self.samples.iter().fold((0.0_f64, 0.0_f64), |(r, v), p| {
+            (r.max(p.eom_residual), v.max(p.bound_violation))
+        })
+    }
+
+    /// Names of the saturated constraints at sample `k` ("stance knee torque", ...).
+    pub fn saturated_names(&self, k: usize) -> Vec<&'static str> {
+        let p = &self.samples[k];
+        let names = lambda_names(p.phase);
+        p.saturated.iter().map(|&j| names[j]).collect()
+    }
+}
+
+/// Time along the profile: `t_{k+1} = t_k + 2 (s_{k+1} - s_k) / (sdot_k + sdot_{k+1})`, exact
+/// for constant `sddot` on each interval (then `sdot` is linear in `t`).
+pub fn times(profile: &[ProfilePoint]) -> Vec<f64> {
+    let mut t = Vec::with_capacity(profile.len());
+    let mut now = 0.0;
+    for (k, p) in profile.iter().enumerate() {
+        if k > 0 {
+            let prev = &profile[k - 1];
+            let v = prev.b.max(0.0).sqrt() + p.b.max(0.0).sqrt();
+            if v > 0.0 {
+                now += 2.0 * (p.s - prev.s) / v;
+            }
+        }
+        t.push(now);
+    }
+    t
+}
+
+/// The weights of the DSP force-distribution rule: `Lambda` in its one-dimensional family
+/// minimising `|tau|^2` (the internal squeeze of the closed chain costs no weight itself),
+/// within the admissible interval.
+pub const DSP_WEIGHTS: [f64; 10] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+
+/// Recover torques, forces, ZMP and the exact check at each profile point of `step`.
+pub fn trajectory(step: &Step, profile: &[ProfilePoint]) -> Result<Trajectory, StepError> {
+    let t = times(profile);
+    let mut samples = Vec::with_capacity(profile.len());
+    for (p, &time) in profile.iter().zip(&t) {
+        samples.push(sample(step, p, time)?);
+    }
+    Ok(Trajectory { samples })
+}
+
+fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
+    let robot = step.robot();
+    let (point, rows) = step.rows(p.s, p.side)?;
+    let b = p.b.max(0.0);
+    let sdot = b.sqrt();
+    let qd = point.dq * sdot;
+    let qdd = point.dq * p.a + point.ddq * b;
+    let (lambda, tau, forces, f_vec): ([f64; 10], SVector<f64, 6>, ContactForces, Vec<f64>) =
+        match &rows {
+            ConstraintRows::Ssp(r) => {
+                let (tau, f) = r.actuation(p.a, b);
+                let forces = ContactForces {
+                    stance_heel_z: f[0],
+                    stance_toe_z: f[1],
+                    stance_x: f[2],
+                    ..ContactForces::default()
+                };
+                (r.lambda(p.a, b), tau, forces, f.iter().copied().collect())
+            }
+            ConstraintRows::Dsp(r) => {
+                let lambda = choose(&parallel_rows(r), p.a, b)?;
+                let (tau, f) = r.actuation(&lambda);
+                let forces = ContactForces {
+                    stance_toe_z: f[1],
+                    stance_x: f[0],
+                    swing_heel_z: f[3],
+                    swing_x: f[2],
+                    ..ContactForces::default()
+                };
+                (lambda, tau, forces, f.iter().copied().collect())
+            }
+        };
+    // Exact check (SPEC 10): M qdd + H = B tau + J^T F with the recovered efforts.
+    let eom = EquationsOfMotion::new(robot, &point.q, &qd);
+    let lhs = eom.mass_matrix * qdd + eom.bias();
+    let bt = actuation::actuation_matrix() * tau;
+    let jtf: Coords = match point.phase {
+        Phase::Ssp => {
+            contact::jacobian_ssp(robot, &point.q).transpose()
+                * SVector::<f64, 3>::from_column_slice(&f_vec)
+        }
+        Phase::Dsp => {
+            contact::jacobian_dsp(robot, &point.q).transpose()
+                * SVector::<f64, 4>::from_column_slice(&f_vec)
+        }
+    };
+    let scale = 1.0 + eom.gravity.norm() + lhs.norm();
+    let eom_residual = (lhs - bt - jtf).norm() / scale;
+    let (lo, hi) = rows.bounds();
+    let weight = robot.total_mass() * robot.gravity;
+    let mut bound_violation = 0.0_f64;
+    let mut saturated = Vec::new();
+    for j in 0..10 {
+        let l = lambda[j];
+        let bound_scale = if hi[j].is_finite() { hi[j].abs().max(lo[j].abs()) } else { weight };
+        let viol = ((lo[j] - l).max(l - hi[j])).max(0.0) / bound_scale;
+        bound_violation = bound_violation.max(viol);
+        let near = |bound: f64| (l - bound).abs() <= SATURATION_TOL * bound_scale;
+        if near(lo[j]) || (hi[j].is_finite() && near(hi[j])) {
+            saturated.push(j);
+        }
+    }
+    let pts = kinematics::points(robot, &point.q);
+    let zmp_x = match point.phase {
+        Phase::Ssp => zmp::zmp_x(
+            [pts.stance_heel.x, pts.stance_toe.x],
+            [forces.stance_heel_z, forces.stance_toe_z],
+        ),
+        Phase::Dsp => zmp::zmp_x(
+            [pts.stance_toe.x, pts.swing_heel.x],
+            [forces.stance_toe_z, forces.swing_heel_z],
+        ),
+    };
+    Ok(Sample {
+        t,
+        s: p.s,
+        phase: point.phase,
+        sdot,
+        sddot: p.a,
+        q: point.q,
+        qd,
+        qdd,
+        tau: std::array::from_fn(|i| tau[i]),
+        forces,
+        lambda,
+        zmp_x,
+        saturated,
+        eom_residual,
+        bound_violation,
+    })
+}
+
+/// `Lambda` in the DSP family at `(a, b)` by the [`DSP_WEIGHTS`] rule; a point outside the
+/// region (beyond round-off) takes the nearest admissible `t` of the relaxed interval, and
+/// the bound violation then shows in the check.
+fn choose(rows: &ParallelRows, a: f64, b: f64) -> Result<[f64; 10], StepError> {
+    let elim = rows.elimination()?;
+    let lambda = match elim.choose_lambda(a, b, &DSP_WEIGHTS)? {
+        Some(l) => l,
+        None => elim.particular(a, b),
+    };
+    let mut out = [0.0; 10];
+    out.iter_mut().zip(&lambda).for_each(|(o, l)| *o = *l);
+    Ok(out)
+}
