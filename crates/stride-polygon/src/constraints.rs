@@ -82,3 +82,9 @@ impl IntoRegion for ParallelRows {
         Constraints::Parallel(self).region(method)
     }
 }
+
+impl IntoRegion for &Constraints {
+    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
+        self.region(method)
+    }
+}

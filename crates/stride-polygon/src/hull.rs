@@ -1,13 +1,13 @@
 //! Convex hull of a union of convex polygons (the subset construction, SPEC 6), with the
 //! source of every hull edge taken from the polygon edge it lies on.
 
-use crate::region::{Region, Source, Vertex, CLIP_TOL};
+use crate::region::{Region, Source, Vertex};
 
 /// The convex hull of the union of `polygons` as a [`Region`] (Andrew's monotone chain on all
 /// their vertices).
 ///
-/// Hull vertices closer than [`CLIP_TOL`] (relative) are merged, and collinear points are
-/// dropped. Each hull edge `u -> v` is given the source of the polygon edge, among all edges
+/// Vertices closer than [`HULL_MERGE`] (relative) are merged first, and nearly collinear
+/// points are dropped. Each hull edge `u -> v` is given the source of the polygon edge, among all edges
 /// of all polygons pointing the same way, that passes closest to both `u` and `v`: on the
 /// true region every edge is an edge of some polygon (two limits saturated), so this recovers
 /// it exactly up to round-off.
@@ -20,23 +20,28 @@ pub(crate) fn convex_hull(polygons: &[Region]) -> Region {
         return Region::empty();
     }
     pts.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1)));
-    pts.dedup();
-    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(pts.len() + 1);
-    half_chain(&mut hull, pts.iter());
-    half_chain(&mut hull, pts.iter().rev());
-    if hull.is_empty() {
-        // A single distinct point.
-        hull.push(pts[0]);
-    }
-    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(hull.len());
-    for p in hull {
-        if merged.last().is_none_or(|&q| !close(p, q)) {
-            merged.push(p);
+    // Merge copies of one vertex before the chain: a pair of near-duplicates has a noise
+    // direction that can make the chain keep a point that is not on the hull. Copies are
+    // close in `a`, so only the kept points within the tolerance in `a` are compared.
+    let mut unique: Vec<(f64, f64)> = Vec::with_capacity(pts.len());
+    for &p in &pts {
+        let duplicate = unique
+            .iter()
+            .rev()
+            .take_while(|q| p.0 - q.0 <= HULL_MERGE * (1.0 + p.0.abs() + p.1.abs() + q.1.abs()))
+            .any(|&q| close(p, q));
+        if !duplicate {
+            unique.push(p);
         }
     }
-    while merged.len() >= 2 && close(merged[0], merged[merged.len() - 1]) {
-        merged.pop();
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(unique.len() + 1);
+    half_chain(&mut hull, unique.iter());
+    half_chain(&mut hull, unique.iter().rev());
+    if hull.is_empty() {
+        // A single distinct point.
+        hull.push(unique[0]);
     }
+    let merged = hull;
     let k = merged.len();
     let sources: Vec<Source> = (0..k)
         .map(|i| edge_source(polygons, merged[i], merged[(i + 1) % k]))
@@ -58,10 +63,16 @@ fn half_chain<'a>(hull: &mut Vec<(f64, f64)>, pts: impl Iterator<Item = &'a (f64
     let cross = |o: (f64, f64), p: (f64, f64), q: (f64, f64)| {
         (p.0 - o.0) * (q.1 - o.1) - (p.1 - o.1) * (q.0 - o.0)
     };
+    // A turn counts as left only if its sine exceeds COLLINEAR: nearly collinear points are
+    // dropped rather than kept on round-off noise.
+    let left = |o: (f64, f64), p: (f64, f64), q: (f64, f64)| {
+        let c = cross(o, p, q);
+        let norm2 = |v: (f64, f64)| (v.0 - o.0).powi(2) + (v.1 - o.1).powi(2);
+        c > 0.0 && c * c > COLLINEAR * COLLINEAR * norm2(p) * norm2(q)
+    };
     let start = hull.len();
     for &p in pts {
-        while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-        {
+        while hull.len() >= start + 2 && !left(hull[hull.len() - 2], hull[hull.len() - 1], p) {
             hull.pop();
         }
         hull.push(p);
@@ -69,9 +80,19 @@ fn half_chain<'a>(hull: &mut Vec<(f64, f64)>, pts: impl Iterator<Item = &'a (f64
     hull.pop();
 }
 
+/// Three hull points whose turn has a sine below this are treated as collinear.
+const COLLINEAR: f64 = 1.0e-12;
+
+/// Hull vertices closer than this (relative to `1 + |a| + |b|`) are one vertex. The same
+/// vertex of the region is computed independently in several subset polygons (each from its
+/// own block solve), so the copies differ by round-off amplified by the conditioning of the
+/// blocks and of the vertex; without merging they would leave tiny hull edges with
+/// ambiguous sources.
+pub const HULL_MERGE: f64 = 1.0e-9;
+
 fn close(p: (f64, f64), q: (f64, f64)) -> bool {
     let scale = 1.0 + p.0.abs().max(q.0.abs()) + p.1.abs().max(q.1.abs());
-    (p.0 - q.0).abs() <= CLIP_TOL * scale && (p.1 - q.1).abs() <= CLIP_TOL * scale
+    (p.0 - q.0).abs() <= HULL_MERGE * scale && (p.1 - q.1).abs() <= HULL_MERGE * scale
 }
 
 /// Polygon edges within this distance (relative to `1 + |u| + |v|`) of both ends of a hull

@@ -13,7 +13,8 @@
 //!
 //! Tolerances (all relative): [`CLIP_TOL`] (vertex on a line), [`DEGENERATE_NORMAL`]
 //! (row without `(a, b)` dependence), [`RANK_PIVOT_RATIO`] (rank of `Abar`),
-//! [`SUBSET_PIVOT_RATIO`] (singular subset block), [`NULL_TINY`] (null-vector component
+//! [`SUBSET_PIVOT_RATIO`] (singular subset block), [`HULL_MERGE`] (same vertex from two
+//! subset polygons), [`NULL_TINY`] (null-vector component
 //! treated as zero), [`FEASIBILITY_TOL`] (choice of `Lambda` on the boundary). See
 //! `docs/algorithm.md`, "The admissible region".
 
@@ -31,6 +32,7 @@ pub mod subsets;
 pub use constraints::{Constraints, IntoRegion, Method};
 pub use elimination::{Elimination, FEASIBILITY_TOL, NULL_TINY};
 pub use error::PolygonError;
+pub use hull::HULL_MERGE;
 pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};
 pub use parallel::{ParallelRows, RANK_PIVOT_RATIO};
 pub use region::{

@@ -151,26 +151,15 @@ impl Region {
     /// normal is degenerate ([`DEGENERATE_NORMAL`]) are dropped when `gamma >= 0` and make the
     /// region empty otherwise.
     pub fn from_half_planes(half_planes: &[HalfPlane]) -> Region {
-        let bx = Source::BoundingBox;
-        let speed = Source::NonNegativeSpeed;
-        let corner = |a, b, incoming, outgoing, line| Corner {
-            v: Vertex {
-                a,
-                b,
-                incoming,
-                outgoing,
-            },
-            line,
-        };
         // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
         let mut poly = vec![
-            corner(-A_BOX, 0.0, bx, speed, [0.0, -1.0, 0.0]),
-            corner(A_BOX, 0.0, speed, bx, [1.0, 0.0, A_BOX]),
-            corner(A_BOX, B_BOX, bx, bx, [0.0, 1.0, B_BOX]),
-            corner(-A_BOX, B_BOX, bx, bx, [-1.0, 0.0, A_BOX]),
+            Corner::new(-A_BOX, 0.0, [0.0, -1.0, 0.0], EDGE_SPEED),
+            Corner::new(A_BOX, 0.0, [1.0, 0.0, A_BOX], EDGE_BOX),
+            Corner::new(A_BOX, B_BOX, [0.0, 1.0, B_BOX], EDGE_BOX),
+            Corner::new(-A_BOX, B_BOX, [-1.0, 0.0, A_BOX], EDGE_BOX),
         ];
         let mut next = Vec::with_capacity(16);
-        for hp in half_planes {
+        for (index, hp) in half_planes.iter().enumerate() {
             let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
             if !(norm > DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())) {
                 if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
@@ -178,29 +167,34 @@ impl Region {
                 }
                 continue;
             }
-            let h = HalfPlane {
-                alpha: hp.alpha / norm,
-                beta: hp.beta / norm,
-                gamma: hp.gamma / norm,
-                source: hp.source,
-            };
             // Redundant half-planes (the common case once the polygon is small) cost one
-            // residual per vertex and no copy.
-            if poly
-                .iter()
-                .all(|c| h.residual(c.v.a, c.v.b) <= vertex_tol(&c.v))
-            {
+            // residual per vertex, tested before normalising, and no copy.
+            if poly.iter().all(|c| hp.residual(c.a, c.b) <= c.tol * norm) {
                 continue;
             }
-            clip(&poly, &h, &mut next);
+            let inv = 1.0 / norm;
+            let line = [hp.alpha * inv, hp.beta * inv, hp.gamma * inv];
+            clip(&poly, line, index, &mut next);
             std::mem::swap(&mut poly, &mut next);
             if poly.is_empty() {
                 return Region::empty();
             }
         }
-        Region {
-            vertices: poly.into_iter().map(|c| c.v).collect(),
-        }
+        let source = |edge: usize| match edge {
+            EDGE_SPEED => Source::NonNegativeSpeed,
+            EDGE_BOX => Source::BoundingBox,
+            i => half_planes[i].source,
+        };
+        let k = poly.len();
+        let vertices = (0..k)
+            .map(|i| Vertex {
+                a: poly[i].a,
+                b: poly[i].b,
+                incoming: source(poly[(i + k - 1) % k].edge),
+                outgoing: source(poly[i].edge),
+            })
+            .collect();
+        Region { vertices }
     }
 
     /// Whether no `(a, b)` is admissible.
@@ -372,88 +366,84 @@ impl Region {
     }
 }
 
-/// A vertex together with the line `alpha a + beta b = gamma` of its outgoing edge, so that new
-/// vertices are computed as exact line intersections rather than by interpolation along the
-/// (possibly huge) bounding-box edges.
+/// Edge label of the `b >= 0` edge in [`Corner::edge`] (half-plane `i` is labelled `i`).
+const EDGE_SPEED: usize = usize::MAX;
+/// Edge label of a bounding-box edge.
+const EDGE_BOX: usize = usize::MAX - 1;
+
+/// A vertex of the polygon being clipped, with the line `alpha a + beta b = gamma` of its
+/// outgoing edge (so that new vertices are exact line intersections rather than
+/// interpolations along the huge bounding-box edges) and that edge's label (the index of its
+/// half-plane, [`EDGE_SPEED`] or [`EDGE_BOX`]); sources are attached at the end. The incoming
+/// edge of a vertex is the outgoing edge of the previous one.
 #[derive(Debug, Clone, Copy)]
 struct Corner {
-    v: Vertex,
+    a: f64,
+    b: f64,
+    /// Clipping tolerance at this vertex: residuals up to this count as on a line.
+    tol: f64,
     line: [f64; 3],
+    edge: usize,
 }
 
-/// Clipping tolerance at a vertex: residuals up to this count as on the line.
-fn vertex_tol(v: &Vertex) -> f64 {
-    CLIP_TOL * (1.0 + v.a.abs() + v.b.abs())
+impl Corner {
+    fn new(a: f64, b: f64, line: [f64; 3], edge: usize) -> Corner {
+        Corner {
+            a,
+            b,
+            tol: CLIP_TOL * (1.0 + a.abs() + b.abs()),
+            line,
+            edge,
+        }
+    }
 }
 
-/// Clip the convex polygon `poly` by the (normalised) half-plane `h` into `out`.
-fn clip(poly: &[Corner], h: &HalfPlane, out: &mut Vec<Corner>) {
+/// Clip the convex polygon `poly` by the half-plane `line` (normalised, label `edge`) into
+/// `out`.
+fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
     out.clear();
     let n = poly.len();
-    let h_line = [h.alpha, h.beta, h.gamma];
+    let residual = |c: &Corner| line[0] * c.a + line[1] * c.b - line[2];
     for i in 0..n {
-        let p = poly[i];
-        let q = poly[(i + 1) % n];
-        let rp = h.residual(p.v.a, p.v.b);
-        let rq = h.residual(q.v.a, q.v.b);
-        let p_in = rp <= vertex_tol(&p.v);
-        let q_in = rq <= vertex_tol(&q.v);
+        let p = &poly[i];
+        let q = &poly[(i + 1) % n];
+        let rp = residual(p);
+        let rq = residual(q);
+        let p_in = rp <= p.tol;
+        let q_in = rq <= q.tol;
         if p_in {
-            push(out, p);
+            push(out, *p);
         }
         if p_in != q_in {
-            let (a, b) = crossing(&p, &q, rp, rq, &h_line);
+            let (a, b) = crossing(p, q, rp, rq, &line);
+            // Leaving (p in): the clipping line leaves the new vertex. Entering: the edge
+            // p -> q leaves it, and the clipping line arrives (it is the previous outgoing).
             let c = if p_in {
-                // Leaving: the edge p->q arrives, the clipping line leaves.
-                Corner {
-                    v: Vertex {
-                        a,
-                        b,
-                        incoming: p.v.outgoing,
-                        outgoing: h.source,
-                    },
-                    line: h_line,
-                }
+                Corner::new(a, b, line, edge)
             } else {
-                // Entering: the clipping line arrives, the edge p->q leaves.
-                Corner {
-                    v: Vertex {
-                        a,
-                        b,
-                        incoming: h.source,
-                        outgoing: p.v.outgoing,
-                    },
-                    line: p.line,
-                }
+                Corner::new(a, b, p.line, p.edge)
             };
             push(out, c);
         }
     }
-    if out.len() >= 2 {
-        let first = out[0];
-        let last = out[out.len() - 1];
-        if same_point(&first.v, &last.v) {
-            out.pop();
-            out[0].v.incoming = last.v.incoming;
-        }
-    }
-    let m = out.len();
-    for i in 0..m {
-        out[i].v.incoming = out[(i + m - 1) % m].v.outgoing;
+    // The last vertex may coincide with the first: keep the first (its outgoing edge is
+    // the one of positive length).
+    if out.len() >= 2 && same_point(&out[0], &out[out.len() - 1]) {
+        out.pop();
     }
 }
 
-/// Where the clipping line `h_line` crosses the edge `p -> q` (residuals `rp`, `rq` of
-/// opposite status). The intersection of the two lines is exact to round-off even on the huge
+/// Where the clipping line crosses the edge `p -> q` (residuals `rp`, `rq` of opposite
+/// status). The intersection of the two lines is exact to round-off even on the huge
 /// bounding-box edges, but it is ill-conditioned along the lines when they are nearly
 /// parallel; a point off the segment is then replaced by interpolation along the segment,
 /// which always stays on it (so the polygon stays convex).
-fn crossing(p: &Corner, q: &Corner, rp: f64, rq: f64, h_line: &[f64; 3]) -> (f64, f64) {
-    let (ea, eb) = (q.v.a - p.v.a, q.v.b - p.v.b);
+fn crossing(p: &Corner, q: &Corner, rp: f64, rq: f64, line: &[f64; 3]) -> (f64, f64) {
+    let (ea, eb) = (q.a - p.a, q.b - p.b);
     let len2 = ea * ea + eb * eb;
-    if let Some((a, b)) = intersect(&p.line, h_line) {
+    if let Some((a, b)) = intersect(&p.line, line) {
         let t = if len2 > 0.0 {
-            ((a - p.v.a) * ea + (b - p.v.b) * eb) / len2
+            ((a - p.a) * ea + (b - p.b) * eb) / len2
         } else {
             0.0
         };
@@ -467,14 +457,17 @@ fn crossing(p: &Corner, q: &Corner, rp: f64, rq: f64, h_line: &[f64; 3]) -> (f64
     } else {
         (rp / (rp - rq)).clamp(0.0, 1.0)
     };
-    (p.v.a + t * ea, p.v.b + t * eb)
+    (p.a + t * ea, p.b + t * eb)
 }
 
-/// Intersection of two lines `alpha a + beta b = gamma` (Cramer's rule), `None` if they are
-/// (nearly) parallel.
+/// Lines whose unit normals have a cross product below this are treated as parallel.
+const PARALLEL_DET: f64 = 1.0e-13;
+
+/// Intersection of two lines `alpha a + beta b = gamma` with unit normals (Cramer's rule),
+/// `None` if they are (nearly) parallel ([`PARALLEL_DET`]).
 fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
     let det = l1[0] * l2[1] - l1[1] * l2[0];
-    if det.abs() <= 1.0e-13 {
+    if det.abs() <= PARALLEL_DET {
         return None;
     }
     let a = (l1[2] * l2[1] - l1[1] * l2[2]) / det;
@@ -482,19 +475,20 @@ fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
     Some((a, b))
 }
 
-/// Append `c`, merging it with the previous vertex when they coincide.
+/// Append `c`, merging it with the previous vertex when they coincide (the merged vertex
+/// keeps the later outgoing edge).
 fn push(out: &mut Vec<Corner>, c: Corner) {
     if let Some(last) = out.last_mut() {
-        if same_point(&last.v, &c.v) {
-            last.v.outgoing = c.v.outgoing;
+        if same_point(last, &c) {
             last.line = c.line;
+            last.edge = c.edge;
             return;
         }
     }
     out.push(c);
 }
 
-fn same_point(p: &Vertex, q: &Vertex) -> bool {
+fn same_point(p: &Corner, q: &Corner) -> bool {
     let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
     (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
 }
