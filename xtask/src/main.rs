@@ -74,8 +74,16 @@ fn sweep(args: &[String]) -> Result<()> {
 fn figures(args: &[String]) -> Result<()> {
     let bin = stride_binary()?;
     let examples = [
-        ("example1", "data/robots/table2.json", "data/gaits/example1.json"),
-        ("example2", "data/robots/table3.json", "data/gaits/example2.json"),
+        (
+            "example1",
+            "data/robots/table2.json",
+            "data/gaits/example1.json",
+        ),
+        (
+            "example2",
+            "data/robots/table3.json",
+            "data/gaits/example2.json",
+        ),
     ];
     for (name, robot, gait) in examples {
         let mut cmd = Command::new(&bin);
@@ -93,9 +101,14 @@ fn figures(args: &[String]) -> Result<()> {
     }
     sweep(&[])?;
     let mut index = Command::new(&bin);
-    index
-        .current_dir(root())
-        .args(["index", "--out", "results/index.html", "results/example1", "results/example2", "results/sweep"]);
+    index.current_dir(root()).args([
+        "index",
+        "--out",
+        "results/index.html",
+        "results/example1",
+        "results/example2",
+        "results/sweep",
+    ]);
     run(index)
 }
 

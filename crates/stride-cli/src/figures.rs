@@ -35,8 +35,18 @@ fn series_t(traj: &Trajectory, f: impl Fn(&stride_sweep::Sample) -> f64) -> Vec<
 
 fn limit_lines(t_end: f64, limit: f64, color: usize) -> [Series; 2] {
     [
-        Series::new("limit", vec![(0.0, limit), (t_end, limit)], Style::Dashed, color),
-        Series::new("", vec![(0.0, -limit), (t_end, -limit)], Style::Dashed, color),
+        Series::new(
+            "limit",
+            vec![(0.0, limit), (t_end, limit)],
+            Style::Dashed,
+            color,
+        ),
+        Series::new(
+            "",
+            vec![(0.0, -limit), (t_end, -limit)],
+            Style::Dashed,
+            color,
+        ),
     ]
 }
 
@@ -101,28 +111,88 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         torque_figure(dir, traj, step, "hip", 2, 3, lim.hip, 13)?,
     ];
     let weight = step.robot().total_mass() * step.robot().gravity;
-    let forces = Chart::new("Fig. 14: normal ground reaction forces", "time t (s)", "normal force (N)")
-        .with(Series::new("stance heel", series_t(traj, |p| p.forces.stance_heel_z), Style::Line, 0))
-        .with(Series::new("stance toe", series_t(traj, |p| p.forces.stance_toe_z), Style::Line, 1))
-        .with(Series::new("swing heel", series_t(traj, |p| p.forces.swing_heel_z), Style::Line, 2))
-        .with(Series::new("total", series_t(traj, |p| p.forces.normal()), Style::Bold, 3))
-        .with(Series::new("weight m g", series_t(traj, |_| weight), Style::Dashed, 6))
-        .with(heel_strike_marker(traj, step, 0.0, weight));
-    out.push(write(dir, "fig14_normal_forces", "Fig. 14: normal forces at heel and toe (must stay >= 0)", &forces)?);
+    let forces = Chart::new(
+        "Fig. 14: normal ground reaction forces",
+        "time t (s)",
+        "normal force (N)",
+    )
+    .with(Series::new(
+        "stance heel",
+        series_t(traj, |p| p.forces.stance_heel_z),
+        Style::Line,
+        0,
+    ))
+    .with(Series::new(
+        "stance toe",
+        series_t(traj, |p| p.forces.stance_toe_z),
+        Style::Line,
+        1,
+    ))
+    .with(Series::new(
+        "swing heel",
+        series_t(traj, |p| p.forces.swing_heel_z),
+        Style::Line,
+        2,
+    ))
+    .with(Series::new(
+        "total",
+        series_t(traj, |p| p.forces.normal()),
+        Style::Bold,
+        3,
+    ))
+    .with(Series::new(
+        "weight m g",
+        series_t(traj, |_| weight),
+        Style::Dashed,
+        6,
+    ))
+    .with(heel_strike_marker(traj, step, 0.0, weight));
+    out.push(write(
+        dir,
+        "fig14_normal_forces",
+        "Fig. 14: normal forces at heel and toe (must stay >= 0)",
+        &forces,
+    )?);
     let mu = step.pattern().mu();
     let stance_margin = |p: &stride_sweep::Sample| match p.phase {
-        Phase::Ssp => mu * (p.forces.stance_heel_z + p.forces.stance_toe_z) - p.forces.stance_x.abs(),
+        Phase::Ssp => {
+            mu * (p.forces.stance_heel_z + p.forces.stance_toe_z) - p.forces.stance_x.abs()
+        }
         Phase::Dsp => mu * p.forces.stance_toe_z - p.forces.stance_x.abs(),
     };
     let swing_margin = |p: &stride_sweep::Sample| match p.phase {
         Phase::Ssp => f64::NAN,
         Phase::Dsp => mu * p.forces.swing_heel_z - p.forces.swing_x.abs(),
     };
-    let slip = Chart::new("Fig. 15: non-slip margins mu N - |F_x|", "time t (s)", "margin (N)")
-        .with(Series::new("stance foot", series_t(traj, stance_margin), Style::Bold, 0))
-        .with(Series::new("front heel (DSP)", series_t(traj, swing_margin), Style::Line, 1))
-        .with(Series::new("zero", series_t(traj, |_| 0.0), Style::Dashed, 6));
-    out.push(write(dir, "fig15_non_slip", "Fig. 15: friction margins (must stay >= 0)", &slip)?);
+    let slip = Chart::new(
+        "Fig. 15: non-slip margins mu N - |F_x|",
+        "time t (s)",
+        "margin (N)",
+    )
+    .with(Series::new(
+        "stance foot",
+        series_t(traj, stance_margin),
+        Style::Bold,
+        0,
+    ))
+    .with(Series::new(
+        "front heel (DSP)",
+        series_t(traj, swing_margin),
+        Style::Line,
+        1,
+    ))
+    .with(Series::new(
+        "zero",
+        series_t(traj, |_| 0.0),
+        Style::Dashed,
+        6,
+    ));
+    out.push(write(
+        dir,
+        "fig15_non_slip",
+        "Fig. 15: friction margins (must stay >= 0)",
+        &slip,
+    )?);
     let robot = step.robot();
     let support = |p: &stride_sweep::Sample, front: bool| {
         let pts = kinematics::points(robot, &p.q);
@@ -134,10 +204,30 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         }
     };
     let zmp = Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
-        .with(Series::new("ZMP", series_t(traj, |p| p.zmp_x.unwrap_or(f64::NAN)), Style::Bold, 0))
-        .with(Series::new("rear edge of support", series_t(traj, |p| support(p, false)), Style::Dashed, 1))
-        .with(Series::new("front edge of support", series_t(traj, |p| support(p, true)), Style::Dashed, 2));
-    out.push(write(dir, "fig16_zmp", "Fig. 16: ZMP within the support polygon", &zmp)?);
+        .with(Series::new(
+            "ZMP",
+            series_t(traj, |p| p.zmp_x.unwrap_or(f64::NAN)),
+            Style::Bold,
+            0,
+        ))
+        .with(Series::new(
+            "rear edge of support",
+            series_t(traj, |p| support(p, false)),
+            Style::Dashed,
+            1,
+        ))
+        .with(Series::new(
+            "front edge of support",
+            series_t(traj, |p| support(p, true)),
+            Style::Dashed,
+            2,
+        ));
+    out.push(write(
+        dir,
+        "fig16_zmp",
+        "Fig. 16: ZMP within the support polygon",
+        &zmp,
+    )?);
     out.push(saturation_figure(dir, traj)?);
     out.push(stick_figure(dir, step, traj)?);
     Ok(out)
@@ -172,7 +262,12 @@ fn saturation_figure(dir: &Path, traj: &Trajectory) -> Result<Figure> {
         }
     }
     chart.y_range = Some((-1.0, 20.0));
-    write(dir, "fig17_saturation", "Fig. 17: which constraint is saturated when", &chart)
+    write(
+        dir,
+        "fig17_saturation",
+        "Fig. 17: which constraint is saturated when",
+        &chart,
+    )
 }
 
 /// Fig. 18: stick diagram of the step at equal time intervals.
@@ -184,18 +279,31 @@ fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let frames = 12;
     for k in 0..=frames {
         let target = t_end * k as f64 / frames as f64;
-        let Some(p) = traj.samples.iter().min_by(|a, b| {
-            (a.t - target).abs().total_cmp(&(b.t - target).abs())
-        }) else {
+        let Some(p) = traj
+            .samples
+            .iter()
+            .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
+        else {
             continue;
         };
         let pts = kinematics::points(robot, &p.q);
-        let trunk_top = pts.hip
-            + nalgebra::Vector2::new(p.q[3].sin(), p.q[3].cos()) * robot.links.trunk.length;
+        let trunk_top =
+            pts.hip + nalgebra::Vector2::new(p.q[3].sin(), p.q[3].cos()) * robot.links.trunk.length;
         let chain = [
-            pts.stance_toe, pts.stance_heel, pts.stance_ankle, pts.stance_toe, pts.stance_ankle,
-            pts.stance_knee, pts.hip, trunk_top, pts.hip, pts.swing_knee, pts.swing_ankle,
-            pts.swing_heel, pts.swing_toe, pts.swing_ankle,
+            pts.stance_toe,
+            pts.stance_heel,
+            pts.stance_ankle,
+            pts.stance_toe,
+            pts.stance_ankle,
+            pts.stance_knee,
+            pts.hip,
+            trunk_top,
+            pts.hip,
+            pts.swing_knee,
+            pts.swing_ankle,
+            pts.swing_heel,
+            pts.swing_toe,
+            pts.swing_ankle,
         ];
         let label = if k == 0 { "posture" } else { "" };
         chart = chart.with(Series::new(
@@ -205,26 +313,204 @@ fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
             if p.phase == Phase::Ssp { 0 } else { 1 },
         ));
     }
-    chart = chart.with(Series::new("ground", vec![(-0.6, 0.0), (0.8, 0.0)], Style::Dashed, 6));
-    write(dir, "fig18_stick_diagram", "Fig. 18: stick diagram (blue: SSP, red: DSP)", &chart)
+    chart = chart.with(Series::new(
+        "ground",
+        vec![(-0.6, 0.0), (0.8, 0.0)],
+        Style::Dashed,
+        6,
+    ));
+    write(
+        dir,
+        "fig18_stick_diagram",
+        "Fig. 18: stick diagram (blue: SSP, red: DSP)",
+        &chart,
+    )
 }
 
 /// Fig. 19: walking speed against step length from a sweep (`None` speeds are infeasible).
-pub fn speed_figure(dir: &Path, points: &[(f64, Option<f64>)], best: Option<(f64, f64)>) -> Result<Figure> {
-    let ok: Vec<(f64, f64)> = points.iter().filter_map(|&(d, v)| v.map(|v| (d, v))).collect();
+pub fn speed_figure(
+    dir: &Path,
+    points: &[(f64, Option<f64>)],
+    best: Option<(f64, f64)>,
+) -> Result<Figure> {
+    let ok: Vec<(f64, f64)> = points
+        .iter()
+        .filter_map(|&(d, v)| v.map(|v| (d, v)))
+        .collect();
     let mut chart = Chart::new(
         "Fig. 19: walking speed vs step length",
         "step length D_s (m)",
         "speed (km/h)",
     )
-    .with(Series::new("fastest periodic step", ok.clone(), Style::Line, 0))
+    .with(Series::new(
+        "fastest periodic step",
+        ok.clone(),
+        Style::Line,
+        0,
+    ))
     .with(Series::new("", ok, Style::Points, 0));
-    let bad: Vec<(f64, f64)> = points.iter().filter(|p| p.1.is_none()).map(|p| (p.0, 0.0)).collect();
+    let bad: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.1.is_none())
+        .map(|p| (p.0, 0.0))
+        .collect();
     if !bad.is_empty() {
-        chart = chart.with(Series::new("infeasible (plotted at 0)", bad, Style::Points, 1));
+        chart = chart.with(Series::new(
+            "infeasible (plotted at 0)",
+            bad,
+            Style::Points,
+            1,
+        ));
     }
     if let Some((d, v)) = best {
-        chart = chart.with(Series::new("best (refined)", vec![(d, v)], Style::Points, 2));
+        chart = chart.with(Series::new(
+            "best (refined)",
+            vec![(d, v)],
+            Style::Points,
+            2,
+        ));
     }
-    write(dir, "speed_vs_step_length", "Fig. 19: speed against step length", &chart)
+    write(
+        dir,
+        "speed_vs_step_length",
+        "Fig. 19: speed against step length",
+        &chart,
+    )
+}
+
+/// Fig. 9: the phase plane — NFB, lower boundary, critical points, branches, switching
+/// curve and the solution, in `(s, sdot)`.
+pub fn phase_plane_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Figure> {
+    let pp = &sol.phase_plane;
+    let mut chart = Chart::new("Fig. 9: phase plane", "path parameter s", "sdot (1/s)")
+        .with(Series::new(
+            "NFB sdot_max(s)",
+            pp.nfb
+                .iter()
+                .map(|n| (n.s, n.b_max.max(0.0).sqrt()))
+                .collect(),
+            Style::Line,
+            6,
+        ))
+        .with(Series::new(
+            "lower boundary sdot_min(s)",
+            pp.nfb
+                .iter()
+                .map(|n| (n.s, n.b_min.max(0.0).sqrt()))
+                .collect(),
+            Style::Dashed,
+            6,
+        ));
+    let mut labelled = [false; 3];
+    for br in &pp.branches {
+        let (label, color, idx) = match br.role {
+            stride_phase::BranchRole::Switching => ("switching-curve branches", 3, 0),
+            stride_phase::BranchRole::Start => ("start branch", 2, 1),
+            stride_phase::BranchRole::End => ("end branch", 4, 2),
+        };
+        let l = if labelled[idx] { "" } else { label };
+        labelled[idx] = true;
+        chart = chart.with(Series::new(
+            l,
+            br.nodes
+                .iter()
+                .map(|n| (n.s, n.b.max(0.0).sqrt()))
+                .collect(),
+            Style::Dashed,
+            color,
+        ));
+    }
+    chart = chart.with(Series::new(
+        "minimum-time solution",
+        sol.trajectory
+            .samples
+            .iter()
+            .map(|p| (p.s, p.sdot))
+            .collect(),
+        Style::Bold,
+        0,
+    ));
+    chart = chart.with(Series::new(
+        "critical points",
+        pp.critical_points.iter().map(|c| (c.s, c.sdot)).collect(),
+        Style::Points,
+        1,
+    ));
+    chart = chart.with(Series::new(
+        "switch points",
+        sol.summary
+            .switch_points
+            .iter()
+            .map(|c| (c.s, c.sdot))
+            .collect(),
+        Style::Points,
+        2,
+    ));
+    let top = sol
+        .trajectory
+        .samples
+        .iter()
+        .map(|p| p.sdot)
+        .fold(0.0_f64, f64::max);
+    chart.x_range = Some((0.0, 1.0));
+    chart.y_range = Some((0.0, (2.0 * top).max(1.0)));
+    write(
+        dir,
+        "fig09_phase_plane",
+        "Fig. 9: NFB, critical points, branches and the solution",
+        &chart,
+    )
+}
+
+/// Fig. 10: the sink/source function `f(s) = 2 a*(s) - b_max'(s)` along the NFB.
+pub fn sink_source_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Figure> {
+    let pp = &sol.phase_plane;
+    let f: Vec<(f64, f64)> = pp.nfb.iter().map(|n| (n.s, n.f)).collect();
+    let mut vals: Vec<f64> = f
+        .iter()
+        .map(|p| p.1.abs())
+        .filter(|v| v.is_finite())
+        .collect();
+    vals.sort_by(f64::total_cmp);
+    let clip = vals
+        .get(vals.len() * 9 / 10)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1.0)
+        * 1.5;
+    let mut chart = Chart::new(
+        "Fig. 10: sink (f > 0) and source (f < 0) along the NFB",
+        "path parameter s",
+        "f = 2 a* - d b_max/ds (1/s^2)",
+    )
+    .with(Series::new("f(s)", f, Style::Line, 0))
+    .with(Series::new(
+        "0",
+        vec![(0.0, 0.0), (1.0, 0.0)],
+        Style::Dashed,
+        6,
+    ))
+    .with(Series::new(
+        "critical points",
+        pp.critical_points.iter().map(|c| (c.s, 0.0)).collect(),
+        Style::Points,
+        1,
+    ));
+    chart.x_range = Some((0.0, 1.0));
+    chart.y_range = Some((-clip, clip));
+    write(
+        dir,
+        "fig10_sink_source",
+        "Fig. 10: sink/source function of the NFB",
+        &chart,
+    )
+}
+
+/// Every figure of a solved step (Figs. 9-18); Figs. 11-18 only when it is feasible.
+pub fn step_figures(dir: &Path, step: &Step, sol: &stride_sweep::Solution) -> Result<Vec<Figure>> {
+    let mut out = vec![phase_plane_figure(dir, sol)?, sink_source_figure(dir, sol)?];
+    if !sol.trajectory.samples.is_empty() {
+        out.extend(trajectory_figures(dir, step, &sol.trajectory)?);
+    }
+    Ok(out)
 }

@@ -1,6 +1,7 @@
 //! The `stride` command: thin argument parsing and file input/output over the library
 //! crates. No physics lives here.
 
+mod commands;
 mod figures;
 mod output;
 mod plot;
@@ -8,12 +9,13 @@ mod plot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_polygon::Side;
-use stride_sweep::Step;
+use stride_phase::{Boundary, ReachOptions};
+use stride_polygon::{Method, Side};
+use stride_sweep::{SolveOptions, Step};
 
 /// Minimum-time walking of a planar 7-link biped by the phase-plane method.
 #[derive(Parser, Debug)]
@@ -51,10 +53,142 @@ impl Inputs {
         let (robot, gait) = self.load()?;
         Ok(Step::new(robot, gait)?)
     }
+
+    fn step_with(&self, method: Method) -> Result<Step> {
+        Ok(self.step()?.with_method(method))
+    }
+}
+
+/// End conditions of the step.
+#[derive(clap::ValueEnum, Debug, Clone, Copy)]
+enum BoundaryArg {
+    /// A step of a periodic gait, sdot(0) = sdot(1).
+    Periodic,
+    /// The first step of a walk, sdot(0) = 0.
+    FromRest,
+    /// The last step of a walk, sdot(1) = 0.
+    ToRest,
+}
+
+impl From<BoundaryArg> for Boundary {
+    fn from(b: BoundaryArg) -> Boundary {
+        match b {
+            BoundaryArg::Periodic => Boundary::Periodic,
+            BoundaryArg::FromRest => Boundary::FromRest,
+            BoundaryArg::ToRest => Boundary::ToRest,
+        }
+    }
+}
+
+/// Solver options shared by `solve` and `sweep`.
+#[derive(clap::Args, Debug, Clone)]
+struct SolverArgs {
+    /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it).
+    #[arg(long, default_value_t = 2.0e-3)]
+    ds: f64,
+    /// End conditions.
+    #[arg(long, value_enum, default_value = "periodic")]
+    boundary: BoundaryArg,
+    /// Build the DSP region with the paper's subset polygons instead of exact elimination.
+    #[arg(long)]
+    subsets: bool,
+}
+
+impl SolverArgs {
+    fn options(&self, cross_check: bool) -> Result<SolveOptions> {
+        if !(self.ds.is_finite() && self.ds > 0.0 && self.ds <= 0.1) {
+            bail!("--ds must be in (0, 0.1], got {}", self.ds);
+        }
+        let mut o = SolveOptions::default();
+        o.ni.step = self.ds;
+        if cross_check {
+            o.cross_check = Some(ReachOptions::default());
+        }
+        Ok(o.with_boundary(self.boundary.into()))
+    }
+
+    fn method(&self) -> Method {
+        if self.subsets {
+            Method::Subsets
+        } else {
+            Method::Exact
+        }
+    }
 }
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Solve one minimum-time step; write summary.json, nfb.csv, profile.csv and figures.
+    Solve {
+        #[command(flatten)]
+        inputs: Inputs,
+        /// Output folder.
+        #[arg(long, default_value = "results/solve")]
+        out: PathBuf,
+        /// Do not draw the figures.
+        #[arg(long = "no-figures")]
+        no_figures: bool,
+        /// Do not run the reachability solver as a cross-check.
+        #[arg(long = "no-cross-check")]
+        no_cross_check: bool,
+        #[command(flatten)]
+        solver: SolverArgs,
+    },
+    /// Sweep step length (x s_c x mu), in parallel; write sweep.json, sweep.csv and the plot.
+    Sweep {
+        #[command(flatten)]
+        inputs: Inputs,
+        /// Shortest step length, m.
+        #[arg(long, default_value_t = 0.30)]
+        from: f64,
+        /// Longest step length, m.
+        #[arg(long, default_value_t = 0.55)]
+        to: f64,
+        /// Number of step lengths.
+        #[arg(long, default_value_t = 11)]
+        count: usize,
+        /// Values of s_c to sweep (comma-separated; default: the gait file's).
+        #[arg(long = "s-c", value_delimiter = ',')]
+        s_c: Vec<f64>,
+        /// Values of mu to sweep (comma-separated; default: the gait file's).
+        #[arg(long, value_delimiter = ',')]
+        mu: Vec<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder.
+        #[arg(long, default_value = "results/sweep")]
+        out: PathBuf,
+        /// Run only slice K of N (1-based, `K/N`): points i with i mod N = K - 1.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Skip points already recorded in OUT/points.jsonl.
+        #[arg(long)]
+        resume: bool,
+        /// Do not refine the best step length.
+        #[arg(long = "no-refine")]
+        no_refine: bool,
+        #[command(flatten)]
+        solver: SolverArgs,
+    },
+    /// Merge shard folders (their points.jsonl) into one sweep.
+    Merge {
+        /// Shard folders written by `stride sweep --shard`.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write an HTML page showing every figure in the given result folders.
+    Index {
+        /// Result folders (of `solve` or `sweep`).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The HTML file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the model along the path at one s as JSON (SPEC 9).
     Inspect {
         #[command(flatten)]
@@ -86,6 +220,42 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Inspect { inputs, s, after } => inspect(&inputs, s, after),
+        Command::Solve {
+            inputs,
+            out,
+            no_figures,
+            no_cross_check,
+            solver,
+        } => commands::solve(&inputs, &out, !no_figures, !no_cross_check, &solver),
+        Command::Sweep {
+            inputs,
+            from,
+            to,
+            count,
+            s_c,
+            mu,
+            threads,
+            out,
+            shard,
+            resume,
+            no_refine,
+            solver,
+        } => commands::sweep(&commands::SweepArgs {
+            inputs,
+            from,
+            to,
+            count,
+            s_c,
+            mu,
+            threads,
+            out,
+            shard,
+            resume,
+            refine: !no_refine,
+            solver,
+        }),
+        Command::Merge { shards, out } => commands::merge(&shards, &out),
+        Command::Index { dirs, out } => commands::index(&dirs, &out),
     }
 }
 

@@ -127,7 +127,11 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
         if !lo.is_finite() {
             return (0.0, 1.0);
         }
-        let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+        let pad = if hi > lo {
+            0.05 * (hi - lo)
+        } else {
+            0.5 * lo.abs().max(1.0)
+        };
         (lo - pad, hi + pad)
     };
     let xr = chart
@@ -168,11 +172,12 @@ where
             let anno = match s.style {
                 Style::Line => cc.draw_series(LineSeries::new(seg, c.stroke_width(2))),
                 Style::Bold => cc.draw_series(LineSeries::new(seg, c.stroke_width(4))),
-                Style::Dashed => cc.draw_series(DashedLineSeries::new(seg, 8, 5, c.stroke_width(2))),
-                Style::Points => cc.draw_series(
-                    seg.into_iter()
-                        .map(|p| Circle::new(p, 5, c.filled())),
-                ),
+                Style::Dashed => {
+                    cc.draw_series(DashedLineSeries::new(seg, 8, 5, c.stroke_width(2)))
+                }
+                Style::Points => {
+                    cc.draw_series(seg.into_iter().map(|p| Circle::new(p, 5, c.filled())))
+                }
             }
             .map_err(|e| anyhow!("{e:?}"))?;
             if first && !s.label.is_empty() {
@@ -234,8 +239,11 @@ pub fn render(chart: &Chart, stem: &Path) -> Result<(PathBuf, PathBuf)> {
     let tmp_png = stem.with_extension("tmp.png");
     draw(SVGBackend::new(&tmp_svg, (w, h)).into_drawing_area(), chart)
         .with_context(|| format!("drawing {}", svg.display()))?;
-    draw(BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area(), chart)
-        .with_context(|| format!("drawing {}", png.display()))?;
+    draw(
+        BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area(),
+        chart,
+    )
+    .with_context(|| format!("drawing {}", png.display()))?;
     std::fs::rename(&tmp_svg, &svg).with_context(|| format!("writing {}", svg.display()))?;
     std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
     Ok((svg, png))

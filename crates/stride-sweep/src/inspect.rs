@@ -52,7 +52,9 @@ pub fn inspect(step: &Step, s: f64, side: Side) -> Result<Inspection, StepError>
         q: point.q.iter().copied().collect(),
         dq_ds: point.dq.iter().copied().collect(),
         d2q_ds2: point.ddq.iter().copied().collect(),
-        mass_matrix: (0..9).map(|i| (0..9).map(|j| m[(i, j)]).collect()).collect(),
+        mass_matrix: (0..9)
+            .map(|i| (0..9).map(|j| m[(i, j)]).collect())
+            .collect(),
         bias_at_unit_speed: eom.bias().iter().copied().collect(),
         gravity: eom.gravity.iter().copied().collect(),
         points: pts.named().iter().map(|(n, p)| (*n, [p.x, p.y])).collect(),

@@ -7,10 +7,12 @@ pub mod error;
 pub mod inspect;
 pub mod solve;
 pub mod step;
+pub mod sweep;
 pub mod trajectory;
 
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
+pub use sweep::{refine, solve_point, sweep, Best, SweepGrid, SweepPoint};
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};

@@ -6,8 +6,8 @@ use serde::Serialize;
 use stride_gait::projection::lambda_names;
 use stride_gait::Phase;
 use stride_phase::{
-    solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome,
-    PhasePlane, ReachOptions, RegionField, SwitchPoint,
+    solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane,
+    ReachOptions, RegionField, SwitchPoint,
 };
 use stride_polygon::{Bound, Region, Side, Source};
 
@@ -38,7 +38,9 @@ impl RegionField for BipedField<'_> {
     /// step never produces inside `[0, 1]`) is reported as an empty region, i.e. not
     /// walkable there.
     fn region(&self, s: f64, side: Side) -> Region {
-        self.step.region(s, side).unwrap_or_else(|_| Region::empty())
+        self.step
+            .region(s, side)
+            .unwrap_or_else(|_| Region::empty())
     }
 
     fn breakpoints(&self) -> &[f64] {
@@ -179,7 +181,11 @@ pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<
 }
 
 fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
-    let side = if inf.s >= step.pattern().s_c() { Side::After } else { Side::Before };
+    let side = if inf.s >= step.pattern().s_c() {
+        Side::After
+    } else {
+        Side::Before
+    };
     let reason = serde_json::to_value(inf.reason)
         .ok()
         .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_string))
@@ -190,7 +196,8 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
         Phase::Ssp => "single support",
         Phase::Dsp => "double support",
     };
-    let message = format!(
+    let message =
+        format!(
         "no step: at s = {:.4} ({phase}) the admissible speeds close ({}); bounded above by {} \
          and below by {}",
         inf.s,
@@ -244,7 +251,9 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
         Outcome::Infeasible(inf) => {
             summary.status = "infeasible".to_string();
             summary.infeasible = Some(infeasible_summary(step, inf));
-            Trajectory { samples: Vec::new() }
+            Trajectory {
+                samples: Vec::new(),
+            }
         }
         Outcome::Feasible(st) => {
             summary.step_time_s = Some(st.step_time);
@@ -257,14 +266,18 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
             let s_c = step.pattern().s_c();
             let mut profile: Vec<ProfilePoint> = Vec::with_capacity(st.samples.len());
             for p in &st.samples {
-                let side = if p.s < s_c
-                    || (p.s == s_c && profile.last().is_none_or(|q| q.s < s_c))
+                let side = if p.s < s_c || (p.s == s_c && profile.last().is_none_or(|q| q.s < s_c))
                 {
                     Side::Before
                 } else {
                     Side::After
                 };
-                profile.push(ProfilePoint { s: p.s, side, b: p.b, a: p.a });
+                profile.push(ProfilePoint {
+                    s: p.s,
+                    side,
+                    b: p.b,
+                    a: p.a,
+                });
             }
             let traj = trajectory(step, &profile)?;
             let (eom, ineq) = traj.max_violation();

@@ -201,7 +201,11 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     let mut saturated = Vec::new();
     for j in 0..10 {
         let l = lambda[j];
-        let bound_scale = if hi[j].is_finite() { hi[j].abs().max(lo[j].abs()) } else { weight };
+        let bound_scale = if hi[j].is_finite() {
+            hi[j].abs().max(lo[j].abs())
+        } else {
+            weight
+        };
         let viol = ((lo[j] - l).max(l - hi[j])).max(0.0) / bound_scale;
         bound_violation = bound_violation.max(viol);
         let near = |bound: f64| (l - bound).abs() <= SATURATION_TOL * bound_scale;
