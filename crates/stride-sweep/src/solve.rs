@@ -3,7 +3,7 @@
 //! `summary.json` record of SPEC 9.
 
 use serde::Serialize;
-use stride_gait::projection::lambda_names;
+use stride_gait::projection::{lambda_names, ConstraintRows};
 use stride_gait::Phase;
 use stride_phase::{
     solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane,
@@ -205,6 +205,10 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
         if upper.is_empty() { "nothing".to_string() } else { upper.join(", ") },
         if lower.is_empty() { "nothing".to_string() } else { lower.join(", ") },
     );
+    let message = match rest_violations(step, inf.s, side) {
+        Some(v) if !v.is_empty() => format!("{message}; even at rest: {}", v.join(", ")),
+        _ => message,
+    };
     InfeasibleSummary {
         s: inf.s,
         reason,
@@ -212,6 +216,38 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
         lower,
         message,
     }
+}
+
+/// In single support the efforts at rest (`sdot = sddot = 0`) are unique (`Lambda = ebar`):
+/// the limits they break explain an empty region ("stance knee torque 141.2 N m at rest,
+/// limit 100 N m"). `None` in double support, where they are not unique.
+fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
+    let (point, rows) = step.rows(s.clamp(0.0, 1.0), side).ok()?;
+    let ConstraintRows::Ssp(r) = rows else {
+        return None;
+    };
+    let names = lambda_names(point.phase);
+    let lambda = r.lambda(0.0, 0.0);
+    Some(
+        (0..10)
+            .filter_map(|j| {
+                let unit = if j < 6 { "N m" } else { "N" };
+                if lambda[j] > r.hi[j] {
+                    Some(format!(
+                        "{} {:.1} {unit} > {:.1} {unit}",
+                        names[j], lambda[j], r.hi[j]
+                    ))
+                } else if lambda[j] < r.lo[j] {
+                    Some(format!(
+                        "{} {:.1} {unit} < {:.1} {unit}",
+                        names[j], lambda[j], r.lo[j]
+                    ))
+                } else {
+                    None
+                }
+            })
+            .collect(),
+    )
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
