@@ -1,0 +1,96 @@
+//! Benchmarks on the paper's Example 1: the whole solve, each solver, the NFB construction
+//! (exact elimination against the subset polygons, sequential against `rayon`), and the
+//! default 11-point sweep. Run with `cargo xtask bench` (criterion without plots).
+
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use stride_dynamics::Robot;
+use stride_gait::Gait;
+use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
+use stride_polygon::{grid, nfb, Method};
+use stride_sweep::{solve_step, sweep, BipedField, SolveOptions, Step, SweepGrid};
+
+fn inputs() -> (Robot, Gait) {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    (
+        Robot::from_path(&root.join("data/robots/table2.json")).expect("robot"),
+        Gait::from_path(&root.join("data/gaits/example1.json")).expect("gait"),
+    )
+}
+
+fn solves(c: &mut Criterion) {
+    let (robot, gait) = inputs();
+    let step = Step::new(robot, gait).expect("step");
+    let field = BipedField::new(&step);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let mut g = c.benchmark_group("example1");
+    g.sample_size(20);
+    g.bench_function("solve_step (NI + trajectory), 1 thread", |b| {
+        b.iter(|| one.install(|| solve_step(&step, &SolveOptions::default())))
+    });
+    g.bench_function("solve_step (NI + trajectory), 2 threads", |b| {
+        b.iter(|| solve_step(&step, &SolveOptions::default()))
+    });
+    g.bench_function("NI solver only, 1 thread", |b| {
+        b.iter(|| one.install(|| solve(&field, &NiOptions::default())))
+    });
+    g.bench_function("reachability solver (2000 intervals), 1 thread", |b| {
+        b.iter(|| one.install(|| solve_reachability(&field, &ReachOptions::default())))
+    });
+    g.finish();
+}
+
+fn nfbs(c: &mut Criterion) {
+    let (robot, gait) = inputs();
+    let step = Step::new(robot, gait).expect("step");
+    let s_c = step.pattern().s_c();
+    let mut g = c.benchmark_group("nfb_example1");
+    g.sample_size(15);
+    for n in [250usize, 1000, 4000] {
+        let samples = grid(n, &[s_c]);
+        for (method, name) in [(Method::Exact, "exact"), (Method::Subsets, "subsets")] {
+            for parallel in [false, true] {
+                let id = format!("{name}/{}", if parallel { "rayon" } else { "sequential" });
+                g.bench_with_input(BenchmarkId::new(id, n), &samples, |b, samples| {
+                    b.iter(|| {
+                        nfb(
+                            samples,
+                            |s, side| step.constraints(s, side),
+                            method,
+                            parallel,
+                        )
+                    })
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+fn sweeps(c: &mut Criterion) {
+    let (robot, gait) = inputs();
+    let points: Vec<(f64, f64, f64)> = SweepGrid::linspace(0.30, 0.55, 11)
+        .into_iter()
+        .map(|d| (d, gait.s_c, gait.mu))
+        .collect();
+    let o = SolveOptions::default();
+    let mut g = c.benchmark_group("sweep_11");
+    g.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        g.bench_function(format!("{threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| sweep(&robot, &gait, &points, &o, &|_| {})))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, solves, nfbs, sweeps);
+criterion_main!(benches);
