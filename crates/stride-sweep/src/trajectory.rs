@@ -151,6 +151,15 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     let robot = step.robot();
     let (point, rows) = step.rows(p.s, p.side)?;
     let b = p.b.max(0.0);
+    // A profile point located by root finding (a switch, an event) carries the solver's
+    // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
+    // The admissible acceleration nearest to it is used, so the recovered efforts are
+    // admissible and consistent with the motion.
+    let a = match step.region(p.s, p.side)?.slice(b) {
+        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
+        _ => p.a,
+    };
+    let p = &ProfilePoint { a, ..*p };
     let sdot = b.sqrt();
     let qd = point.dq * sdot;
     let qdd = point.dq * p.a + point.ddq * b;
