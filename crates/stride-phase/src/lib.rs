@@ -1,1 +1,35 @@
-//! Generic phase-plane minimum-time solver: critical points, switching curve, periodic step, reachability.
+//! Generic phase-plane minimum-time solver (Section 4.1 of the paper, SPEC 7): given the
+//! admissible region in the `(a, b) = (sddot, sdot^2)` plane at any path parameter
+//! ([`RegionField`]), find the critical points of the NFB, the switching curve, and the
+//! fastest step for given end conditions ([`Boundary`], periodic by default), or say where
+//! and why no step exists ([`Infeasible`]). A second, independent solver ([`reach`]) does the
+//! same by reachability analysis. Knows nothing about bipeds.
+//!
+//! - [`solve`]: numerical integration (NI) of `db/ds = 2 a` with the paper's Steps 1-6.
+//! - [`solve_reachability`]: TOPP-RA-style controllable sets on a grid.
+
+pub mod boundary;
+pub mod branch;
+pub mod critical;
+mod envelope;
+pub mod error;
+pub mod field;
+mod grid;
+pub mod infeasible;
+mod integrate;
+pub mod nfb;
+pub mod profile;
+pub mod reach;
+mod root;
+pub mod solver;
+
+pub use boundary::Boundary;
+pub use branch::{Branch, BranchNode, BranchRole, Control, Termination};
+pub use critical::{CriticalKind, CriticalPoint};
+pub use error::SolveError;
+pub use field::RegionField;
+pub use infeasible::{Infeasible, InfeasibleReason};
+pub use nfb::NfbSample;
+pub use profile::{linear_b_time, ProfileSample, SwitchPoint};
+pub use reach::{solve_reachability, ReachOptions, ReachStep};
+pub use solver::{solve, NiOptions, Outcome, PhasePlane, Step};

@@ -1,0 +1,2 @@
+//! Placeholder until the solve benchmark lands.
+fn main() {}

@@ -1,0 +1,404 @@
+//! Step 2: the critical points of the NFB and the other points the switching curve is built
+//! from (SPEC 7). Each is a point of the NFB from which the backward branch with `a_min`, the
+//! forward branch with `a_max`, or both stay feasible:
+//! - tangent points: where `g_lo` (backward) or `g_hi` (forward) changes sign from positive
+//!   to non-positive between two samples with the same top vertex, located by a bracketed
+//!   secant search with the exact region and a finite-difference slope of the top vertex
+//!   (for a vertex top `g_lo = g_hi = f`, the sink-to-source change of the paper);
+//! - corners: where the top vertex changes to a neighbouring vertex (the edge between them is
+//!   horizontal there, `b_max` has a convex kink and `a*` jumps from `a_P` to `a_Q`), located
+//!   by a secant search on `b_P - b_Q`, and critical when `2 min(a_P, a_Q) >= b_max'(s-)` and
+//!   `2 max(a_P, a_Q) <= b_max'(s+)`. Where a new constraint cuts the top instead, `b_max` has
+//!   a concave kink, which is never critical; the change is located (by bisection) only
+//!   when a sign change of `g` beside it must be resolved;
+//! - discontinuities: at a breakpoint the effective limit is the lower of `b_max(s_c-)` and
+//!   `b_max(s_c+)`; it is critical unless the NFB is a source just before it or a sink just
+//!   after it (on a side where it is the NFB), and the backward (forward) branch is
+//!   integrated where the side before (after) is inside its band or a sink (source), a
+//!   followable side being covered by its arc;
+//! - the ends `s = 0` (if a source) and `s = 1` (if a sink), where the NFB meets the ends of
+//!   the path (the paper's `D_f` of Fig. 8(b)); not reported as critical points;
+//! - followable arcs: runs of samples where the top is a horizontal edge wide enough for
+//!   `a = b_max'/2` (e.g. a pure speed limit), which are part of the switching curve
+//!   themselves, bounded by the tangent points of `g_lo` and `g_hi`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::branch::{Branch, BranchNode, BranchRole, Control, Termination};
+use crate::field::RegionField;
+use crate::grid::{vertex_with, Difference, Pair, Probe};
+use crate::nfb::{top_vertex, Class, Top};
+use crate::root::illinois;
+
+/// What makes a point of the NFB critical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CriticalKind {
+    /// `f = 2 a* - b_max'` changes from positive (sink) to negative (source), or the end of
+    /// a sink or the start of a source at a followable arc.
+    Tangent,
+    /// A convex kink of the NFB where the active pair of constraints changes.
+    Corner,
+    /// The jump of the NFB at a breakpoint.
+    Discontinuity,
+}
+
+/// A critical point of the NFB (Step 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CriticalPoint {
+    /// Path parameter.
+    pub s: f64,
+    /// `sdot = sqrt(b_max)` there (the effective limit at a breakpoint).
+    pub sdot: f64,
+    /// Its kind.
+    pub kind: CriticalKind,
+}
+
+/// A point of the NFB to integrate from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Seed {
+    /// Path parameter.
+    pub s: f64,
+    /// `b` on the NFB.
+    pub b: f64,
+    /// Segment of the backward branch, if one is integrated.
+    pub backward: Option<usize>,
+    /// Segment of the forward branch, if one is integrated.
+    pub forward: Option<usize>,
+}
+
+/// The result of Step 2.
+pub(crate) struct Analysis {
+    /// Critical points in increasing `s`.
+    pub critical: Vec<CriticalPoint>,
+    /// Points to integrate from.
+    pub seeds: Vec<Seed>,
+    /// Followable arcs of the NFB.
+    pub arcs: Vec<Branch>,
+}
+
+/// Which sign test a tangent point belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Test {
+    /// `g_lo`: the end of a sink (backward branch).
+    Lo,
+    /// `g_hi`: the start of a source (forward branch).
+    Hi,
+    /// `f`, both at a vertex top.
+    Both,
+}
+
+impl Test {
+    fn value(self, t: &Top) -> f64 {
+        match self {
+            Test::Lo => t.g_lo(),
+            Test::Hi => t.g_hi(),
+            Test::Both => t.f(),
+        }
+    }
+}
+
+/// A located tangent point.
+struct Tangent {
+    top: Top,
+    test: Test,
+}
+
+struct Analyser<'p, 'a, F: ?Sized> {
+    probe: &'p Probe<'a, F>,
+    s_tol: f64,
+    out: Analysis,
+}
+
+/// Runs Step 2 on the tops of every segment (`tops[k]` for segment `k`, all regions
+/// non-empty).
+pub(crate) fn analyse<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    tops: &[Vec<Top>],
+    s_tol: f64,
+) -> Analysis {
+    let mut an = Analyser {
+        probe,
+        s_tol,
+        out: Analysis {
+            critical: Vec::new(),
+            seeds: Vec::new(),
+            arcs: Vec::new(),
+        },
+    };
+    for (k, t) in tops.iter().enumerate() {
+        an.segment(k, t);
+    }
+    an.ends(tops);
+    an.out
+        .critical
+        .sort_by(|x, y| x.s.total_cmp(&y.s).then(x.sdot.total_cmp(&y.sdot)));
+    an.out
+}
+
+impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
+    /// The top at `s` in segment `seg` as seen from vertex `pair`, with the slope of its
+    /// height by the difference `diff`.
+    fn top_with(&self, seg: usize, s: f64, pair: Pair, diff: Difference) -> Option<Top> {
+        let r = self.probe.region(seg, s);
+        let v = vertex_with(&r, pair)?;
+        let mut top = Top::of(&r, s)?;
+        if top.pair != pair {
+            let slice = r.slice(v.b)?;
+            top.pair = pair;
+            top.b_max = v.b;
+            top.a_lo = slice.a_min;
+            top.a_hi = slice.a_max;
+        }
+        top.slope = self.probe.slope(seg, s, pair, v.b, diff)?;
+        Some(top)
+    }
+
+    /// The root of `test` between `left` (value > 0) and `right` (value <= 0), tops of the
+    /// same vertex.
+    fn tangent(&self, seg: usize, left: &Top, right: &Top, test: Test) -> Option<Tangent> {
+        let pair = left.pair;
+        let bracket = illinois(
+            |s| {
+                self.top_with(seg, s, pair, Difference::Central)
+                    .map(|t| -test.value(&t))
+            },
+            (left.s, -test.value(left)),
+            (right.s, -test.value(right)),
+            self.s_tol,
+            60,
+        );
+        let s = 0.5 * (bracket.neg + bracket.pos);
+        let top = self.top_with(seg, s, pair, Difference::Central)?;
+        Some(Tangent { top, test })
+    }
+
+    /// Sign changes of the tests between two tops of the same vertex.
+    fn tangents(&self, seg: usize, left: &Top, right: &Top) -> Vec<Tangent> {
+        if !left.slope.is_finite() || !right.slope.is_finite() {
+            return Vec::new();
+        }
+        let tests: &[Test] = if !left.is_edge() && !right.is_edge() {
+            &[Test::Both]
+        } else {
+            &[Test::Lo, Test::Hi]
+        };
+        tests
+            .iter()
+            .filter(|t| t.value(left) > 0.0 && t.value(right) <= 0.0)
+            .filter_map(|&t| self.tangent(seg, left, right, t))
+            .collect()
+    }
+
+    fn add_tangent(&mut self, seg: usize, t: &Tangent) {
+        let (backward, forward) = match t.test {
+            Test::Lo => (Some(seg), None),
+            Test::Hi => (None, Some(seg)),
+            Test::Both => (Some(seg), Some(seg)),
+        };
+        self.out.seeds.push(Seed {
+            s: t.top.s,
+            b: t.top.b_max,
+            backward,
+            forward,
+        });
+        self.out.critical.push(CriticalPoint {
+            s: t.top.s,
+            sdot: t.top.b_max.max(0.0).sqrt(),
+            kind: CriticalKind::Tangent,
+        });
+    }
+
+    fn segment(&mut self, seg: usize, tops: &[Top]) {
+        // Arc starts (from a `g_lo` root) and ends (from a `g_hi` root) by cell.
+        let m = tops.len();
+        let mut arc_start: Vec<Option<Top>> = vec![None; m];
+        let mut arc_end: Vec<Option<Top>> = vec![None; m];
+        for i in 0..m.saturating_sub(1) {
+            let (l, r) = (&tops[i], &tops[i + 1]);
+            let found = if l.pair == r.pair {
+                self.tangents(seg, l, r)
+            } else {
+                self.corner(seg, l, r)
+            };
+            for t in &found {
+                self.add_tangent(seg, t);
+                match t.test {
+                    Test::Lo => arc_start[i] = Some(t.top),
+                    Test::Hi => arc_end[i] = Some(t.top),
+                    Test::Both => {}
+                }
+            }
+        }
+        let followable = |t: &Top| t.is_edge() && t.class() == Class::Followable;
+        let mut i = 0;
+        while i < m {
+            if !followable(&tops[i]) {
+                i += 1;
+                continue;
+            }
+            let i0 = i;
+            while i + 1 < m && followable(&tops[i + 1]) {
+                i += 1;
+            }
+            let i1 = i;
+            let mut nodes: Vec<Top> = Vec::new();
+            if i0 > 0 {
+                nodes.push(arc_start[i0 - 1].unwrap_or(tops[i0 - 1]));
+            }
+            nodes.extend_from_slice(&tops[i0..=i1]);
+            if i1 + 1 < m {
+                nodes.push(arc_end[i1].unwrap_or(tops[i1 + 1]));
+            }
+            self.out.arcs.push(Branch {
+                role: BranchRole::Switching,
+                control: Control::SpeedLimit,
+                nodes: nodes
+                    .iter()
+                    .filter(|t| t.slope.is_finite())
+                    .map(|t| BranchNode {
+                        s: t.s,
+                        b: t.b_max,
+                        a: 0.5 * t.slope,
+                        source: t.source,
+                    })
+                    .collect(),
+                termination: Termination::ArcEnd,
+            });
+            i += 1;
+        }
+    }
+
+    /// A change of the top vertex between two samples: the corner itself if it is critical,
+    /// and the tangent points beside it.
+    fn corner(&mut self, seg: usize, l: &Top, r: &Top) -> Vec<Tangent> {
+        let sg = &self.probe.segments[seg];
+        let (p, q) = (l.pair, r.pair);
+        let region = |s: f64| self.probe.region(seg, s);
+        let i = ((l.s - sg.s0) / (sg.s1 - sg.s0) * (2 * sg.n) as f64).round() as usize;
+        let (rl, rr) = (&sg.samples[i], &sg.samples[(i + 1).min(2 * sg.n)]);
+        let convex = vertex_with(rr, p).is_some() && vertex_with(rl, q).is_some();
+        let may_have_tangent = [Test::Lo, Test::Hi]
+            .iter()
+            .any(|t| t.value(l) > 0.0 && t.value(r) <= 0.0);
+        let s_k = if convex {
+            let gap = |s: f64| -> Option<f64> {
+                let rg = region(s);
+                Some(vertex_with(&rg, q)?.b - vertex_with(&rg, p)?.b)
+            };
+            let (Some(g0), Some(g1)) = (gap(l.s), gap(r.s)) else {
+                return Vec::new();
+            };
+            if !(g0 <= 0.0 && g1 >= 0.0) {
+                return Vec::new();
+            }
+            let g0 = g0.min(-f64::MIN_POSITIVE);
+            let br = illinois(gap, (l.s, g0), (r.s, g1), self.s_tol, 60);
+            0.5 * (br.neg + br.pos)
+        } else if may_have_tangent {
+            let is_p = |s: f64| top_vertex(&region(s)).map(|v| (v.incoming, v.outgoing)) == Some(p);
+            let (mut lo, mut hi) = (l.s, r.s);
+            while hi - lo > self.s_tol {
+                let mid = 0.5 * (lo + hi);
+                if is_p(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        } else {
+            return Vec::new();
+        };
+        let eps = 1.0e-8 * (sg.s1 - sg.s0);
+        let (Some(left), Some(right)) = (
+            self.top_with(seg, (s_k - eps).max(l.s), p, Difference::Left),
+            self.top_with(seg, (s_k + eps).min(r.s), q, Difference::Right),
+        ) else {
+            return Vec::new();
+        };
+        if convex {
+            let (a_lo, a_hi) = (left.a_star().min(right.a_star()), left.a_star().max(right.a_star()));
+            if 2.0 * a_lo >= left.slope && 2.0 * a_hi <= right.slope {
+                let b = region(s_k).b_max().unwrap_or(left.b_max);
+                self.out.seeds.push(Seed {
+                    s: s_k,
+                    b,
+                    backward: Some(seg),
+                    forward: Some(seg),
+                });
+                self.out.critical.push(CriticalPoint {
+                    s: s_k,
+                    sdot: b.max(0.0).sqrt(),
+                    kind: CriticalKind::Corner,
+                });
+            }
+        }
+        let mut found = self.tangents(seg, l, &left);
+        found.extend(self.tangents(seg, &right, r));
+        found
+    }
+
+    /// The discontinuities at the breakpoints and the seeds at the ends of the path.
+    fn ends(&mut self, tops: &[Vec<Top>]) {
+        let segs = &self.probe.segments;
+        let last = segs.len() - 1;
+        let at = |seg: usize, first: bool, diff: Difference| -> Option<Top> {
+            let t = if first { tops[seg].first()? } else { tops[seg].last()? };
+            let mut t = *t;
+            t.slope = self.probe.slope(seg, t.s, t.pair, t.b_max, diff)?;
+            Some(t)
+        };
+        if let Some(t) = at(0, true, Difference::Right) {
+            if t.g_hi() <= 0.0 {
+                self.out.seeds.push(Seed {
+                    s: 0.0,
+                    b: t.b_max,
+                    backward: None,
+                    forward: Some(0),
+                });
+            }
+        }
+        if let Some(t) = at(last, false, Difference::Left) {
+            if t.g_lo() >= 0.0 {
+                self.out.seeds.push(Seed {
+                    s: 1.0,
+                    b: t.b_max,
+                    backward: Some(last),
+                    forward: None,
+                });
+            }
+        }
+        for (k, pair) in segs.windows(2).enumerate() {
+            let (Some(before), Some(after)) = (
+                at(k, false, Difference::Left),
+                at(k + 1, true, Difference::Right),
+            ) else {
+                continue;
+            };
+            let b = before.b_max.min(after.b_max);
+            let tol = 1.0e-10 * (1.0 + b.abs());
+            // `None`: `b` is inside that side's band; else the nature of its NFB there.
+            let left = (b >= before.b_max - tol).then(|| before.class());
+            let right = (b >= after.b_max - tol).then(|| after.class());
+            let backward = matches!(left, None | Some(Class::Sink));
+            let forward = matches!(right, None | Some(Class::Source));
+            let left_ok = left != Some(Class::Source);
+            let right_ok = right != Some(Class::Sink);
+            if left_ok && right_ok && (backward || forward) {
+                let s = pair[0].s1;
+                self.out.seeds.push(Seed {
+                    s,
+                    b,
+                    backward: backward.then_some(k),
+                    forward: forward.then_some(k + 1),
+                });
+                self.out.critical.push(CriticalPoint {
+                    s,
+                    sdot: b.max(0.0).sqrt(),
+                    kind: CriticalKind::Discontinuity,
+                });
+            }
+        }
+    }
+}

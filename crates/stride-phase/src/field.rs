@@ -1,0 +1,60 @@
+//! The only thing the solvers see of a problem: the admissible region at any path parameter.
+
+use stride_polygon::{Region, Side};
+
+use crate::error::SolveError;
+
+/// A field of admissible regions over the path `s in [0, 1]`: at every `s` the convex polygon
+/// of admissible `(a, b) = (sddot, sdot^2)` (SPEC 6), and the interior points where the
+/// constraints jump (such as the end of single support `s_c`, SPEC 7).
+///
+/// `region` must be exact at any `s` (the solvers integrate with it, they never interpolate
+/// between samples). At a breakpoint `side` selects the one-sided limit; elsewhere it is
+/// irrelevant. An empty region means that no `(a, b)` is admissible at `s`.
+pub trait RegionField: Sync {
+    /// The admissible region at `s` (the limit from `side` at a breakpoint).
+    fn region(&self, s: f64, side: Side) -> Region;
+
+    /// Interior breakpoints, strictly increasing, each in the open interval `(0, 1)`.
+    fn breakpoints(&self) -> &[f64];
+}
+
+/// The path `[0, 1]` cut at the breakpoints: the closed intervals on which the field is
+/// continuous, in increasing order.
+pub(crate) fn segments(breakpoints: &[f64]) -> Result<Vec<(f64, f64)>, SolveError> {
+    let valid = breakpoints.iter().all(|x| x.is_finite() && *x > 0.0 && *x < 1.0)
+        && breakpoints.windows(2).all(|w| w[0] < w[1]);
+    if !valid {
+        return Err(SolveError::InvalidBreakpoints(breakpoints.to_vec()));
+    }
+    let mut ends = Vec::with_capacity(breakpoints.len() + 2);
+    ends.push(0.0);
+    ends.extend_from_slice(breakpoints);
+    ends.push(1.0);
+    Ok(ends.windows(2).map(|w| (w[0], w[1])).collect())
+}
+
+/// The region at `s` seen from the segment `[s0, s1]`: the limit from after `s0` at its left
+/// end, from before `s1` elsewhere (which is the limit from before `s1` at its right end).
+pub(crate) fn side_in_segment(s: f64, s0: f64) -> Side {
+    if s <= s0 {
+        Side::After
+    } else {
+        Side::Before
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_cut_at_breakpoints() {
+        assert_eq!(segments(&[]).unwrap(), vec![(0.0, 1.0)]);
+        assert_eq!(segments(&[0.8]).unwrap(), vec![(0.0, 0.8), (0.8, 1.0)]);
+        assert!(segments(&[0.5, 0.5]).is_err());
+        assert!(segments(&[0.0]).is_err());
+        assert!(segments(&[f64::NAN]).is_err());
+        assert!(segments(&[0.7, 0.2]).is_err());
+    }
+}

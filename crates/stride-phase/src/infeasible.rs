@@ -1,0 +1,94 @@
+//! A step that cannot be walked, as a value: where the admissible band closes and which
+//! constraints conflict there (SPEC 7, "When no step exists, say where and why").
+
+use serde::{Deserialize, Serialize};
+use stride_polygon::{Region, Source, CLIP_TOL};
+
+/// Why no step exists.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum InfeasibleReason {
+    /// No `(a, b)` is admissible at `s`: the band `[b_min, b_max]` closes there.
+    EmptyRegion,
+    /// At a breakpoint the one-sided bands `[b_min(s_c-), b_max(s_c-)]` and
+    /// `[b_min(s_c+), b_max(s_c+)]` do not overlap, so no continuous `sdot` passes.
+    DisjointAtBreakpoint,
+    /// A branch of the switching curve, integrated from the NFB point at `seed_s`, falls to
+    /// the lower boundary `b_min` (or `b = 0`) at `s`: every state before `s` (backward
+    /// branch) or after it (forward branch) is then trapped, so no trajectory crosses `s`.
+    SwitchingCurveAtLowerBoundary {
+        /// Where the branch starts on the NFB.
+        seed_s: f64,
+    },
+    /// The prescribed speed at an end (rest) is outside the admissible band there.
+    BoundaryNotAdmissible,
+    /// The trajectory from the prescribed start (or end) speed falls to the lower boundary
+    /// before it meets the switching curve.
+    ProfileAtLowerBoundary,
+    /// Reachability solver: no admissible sequence passes the grid node at `s` (its
+    /// controllable set is empty).
+    NotControllable,
+    /// Reachability solver: no speed `v` with `v^2` reachable from `v^2` (periodic step).
+    NoPeriodicSpeed,
+}
+
+/// No step exists: where and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasible {
+    /// Path parameter where the admissible band closes.
+    pub s: f64,
+    /// What closes it.
+    pub reason: InfeasibleReason,
+    /// The constraints that bound the speed from above there: the edges at the top of the
+    /// region, or the acceleration limit that drives a branch down.
+    pub upper: Vec<Source>,
+    /// The constraints that bound the speed from below there: the edges at the bottom of the
+    /// region (`NonNegativeSpeed` for `b >= 0`).
+    pub lower: Vec<Source>,
+}
+
+/// The constraints saturated at the top of `region`: the single edge when the top is
+/// horizontal, else the two edges meeting at the top vertex.
+pub(crate) fn top_sources(region: &Region) -> Vec<Source> {
+    extreme_sources(region, true)
+}
+
+/// The constraints saturated at the bottom of `region` (see [`top_sources`]).
+pub(crate) fn bottom_sources(region: &Region) -> Vec<Source> {
+    extreme_sources(region, false)
+}
+
+fn extreme_sources(region: &Region, top: bool) -> Vec<Source> {
+    let v = region.vertices();
+    let n = v.len();
+    let Some(level) = (if top { region.b_max() } else { region.b_min() }) else {
+        return Vec::new();
+    };
+    let tol = CLIP_TOL * (1.0 + level.abs());
+    let at = |i: usize| (v[i].b - level).abs() <= tol;
+    // Counter-clockwise: the top edge runs towards smaller `a`, the bottom edge towards
+    // larger `a` (which tells them apart in a region thinner than the tolerance).
+    let along = |i: usize| {
+        let da = v[(i + 1) % n].a - v[i].a;
+        if top {
+            da < 0.0
+        } else {
+            da > 0.0
+        }
+    };
+    if let Some(i) = (0..n).find(|&i| n > 1 && at(i) && at((i + 1) % n) && along(i)) {
+        return vec![v[i].outgoing];
+    }
+    let extreme = (0..n).reduce(|i, j| {
+        if (top && v[j].b > v[i].b) || (!top && v[j].b < v[i].b) {
+            j
+        } else {
+            i
+        }
+    });
+    match extreme {
+        Some(i) if v[i].incoming == v[i].outgoing => vec![v[i].incoming],
+        Some(i) => vec![v[i].incoming, v[i].outgoing],
+        None => Vec::new(),
+    }
+}

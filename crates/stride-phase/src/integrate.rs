@@ -1,0 +1,319 @@
+//! Integration of `db/ds = 2 a(s, b)` in the `(s, b = sdot^2)` plane (SPEC 7): forward with
+//! `a = a_max`, backward with `a = a_min`, by classical RK4 on the nodes of the sample grid
+//! (never across a breakpoint: a branch stops exactly at `s_c` and continues with the region
+//! of the other side), with events located inside the step:
+//! - leaving the admissible band (`b > b_max` or `b < b_min`), by a bracketed secant search
+//!   over the length of a partial RK4 step with the exact region at its end,
+//! - meeting an earlier branch, by a bracketed search on the difference of the two cubic
+//!   Hermite interpolants,
+//! - reaching `s = 0` or `s = 1`.
+//!
+//! The right-hand side clamps `b` into `[b_min(s), b_max(s)]` before taking the slice, so
+//! that RK4 stages that overshoot the NFB by round-off (a branch starting on it) see the
+//! acceleration at the boundary; the band itself is checked at the midpoint and the end of
+//! every step.
+
+use std::borrow::Cow;
+
+use stride_polygon::{Region, Source};
+
+use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
+use crate::field::RegionField;
+use crate::grid::Probe;
+use crate::root::illinois;
+
+/// Where `b` lies relative to the admissible band at one `s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Band {
+    Inside,
+    Above,
+    Below,
+}
+
+/// The integrator over a probe's grid.
+pub(crate) struct Integrator<'p, 'a, F: ?Sized> {
+    /// Field and sample grid.
+    pub probe: &'p Probe<'a, F>,
+    /// Relative tolerance on `b` for the band checks.
+    pub b_tol: f64,
+    /// Tolerance on `s` for event location.
+    pub s_tol: f64,
+}
+
+/// `db/ds = 2 a` with `a = a_max` or `a_min` at `b` clamped into the band, and the
+/// constraint saturated there.
+fn rhs(region: &Region, b: f64, control: Control) -> Option<(f64, Source)> {
+    let (lo, hi) = (region.b_min()?, region.b_max()?);
+    let slice = region.slice(b.clamp(lo, hi))?;
+    Some(match control {
+        Control::MinAcceleration => (2.0 * slice.a_min, slice.at_min),
+        _ => (2.0 * slice.a_max, slice.at_max),
+    })
+}
+
+/// One classical RK4 step of signed length `h` from `(b, db)`, with the regions at the
+/// midpoint and the end; returns `b`, `db/ds` and the saturated constraint at the end.
+fn rk4(
+    b: f64,
+    db: f64,
+    h: f64,
+    mid: &Region,
+    end: &Region,
+    control: Control,
+) -> Option<(f64, f64, Source)> {
+    let k2 = rhs(mid, b + 0.5 * h * db, control)?.0;
+    let k3 = rhs(mid, b + 0.5 * h * k2, control)?.0;
+    let k4 = rhs(end, b + h * k3, control)?.0;
+    let b1 = b + h / 6.0 * (db + 2.0 * k2 + 2.0 * k3 + k4);
+    let (db1, src) = rhs(end, b1, control)?;
+    Some((b1, db1, src))
+}
+
+impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
+    fn band(&self, region: &Region, b: f64) -> Band {
+        let tol = self.b_tol * (1.0 + b.abs());
+        match (region.b_min(), region.b_max()) {
+            (Some(lo), Some(hi)) if b > hi + tol => {
+                if b < lo - tol {
+                    Band::Below
+                } else {
+                    Band::Above
+                }
+            }
+            (Some(lo), Some(_)) if b < lo - tol => Band::Below,
+            (Some(_), Some(_)) => Band::Inside,
+            _ => Band::Above,
+        }
+    }
+
+    /// The region at `s` in segment `seg`: the cached sample if `s` is one.
+    fn region_at(&self, seg: usize, s: f64) -> Cow<'p, Region> {
+        let sg = &self.probe.segments[seg];
+        let m = 2 * sg.n;
+        let i = ((s - sg.s0) / (sg.s1 - sg.s0) * m as f64).round();
+        if i >= 0.0 && i <= m as f64 && sg.sample_s(i as usize) == s {
+            Cow::Borrowed(&sg.samples[i as usize])
+        } else {
+            Cow::Owned(self.probe.region(seg, s))
+        }
+    }
+
+    /// Integrates from `(s0, b0)` in segment `seg` (the segment on the side the branch goes
+    /// to, for a start at a breakpoint): forward with `a_max` or backward with `a_min`, until
+    /// an event; `existing` are the earlier branches it may meet.
+    pub fn integrate(
+        &self,
+        s0: f64,
+        b0: f64,
+        seg: usize,
+        control: Control,
+        role: BranchRole,
+        existing: &[Branch],
+    ) -> Branch {
+        let forward = control != Control::MinAcceleration;
+        let segs = &self.probe.segments;
+        let mut seg = seg;
+        let mut s = segs[seg].node_at(s0).map_or(s0, |j| segs[seg].node_s(j));
+        let mut b = b0;
+        let mut nodes = Vec::new();
+        let node = |s: f64, b: f64, db: f64, source: Source| BranchNode {
+            s,
+            b,
+            a: 0.5 * db,
+            source,
+        };
+        let finish = |mut nodes: Vec<BranchNode>, termination| {
+            if !forward {
+                nodes.reverse();
+            }
+            Branch {
+                role,
+                control,
+                nodes,
+                termination,
+            }
+        };
+        let mut region = self.region_at(seg, s);
+        let start = self.band(&region, b);
+        let Some((mut db, src)) = rhs(&region, b, control).filter(|_| start == Band::Inside) else {
+            let (db, src) = rhs(&region, b, control).unwrap_or((0.0, Source::NonNegativeSpeed));
+            nodes.push(node(s, b, db, src));
+            let t = if start == Band::Below {
+                Termination::LowerBoundary
+            } else {
+                Termination::UpperBoundary
+            };
+            return finish(nodes, t);
+        };
+        nodes.push(node(s, b, db, src));
+        loop {
+            let sg = &segs[seg];
+            let at_end = if forward { s >= sg.s1 } else { s <= sg.s0 };
+            if at_end {
+                let next = if forward {
+                    (seg + 1 < segs.len()).then_some(seg + 1)
+                } else {
+                    seg.checked_sub(1)
+                };
+                let Some(next) = next else {
+                    return finish(nodes, Termination::PathEnd);
+                };
+                let other = if forward {
+                    &segs[next].samples[0]
+                } else {
+                    &segs[next].samples[2 * segs[next].n]
+                };
+                match (self.band(other, b), rhs(other, b, control)) {
+                    (Band::Inside, Some((d, src))) => {
+                        db = d;
+                        nodes.push(node(s, b, db, src));
+                        seg = next;
+                        region = Cow::Borrowed(other);
+                        continue;
+                    }
+                    (Band::Below, _) => return finish(nodes, Termination::LowerBoundary),
+                    _ => return finish(nodes, Termination::UpperBoundary),
+                }
+            }
+            let Some(j) = sg.next_node(s, forward) else {
+                return finish(nodes, Termination::PathEnd);
+            };
+            let s1 = sg.node_s(j);
+            let h = s1 - s;
+            let full = sg.node_at(s).is_some();
+            let mid: Cow<'p, Region> = if full {
+                Cow::Borrowed(&sg.samples[2 * j.min(if forward { j - 1 } else { j + 1 }) + 1])
+            } else {
+                Cow::Owned(self.probe.region(seg, s + 0.5 * h))
+            };
+            let end = &sg.samples[2 * j];
+            let Some((b1, db1, src1)) = rk4(b, db, h, &mid, end, control) else {
+                return finish(nodes, Termination::UpperBoundary);
+            };
+            let bm = hermite(s, b, db, s1, b1, db1, s + 0.5 * h).0;
+            let (mid_band, end_band) = (self.band(&mid, bm), self.band(end, b1));
+            if mid_band != Band::Inside || end_band != Band::Inside {
+                let (t_hi, kind) = if mid_band != Band::Inside {
+                    (0.5, mid_band)
+                } else {
+                    (1.0, end_band)
+                };
+                let (se, be, dbe, srce) =
+                    self.locate_exit(seg, (s, b, db), &region, h, t_hi, kind, control);
+                nodes.push(node(se, be, dbe, srce));
+                let t = if kind == Band::Below {
+                    Termination::LowerBoundary
+                } else {
+                    Termination::UpperBoundary
+                };
+                return finish(nodes, t);
+            }
+            if let Some((u, k)) = first_crossing(existing, (s, b, db), (s1, b1, db1), forward) {
+                let (bu, dbu) = hermite(s, b, db, s1, b1, db1, u);
+                let src = nodes.last().map_or(src1, |n| n.source);
+                nodes.push(node(u, bu, dbu, src));
+                return finish(nodes, Termination::MetBranch(k));
+            }
+            nodes.push(node(s1, b1, db1, src1));
+            s = s1;
+            b = b1;
+            db = db1;
+            region = Cow::Borrowed(end);
+        }
+    }
+
+    /// Locates where the step of signed length `h` from `(s, b, db)` leaves the band (above or
+    /// below) within the fraction `(0, t_hi]` of the step: the root of the excess of a
+    /// partial RK4 step of length `t h` over the exact band at `s + t h`. Returns the point on
+    /// the admissible side (`b` clamped into the band), its slope and saturated constraint.
+    #[allow(clippy::too_many_arguments)]
+    fn locate_exit(
+        &self,
+        seg: usize,
+        (s, b, db): (f64, f64, f64),
+        start: &Region,
+        h: f64,
+        t_hi: f64,
+        kind: Band,
+        control: Control,
+    ) -> (f64, f64, f64, Source) {
+        let step = |t: f64| -> Option<(f64, Region)> {
+            let mid = self.probe.region(seg, s + 0.5 * t * h);
+            let end = self.probe.region(seg, s + t * h);
+            let (b1, _, _) = rk4(b, db, t * h, &mid, &end, control)?;
+            Some((b1, end))
+        };
+        let excess = |b1: f64, r: &Region| -> f64 {
+            let v = match kind {
+                Band::Below => r.b_min().map(|lo| lo - b1),
+                _ => r.b_max().map(|hi| b1 - hi),
+            };
+            v.unwrap_or(1.0 + b1.abs())
+        };
+        let g0 = excess(b, start).min(-f64::MIN_POSITIVE);
+        let g1 = step(t_hi).map_or(1.0 + b.abs(), |(b1, r)| excess(b1, &r).max(0.0));
+        let tol = self.s_tol / h.abs();
+        let bracket = illinois(
+            |t| step(t).map(|(b1, r)| excess(b1, &r)),
+            (0.0, g0),
+            (t_hi, g1),
+            tol,
+            60,
+        );
+        let t = bracket.neg;
+        let se = s + t * h;
+        let (b1, r) = if t > 0.0 {
+            step(t).unwrap_or((b, start.clone()))
+        } else {
+            (b, start.clone())
+        };
+        let (lo, hi) = (r.b_min().unwrap_or(b1), r.b_max().unwrap_or(b1));
+        let bc = b1.clamp(lo.min(hi), hi.max(lo));
+        let (dbe, src) = rhs(&r, bc, control).unwrap_or((db, Source::NonNegativeSpeed));
+        (se, bc, dbe, src)
+    }
+}
+
+/// The first point (in the direction of integration) in the step from `p` to `q` (each
+/// `(s, b, db/ds)`) where the step's Hermite interpolant reaches an existing branch from
+/// below, with that branch's index.
+fn first_crossing(
+    existing: &[Branch],
+    p: (f64, f64, f64),
+    q: (f64, f64, f64),
+    forward: bool,
+) -> Option<(f64, usize)> {
+    let (lo, hi) = (p.0.min(q.0), p.0.max(q.0));
+    let new = |u: f64| hermite(p.0, p.1, p.2, q.0, q.1, q.2, u).0;
+    let mut best: Option<(f64, usize)> = None;
+    for (k, br) in existing.iter().enumerate() {
+        if !br.has_length() {
+            continue;
+        }
+        let (blo, bhi) = br.s_range();
+        let (olo, ohi) = (lo.max(blo), hi.min(bhi));
+        if ohi - olo <= 1.0e-14 {
+            continue;
+        }
+        let (first, last) = if forward { (olo, ohi) } else { (ohi, olo) };
+        let diff = |u: f64| br.value_at(u).map(|(v, _)| new(u) - v);
+        let (Some(d0), Some(d1)) = (diff(first), diff(last)) else {
+            continue;
+        };
+        let u = if d0 >= 0.0 {
+            first
+        } else if d1 >= 0.0 {
+            illinois(diff, (first, d0), (last, d1), 1.0e-14, 100).pos
+        } else {
+            continue;
+        };
+        let earlier = match best {
+            None => true,
+            Some((v, _)) => (forward && u < v) || (!forward && u > v),
+        };
+        if earlier {
+            best = Some((u, k));
+        }
+    }
+    best
+}

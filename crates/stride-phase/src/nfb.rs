@@ -1,0 +1,204 @@
+//! Step 1 and the nature of the NFB: the top of the region at each sample, the slope of
+//! `b_max(s)` and whether a point of the NFB is a sink, a source or can be followed
+//! (Section 4, Fig. 8; SPEC 7).
+//!
+//! At the top `b_max(s)` the admissible accelerations are `[a_lo, a_hi]` (a single `a*` when
+//! the top is a vertex, an interval when it is a horizontal edge, e.g. a pure speed limit).
+//! With `b' = d b_max / d s`:
+//! - `g_lo = 2 a_lo - b' > 0`: a sink (every trajectory through it leaves going forward; the
+//!   backward branch with `a_min` stays feasible),
+//! - `g_hi = 2 a_hi - b' < 0`: a source (the forward branch with `a_max` stays feasible),
+//! - otherwise `2 a_lo <= b' <= 2 a_hi`: the NFB itself is a feasible trajectory there (a
+//!   boundary arc, possible only on a horizontal top edge).
+//!
+//! For a vertex `g_lo = g_hi = f = 2 a* - b'`, the paper's sink/source test.
+
+use serde::{Deserialize, Serialize};
+use stride_polygon::{Region, Source, Vertex, CLIP_TOL};
+
+use crate::grid::{vertex_with, Pair, Segment};
+use crate::infeasible::top_sources;
+
+/// Relative width above which the top of a region is an edge rather than a vertex.
+pub const EDGE_TOL: f64 = 1.0e-9;
+
+/// One sample of the NFB (Step 1), for plotting and export.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NfbSample {
+    /// Path parameter (breakpoints appear twice: the limits from before and after).
+    pub s: f64,
+    /// `sdot_max^2`, the NFB.
+    pub b_max: f64,
+    /// The lower boundary of the admissible band (0 unless low speeds are inadmissible).
+    pub b_min: f64,
+    /// The admissible acceleration at the NFB (the middle of the top edge if it is one).
+    pub a_star: f64,
+    /// `f = 2 a* - b_max'(s)`: positive at a sink, negative at a source.
+    pub f: f64,
+}
+
+/// The nature of a point of the NFB.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Class {
+    /// `g_lo > 0`.
+    Sink,
+    /// `g_hi < 0`.
+    Source,
+    /// `g_lo <= 0 <= g_hi`.
+    Followable,
+}
+
+/// The top of the region at one path parameter.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Top {
+    /// Path parameter.
+    pub s: f64,
+    /// The top vertex (the one with smaller `a` on a horizontal top edge).
+    pub pair: Pair,
+    /// The constraint saturated at the top (the edge's, if the top is an edge).
+    pub source: Source,
+    /// `b_max`.
+    pub b_max: f64,
+    /// `b_min`.
+    pub b_min: f64,
+    /// Least admissible acceleration at `b_max`.
+    pub a_lo: f64,
+    /// Greatest admissible acceleration at `b_max`.
+    pub a_hi: f64,
+    /// `d b_max / d s` (NaN if it could not be estimated).
+    pub slope: f64,
+}
+
+impl Top {
+    /// The top of a non-empty region, without its slope.
+    pub fn of(region: &Region, s: f64) -> Option<Top> {
+        let v = top_vertex(region)?;
+        let slice = region.slice(v.b)?;
+        Some(Top {
+            s,
+            pair: (v.incoming, v.outgoing),
+            source: top_sources(region).first().copied().unwrap_or(v.incoming),
+            b_max: v.b,
+            b_min: region.b_min()?,
+            a_lo: slice.a_min,
+            a_hi: slice.a_max,
+            slope: f64::NAN,
+        })
+    }
+
+    /// Whether the top is a horizontal edge.
+    pub fn is_edge(&self) -> bool {
+        self.a_hi - self.a_lo > EDGE_TOL * (1.0 + self.a_lo.abs() + self.a_hi.abs())
+    }
+
+    /// `a*`, the middle of the top.
+    pub fn a_star(&self) -> f64 {
+        0.5 * (self.a_lo + self.a_hi)
+    }
+
+    /// `f = 2 a* - b'`.
+    pub fn f(&self) -> f64 {
+        2.0 * self.a_star() - self.slope
+    }
+
+    /// `g_lo = 2 a_lo - b'` (`f` at a vertex).
+    pub fn g_lo(&self) -> f64 {
+        if self.is_edge() {
+            2.0 * self.a_lo - self.slope
+        } else {
+            self.f()
+        }
+    }
+
+    /// `g_hi = 2 a_hi - b'` (`f` at a vertex).
+    pub fn g_hi(&self) -> f64 {
+        if self.is_edge() {
+            2.0 * self.a_hi - self.slope
+        } else {
+            self.f()
+        }
+    }
+
+    /// Sink, source or followable.
+    pub fn class(&self) -> Class {
+        if self.g_lo() > 0.0 {
+            Class::Sink
+        } else if self.g_hi() < 0.0 {
+            Class::Source
+        } else {
+            Class::Followable
+        }
+    }
+
+    /// The sample for export.
+    pub fn sample(&self) -> NfbSample {
+        NfbSample {
+            s: self.s,
+            b_max: self.b_max,
+            b_min: self.b_min,
+            a_star: self.a_star(),
+            f: self.f(),
+        }
+    }
+}
+
+/// The top vertex, chosen stably on a horizontal top edge: the vertex of least `a` among
+/// those within [`CLIP_TOL`] of `b_max`.
+pub(crate) fn top_vertex(region: &Region) -> Option<Vertex> {
+    let b_max = region.b_max()?;
+    let tol = CLIP_TOL * (1.0 + b_max.abs());
+    region
+        .vertices()
+        .iter()
+        .copied()
+        .filter(|v| v.b >= b_max - tol)
+        .min_by(|x, y| x.a.total_cmp(&y.a))
+}
+
+/// The tops at all samples of a segment whose regions are non-empty, with slopes from
+/// differences of the same vertex's height at neighbouring samples (central where possible,
+/// else second-order one-sided, else first-order).
+pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
+    let m = seg.samples.len();
+    let mut out: Vec<Top> = seg
+        .samples
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| Top::of(r, seg.sample_s(i)))
+        .collect();
+    if out.len() != m {
+        return out;
+    }
+    let d = 0.5 * (seg.s1 - seg.s0) / seg.n as f64;
+    let heights: Vec<[Option<f64>; 5]> = (0..m)
+        .map(|i| {
+            let mut h = [None; 5];
+            for (k, slot) in h.iter_mut().enumerate() {
+                let j = i as isize + k as isize - 2;
+                if j >= 0 && (j as usize) < m {
+                    *slot = vertex_with(&seg.samples[j as usize], out[i].pair).map(|v| v.b);
+                }
+            }
+            h
+        })
+        .collect();
+    // Where the vertex is not found at the neighbours (e.g. duplicate rows trading the top
+    // edge), the heights of the tops themselves.
+    let b_max: Vec<f64> = out.iter().map(|t| t.b_max).collect();
+    for (i, (top, h)) in out.iter_mut().zip(&heights).enumerate() {
+        let mut h = *h;
+        if h[1].is_none() && h[3].is_none() {
+            h[1] = i.checked_sub(1).map(|j| b_max[j]);
+            h[3] = b_max.get(i + 1).copied();
+        }
+        top.slope = match h {
+            [_, Some(l), Some(_), Some(r), _] => (r - l) / (2.0 * d),
+            [_, _, Some(c), Some(r1), Some(r2)] => (-3.0 * c + 4.0 * r1 - r2) / (2.0 * d),
+            [Some(l2), Some(l1), Some(c), _, _] => (3.0 * c - 4.0 * l1 + l2) / (2.0 * d),
+            [_, _, Some(c), Some(r), _] => (r - c) / d,
+            [_, Some(l), Some(c), _, _] => (c - l) / d,
+            _ => f64::NAN,
+        };
+    }
+    out
+}

@@ -1,0 +1,347 @@
+//! The second, independent solver: reachability analysis in the manner of TOPP-RA (Pham and
+//! Pham 2018) on the same [`RegionField`].
+//!
+//! Grid `s_0 = 0 < ... < s_N = 1` with the breakpoints among the nodes. On interval `i` the
+//! acceleration is constant: `b_{i+1} = b_i + 2 (s_{i+1} - s_i) a_i` with `(a_i, b_i)` in the
+//! region at `s_i` (the region after a breakpoint), and at a breakpoint `b_i` must also be in
+//! the band of the region before it. All constraints are linear in `(a_i, b_i)`, so:
+//! - the backward controllable sets `K_i` (the `b_i` from which some admissible sequence
+//!   reaches the target set at `s_N`) are intervals, each the projection on `b` of the region
+//!   clipped by the strip `b + 2 Delta a in K_{i+1}`;
+//! - the greedy forward pass that takes the largest `b_{i+1}` in `K_{i+1}` is time-optimal;
+//! - the set of feasible pairs `(b_0, b_N)` is a convex polygon, so the periodic speeds `v`
+//!   with `v^2` reachable from `v^2` form an interval.
+//!
+//! Periodic bracketing: with `K_0` the controllable set for a free end and `[lo(w), hi(w)]`
+//! the set reachable at `s_N` from `b_0 = w` (forward reachable sets), `w` is periodic iff
+//! `phi(w) = min(hi(w) - w, w - lo(w)) >= 0`. `phi` is concave on `K_0` (`hi` concave, `lo`
+//! convex: edges of a convex set). If `phi(max K_0) >= 0` that is the answer; otherwise a
+//! golden-section search for the maximum of `phi` gives a feasible `w` (or proves there is
+//! none, `v = 0` included, which matters when `b_min > 0`), and bisection between it and
+//! `max K_0` gives the largest.
+//!
+//! The discretisation is first order in the interval length.
+
+use rayon::prelude::*;
+use stride_polygon::{Region, Side, Vertex};
+
+use crate::boundary::Boundary;
+use crate::error::SolveError;
+use crate::field::{segments, RegionField};
+use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
+use crate::profile::linear_b_time;
+use crate::solver::Outcome;
+
+/// Options of the reachability solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReachOptions {
+    /// Number of grid intervals (shared among the segments in proportion to their length,
+    /// at least one each).
+    pub intervals: usize,
+    /// Conditions on the speeds at the ends.
+    pub boundary: Boundary,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        ReachOptions {
+            intervals: 2000,
+            boundary: Boundary::Periodic,
+        }
+    }
+}
+
+/// The minimum-time step found by reachability analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachStep {
+    /// Grid nodes.
+    pub s: Vec<f64>,
+    /// `b_i = sdot^2` at the nodes.
+    pub b: Vec<f64>,
+    /// The constant acceleration on each interval (one fewer than nodes).
+    pub a: Vec<f64>,
+    /// `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))` (exact for constant `a`).
+    pub step_time: f64,
+    /// `sdot(0)`.
+    pub sdot_start: f64,
+    /// `sdot(1)`.
+    pub sdot_end: f64,
+    /// The largest `sdot(0)` from which `s = 1` can be reached.
+    pub sdot_i_max: f64,
+    /// The largest `sdot(1)` reachable from some admissible start.
+    pub sdot_f_max: f64,
+}
+
+/// A grid node: the region used on the interval after it and the admissible band of `b`
+/// there (of both one-sided regions at a breakpoint).
+struct Node {
+    s: f64,
+    region: Region,
+    lo: f64,
+    hi: f64,
+}
+
+/// A closed interval of `b`.
+type Interval = (f64, f64);
+
+/// Tolerance of the clipping, relative to the size of the coordinates.
+const CLIP: f64 = 1.0e-12;
+
+/// The extent of `wa a + wb b` over the polygon `poly` clipped by
+/// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty.
+fn extent(poly: &[Vertex], (ca, cb): (f64, f64), (lo, hi): Interval, (wa, wb): (f64, f64)) -> Option<Interval> {
+    let mut pts: Vec<(f64, f64)> = poly.iter().map(|v| (v.a, v.b)).collect();
+    let mut next = Vec::with_capacity(pts.len() + 2);
+    for (sign, bound) in [(1.0, hi), (-1.0, -lo)] {
+        next.clear();
+        let res = |p: (f64, f64)| sign * (ca * p.0 + cb * p.1) - bound;
+        let n = pts.len();
+        for i in 0..n {
+            let (p, q) = (pts[i], pts[(i + 1) % n]);
+            let tol = |x: (f64, f64)| CLIP * (1.0 + x.0.abs() + x.1.abs() + bound.abs());
+            let (rp, rq) = (res(p), res(q));
+            let (pin, qin) = (rp <= tol(p), rq <= tol(q));
+            if pin {
+                next.push(p);
+            }
+            if pin != qin {
+                let t = (rp / (rp - rq)).clamp(0.0, 1.0);
+                next.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+            }
+        }
+        std::mem::swap(&mut pts, &mut next);
+        if pts.is_empty() {
+            return None;
+        }
+    }
+    let vals = pts.iter().map(|p| wa * p.0 + wb * p.1);
+    let (mn, mx) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    Some((mn, mx))
+}
+
+fn intersect((a, b): Interval, (c, d): Interval) -> Option<Interval> {
+    let (lo, hi) = (a.max(c), b.min(d));
+    (lo <= hi).then_some((lo, hi))
+}
+
+struct Grid {
+    nodes: Vec<Node>,
+}
+
+impl Grid {
+    fn build<F: RegionField + ?Sized>(field: &F, intervals: usize) -> Result<Self, SolveError> {
+        let bounds = segments(field.breakpoints())?;
+        let mut jobs: Vec<(f64, Side, bool)> = Vec::new();
+        for (k, &(s0, s1)) in bounds.iter().enumerate() {
+            let n = ((intervals as f64) * (s1 - s0)).round().max(1.0) as usize;
+            for j in 0..n {
+                let s = if j == 0 {
+                    s0
+                } else {
+                    s0 + (s1 - s0) * (j as f64 / n as f64)
+                };
+                if j == 0 && k > 0 {
+                    jobs.push((s, Side::Before, true));
+                }
+                jobs.push((s, Side::After, false));
+            }
+        }
+        jobs.push((1.0, Side::Before, false));
+        let regions: Vec<Region> = jobs.par_iter().map(|&(s, side, _)| field.region(s, side)).collect();
+        let mut nodes = Vec::new();
+        let mut pending: Option<Region> = None;
+        for (&(s, _, before), r) in jobs.iter().zip(regions) {
+            if r.vertices().iter().any(|v| !v.a.is_finite() || !v.b.is_finite()) {
+                return Err(SolveError::NonFiniteRegion { s });
+            }
+            if before {
+                pending = Some(r);
+                continue;
+            }
+            let mut lo = r.b_min().unwrap_or(f64::INFINITY);
+            let mut hi = r.b_max().unwrap_or(f64::NEG_INFINITY);
+            if let Some(p) = pending.take() {
+                lo = lo.max(p.b_min().unwrap_or(f64::INFINITY));
+                hi = hi.min(p.b_max().unwrap_or(f64::NEG_INFINITY));
+            }
+            nodes.push(Node { s, region: r, lo, hi });
+        }
+        Ok(Grid { nodes })
+    }
+
+    fn delta(&self, i: usize) -> f64 {
+        self.nodes[i + 1].s - self.nodes[i].s
+    }
+
+    /// Backward controllable sets for the target `target` at the last node; `Err(i)` if the
+    /// set at node `i` is empty.
+    fn controllable(&self, target: Interval) -> Result<Vec<Interval>, usize> {
+        let n = self.nodes.len();
+        let last = &self.nodes[n - 1];
+        let mut k = vec![(0.0, 0.0); n];
+        k[n - 1] = intersect(target, (last.lo, last.hi)).ok_or(n - 1)?;
+        for i in (0..n - 1).rev() {
+            let node = &self.nodes[i];
+            let d = 2.0 * self.delta(i);
+            let e = extent(node.region.vertices(), (d, 1.0), k[i + 1], (0.0, 1.0)).ok_or(i)?;
+            k[i] = intersect(e, (node.lo, node.hi)).ok_or(i)?;
+        }
+        Ok(k)
+    }
+
+    /// The set reachable at the last node from `start` at the first.
+    fn reachable(&self, start: Interval) -> Option<Interval> {
+        let n = self.nodes.len();
+        let mut l = intersect(start, (self.nodes[0].lo, self.nodes[0].hi))?;
+        for i in 0..n - 1 {
+            let d = 2.0 * self.delta(i);
+            let e = extent(self.nodes[i].region.vertices(), (0.0, 1.0), l, (d, 1.0))?;
+            let next = &self.nodes[i + 1];
+            l = intersect(e, (next.lo, next.hi))?;
+        }
+        Some(l)
+    }
+
+    /// The greedy forward pass from `b0` inside the controllable sets `k`.
+    fn greedy(&self, b0: f64, k: &[Interval]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.nodes.len();
+        let mut b = vec![b0.clamp(k[0].0, k[0].1)];
+        let mut a = Vec::with_capacity(n - 1);
+        for i in 0..n - 1 {
+            let r = &self.nodes[i].region;
+            let bi = b[i];
+            let d = 2.0 * self.delta(i);
+            let (lo, hi) = (r.b_min().unwrap_or(bi), r.b_max().unwrap_or(bi));
+            let a_max = r.slice(bi.clamp(lo, hi)).map_or(0.0, |sl| sl.a_max);
+            let next = (bi + d * a_max).min(k[i + 1].1).max(k[i + 1].0);
+            a.push((next - bi) / d);
+            b.push(next);
+        }
+        (b, a)
+    }
+}
+
+/// Solves the minimum-time step on `field` by reachability analysis.
+pub fn solve_reachability<F: RegionField + ?Sized>(
+    field: &F,
+    opts: &ReachOptions,
+) -> Result<Outcome<ReachStep>, SolveError> {
+    if opts.intervals < 2 {
+        return Err(SolveError::InvalidOption {
+            name: "intervals",
+            value: opts.intervals as f64,
+            expected: ">= 2",
+        });
+    }
+    let grid = Grid::build(field, opts.intervals)?;
+    let nodes = &grid.nodes;
+    let n = nodes.len();
+    let infeasible = |i: usize, reason| {
+        let r = &nodes[i].region;
+        Outcome::Infeasible(Infeasible {
+            s: nodes[i].s,
+            reason,
+            upper: top_sources(r),
+            lower: bottom_sources(r),
+        })
+    };
+    if let Some(i) = nodes.iter().position(|x| x.region.is_empty() || x.lo > x.hi) {
+        return Ok(infeasible(i, InfeasibleReason::EmptyRegion));
+    }
+    let full = (nodes[n - 1].lo, nodes[n - 1].hi);
+    let free = match grid.controllable(full) {
+        Ok(k) => k,
+        Err(i) => return Ok(infeasible(i, InfeasibleReason::NotControllable)),
+    };
+    let k0 = free[0];
+    let b_f_max = grid.reachable(k0).map_or(k0.1, |l| l.1);
+    let rest = |i: usize| nodes[i].lo <= 1.0e-12;
+    if (opts.boundary.starts_at_rest() && !rest(0)) || (opts.boundary.ends_at_rest() && !rest(n - 1)) {
+        let i = if opts.boundary.starts_at_rest() && !rest(0) { 0 } else { n - 1 };
+        return Ok(infeasible(i, InfeasibleReason::BoundaryNotAdmissible));
+    }
+    let (b0, target) = match opts.boundary {
+        Boundary::Periodic => match periodic(&grid, k0) {
+            Some(w) => (w, (w, w)),
+            None => return Ok(infeasible(0, InfeasibleReason::NoPeriodicSpeed)),
+        },
+        Boundary::FromRest => (0.0, full),
+        Boundary::ToRest => (f64::INFINITY, (0.0, 0.0)),
+        Boundary::RestToRest => (0.0, (0.0, 0.0)),
+    };
+    let widen = |(lo, hi): Interval| {
+        let e = CLIP * (1.0 + hi.abs());
+        (lo - e, hi + e)
+    };
+    let k = match grid.controllable(widen(target)) {
+        Ok(k) => k,
+        Err(i) => return Ok(infeasible(i, InfeasibleReason::NotControllable)),
+    };
+    let b0 = b0.min(k[0].1);
+    if b0 < k[0].0 - CLIP * (1.0 + b0.abs()) {
+        return Ok(infeasible(0, InfeasibleReason::NotControllable));
+    }
+    let (b, a) = grid.greedy(b0, &k);
+    let s: Vec<f64> = nodes.iter().map(|x| x.s).collect();
+    let step_time = (0..n - 1).map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1])).sum();
+    let sdot = |x: f64| x.max(0.0).sqrt();
+    Ok(Outcome::Feasible(ReachStep {
+        sdot_start: sdot(b[0]),
+        sdot_end: sdot(b[n - 1]),
+        sdot_i_max: sdot(k0.1),
+        sdot_f_max: sdot(b_f_max),
+        step_time,
+        s,
+        b,
+        a,
+    }))
+}
+
+/// The largest `w = v^2` with `w` reachable from `w`, given the free-end controllable set
+/// `k0` at the start (see the module documentation for the bracketing).
+fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
+    let phi = |w: f64| {
+        grid.reachable((w, w))
+            .map_or(f64::NEG_INFINITY, |(lo, hi)| (hi - w).min(w - lo))
+    };
+    let tol = 1.0e-13 * (1.0 + k0.1.abs());
+    if phi(k0.1) >= 0.0 {
+        return Some(k0.1);
+    }
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = k0;
+    let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
+    let (mut f1, mut f2) = (phi(x1), phi(x2));
+    let mut feasible = [(x1, f1), (x2, f2)].into_iter().find(|p| p.1 >= 0.0).map(|p| p.0);
+    while feasible.is_none() && hi - lo > tol {
+        if f1 >= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - golden * (hi - lo);
+            f1 = phi(x1);
+            if f1 >= 0.0 {
+                feasible = Some(x1);
+            }
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + golden * (hi - lo);
+            f2 = phi(x2);
+            if f2 >= 0.0 {
+                feasible = Some(x2);
+            }
+        }
+    }
+    let (mut ok, mut bad) = (feasible?, k0.1);
+    while bad - ok > tol {
+        let mid = 0.5 * (ok + bad);
+        if phi(mid) >= 0.0 {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Some(ok)
+}

@@ -1,0 +1,553 @@
+//! The numerical-integration (NI) solver: Section 4.1 Steps 1-6 of the paper on any
+//! [`RegionField`] (SPEC 7).
+//!
+//! 1. The region at every node and midpoint of the integration grid (in parallel): the NFB
+//!    `b_max(s)` and the lower boundary `b_min(s)`; an empty region or disjoint one-sided
+//!    bands at a breakpoint end the solve as [`Infeasible`].
+//! 2. Critical points and the other seeds of the switching curve ([`crate::critical`]).
+//! 3-5. From the lowest seed not inside a trapped or locked area (not on or above a branch
+//!    integrated before), integrate backward with `a_min` and forward with `a_max` until
+//!    `s = 0` / `s = 1`, the NFB, or an earlier branch; repeat. A branch that falls to the
+//!    lower boundary makes the step infeasible (every state before a backward branch's hit,
+//!    or after a forward branch's, is trapped or locked). The lower envelope of the branches
+//!    and the followable arcs of the NFB is the switching curve.
+//! 6. `sdot_i_max`, `sdot_f_max` where it meets `s = 0` and `s = 1` (the NFB there if no
+//!    branch does); the prescribed ends per [`Boundary`] (periodic: `v = min(sdot_i_max,
+//!    sdot_f_max)`); integrate forward from the start and backward from the end until they
+//!    meet the switching curve; the lower envelope of all is the profile.
+
+use serde::{Deserialize, Serialize};
+use stride_polygon::{Region, Source};
+
+use crate::boundary::Boundary;
+use crate::branch::{Branch, BranchNode, BranchRole, Control, Termination};
+use crate::critical::{analyse, CriticalPoint, Seed};
+use crate::envelope::{lower_envelope, lowest_at};
+use crate::error::SolveError;
+use crate::field::RegionField;
+use crate::grid::Probe;
+use crate::integrate::Integrator;
+use crate::root::illinois;
+use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
+use crate::nfb::{tops, NfbSample, Top};
+use crate::profile::{build, ProfileSample, SwitchPoint};
+
+/// Options of the NI solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NiOptions {
+    /// RK4 step in `s` (each segment between breakpoints gets `ceil(length / step)` equal
+    /// steps); the NFB is sampled at the nodes and midpoints, i.e. every `step / 2`.
+    pub step: f64,
+    /// Conditions on the speeds at the ends.
+    pub boundary: Boundary,
+    /// Finite-difference step in `s` for `b_max'` at located points.
+    pub derivative_step: f64,
+    /// Tolerance in `s` of located events and critical points.
+    pub s_tolerance: f64,
+    /// Relative tolerance in `b` of the band checks (`b > b_max (1 + tol) + tol` is out).
+    pub b_tolerance: f64,
+}
+
+impl Default for NiOptions {
+    fn default() -> Self {
+        NiOptions {
+            step: 2.0e-3,
+            boundary: Boundary::Periodic,
+            derivative_step: 1.0e-5,
+            s_tolerance: 1.0e-11,
+            b_tolerance: 1.0e-10,
+        }
+    }
+}
+
+/// A result that is either feasible or says why not.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome<T> {
+    /// A step exists.
+    Feasible(T),
+    /// No step exists.
+    Infeasible(Infeasible),
+}
+
+impl<T> Outcome<T> {
+    /// The feasible value, if any.
+    pub fn feasible(&self) -> Option<&T> {
+        match self {
+            Outcome::Feasible(t) => Some(t),
+            Outcome::Infeasible(_) => None,
+        }
+    }
+
+    /// The reason for infeasibility, if any.
+    pub fn infeasible(&self) -> Option<&Infeasible> {
+        match self {
+            Outcome::Feasible(_) => None,
+            Outcome::Infeasible(i) => Some(i),
+        }
+    }
+}
+
+/// The minimum-time step found by the NI solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// `sdot(0)` of the profile.
+    pub sdot_start: f64,
+    /// `sdot(1)` of the profile.
+    pub sdot_end: f64,
+    /// The largest admissible `sdot(0)`: where the switching curve meets `s = 0`.
+    pub sdot_i_max: f64,
+    /// The largest admissible `sdot(1)`: where the switching curve meets `s = 1`.
+    pub sdot_f_max: f64,
+    /// `T = integral_0^1 ds / sdot`.
+    pub step_time: f64,
+    /// Where the profile switches between `a_max`, `a_min` and following the speed limit.
+    pub switch_points: Vec<SwitchPoint>,
+    /// The profile at the nodes of its branches (every `step` or closer), at its events and
+    /// switches.
+    pub samples: Vec<ProfileSample>,
+}
+
+/// Everything the NI solver found: the phase plane and the outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhasePlane {
+    /// The NFB samples of Step 1 (breakpoints twice: before and after).
+    pub nfb: Vec<NfbSample>,
+    /// The critical points of Step 2, in increasing `s`.
+    pub critical_points: Vec<CriticalPoint>,
+    /// The branches: those of the switching curve in the order integrated, then the start
+    /// and end branches (Step 6), then the followable arcs of the NFB.
+    pub branches: Vec<Branch>,
+    /// The step, or why none exists.
+    pub outcome: Outcome<Step>,
+}
+
+fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SolveError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SolveError::InvalidOption {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+/// Solves the minimum-time step on `field` by the phase-plane method (Steps 1-6).
+pub fn solve<F: RegionField + ?Sized>(field: &F, opts: &NiOptions) -> Result<PhasePlane, SolveError> {
+    check("step", opts.step, opts.step > 0.0 && opts.step <= 0.5, "(0, 0.5]")?;
+    let d = opts.derivative_step;
+    check("derivative_step", d, d > 0.0 && d <= 0.1 * opts.step, "(0, step / 10]")?;
+    let st = opts.s_tolerance;
+    check("s_tolerance", st, st > 0.0 && st < 1.0e-4, "(0, 1e-4)")?;
+    let bt = opts.b_tolerance;
+    check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
+    let probe = Probe::build(field, opts.step, d)?;
+    let all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
+    let mut plane = PhasePlane {
+        nfb: all_tops.iter().flatten().map(Top::sample).collect(),
+        critical_points: Vec::new(),
+        branches: Vec::new(),
+        outcome: Outcome::Infeasible(Infeasible {
+            s: 0.0,
+            reason: InfeasibleReason::EmptyRegion,
+            upper: Vec::new(),
+            lower: Vec::new(),
+        }),
+    };
+    if let Some(inf) = empty_region(&probe, st).or_else(|| disjoint_at_breakpoint(&probe, bt)) {
+        plane.outcome = Outcome::Infeasible(inf);
+        return Ok(plane);
+    }
+    let analysis = analyse(&probe, &all_tops, st);
+    plane.critical_points = analysis.critical;
+    let solver = Solver {
+        probe: &probe,
+        integ: Integrator {
+            probe: &probe,
+            b_tol: bt,
+            s_tol: st,
+        },
+        b_tol: bt,
+    };
+    let (switching, hit) = solver.switching_curve(analysis.seeds);
+    let arcs = analysis.arcs;
+    if let Some(inf) = hit {
+        plane.branches = switching;
+        plane.branches.extend(arcs);
+        plane.outcome = Outcome::Infeasible(inf);
+        return Ok(plane);
+    }
+    let nfb_end = |first: bool| {
+        let t = if first {
+            all_tops.first().and_then(|t| t.first())
+        } else {
+            all_tops.last().and_then(|t| t.last())
+        };
+        t.map_or(0.0, |t| t.b_max)
+    };
+    let curve_at = |s: f64| {
+        let v = value_at(&switching, s).min(value_at(&arcs, s));
+        if v.is_finite() {
+            v
+        } else {
+            nfb_end(s == 0.0)
+        }
+    };
+    let (u0, u1) = (curve_at(0.0), curve_at(1.0));
+    let ends = match solver.end_speeds(opts.boundary, &switching, u0, u1) {
+        Ok(ends) => ends,
+        Err(inf) => {
+            plane.branches = switching;
+            plane.branches.extend(arcs);
+            plane.outcome = Outcome::Infeasible(inf);
+            return Ok(plane);
+        }
+    };
+    let mut all = switching;
+    let start = solver.start_branch(ends.0, &all);
+    let start_fails = solver.at_lower_boundary(&start, InfeasibleReason::ProfileAtLowerBoundary);
+    all.push(start);
+    let end = solver.end_branch(ends.1, &all);
+    let end_fails = solver.at_lower_boundary(&end, InfeasibleReason::ProfileAtLowerBoundary);
+    all.push(end);
+    all.extend(arcs);
+    if let Some(inf) = start_fails.or(end_fails) {
+        plane.branches = all;
+        plane.outcome = Outcome::Infeasible(inf);
+        return Ok(plane);
+    }
+    let pieces = lower_envelope(&all)?;
+    let (samples, switch_points, step_time) = build(&all, &pieces);
+    let sdot = |b: f64| b.max(0.0).sqrt();
+    let (b_start, b_end) = (
+        samples.first().map_or(ends.0, |p| p.b),
+        samples.last().map_or(ends.1, |p| p.b),
+    );
+    plane.branches = all;
+    plane.outcome = Outcome::Feasible(Step {
+        sdot_start: sdot(b_start),
+        sdot_end: sdot(b_end),
+        sdot_i_max: sdot(u0),
+        sdot_f_max: sdot(u1),
+        step_time,
+        switch_points,
+        samples,
+    });
+    Ok(plane)
+}
+
+/// The lowest value at `s` of the branches of positive length (infinite if none covers it).
+fn value_at(branches: &[Branch], s: f64) -> f64 {
+    lowest_at(branches, s).map_or(f64::INFINITY, |v| v.0)
+}
+
+/// Steps 3-6 on a probed field.
+struct Solver<'p, 'a, F: ?Sized> {
+    probe: &'p Probe<'a, F>,
+    integ: Integrator<'p, 'a, F>,
+    b_tol: f64,
+}
+
+impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
+    fn tol(&self, b: f64) -> f64 {
+        self.b_tol * (1.0 + b.abs())
+    }
+
+    /// Steps 3-5: the branches from the seeds, lowest first, skipping seeds on or above an
+    /// earlier branch (in a trapped or locked area); stops at the first branch that falls to
+    /// the lower boundary, which makes the step infeasible.
+    fn switching_curve(&self, mut seeds: Vec<Seed>) -> (Vec<Branch>, Option<Infeasible>) {
+        seeds.sort_by(|x, y| x.b.total_cmp(&y.b).then(x.s.total_cmp(&y.s)));
+        let mut switching: Vec<Branch> = Vec::new();
+        for seed in &seeds {
+            if seed.b >= value_at(&switching, seed.s) - self.tol(seed.b) {
+                continue;
+            }
+            let runs = [
+                (Control::MinAcceleration, seed.backward),
+                (Control::MaxAcceleration, seed.forward),
+            ];
+            for (control, seg) in runs {
+                let Some(seg) = seg else { continue };
+                let br = self.integ.integrate(
+                    seed.s,
+                    seed.b,
+                    seg,
+                    control,
+                    BranchRole::Switching,
+                    &switching,
+                );
+                let reason = InfeasibleReason::SwitchingCurveAtLowerBoundary { seed_s: seed.s };
+                let hit = self.at_lower_boundary(&br, reason);
+                switching.push(br);
+                if hit.is_some() {
+                    return (switching, hit);
+                }
+            }
+        }
+        (switching, None)
+    }
+
+    /// `Some` infeasibility if `br` ended at the lower boundary.
+    fn at_lower_boundary(&self, br: &Branch, reason: InfeasibleReason) -> Option<Infeasible> {
+        if br.termination != Termination::LowerBoundary {
+            return None;
+        }
+        let end = end_node(br);
+        let region = region_near(self.probe, end.s, br.control);
+        Some(Infeasible {
+            s: end.s,
+            reason,
+            upper: vec![end.source],
+            lower: bottom_sources(&region),
+        })
+    }
+
+    /// The branch from `(0, w)` forward with `a_max` until it meets an earlier branch (a
+    /// single node if it starts on or above one).
+    fn start_branch(&self, w: f64, existing: &[Branch]) -> Branch {
+        self.boundary_branch(0.0, w, 0, Control::MaxAcceleration, BranchRole::Start, existing)
+    }
+
+    /// The branch from `(1, w)` backward with `a_min`.
+    fn end_branch(&self, w: f64, existing: &[Branch]) -> Branch {
+        let last = self.probe.segments.len() - 1;
+        self.boundary_branch(1.0, w, last, Control::MinAcceleration, BranchRole::End, existing)
+    }
+
+    fn boundary_branch(
+        &self,
+        s: f64,
+        w: f64,
+        seg: usize,
+        control: Control,
+        role: BranchRole,
+        existing: &[Branch],
+    ) -> Branch {
+        let lowest = lowest_at(existing, s);
+        match lowest {
+            Some((v, k)) if w >= v - self.tol(w) => Branch {
+                role,
+                control,
+                nodes: vec![BranchNode {
+                    s,
+                    b: w,
+                    a: 0.0,
+                    source: Source::NonNegativeSpeed,
+                }],
+                termination: Termination::MetBranch(k),
+            },
+            _ => self.integ.integrate(s, w, seg, control, role, existing),
+        }
+    }
+
+    /// Step 6: the speeds `b = sdot^2` at the two ends, given where the switching curve meets
+    /// them (`u0`, `u1`). A periodic step takes `w = min(u0, u1)` (the paper's rule) when
+    /// the fastest trajectory from `(0, w)` can still reach `(1, w)`; otherwise (the curve at
+    /// one end comes from a branch the other end's trajectory never meets) the largest `w`
+    /// for which it can (see [`periodic_speed`]).
+    fn end_speeds(
+        &self,
+        boundary: Boundary,
+        switching: &[Branch],
+        u0: f64,
+        u1: f64,
+    ) -> Result<(f64, f64), Infeasible> {
+        let last = self.probe.segments.len() - 1;
+        let first_region = &self.probe.segments[0].samples[0];
+        let last_region = &self.probe.segments[last].samples[2 * self.probe.segments[last].n];
+        for (rest, region, s) in [
+            (boundary.starts_at_rest(), first_region, 0.0),
+            (boundary.ends_at_rest(), last_region, 1.0),
+        ] {
+            if rest && region.b_min().is_some_and(|lo| lo > self.tol(0.0)) {
+                return Err(Infeasible {
+                    s,
+                    reason: InfeasibleReason::BoundaryNotAdmissible,
+                    upper: Vec::new(),
+                    lower: bottom_sources(region),
+                });
+            }
+        }
+        match boundary {
+            Boundary::FromRest => Ok((0.0, u1)),
+            Boundary::ToRest => Ok((u0, 0.0)),
+            Boundary::RestToRest => Ok((0.0, 0.0)),
+            Boundary::Periodic => {
+                // The highest speed reachable at one end from `w` at the other (the end of
+                // the trajectory from `w`, or the switching curve's if it meets it).
+                let reach_end = |w: f64| {
+                    let br = self.start_branch(w, switching);
+                    reached(&br, br.nodes.last(), u1) - w
+                };
+                let reach_start = |w: f64| {
+                    let br = self.end_branch(w, switching);
+                    reached(&br, br.nodes.first(), u0) - w
+                };
+                let w0 = u0.min(u1);
+                let tol = 1.0e-12 * (1.0 + w0.abs());
+                let w = periodic_speed(reach_end, w0, tol)
+                    .zip(periodic_speed(reach_start, w0, tol))
+                    .map(|(a, b)| a.min(b))
+                    .filter(|&w| reach_end(w) >= -tol && reach_start(w) >= -tol);
+                match w {
+                    Some(w) => Ok((w, w)),
+                    None => Err(Infeasible {
+                        s: 1.0,
+                        reason: InfeasibleReason::NoPeriodicSpeed,
+                        upper: top_sources(last_region),
+                        lower: bottom_sources(last_region),
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// Where a start (end) branch leaves the other end: its own last node if it got there, the
+/// switching curve's value `curve` if it met it, nothing if it fell to the lower boundary.
+fn reached(br: &Branch, node: Option<&BranchNode>, curve: f64) -> f64 {
+    match br.termination {
+        Termination::PathEnd => node.map_or(curve, |n| n.b.min(curve)),
+        Termination::LowerBoundary => f64::NEG_INFINITY,
+        _ => curve,
+    }
+}
+
+/// The largest `w <= w0` with `g(w) >= 0`, for `g` concave (the feasible pairs of end speeds
+/// form a convex set): `w0` itself if `g(w0) >= 0`; else a point with `g >= 0` below it, by
+/// steps that double from `|g(w0)|` down to `w = 0` and, failing that, a golden-section search
+/// for the maximum of `g` on `[0, w0]`; then a bracketed secant search between it and the
+/// nearest point above with `g < 0`. `None` if `g < 0` throughout.
+fn periodic_speed(mut g: impl FnMut(f64) -> f64, w0: f64, tol: f64) -> Option<f64> {
+    let g0 = g(w0);
+    if g0 >= 0.0 {
+        return Some(w0);
+    }
+    let mut above = (w0, g0);
+    let mut below: Option<(f64, f64)> = None;
+    let mut step = g0.abs().max(tol);
+    while below.is_none() && above.0 > 0.0 {
+        let w = (w0 - step).max(0.0);
+        let gw = g(w);
+        if gw >= 0.0 {
+            below = Some((w, gw));
+        } else {
+            above = (w, gw);
+        }
+        step *= 2.0;
+    }
+    if below.is_none() {
+        let golden = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut lo, mut hi) = (0.0, w0);
+        let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
+        let (mut f1, mut f2) = (g(x1), g(x2));
+        while hi - lo > tol {
+            if f1 >= 0.0 || f2 >= 0.0 {
+                below = Some(if f2 >= 0.0 { (x2, f2) } else { (x1, f1) });
+                above = (w0, g0);
+                break;
+            }
+            if f1 >= f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - golden * (hi - lo);
+                f1 = g(x1);
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + golden * (hi - lo);
+                f2 = g(x2);
+            }
+        }
+    }
+    let (wb, gb) = below?;
+    let bracket = illinois(|w| Some(-g(w)), (wb, -gb.max(f64::MIN_POSITIVE)), (above.0, -above.1), tol, 100);
+    Some(bracket.neg)
+}
+
+/// The last node of a branch in its direction of integration.
+fn end_node(br: &Branch) -> BranchNode {
+    let n = if br.control == Control::MinAcceleration {
+        br.nodes.first()
+    } else {
+        br.nodes.last()
+    };
+    n.copied().unwrap_or(BranchNode {
+        s: f64::NAN,
+        b: f64::NAN,
+        a: f64::NAN,
+        source: Source::NonNegativeSpeed,
+    })
+}
+
+/// The region at `s` on the side a branch with `control` was going to (after a breakpoint
+/// going forward, before it going backward).
+fn region_near<F: RegionField + ?Sized>(probe: &Probe<'_, F>, s: f64, control: Control) -> Region {
+    let forward = control != Control::MinAcceleration;
+    let segs = &probe.segments;
+    let k = segs
+        .iter()
+        .position(|sg| if forward { s < sg.s1 } else { s <= sg.s1 })
+        .unwrap_or(segs.len() - 1);
+    probe.region(k, s)
+}
+
+/// The first place where the region is empty: between the last non-empty and the first
+/// empty sample, located by bisection, with the constraints at the top and bottom of the
+/// last non-empty region (which meet where the band closes).
+fn empty_region<F: RegionField + ?Sized>(probe: &Probe<'_, F>, s_tol: f64) -> Option<Infeasible> {
+    for (k, sg) in probe.segments.iter().enumerate() {
+        let Some(i) = sg.samples.iter().position(Region::is_empty) else {
+            continue;
+        };
+        let (s, last) = if i > 0 {
+            let (mut lo, mut hi) = (sg.sample_s(i - 1), sg.sample_s(i));
+            let mut last = sg.samples[i - 1].clone();
+            while hi - lo > s_tol {
+                let mid = 0.5 * (lo + hi);
+                let r = probe.region(k, mid);
+                if r.is_empty() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                    last = r;
+                }
+            }
+            (0.5 * (lo + hi), Some(last))
+        } else if k > 0 {
+            let prev = &probe.segments[k - 1];
+            (sg.s0, prev.samples.last().cloned())
+        } else {
+            (0.0, None)
+        };
+        let last = last.unwrap_or_default();
+        return Some(Infeasible {
+            s,
+            reason: InfeasibleReason::EmptyRegion,
+            upper: top_sources(&last),
+            lower: bottom_sources(&last),
+        });
+    }
+    None
+}
+
+/// A breakpoint where the one-sided bands do not overlap.
+fn disjoint_at_breakpoint<F: RegionField + ?Sized>(probe: &Probe<'_, F>, b_tol: f64) -> Option<Infeasible> {
+    probe.segments.windows(2).find_map(|w| {
+        let before = w[0].samples.last()?;
+        let after = w[1].samples.first()?;
+        let (hb, ha) = (before.b_max()?, after.b_max()?);
+        let (lb, la) = (before.b_min()?, after.b_min()?);
+        let (hi, lo) = (hb.min(ha), lb.max(la));
+        (lo > hi + b_tol * (1.0 + hi.abs())).then(|| Infeasible {
+            s: w[0].s1,
+            reason: InfeasibleReason::DisjointAtBreakpoint,
+            upper: top_sources(if hb <= ha { before } else { after }),
+            lower: bottom_sources(if lb >= la { before } else { after }),
+        })
+    })
+}

@@ -1,0 +1,213 @@
+//! The NI solver against the reachability solver on random smooth synthetic fields, and the
+//! convergence of both.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::{before, rel, upper, Field};
+use proptest::prelude::*;
+use stride_phase::{solve, solve_reachability, Boundary, NiOptions, Outcome, ReachOptions};
+use stride_polygon::{Bound, Limit, Source};
+
+/// A random problem: a tent `b <= c(s) -+ alpha (a - a0(s))` (vertex top), a box
+/// `|a| <= box_a`, a tilted limit `b + beta a <= d(s)` (corners where it cuts the tent), and
+/// optionally a breakpoint after which `c` is scaled (a jump of the NFB).
+#[derive(Debug, Clone)]
+struct Params {
+    c0: f64,
+    amps: [f64; 3],
+    phases: [f64; 3],
+    alpha: (f64, f64),
+    a0: f64,
+    box_a: f64,
+    d: (f64, f64),
+    beta: f64,
+    jump: Option<(f64, f64)>,
+}
+
+impl Params {
+    fn field(&self) -> Field {
+        let p = self.clone();
+        let c = move |s: f64, after: bool| {
+            let base = p.c0 + (0..3).map(|j| p.amps[j] * ((j + 1) as f64 * PI * s + p.phases[j]).sin()).sum::<f64>();
+            match p.jump {
+                Some((_, scale)) if after => base * scale,
+                _ => base,
+            }
+        };
+        let s_c = self.jump.map(|j| j.0);
+        let after = move |s: f64, side| s_c.is_some_and(|x| !before(s, side, x));
+        let (a1, a2, a0) = (self.alpha.0, self.alpha.1, self.a0);
+        let a0s = move |s: f64| a0 * (2.0 * PI * s).sin();
+        let (d0, d1, beta, box_a) = (self.d.0, self.d.1, self.beta, self.box_a);
+        let c1 = c.clone();
+        Field::new(&s_c.map_or(vec![], |x| vec![x]))
+            .row(upper(0), move |s, side| Some((a1, 1.0, c(s, after(s, side)) + a1 * a0s(s))))
+            .row(upper(1), move |s, side| Some((-a2, 1.0, c1(s, after(s, side)) - a2 * a0s(s))))
+            .a_max(2, move |_| box_a)
+            .a_min(2, move |_| -box_a)
+            .row(
+                Source::Row(Limit {
+                    row: 3,
+                    bound: Bound::Upper,
+                }),
+                move |s, _| Some((beta, 1.0, d0 + d1 * (3.0 * PI * s).cos())),
+            )
+    }
+}
+
+fn params() -> impl Strategy<Value = Params> {
+    (
+        2.5..4.0f64,
+        prop::array::uniform3(-0.5..0.5f64),
+        prop::array::uniform3(0.0..6.28f64),
+        (0.3..2.0f64, 0.3..2.0f64),
+        -0.3..0.3f64,
+        1.0..4.0f64,
+        (2.5..5.0f64, -0.8..0.8f64),
+        -1.0..1.0f64,
+        prop::option::of((0.3..0.8f64, 0.7..1.3f64)),
+    )
+        .prop_map(|(c0, amps, phases, alpha, a0, box_a, d, beta, jump)| Params {
+            c0,
+            amps,
+            phases,
+            alpha,
+            a0,
+            box_a,
+            d,
+            beta,
+            jump,
+        })
+}
+
+fn ni_time(field: &Field, boundary: Boundary, step: f64) -> f64 {
+    let opts = NiOptions {
+        boundary,
+        step,
+        ..NiOptions::default()
+    };
+    let plane = solve(field, &opts).unwrap();
+    match plane.outcome {
+        Outcome::Feasible(s) => s.step_time,
+        Outcome::Infeasible(i) => panic!("NI infeasible: {i:?}"),
+    }
+}
+
+fn reach_time(field: &Field, boundary: Boundary, intervals: usize) -> f64 {
+    let opts = ReachOptions {
+        intervals,
+        boundary,
+    };
+    match solve_reachability(field, &opts).unwrap() {
+        Outcome::Feasible(s) => s.step_time,
+        Outcome::Infeasible(i) => panic!("reachability infeasible: {i:?}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, .. ProptestConfig::default() })]
+
+    #[test]
+    fn solvers_agree_on_random_fields(p in params(), rest in any::<bool>()) {
+        let field = p.field();
+        let boundary = if rest { Boundary::RestToRest } else { Boundary::Periodic };
+        let t = ni_time(&field, boundary, 2.0e-3);
+        let t_half = ni_time(&field, boundary, 1.0e-3);
+        let t_r = reach_time(&field, boundary, 2000);
+        prop_assert!(rel(t_half, t) < 5e-4, "NI halving: {} vs {}", t, t_half);
+        prop_assert!(rel(t_r, t) < 2e-3, "NI {} vs reachability {}", t, t_r);
+    }
+}
+
+/// A fixed problem with corners, tangent points and a jump.
+fn fixed() -> Params {
+    Params {
+        c0: 3.0,
+        amps: [0.4, -0.3, 0.25],
+        phases: [0.3, 1.7, 4.0],
+        alpha: (0.8, 1.4),
+        a0: 0.2,
+        box_a: 2.0,
+        d: (3.2, 0.6),
+        beta: 0.5,
+        jump: Some((0.7, 0.85)),
+    }
+}
+
+#[test]
+fn convergence() {
+    let field = fixed().field();
+    for boundary in [Boundary::Periodic, Boundary::RestToRest] {
+        let ni: Vec<(f64, f64)> = [4e-3, 2e-3, 1e-3, 5e-4]
+            .iter()
+            .map(|&h| (h, ni_time(&field, boundary, h)))
+            .collect();
+        let reference = ni[ni.len() - 1].1;
+        for &(h, t) in &ni {
+            println!("{boundary:?}: NI step {h:e}: T = {t:.12} (vs finest {:.2e})", rel(t, reference));
+        }
+        for w in ni.windows(2) {
+            assert!(rel(w[1].1, w[0].1) < 5e-4, "NI halving {:e}: {} -> {}", w[0].0, w[0].1, w[1].1);
+        }
+        let reach: Vec<(usize, f64)> = [1000, 2000, 4000, 8000]
+            .iter()
+            .map(|&n| (n, reach_time(&field, boundary, n)))
+            .collect();
+        for &(n, t) in &reach {
+            println!("{boundary:?}: reachability N = {n}: T = {t:.12} (vs NI {:.2e})", rel(t, reference));
+        }
+        let errors: Vec<f64> = reach.iter().map(|&(_, t)| (t - reference).abs()).collect();
+        assert!(errors.windows(2).all(|w| w[1] < w[0]), "reachability does not converge: {errors:?}");
+        assert!(errors[errors.len() - 1] / reference < 2e-3);
+    }
+}
+
+#[test]
+fn region_evaluations_per_solve() {
+    let field = fixed().field();
+    let plane = solve(&field, &NiOptions::default()).unwrap();
+    let n = field.evaluations();
+    println!(
+        "NI solve: {n} region evaluations, {} NFB samples, {} critical points, {} branches",
+        plane.nfb.len(),
+        plane.critical_points.len(),
+        plane.branches.len()
+    );
+    println!("critical points: {:?}", plane.critical_points);
+    assert!(plane.outcome.feasible().is_some());
+    assert!(n < 2500, "{n} region evaluations");
+}
+
+/// The spread of the agreement over many random problems (printed for the record).
+#[test]
+fn agreement_statistics() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let mut worst: [f64; 4] = [0.0; 4];
+    let cases = 48;
+    for k in 0..cases {
+        let p = params().new_tree(&mut runner).unwrap().current();
+        let field = p.field();
+        let boundary = if k % 2 == 0 { Boundary::Periodic } else { Boundary::RestToRest };
+        let t = ni_time(&field, boundary, 2.0e-3);
+        let t_half = ni_time(&field, boundary, 1.0e-3);
+        let t_r2 = reach_time(&field, boundary, 2000);
+        let t_r4 = reach_time(&field, boundary, 4000);
+        let extrapolated = 2.0 * t_r4 - t_r2;
+        if rel(extrapolated, t) > 1e-5 {
+            println!("case {k}: {boundary:?} NI {t} half {t_half} reach {t_r2} {t_r4} extrapolated {extrapolated}: {p:?}");
+        }
+        for (w, e) in worst.iter_mut().zip([rel(t_half, t), rel(t_r2, t), rel(t_r4, t), rel(extrapolated, t)]) {
+            *w = w.max(e);
+        }
+    }
+    println!(
+        "{cases} random fields: worst NI halving {:.2e}, NI vs reachability N=2000 {:.2e}, N=4000 {:.2e}, \
+         Richardson(2000, 4000) {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
+    assert!(worst[0] < 5e-4 && worst[1] < 2e-3 && worst[2] < 2e-3);
+}
