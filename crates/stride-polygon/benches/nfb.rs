@@ -5,6 +5,8 @@
 //!
 //! Run: `cargo bench -p stride-polygon -- --noplot --warm-up-time 1 --measurement-time 3`.
 
+#![allow(clippy::unwrap_used)]
+
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -68,28 +70,13 @@ fn single_region(c: &mut Criterion) {
             })
         });
     }
-    g.bench_function("tmp_factor", |b| {
+    g.bench_function("parallel_factor", |b| {
         b.iter(|| {
             k = (k + 1) % POOL;
-            let Constraints::Parallel(p) = &parallel[k] else {
-                unreachable!()
-            };
-            black_box(p.elimination().unwrap())
-        })
-    });
-    g.bench_function("tmp_halfplanes", |b| {
-        let els: Vec<_> = parallel
-            .iter()
-            .map(|c| {
-                let Constraints::Parallel(p) = c else {
-                    unreachable!()
-                };
-                p.elimination().unwrap()
-            })
-            .collect();
-        b.iter(|| {
-            k = (k + 1) % POOL;
-            black_box(els[k].half_planes())
+            match &parallel[k] {
+                Constraints::Parallel(p) => black_box(p.elimination().unwrap()),
+                Constraints::Serial(_) => unreachable!("pool(true) is parallel"),
+            }
         })
     });
     g.bench_function("parallel_lp_b_max", |b| {

@@ -8,11 +8,7 @@
 //! exists iff every lower bound is at most every upper bound (Fourier-Motzkin); each such
 //! pair is one half-plane in `(a, b)`, and the region is their intersection.
 
-use faer::linalg::triangular_solve::{
-    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
-use faer::{Mat, Par};
-
+use crate::echelon::solution_family;
 use crate::error::PolygonError;
 use crate::parallel::ParallelRows;
 use crate::region::{Bound, HalfPlane, Limit, Region, Source};
@@ -33,10 +29,10 @@ pub const FEASIBILITY_TOL: f64 = 1.0e-9;
 /// The parallel form solved for its null-space parametrisation,
 /// `Lambda(a, b, t) = Lambda_0 + a Lambda_a + b Lambda_b + t n`, with the bounds it must obey.
 ///
-/// Computed from one full-pivoting LU factorisation `P Abar Q^T = L [U_1 u_2]` (faer): the
-/// particular solution sets the last pivot column's `Lambda` to zero
-/// (`U_1 y_1 = L^-1 P r`), and the null vector is `y = [-U_1^-1 u_2; 1]`, scaled to
-/// `max_j |n_j| = 1` with its largest component positive. When `m = n` the null vector is
+/// Computed by one Gaussian elimination with full pivoting of `[Abar | e c d]` to
+/// `[U_1 u_2 | r]` (column order permuted): the particular solutions set the last pivot
+/// column's `Lambda` to zero (`U_1 y_1 = r`), and the null vector is `y = [-U_1^-1 u_2; 1]`,
+/// scaled to `max_j |n_j| = 1` with its largest component positive. When `m = n` the null vector is
 /// zero and every row is direct.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Elimination {
@@ -60,40 +56,8 @@ struct TBound {
 impl Elimination {
     pub(crate) fn new(rows: &ParallelRows) -> Result<Elimination, PolygonError> {
         rows.validate()?;
-        let n = rows.equations();
-        let m = rows.unknowns();
-        let mut lambda = [vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]];
-        if n > 0 {
-            let lu = rows.factor()?;
-            let u = lu.U();
-            let (row_perm, _) = lu.P().arrays();
-            let (col_perm, _) = lu.Q().arrays();
-            // Right-hand sides [e, c, d, -u_2] in pivot order.
-            let mut rhs = Mat::<f64>::zeros(n, 4);
-            for (k, &i) in row_perm.iter().enumerate() {
-                rhs[(k, 0)] = rows.e[i];
-                rhs[(k, 1)] = rows.c[i];
-                rhs[(k, 2)] = rows.d[i];
-            }
-            solve_unit_lower_triangular_in_place(lu.L(), rhs.as_mut().subcols_mut(0, 3), Par::Seq);
-            if m > n {
-                for k in 0..n {
-                    rhs[(k, 3)] = -u[(k, n)];
-                }
-            }
-            solve_upper_triangular_in_place(u.submatrix(0, 0, n, n), rhs.as_mut(), Par::Seq);
-            for (l, &j) in col_perm.iter().take(n).enumerate() {
-                for (r, out) in lambda.iter_mut().enumerate() {
-                    out[j] = rhs[(l, r)];
-                }
-            }
-            if m > n {
-                lambda[3][col_perm[n]] = 1.0;
-            }
-        } else if m == 1 {
-            lambda[3][0] = 1.0;
-        }
-        let [lambda0, lambda_a, lambda_b, mut null] = lambda;
+        let [lambda0, lambda_a, lambda_b, mut null] =
+            solution_family(rows.abar.as_ref(), &rows.e, &rows.c, &rows.d)?;
         let (k_max, scale) = null
             .iter()
             .enumerate()

@@ -157,6 +157,7 @@ fn edge_source(polygons: &[Region], u: (f64, f64), v: (f64, f64)) -> Source {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::region::{Bound, HalfPlane, Limit};

@@ -19,6 +19,7 @@
 //! `docs/algorithm.md`, "The admissible region".
 
 pub mod constraints;
+mod echelon;
 pub mod elimination;
 pub mod error;
 mod hull;

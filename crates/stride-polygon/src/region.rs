@@ -161,7 +161,10 @@ impl Region {
         let mut next = Vec::with_capacity(16);
         for (index, hp) in half_planes.iter().enumerate() {
             let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
-            if !(norm > DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())) {
+            if norm.is_nan()
+                || hp.gamma.is_nan()
+                || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
+            {
                 if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
                     return Region::empty();
                 }
@@ -494,6 +497,7 @@ fn same_point(p: &Corner, q: &Corner) -> bool {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -117,7 +117,7 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), PolygonE
 /// `lo_i <= hi_i`, no NaN, `lo_i < +inf`, `hi_i > -inf`. Lengths must already match.
 pub(crate) fn check_bounds(lo: &[f64], hi: &[f64]) -> Result<(), PolygonError> {
     for (row, (&l, &h)) in lo.iter().zip(hi).enumerate() {
-        if !(l <= h) || l == f64::INFINITY || h == f64::NEG_INFINITY {
+        if l.is_nan() || h.is_nan() || l > h || l == f64::INFINITY || h == f64::NEG_INFINITY {
             return Err(PolygonError::InvalidBounds { row, lo: l, hi: h });
         }
     }
@@ -125,6 +125,7 @@ pub(crate) fn check_bounds(lo: &[f64], hi: &[f64]) -> Result<(), PolygonError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

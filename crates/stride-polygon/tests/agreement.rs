@@ -2,6 +2,8 @@
 //! well-posed problems (SPEC 6): on `b_max`, `b_min` and the slice `[a_min, a_max]` at random
 //! `b`, to 1e-9 relative.
 
+#![allow(clippy::unwrap_used)]
+
 mod support;
 
 use proptest::prelude::*;

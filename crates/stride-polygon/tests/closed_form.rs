@@ -1,5 +1,7 @@
 //! Problems with a known region, independent of every construction.
 
+#![allow(clippy::unwrap_used)]
+
 use faer::Mat;
 use stride_polygon::{
     Bound, Constraints, Limit, Method, ParallelRows, PolygonError, SerialRows, Source,
@@ -143,6 +145,17 @@ fn malformed_parallel_input_is_an_error() {
     ));
     assert!(matches!(
         rows.region_by_subsets(),
+        Err(PolygonError::RankDeficient { .. })
+    ));
+    // Equal rows: rank 1.
+    let mut rows = two_motors();
+    rows.abar = Mat::from_fn(2, 3, |_, j| [1.0, 2.0, 3.0][j]);
+    assert!(matches!(
+        rows.region_exact(),
+        Err(PolygonError::RankDeficient { .. })
+    ));
+    assert!(matches!(
+        rows.lambda_family(0.0, 1.0),
         Err(PolygonError::RankDeficient { .. })
     ));
     let mut rows = two_motors();

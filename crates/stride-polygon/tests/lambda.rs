@@ -1,6 +1,8 @@
 //! The solution family `Lambda_p(a, b) + t n` and the weighted least-squares choice of
 //! `Lambda`, checked against the equations and by sampling the admissible interval.
 
+#![allow(clippy::unwrap_used)]
+
 mod support;
 
 use proptest::prelude::*;
@@ -51,8 +53,8 @@ proptest! {
         let lambda = el.choose_lambda(a, b, &w).unwrap().expect("interior point is admissible");
         let rhs: Vec<f64> = (0..9).map(|i| rows.c[i] * a + rows.d[i] * b + rows.e[i]).collect();
         prop_assert!(residual(&rows, &lambda, &rhs) < 1e-12);
-        for j in 0..10 {
-            prop_assert!(lambda[j] >= rows.lo[j] - 1e-12 && lambda[j] <= rows.hi[j] + 1e-12);
+        for ((l, lo), hi) in lambda.iter().zip(&rows.lo).zip(&rows.hi) {
+            prop_assert!(*l >= lo - 1e-12 && *l <= hi + 1e-12);
         }
         let cost = |l: &[f64]| l.iter().zip(&w).map(|(x, w)| w * x * x).sum::<f64>();
         let best = cost(&lambda);

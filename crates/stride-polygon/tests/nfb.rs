@@ -1,6 +1,8 @@
 //! The NFB on a grid: parallel and sequential construction give bitwise identical results;
 //! the grid has both one-sided samples at breakpoints; failures name the sample.
 
+#![allow(clippy::unwrap_used)]
+
 mod support;
 
 use std::convert::Infallible;
