@@ -7,7 +7,8 @@
 //!   `cargo xtask sweep --count 21 --threads 1` works (see `stride sweep --help`).
 //! - `figures`: solves both examples of the paper into `results/example1` and
 //!   `results/example2` with every figure, runs the default sweep, and writes
-//!   `results/index.html` showing them all.
+//!   `results/index.html` showing them all; the Example 1 stick diagram becomes
+//!   `docs/model.svg`.
 //! - `bench`: runs the criterion benchmarks without criterion's plots.
 
 use std::path::{Path, PathBuf};
@@ -100,6 +101,12 @@ fn figures(args: &[String]) -> Result<()> {
         run(cmd)?;
     }
     sweep(&[])?;
+    // The model drawing of docs/model.md is the stick diagram of Example 1.
+    std::fs::copy(
+        root().join("results/example1/fig18_stick_diagram.svg"),
+        root().join("docs/model.svg"),
+    )
+    .context("cannot copy the stick diagram to docs/model.svg")?;
     let mut index = Command::new(&bin);
     index.current_dir(root()).args([
         "index",
