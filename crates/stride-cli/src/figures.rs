@@ -51,6 +51,7 @@ fn limit_lines(t_end: f64, limit: f64, color: usize) -> [Series; 2] {
 }
 
 /// Figs. 11-13: stance and swing torques of one joint kind against the limit.
+#[allow(clippy::too_many_arguments)]
 fn torque_figure(
     dir: &Path,
     traj: &Trajectory,

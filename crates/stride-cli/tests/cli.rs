@@ -1,6 +1,8 @@
 //! The `stride` binary on good and bad input: clear errors that name the field or the
 //! reason, a non-zero exit, no panic and no half-written output.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -318,7 +318,10 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
             return Vec::new();
         };
         if convex {
-            let (a_lo, a_hi) = (left.a_star().min(right.a_star()), left.a_star().max(right.a_star()));
+            let (a_lo, a_hi) = (
+                left.a_star().min(right.a_star()),
+                left.a_star().max(right.a_star()),
+            );
             if 2.0 * a_lo >= left.slope && 2.0 * a_hi <= right.slope {
                 let b = region(s_k).b_max().unwrap_or(left.b_max);
                 self.out.seeds.push(Seed {
@@ -344,7 +347,11 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         let segs = &self.probe.segments;
         let last = segs.len() - 1;
         let at = |seg: usize, first: bool, diff: Difference| -> Option<Top> {
-            let t = if first { tops[seg].first()? } else { tops[seg].last()? };
+            let t = if first {
+                tops[seg].first()?
+            } else {
+                tops[seg].last()?
+            };
             let mut t = *t;
             t.slope = self.probe.slope(seg, t.s, t.pair, t.b_max, diff)?;
             Some(t)

@@ -22,7 +22,9 @@ pub trait RegionField: Sync {
 /// The path `[0, 1]` cut at the breakpoints: the closed intervals on which the field is
 /// continuous, in increasing order.
 pub(crate) fn segments(breakpoints: &[f64]) -> Result<Vec<(f64, f64)>, SolveError> {
-    let valid = breakpoints.iter().all(|x| x.is_finite() && *x > 0.0 && *x < 1.0)
+    let valid = breakpoints
+        .iter()
+        .all(|x| x.is_finite() && *x > 0.0 && *x < 1.0)
         && breakpoints.windows(2).all(|w| w[0] < w[1]);
     if !valid {
         return Err(SolveError::InvalidBreakpoints(breakpoints.to_vec()));

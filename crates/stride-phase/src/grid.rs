@@ -177,7 +177,10 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
 }
 
 fn check_finite(r: &Region, s: f64) -> Result<(), SolveError> {
-    if r.vertices().iter().all(|v| v.a.is_finite() && v.b.is_finite()) {
+    if r.vertices()
+        .iter()
+        .all(|v| v.a.is_finite() && v.b.is_finite())
+    {
         Ok(())
     } else {
         Err(SolveError::NonFiniteRegion { s })

@@ -52,12 +52,46 @@ pub fn linear_b_time(s0: f64, b0: f64, s1: f64, b1: f64) -> f64 {
     }
 }
 
-/// The time from `(s0, b0)` to `(s1, b1)` along `br`: Richardson extrapolation of
-/// [`linear_b_time`] over the whole interval and over its two halves (with the branch's
-/// Hermite value at the middle), `(4 T_halves - T_whole) / 3`. Both are exact for constant
-/// `a`, so it is exact from rest, and fourth order where `b > 0`.
+/// Ends below this fraction of the other end's `b` count as at rest.
+const REST: f64 = 1.0e-9;
+
+/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]`.
+#[allow(clippy::excessive_precision)]
+const GAUSS: [(f64, f64); 8] = [
+    (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
+    (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
+    (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
+    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
+    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
+    (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
+    (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
+    (0.980_144_928_248_768_2, 0.050_614_268_145_188_13),
+];
+
+/// The time from `(s0, b0)` to `(s1, b1)` along `br`.
+///
+/// Where `b > 0` at both ends: Richardson extrapolation of [`linear_b_time`] over the whole
+/// interval and over its two halves (with the branch's Hermite value at the middle),
+/// `(4 T_halves - T_whole) / 3`, exact for constant `a` and fourth order otherwise. Where
+/// one end is at rest the integrand `1 / sqrt(b)` is singular there; with
+/// `s = s_rest + (s_other - s_rest) u^2` it becomes smooth and Gauss-Legendre quadrature of
+/// the Hermite interpolant is used instead.
 fn interval_time(br: &Branch, s0: f64, b0: f64, s1: f64, b1: f64) -> f64 {
     let whole = linear_b_time(s0, b0, s1, b1);
+    if s1 == s0 {
+        return 0.0;
+    }
+    let (lo, hi) = (b0.min(b1), b0.max(b1));
+    if lo <= REST * hi {
+        let (rest, other) = if b0 <= b1 { (s0, s1) } else { (s1, s0) };
+        let d = other - rest;
+        let mut t = 0.0;
+        for (u, w) in GAUSS {
+            let b = br.value_at(rest + d * u * u).map_or(f64::NAN, |v| v.0);
+            t += w * 2.0 * u / b.max(0.0).sqrt();
+        }
+        return if t.is_finite() { t * d.abs() } else { whole };
+    }
     let sm = 0.5 * (s0 + s1);
     let Some((bm, _)) = br.value_at(sm) else {
         return whole;
@@ -71,7 +105,10 @@ fn interval_time(br: &Branch, s0: f64, b0: f64, s1: f64, b1: f64) -> f64 {
 
 /// The samples, the switch points and the step time of the envelope `pieces` of `branches`
 /// (the time over each interval between samples by `interval_time`).
-pub(crate) fn build(branches: &[Branch], pieces: &[Piece]) -> (Vec<ProfileSample>, Vec<SwitchPoint>, f64) {
+pub(crate) fn build(
+    branches: &[Branch],
+    pieces: &[Piece],
+) -> (Vec<ProfileSample>, Vec<SwitchPoint>, f64) {
     let mut samples: Vec<ProfileSample> = Vec::new();
     let mut switches = Vec::new();
     let mut t = 0.0;

@@ -89,7 +89,12 @@ const CLIP: f64 = 1.0e-12;
 
 /// The extent of `wa a + wb b` over the polygon `poly` clipped by
 /// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty.
-fn extent(poly: &[Vertex], (ca, cb): (f64, f64), (lo, hi): Interval, (wa, wb): (f64, f64)) -> Option<Interval> {
+fn extent(
+    poly: &[Vertex],
+    (ca, cb): (f64, f64),
+    (lo, hi): Interval,
+    (wa, wb): (f64, f64),
+) -> Option<Interval> {
     let mut pts: Vec<(f64, f64)> = poly.iter().map(|v| (v.a, v.b)).collect();
     let mut next = Vec::with_capacity(pts.len() + 2);
     for (sign, bound) in [(1.0, hi), (-1.0, -lo)] {
@@ -115,7 +120,9 @@ fn extent(poly: &[Vertex], (ca, cb): (f64, f64), (lo, hi): Interval, (wa, wb): (
         }
     }
     let vals = pts.iter().map(|p| wa * p.0 + wb * p.1);
-    let (mn, mx) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (mn, mx) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     Some((mn, mx))
 }
 
@@ -147,11 +154,17 @@ impl Grid {
             }
         }
         jobs.push((1.0, Side::Before, false));
-        let regions: Vec<Region> = jobs.par_iter().map(|&(s, side, _)| field.region(s, side)).collect();
+        let regions: Vec<Region> = jobs
+            .par_iter()
+            .map(|&(s, side, _)| field.region(s, side))
+            .collect();
         let mut nodes = Vec::new();
         let mut pending: Option<Region> = None;
         for (&(s, _, before), r) in jobs.iter().zip(regions) {
-            if r.vertices().iter().any(|v| !v.a.is_finite() || !v.b.is_finite()) {
+            if r.vertices()
+                .iter()
+                .any(|v| !v.a.is_finite() || !v.b.is_finite())
+            {
                 return Err(SolveError::NonFiniteRegion { s });
             }
             if before {
@@ -164,7 +177,12 @@ impl Grid {
                 lo = lo.max(p.b_min().unwrap_or(f64::INFINITY));
                 hi = hi.min(p.b_max().unwrap_or(f64::NEG_INFINITY));
             }
-            nodes.push(Node { s, region: r, lo, hi });
+            nodes.push(Node {
+                s,
+                region: r,
+                lo,
+                hi,
+            });
         }
         Ok(Grid { nodes })
     }
@@ -245,7 +263,10 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
             lower: bottom_sources(r),
         })
     };
-    if let Some(i) = nodes.iter().position(|x| x.region.is_empty() || x.lo > x.hi) {
+    if let Some(i) = nodes
+        .iter()
+        .position(|x| x.region.is_empty() || x.lo > x.hi)
+    {
         return Ok(infeasible(i, InfeasibleReason::EmptyRegion));
     }
     let full = (nodes[n - 1].lo, nodes[n - 1].hi);
@@ -256,8 +277,14 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
     let k0 = free[0];
     let b_f_max = grid.reachable(k0).map_or(k0.1, |l| l.1);
     let rest = |i: usize| nodes[i].lo <= 1.0e-12;
-    if (opts.boundary.starts_at_rest() && !rest(0)) || (opts.boundary.ends_at_rest() && !rest(n - 1)) {
-        let i = if opts.boundary.starts_at_rest() && !rest(0) { 0 } else { n - 1 };
+    if (opts.boundary.starts_at_rest() && !rest(0))
+        || (opts.boundary.ends_at_rest() && !rest(n - 1))
+    {
+        let i = if opts.boundary.starts_at_rest() && !rest(0) {
+            0
+        } else {
+            n - 1
+        };
         return Ok(infeasible(i, InfeasibleReason::BoundaryNotAdmissible));
     }
     let (b0, target) = match opts.boundary {
@@ -283,7 +310,9 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
     }
     let (b, a) = grid.greedy(b0, &k);
     let s: Vec<f64> = nodes.iter().map(|x| x.s).collect();
-    let step_time = (0..n - 1).map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1])).sum();
+    let step_time = (0..n - 1)
+        .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
+        .sum();
     let sdot = |x: f64| x.max(0.0).sqrt();
     Ok(Outcome::Feasible(ReachStep {
         sdot_start: sdot(b[0]),
@@ -312,7 +341,10 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
     let (mut lo, mut hi) = k0;
     let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
     let (mut f1, mut f2) = (phi(x1), phi(x2));
-    let mut feasible = [(x1, f1), (x2, f2)].into_iter().find(|p| p.1 >= 0.0).map(|p| p.0);
+    let mut feasible = [(x1, f1), (x2, f2)]
+        .into_iter()
+        .find(|p| p.1 >= 0.0)
+        .map(|p| p.0);
     while feasible.is_none() && hi - lo > tol {
         if f1 >= f2 {
             hi = x2;

@@ -89,7 +89,13 @@ mod tests {
         assert!((b.neg - 2f64.cbrt()).abs() < 1e-12 && (b.pos - 2f64.cbrt()).abs() < 1e-12);
         assert!(calls < 20, "{calls} evaluations");
         // Reversed bracket and a flat function.
-        let b = illinois(|x| Some((0.3 - x).signum()), (0.9, -1.0), (0.0, 1.0), 1e-12, 200);
+        let b = illinois(
+            |x| Some((0.3 - x).signum()),
+            (0.9, -1.0),
+            (0.0, 1.0),
+            1e-12,
+            200,
+        );
         assert!((b.neg - 0.3).abs() < 1e-11);
     }
 }

@@ -5,7 +5,7 @@
 //!    `b_max(s)` and the lower boundary `b_min(s)`; an empty region or disjoint one-sided
 //!    bands at a breakpoint end the solve as [`Infeasible`].
 //! 2. Critical points and the other seeds of the switching curve ([`crate::critical`]).
-//! 3-5. From the lowest seed not inside a trapped or locked area (not on or above a branch
+//! 3. (Steps 3-5) From the lowest seed not inside a trapped or locked area (not on or above a branch
 //!    integrated before), integrate backward with `a_min` and forward with `a_max` until
 //!    `s = 0` / `s = 1`, the NFB, or an earlier branch; repeat. A branch that falls to the
 //!    lower boundary makes the step infeasible (every state before a backward branch's hit,
@@ -26,11 +26,11 @@ use crate::envelope::{lower_envelope, lowest_at};
 use crate::error::SolveError;
 use crate::field::RegionField;
 use crate::grid::Probe;
-use crate::integrate::Integrator;
-use crate::root::illinois;
 use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
+use crate::integrate::Integrator;
 use crate::nfb::{tops, NfbSample, Top};
 use crate::profile::{build, ProfileSample, SwitchPoint};
+use crate::root::illinois;
 
 /// Options of the NI solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -121,7 +121,12 @@ pub struct PhasePlane {
     pub outcome: Outcome<Step>,
 }
 
-fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SolveError> {
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SolveError> {
     if ok {
         Ok(())
     } else {
@@ -134,10 +139,23 @@ fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Re
 }
 
 /// Solves the minimum-time step on `field` by the phase-plane method (Steps 1-6).
-pub fn solve<F: RegionField + ?Sized>(field: &F, opts: &NiOptions) -> Result<PhasePlane, SolveError> {
-    check("step", opts.step, opts.step > 0.0 && opts.step <= 0.5, "(0, 0.5]")?;
+pub fn solve<F: RegionField + ?Sized>(
+    field: &F,
+    opts: &NiOptions,
+) -> Result<PhasePlane, SolveError> {
+    check(
+        "step",
+        opts.step,
+        opts.step > 0.0 && opts.step <= 0.5,
+        "(0, 0.5]",
+    )?;
     let d = opts.derivative_step;
-    check("derivative_step", d, d > 0.0 && d <= 0.1 * opts.step, "(0, step / 10]")?;
+    check(
+        "derivative_step",
+        d,
+        d > 0.0 && d <= 0.1 * opts.step,
+        "(0, step / 10]",
+    )?;
     let st = opts.s_tolerance;
     check("s_tolerance", st, st > 0.0 && st < 1.0e-4, "(0, 1e-4)")?;
     let bt = opts.b_tolerance;
@@ -307,13 +325,27 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
     /// The branch from `(0, w)` forward with `a_max` until it meets an earlier branch (a
     /// single node if it starts on or above one).
     fn start_branch(&self, w: f64, existing: &[Branch]) -> Branch {
-        self.boundary_branch(0.0, w, 0, Control::MaxAcceleration, BranchRole::Start, existing)
+        self.boundary_branch(
+            0.0,
+            w,
+            0,
+            Control::MaxAcceleration,
+            BranchRole::Start,
+            existing,
+        )
     }
 
     /// The branch from `(1, w)` backward with `a_min`.
     fn end_branch(&self, w: f64, existing: &[Branch]) -> Branch {
         let last = self.probe.segments.len() - 1;
-        self.boundary_branch(1.0, w, last, Control::MinAcceleration, BranchRole::End, existing)
+        self.boundary_branch(
+            1.0,
+            w,
+            last,
+            Control::MinAcceleration,
+            BranchRole::End,
+            existing,
+        )
     }
 
     fn boundary_branch(
@@ -465,7 +497,13 @@ fn periodic_speed(mut g: impl FnMut(f64) -> f64, w0: f64, tol: f64) -> Option<f6
         }
     }
     let (wb, gb) = below?;
-    let bracket = illinois(|w| Some(-g(w)), (wb, -gb.max(f64::MIN_POSITIVE)), (above.0, -above.1), tol, 100);
+    let bracket = illinois(
+        |w| Some(-g(w)),
+        (wb, -gb.max(f64::MIN_POSITIVE)),
+        (above.0, -above.1),
+        tol,
+        100,
+    );
     Some(bracket.neg)
 }
 
@@ -536,7 +574,10 @@ fn empty_region<F: RegionField + ?Sized>(probe: &Probe<'_, F>, s_tol: f64) -> Op
 }
 
 /// A breakpoint where the one-sided bands do not overlap.
-fn disjoint_at_breakpoint<F: RegionField + ?Sized>(probe: &Probe<'_, F>, b_tol: f64) -> Option<Infeasible> {
+fn disjoint_at_breakpoint<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    b_tol: f64,
+) -> Option<Infeasible> {
     probe.segments.windows(2).find_map(|w| {
         let before = w[0].samples.last()?;
         let after = w[1].samples.first()?;

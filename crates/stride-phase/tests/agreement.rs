@@ -1,5 +1,6 @@
 //! The NI solver against the reachability solver on random smooth synthetic fields, and the
 //! convergence of both.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
@@ -30,7 +31,10 @@ impl Params {
     fn field(&self) -> Field {
         let p = self.clone();
         let c = move |s: f64, after: bool| {
-            let base = p.c0 + (0..3).map(|j| p.amps[j] * ((j + 1) as f64 * PI * s + p.phases[j]).sin()).sum::<f64>();
+            let base = p.c0
+                + (0..3)
+                    .map(|j| p.amps[j] * ((j + 1) as f64 * PI * s + p.phases[j]).sin())
+                    .sum::<f64>();
             match p.jump {
                 Some((_, scale)) if after => base * scale,
                 _ => base,
@@ -41,10 +45,14 @@ impl Params {
         let (a1, a2, a0) = (self.alpha.0, self.alpha.1, self.a0);
         let a0s = move |s: f64| a0 * (2.0 * PI * s).sin();
         let (d0, d1, beta, box_a) = (self.d.0, self.d.1, self.beta, self.box_a);
-        let c1 = c.clone();
+        let c1 = c;
         Field::new(&s_c.map_or(vec![], |x| vec![x]))
-            .row(upper(0), move |s, side| Some((a1, 1.0, c(s, after(s, side)) + a1 * a0s(s))))
-            .row(upper(1), move |s, side| Some((-a2, 1.0, c1(s, after(s, side)) - a2 * a0s(s))))
+            .row(upper(0), move |s, side| {
+                Some((a1, 1.0, c(s, after(s, side)) + a1 * a0s(s)))
+            })
+            .row(upper(1), move |s, side| {
+                Some((-a2, 1.0, c1(s, after(s, side)) - a2 * a0s(s)))
+            })
             .a_max(2, move |_| box_a)
             .a_min(2, move |_| -box_a)
             .row(
@@ -61,7 +69,7 @@ fn params() -> impl Strategy<Value = Params> {
     (
         2.5..4.0f64,
         prop::array::uniform3(-0.5..0.5f64),
-        prop::array::uniform3(0.0..6.28f64),
+        prop::array::uniform3(0.0..std::f64::consts::TAU),
         (0.3..2.0f64, 0.3..2.0f64),
         -0.3..0.3f64,
         1.0..4.0f64,
@@ -69,17 +77,19 @@ fn params() -> impl Strategy<Value = Params> {
         -1.0..1.0f64,
         prop::option::of((0.3..0.8f64, 0.7..1.3f64)),
     )
-        .prop_map(|(c0, amps, phases, alpha, a0, box_a, d, beta, jump)| Params {
-            c0,
-            amps,
-            phases,
-            alpha,
-            a0,
-            box_a,
-            d,
-            beta,
-            jump,
-        })
+        .prop_map(
+            |(c0, amps, phases, alpha, a0, box_a, d, beta, jump)| Params {
+                c0,
+                amps,
+                phases,
+                alpha,
+                a0,
+                box_a,
+                d,
+                beta,
+                jump,
+            },
+        )
 }
 
 fn ni_time(field: &Field, boundary: Boundary, step: f64) -> f64 {
@@ -146,20 +156,35 @@ fn convergence() {
             .collect();
         let reference = ni[ni.len() - 1].1;
         for &(h, t) in &ni {
-            println!("{boundary:?}: NI step {h:e}: T = {t:.12} (vs finest {:.2e})", rel(t, reference));
+            println!(
+                "{boundary:?}: NI step {h:e}: T = {t:.12} (vs finest {:.2e})",
+                rel(t, reference)
+            );
         }
         for w in ni.windows(2) {
-            assert!(rel(w[1].1, w[0].1) < 5e-4, "NI halving {:e}: {} -> {}", w[0].0, w[0].1, w[1].1);
+            assert!(
+                rel(w[1].1, w[0].1) < 5e-4,
+                "NI halving {:e}: {} -> {}",
+                w[0].0,
+                w[0].1,
+                w[1].1
+            );
         }
         let reach: Vec<(usize, f64)> = [1000, 2000, 4000, 8000]
             .iter()
             .map(|&n| (n, reach_time(&field, boundary, n)))
             .collect();
         for &(n, t) in &reach {
-            println!("{boundary:?}: reachability N = {n}: T = {t:.12} (vs NI {:.2e})", rel(t, reference));
+            println!(
+                "{boundary:?}: reachability N = {n}: T = {t:.12} (vs NI {:.2e})",
+                rel(t, reference)
+            );
         }
         let errors: Vec<f64> = reach.iter().map(|&(_, t)| (t - reference).abs()).collect();
-        assert!(errors.windows(2).all(|w| w[1] < w[0]), "reachability does not converge: {errors:?}");
+        assert!(
+            errors.windows(2).all(|w| w[1] < w[0]),
+            "reachability does not converge: {errors:?}"
+        );
         assert!(errors[errors.len() - 1] / reference < 2e-3);
     }
 }
@@ -191,7 +216,11 @@ fn agreement_statistics() {
     for k in 0..cases {
         let p = params().new_tree(&mut runner).unwrap().current();
         let field = p.field();
-        let boundary = if k % 2 == 0 { Boundary::Periodic } else { Boundary::RestToRest };
+        let boundary = if k % 2 == 0 {
+            Boundary::Periodic
+        } else {
+            Boundary::RestToRest
+        };
         let t = ni_time(&field, boundary, 2.0e-3);
         let t_half = ni_time(&field, boundary, 1.0e-3);
         let t_r2 = reach_time(&field, boundary, 2000);
@@ -200,7 +229,12 @@ fn agreement_statistics() {
         if rel(extrapolated, t) > 1e-5 {
             println!("case {k}: {boundary:?} NI {t} half {t_half} reach {t_r2} {t_r4} extrapolated {extrapolated}: {p:?}");
         }
-        for (w, e) in worst.iter_mut().zip([rel(t_half, t), rel(t_r2, t), rel(t_r4, t), rel(extrapolated, t)]) {
+        for (w, e) in worst.iter_mut().zip([
+            rel(t_half, t),
+            rel(t_r2, t),
+            rel(t_r4, t),
+            rel(extrapolated, t),
+        ]) {
             *w = w.max(e);
         }
     }

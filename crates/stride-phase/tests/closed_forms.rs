@@ -1,4 +1,5 @@
 //! Both solvers against closed-form minimum times on non-biped problems.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
@@ -60,7 +61,12 @@ fn point_mass(force: f64, cap: f64) -> Field {
 fn point_mass_rest_to_rest_bang_coast_bang() {
     let (f, c): (f64, f64) = (1.5, 0.5);
     let exact = 2.0 * c.sqrt() / f + (1.0 - c / f) / c.sqrt();
-    let (step, _) = check_time("point mass, capped", &point_mass(f, c), Boundary::RestToRest, exact);
+    let (step, _) = check_time(
+        "point mass, capped",
+        &point_mass(f, c),
+        Boundary::RestToRest,
+        exact,
+    );
     let s1 = c / (2.0 * f);
     assert_eq!(step.switch_points.len(), 2, "{:?}", step.switch_points);
     assert!((step.switch_points[0].s - s1).abs() < 1e-9);
@@ -80,7 +86,12 @@ fn point_mass_rest_to_rest_bang_coast_bang() {
 fn point_mass_rest_to_rest_bang_bang() {
     let f: f64 = 2.0;
     let exact = 2.0 / f.sqrt();
-    let (step, r) = check_time("point mass, uncapped", &point_mass(f, 10.0), Boundary::RestToRest, exact);
+    let (step, r) = check_time(
+        "point mass, uncapped",
+        &point_mass(f, 10.0),
+        Boundary::RestToRest,
+        exact,
+    );
     assert_eq!(step.switch_points.len(), 1);
     assert!((step.switch_points[0].s - 0.5).abs() < 1e-9);
     assert!((step.switch_points[0].sdot - f.sqrt()).abs() < 1e-9);
@@ -96,7 +107,9 @@ fn point_mass_first_and_last_steps() {
     let (to, _) = check_time("point mass, to rest", &field, Boundary::ToRest, exact);
     assert!((from.sdot_end - c.sqrt()).abs() < 1e-12 && from.sdot_start == 0.0);
     assert!((to.sdot_start - c.sqrt()).abs() < 1e-12 && to.sdot_end.abs() < 1e-12);
-    assert!((from.sdot_i_max - c.sqrt()).abs() < 1e-12 && (from.sdot_f_max - c.sqrt()).abs() < 1e-12);
+    assert!(
+        (from.sdot_i_max - c.sqrt()).abs() < 1e-12 && (from.sdot_f_max - c.sqrt()).abs() < 1e-12
+    );
 }
 
 /// `|a| <= a_bound`, `b <= c0 + k (s - m)^2` with `k > 2 a_bound`: the speed limit can be
@@ -120,9 +133,17 @@ fn periodic_speed_limit_with_a_dip() {
     let sx = (w + 2.0 * a + 2.0 * a * sb - c_t) / (4.0 * a);
     let bx = w + 2.0 * a * (1.0 - sx);
     let arc = 2.0 / k.sqrt() * (a / (k * c0).sqrt()).asinh();
-    let exact = linear_time(0.0, u0, sa, c_t) + arc + linear_time(sb, c_t, sx, bx) + linear_time(sx, bx, 1.0, w);
+    let exact = linear_time(0.0, u0, sa, c_t)
+        + arc
+        + linear_time(sb, c_t, sx, bx)
+        + linear_time(sx, bx, 1.0, w);
     let field = cap_dip(a, c0, k, m);
-    let (step, r) = check_time("speed limit with a dip, periodic", &field, Boundary::Periodic, exact);
+    let (step, r) = check_time(
+        "speed limit with a dip, periodic",
+        &field,
+        Boundary::Periodic,
+        exact,
+    );
     assert!((step.sdot_i_max - u0.sqrt()).abs() < 1e-9);
     assert!((step.sdot_f_max - u1.sqrt()).abs() < 1e-9);
     assert!((step.sdot_start - w.sqrt()).abs() < 1e-9 && (step.sdot_end - w.sqrt()).abs() < 1e-9);
@@ -165,13 +186,20 @@ impl Tent {
     }
     /// Forward (`a_max`) through `(s0, b0)`: `b = c - (alpha/2) c' + (alpha^2/4) c'' + K e^{-2 (s - s0)/alpha}`.
     fn forward(&self, s0: f64, b0: f64) -> impl Fn(f64) -> f64 + '_ {
-        let p = move |s: f64| self.c(s) - 0.5 * self.alpha * 2.0 * self.k * (s - self.m) + 0.25 * self.alpha.powi(2) * 2.0 * self.k;
+        let p = move |s: f64| {
+            self.c(s) - 0.5 * self.alpha * 2.0 * self.k * (s - self.m)
+                + 0.25 * self.alpha.powi(2) * 2.0 * self.k
+        };
         let kk = b0 - p(s0);
         move |s| p(s) + kk * (-2.0 * (s - s0) / self.alpha).exp()
     }
     /// Backward (`a_min`) through `(s0, b0)`.
     fn backward(&self, s0: f64, b0: f64) -> impl Fn(f64) -> f64 + '_ {
-        let q = move |s: f64| self.c(s) + 0.5 * self.alpha * 2.0 * self.k * (s - self.m) + 0.25 * self.alpha.powi(2) * 2.0 * self.k;
+        let q = move |s: f64| {
+            self.c(s)
+                + 0.5 * self.alpha * 2.0 * self.k * (s - self.m)
+                + 0.25 * self.alpha.powi(2) * 2.0 * self.k
+        };
         let kk = b0 - q(s0);
         move |s| q(s) + kk * (2.0 * (s - s0) / self.alpha).exp()
     }
@@ -192,7 +220,8 @@ fn periodic_tent_with_a_tangent_point() {
     let w = u0;
     let end = tent.backward(1.0, w);
     let sx = bisect(&|s| end(s) - up(s), tent.m, 1.0);
-    let inv = |f: &dyn Fn(f64) -> f64, a: f64, b: f64| integrate(&|s| 1.0 / f(s).sqrt(), a, b, 1e-14);
+    let inv =
+        |f: &dyn Fn(f64) -> f64, a: f64, b: f64| integrate(&|s| 1.0 / f(s).sqrt(), a, b, 1e-14);
     let exact = inv(&down, 0.0, tent.m) + inv(&up, tent.m, sx) + inv(&end, sx, 1.0);
     let field = tent.field();
     let (step, _) = check_time("tent, periodic", &field, Boundary::Periodic, exact);
@@ -201,7 +230,12 @@ fn periodic_tent_with_a_tangent_point() {
     assert!((step.switch_points[0].s - tent.m).abs() < 1e-8);
     assert!((step.switch_points[1].s - sx).abs() < 1e-8);
     let plane = solve(&field, &NiOptions::default()).unwrap();
-    assert_eq!(plane.critical_points.len(), 1, "{:?}", plane.critical_points);
+    assert_eq!(
+        plane.critical_points.len(),
+        1,
+        "{:?}",
+        plane.critical_points
+    );
     let cp = plane.critical_points[0];
     assert_eq!(cp.kind, CriticalKind::Tangent);
     assert!((cp.s - tent.m).abs() < 1e-8 && (cp.sdot - tent.c0.sqrt()).abs() < 1e-8);
@@ -252,8 +286,12 @@ fn jump(s_c: f64, c_before: f64, c_after: f64) -> Field {
     Field::new(&[s_c])
         .a_max(0, |_| 1.0)
         .a_min(0, |_| -1.0)
-        .row(upper(2), move |s, side| before(s, side, s_c).then_some((0.0, 1.0, c_before)))
-        .row(upper(3), move |s, side| (!before(s, side, s_c)).then_some((0.0, 1.0, c_after)))
+        .row(upper(2), move |s, side| {
+            before(s, side, s_c).then_some((0.0, 1.0, c_before))
+        })
+        .row(upper(3), move |s, side| {
+            (!before(s, side, s_c)).then_some((0.0, 1.0, c_after))
+        })
 }
 
 #[test]
@@ -264,17 +302,30 @@ fn breakpoint_with_the_limit_dropping() {
         + linear_time(0.45, 0.9, 0.6, 0.6)
         + 0.1 / 0.6f64.sqrt()
         + linear_time(0.7, 0.6, 1.0, 0.0);
-    let (step, _) = check_time("limit dropping at s_c, rest to rest", &field, Boundary::RestToRest, exact);
+    let (step, _) = check_time(
+        "limit dropping at s_c, rest to rest",
+        &field,
+        Boundary::RestToRest,
+        exact,
+    );
     assert!((step.switch_points[0].s - 0.45).abs() < 1e-9);
-    let exact = linear_time(0.0, 0.6, 0.3, 1.2) + linear_time(0.3, 1.2, 0.6, 0.6) + 0.4 / 0.6f64.sqrt();
-    let (step, _) = check_time("limit dropping at s_c, periodic", &field, Boundary::Periodic, exact);
+    let exact =
+        linear_time(0.0, 0.6, 0.3, 1.2) + linear_time(0.3, 1.2, 0.6, 0.6) + 0.4 / 0.6f64.sqrt();
+    let (step, _) = check_time(
+        "limit dropping at s_c, periodic",
+        &field,
+        Boundary::Periodic,
+        exact,
+    );
     assert!((step.sdot_i_max - 1.8f64.sqrt()).abs() < 1e-9);
     assert!((step.sdot_f_max - 0.6f64.sqrt()).abs() < 1e-9);
     let plane = solve(&field, &NiOptions::default()).unwrap();
     assert!(plane
         .critical_points
         .iter()
-        .any(|p| p.kind == CriticalKind::Discontinuity && (p.s - 0.6).abs() < 1e-15 && (p.sdot - 0.6f64.sqrt()).abs() < 1e-12));
+        .any(|p| p.kind == CriticalKind::Discontinuity
+            && (p.s - 0.6).abs() < 1e-15
+            && (p.sdot - 0.6f64.sqrt()).abs() < 1e-12));
 }
 
 #[test]
@@ -285,7 +336,12 @@ fn breakpoint_with_the_limit_rising() {
         + 0.1 / 0.6f64.sqrt()
         + linear_time(0.4, 0.6, 0.55, 0.9)
         + linear_time(0.55, 0.9, 1.0, 0.0);
-    check_time("limit rising at s_c, rest to rest", &field, Boundary::RestToRest, exact);
+    check_time(
+        "limit rising at s_c, rest to rest",
+        &field,
+        Boundary::RestToRest,
+        exact,
+    );
 }
 
 #[test]

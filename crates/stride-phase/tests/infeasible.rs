@@ -1,5 +1,6 @@
 //! Problems without a step: both solvers say so, the NI solver says where and which
 //! constraints conflict.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
@@ -68,8 +69,12 @@ fn disjoint_bands_at_a_breakpoint() {
     let field = Field::new(&[s_c])
         .a_max(0, |_| 1.0)
         .a_min(0, |_| -1.0)
-        .row(upper(1), move |s, side| common::before(s, side, s_c).then_some((0.0, 1.0, 1.0)))
-        .row(lower(2), move |s, side| (!common::before(s, side, s_c)).then_some((0.0, -1.0, -1.5)))
+        .row(upper(1), move |s, side| {
+            common::before(s, side, s_c).then_some((0.0, 1.0, 1.0))
+        })
+        .row(lower(2), move |s, side| {
+            (!common::before(s, side, s_c)).then_some((0.0, -1.0, -1.5))
+        })
         .row(upper(3), |_, _| Some((0.0, 1.0, 3.0)));
     assert!(!stride_phase::RegionField::region(&field, s_c, Side::Before).is_empty());
     let inf = ni(&field, Boundary::Periodic);
@@ -77,7 +82,10 @@ fn disjoint_bands_at_a_breakpoint() {
     assert_eq!(inf.s, s_c);
     assert_eq!(inf.upper, vec![upper(1)]);
     assert_eq!(inf.lower, vec![lower(2)]);
-    assert!(matches!(reach(&field, Boundary::Periodic).reason, InfeasibleReason::EmptyRegion));
+    assert!(matches!(
+        reach(&field, Boundary::Periodic).reason,
+        InfeasibleReason::EmptyRegion
+    ));
 }
 
 #[test]
@@ -97,8 +105,15 @@ fn switching_curve_falls_to_rest() {
     let InfeasibleReason::SwitchingCurveAtLowerBoundary { seed_s } = inf.reason else {
         panic!("{:?}", inf.reason)
     };
-    assert!((seed_s - s_b).abs() < 1e-8, "seed at {seed_s}, expected {s_b}");
-    assert!((inf.s - s_hit).abs() < 1e-7, "hit at {}, expected {s_hit}", inf.s);
+    assert!(
+        (seed_s - s_b).abs() < 1e-8,
+        "seed at {seed_s}, expected {s_b}"
+    );
+    assert!(
+        (inf.s - s_hit).abs() < 1e-7,
+        "hit at {}, expected {s_hit}",
+        inf.s
+    );
     assert_eq!(inf.upper, vec![upper(0)]);
     assert_eq!(inf.lower, vec![Source::NonNegativeSpeed]);
     for boundary in [Boundary::Periodic, Boundary::RestToRest] {
@@ -132,9 +147,19 @@ fn rest_outside_the_band() {
     for boundary in [Boundary::FromRest, Boundary::ToRest, Boundary::RestToRest] {
         let inf = ni(&field, boundary);
         assert_eq!(inf.reason, InfeasibleReason::BoundaryNotAdmissible);
-        assert_eq!(inf.s, if boundary == Boundary::ToRest { 1.0 } else { 0.0 });
+        assert_eq!(
+            inf.s,
+            if boundary == Boundary::ToRest {
+                1.0
+            } else {
+                0.0
+            }
+        );
         assert_eq!(inf.lower, vec![lower(2)]);
-        assert_eq!(reach(&field, boundary).reason, InfeasibleReason::BoundaryNotAdmissible);
+        assert_eq!(
+            reach(&field, boundary).reason,
+            InfeasibleReason::BoundaryNotAdmissible
+        );
     }
 }
 

@@ -42,9 +42,25 @@ pub(crate) fn convex_hull(polygons: &[Region]) -> Region {
         hull.push(unique[0]);
     }
     let merged = hull;
+    let edges: Vec<Edge> = polygons
+        .iter()
+        .flat_map(|r| {
+            let vs = r.vertices();
+            (0..vs.len()).map(move |i| {
+                let (p, q) = (&vs[i], &vs[(i + 1) % vs.len()]);
+                let d = (q.a - p.a, q.b - p.b);
+                Edge {
+                    p: (p.a, p.b),
+                    d,
+                    len: d.0.hypot(d.1),
+                    source: p.outgoing,
+                }
+            })
+        })
+        .collect();
     let k = merged.len();
     let sources: Vec<Source> = (0..k)
-        .map(|i| edge_source(polygons, merged[i], merged[(i + 1) % k]))
+        .map(|i| edge_source(&edges, merged[i], merged[(i + 1) % k]))
         .collect();
     let vertices = (0..k)
         .map(|i| Vertex {
@@ -95,6 +111,14 @@ fn close(p: (f64, f64), q: (f64, f64)) -> bool {
     (p.0 - q.0).abs() <= HULL_MERGE * scale && (p.1 - q.1).abs() <= HULL_MERGE * scale
 }
 
+/// An edge `p -> p + d` of a subset polygon, with its length and source.
+struct Edge {
+    p: (f64, f64),
+    d: (f64, f64),
+    len: f64,
+    source: Source,
+}
+
 /// Polygon edges within this distance (relative to `1 + |u| + |v|`) of both ends of a hull
 /// edge lie on it.
 const ON_EDGE: f64 = 1.0e-10;
@@ -109,35 +133,28 @@ const ON_EDGE: f64 = 1.0e-10;
 ///
 /// For a single-point hull (`u == v`) it is the source of an edge leaving a polygon vertex at
 /// that point.
-fn edge_source(polygons: &[Region], u: (f64, f64), v: (f64, f64)) -> Source {
+fn edge_source(edges: &[Edge], u: (f64, f64), v: (f64, f64)) -> Source {
     let (ea, eb) = (v.0 - u.0, v.1 - u.1);
     let tol = ON_EDGE * (1.0 + u.0.abs().max(v.0.abs()) + u.1.abs().max(v.1.abs()));
     let mut best: Option<(f64, Source)> = None;
     let mut on_edge: Vec<Source> = Vec::new();
-    for r in polygons {
-        let vs = r.vertices();
-        let k = vs.len();
-        for i in 0..k {
-            let p = &vs[i];
-            let q = &vs[(i + 1) % k];
-            let (da, db) = (q.a - p.a, q.b - p.b);
-            let len = (da * da + db * db).sqrt();
-            let score = if len == 0.0 || (ea == 0.0 && eb == 0.0) {
-                // Degenerate edge or single-point hull: distance between the points.
-                (p.a - u.0).hypot(p.b - u.1)
-            } else {
-                if da * ea + db * eb <= 0.0 {
-                    continue;
-                }
-                let dist = |w: (f64, f64)| ((w.0 - p.a) * db - (w.1 - p.b) * da).abs() / len;
-                dist(u).max(dist(v))
-            };
-            if score <= tol && !on_edge.contains(&p.outgoing) {
-                on_edge.push(p.outgoing);
+    for e in edges {
+        let (da, db) = e.d;
+        let score = if e.len == 0.0 || (ea == 0.0 && eb == 0.0) {
+            // Degenerate edge or single-point hull: distance between the points.
+            (e.p.0 - u.0).hypot(e.p.1 - u.1)
+        } else {
+            if da * ea + db * eb <= 0.0 {
+                continue;
             }
-            if best.is_none_or(|(s, _)| score < s) {
-                best = Some((score, p.outgoing));
-            }
+            let dist = |w: (f64, f64)| ((w.0 - e.p.0) * db - (w.1 - e.p.1) * da).abs();
+            dist(u).max(dist(v)) / e.len
+        };
+        if score <= tol && !on_edge.contains(&e.source) {
+            on_edge.push(e.source);
+        }
+        if best.is_none_or(|(s, _)| score < s) {
+            best = Some((score, e.source));
         }
     }
     if let [only] = on_edge.as_slice() {

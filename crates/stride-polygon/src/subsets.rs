@@ -7,8 +7,9 @@
 //! the region is the union of the polygons, a convex set: their convex hull. The Appendix's
 //! reading, their intersection, is kept for comparison ([`ParallelRows::region_by_intersection`]).
 
-use faer::linalg::solvers::{FullPivLu, Solve};
-use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::lu::full_pivoting::{factor, solve};
+use faer::{Mat, Par};
 
 use crate::error::PolygonError;
 use crate::hull::convex_hull;
@@ -45,6 +46,7 @@ impl ParallelRows {
         let n = self.equations();
         let m = self.unknowns();
         let mut half_planes = Vec::with_capacity(2 * m);
+        let mut solver = BlockSolver::new(n);
         let mut rhs = Mat::<f64>::zeros(n, 4);
         // With m = n there is one subset: nothing fixed.
         let columns: Vec<Option<usize>> = if m == n {
@@ -53,7 +55,7 @@ impl ParallelRows {
             (0..m).map(Some).collect()
         };
         for column in columns {
-            if !self.solve_block(column, &mut rhs) {
+            if !solver.solve(self, column, &mut rhs) {
                 continue;
             }
             let choices: Vec<(Option<Limit>, f64)> = match column {
@@ -82,32 +84,6 @@ impl ParallelRows {
             }
         }
         Ok(())
-    }
-
-    /// Factor the block of `Abar` without column `fixed` and solve it for the right-hand
-    /// sides `[e, c, d, abar_fixed]` (the last one zero when nothing is fixed) into `rhs`.
-    /// `false` when the block is singular ([`SUBSET_PIVOT_RATIO`]).
-    fn solve_block(&self, fixed: Option<usize>, rhs: &mut Mat<f64>) -> bool {
-        let n = self.equations();
-        let skip = |l: usize| match fixed {
-            Some(j) if l >= j => l + 1,
-            _ => l,
-        };
-        let block = Mat::from_fn(n, n, |i, l| self.abar[(i, skip(l))]);
-        let lu = FullPivLu::new(block.as_ref());
-        if pivot_ratio(lu.U(), n) < SUBSET_PIVOT_RATIO {
-            return false;
-        }
-        for i in 0..n {
-            rhs[(i, 0)] = self.e[i];
-            rhs[(i, 1)] = self.c[i];
-            rhs[(i, 2)] = self.d[i];
-            rhs[(i, 3)] = fixed.map_or(0.0, |j| self.abar[(i, j)]);
-        }
-        if n > 0 {
-            lu.solve_in_place(rhs.as_mut());
-        }
-        true
     }
 
     /// The serial polygons `P_j,bound` of every regular subset (up to `2 m`; 16 for a biped
@@ -143,5 +119,78 @@ impl ParallelRows {
         let mut all = Vec::new();
         self.for_each_subset(|_, half_planes| all.extend_from_slice(half_planes))?;
         Ok(Region::from_half_planes(&all))
+    }
+}
+
+/// Factorisation workspace for the `n x n` subset blocks, allocated once per sample: faer's
+/// in-place full-pivoting LU and its solve, without the allocations of the owning
+/// `FullPivLu` for each of the `m` blocks.
+struct BlockSolver {
+    lu: Mat<f64>,
+    perms: [Vec<usize>; 4],
+    buffer: MemBuffer,
+}
+
+impl BlockSolver {
+    fn new(n: usize) -> BlockSolver {
+        let req = StackReq::any_of(&[
+            factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default()),
+            solve::solve_in_place_scratch::<usize, f64>(n, 4, Par::Seq),
+        ]);
+        BlockSolver {
+            lu: Mat::zeros(n, n),
+            perms: [vec![0; n], vec![0; n], vec![0; n], vec![0; n]],
+            buffer: MemBuffer::new(req),
+        }
+    }
+
+    /// Factor the block of `rows.abar` without column `fixed` and solve it for the
+    /// right-hand sides `[e, c, d, abar_fixed]` (the last one zero when nothing is fixed)
+    /// into `rhs`. `false` when the block is singular ([`SUBSET_PIVOT_RATIO`]).
+    fn solve(&mut self, rows: &ParallelRows, fixed: Option<usize>, rhs: &mut Mat<f64>) -> bool {
+        let n = rows.equations();
+        if n == 0 {
+            return true;
+        }
+        for l in 0..n {
+            let col = match fixed {
+                Some(j) if l >= j => l + 1,
+                _ => l,
+            };
+            for i in 0..n {
+                self.lu[(i, l)] = rows.abar[(i, col)];
+            }
+        }
+        let [row_fwd, row_bwd, col_fwd, col_bwd] = &mut self.perms;
+        let stack = MemStack::new(&mut self.buffer);
+        let (_, row_perm, col_perm) = factor::lu_in_place(
+            self.lu.as_mut(),
+            row_fwd,
+            row_bwd,
+            col_fwd,
+            col_bwd,
+            Par::Seq,
+            stack,
+            Default::default(),
+        );
+        if pivot_ratio(self.lu.as_ref(), n) < SUBSET_PIVOT_RATIO {
+            return false;
+        }
+        for i in 0..n {
+            rhs[(i, 0)] = rows.e[i];
+            rhs[(i, 1)] = rows.c[i];
+            rhs[(i, 2)] = rows.d[i];
+            rhs[(i, 3)] = fixed.map_or(0.0, |j| rows.abar[(i, j)]);
+        }
+        solve::solve_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            row_perm,
+            col_perm,
+            rhs.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut self.buffer),
+        );
+        true
     }
 }

@@ -49,21 +49,12 @@ impl RegionField for BipedField<'_> {
 }
 
 /// Options of one solve.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveOptions {
     /// Options of the NI solver (integration step, boundary conditions, tolerances).
     pub ni: NiOptions,
     /// Also run the reachability solver with these options and report its step time.
     pub cross_check: Option<ReachOptions>,
-}
-
-impl Default for SolveOptions {
-    fn default() -> Self {
-        SolveOptions {
-            ni: NiOptions::default(),
-            cross_check: None,
-        }
-    }
 }
 
 impl SolveOptions {

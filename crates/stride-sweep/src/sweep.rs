@@ -86,7 +86,7 @@ pub fn solve_point(
         status: "ok".to_string(),
         reason: None,
     };
-    let mut g = gait.clone();
+    let mut g = *gait;
     g.step_length = d;
     g.s_c = s_c;
     g.mu = mu;
@@ -159,14 +159,11 @@ pub fn refine(
     points: &[SweepPoint],
     options: &SolveOptions,
 ) -> Option<Best> {
-    let Some((k, _)) = points
+    let (k, _) = points
         .iter()
         .enumerate()
         .filter_map(|(k, p)| p.speed_kmh.map(|v| (k, v)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-    else {
-        return None;
-    };
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
     let (s_c, mu) = (points[k].s_c, points[k].mu);
     let eval = |d: f64| solve_point(robot, gait, (d, s_c, mu), options);
     let speed = |p: &SweepPoint| p.speed_kmh.unwrap_or(f64::NEG_INFINITY);

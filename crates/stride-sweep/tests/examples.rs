@@ -2,6 +2,8 @@
 //! (Pinocchio dynamics, exact LP regions, a reachability solver, converged to 1e-4 s) and
 //! between this crate's two solvers.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::Path;
 
 use stride_dynamics::Robot;

@@ -1,7 +1,7 @@
 //! Cheap synthetic region fields for the solver tests: regions from a few half-planes
 //! `alpha(s) a + beta(s) b <= gamma(s)` whose coefficients are given functions of `s` (and of
 //! the side at a breakpoint).
-
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(dead_code)]
 
 use std::sync::atomic::{AtomicUsize, Ordering};
