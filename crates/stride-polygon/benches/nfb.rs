@@ -93,6 +93,7 @@ fn nfb_grid(c: &mut Criterion) {
     let parallel = pool(true);
     for (label, mixed) in [("nfb_dsp", false), ("nfb_mixed", true)] {
         let mut g = c.benchmark_group(label);
+        g.sample_size(20);
         for n in [250usize, 1000, 4000] {
             let samples = grid(n - 1, &[0.8]);
             let f = pick(&serial, &parallel, mixed, n - 1);
