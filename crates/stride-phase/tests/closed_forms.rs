@@ -350,3 +350,36 @@ fn band_below_the_profile_is_harmless() {
     let field = point_mass(1.0, 10.0).floor(2, |s| 0.8 - 20.0 * (s - 0.5) * (s - 0.5));
     check_time("band below the profile", &field, Boundary::RestToRest, 2.0);
 }
+
+/// `a + kappa b <= q(s)` (a drag-like limit), `a >= -2`, `b <= 5`: the NFB is a source
+/// everywhere, so the switching curve is the forward branch from `(0, 5)`, which ends lower
+/// at `s = 1`. The paper's `v^2 = min(sdot_i, sdot_f)^2` is not periodic here (the fastest
+/// trajectory from it ends lower still); the periodic step is the forced steady state of
+/// `b' = 2 (q - kappa b)`, which for `q = 1 + sin(2 pi s) / 2`, `kappa = 1/2` is
+/// `b_p = 2 + (sin 2 pi s - 2 pi cos 2 pi s) / (1 + 4 pi^2)`.
+#[test]
+fn periodic_steady_state_below_the_switching_curve() {
+    use std::f64::consts::PI;
+    let field = Field::new(&[])
+        .row(upper(0), |s, _| {
+            Some((1.0, 0.5, 1.0 + 0.5 * (2.0 * PI * s).sin()))
+        })
+        .a_min(1, |_| -2.0)
+        .cap(2, |_| 5.0);
+    let w2 = 1.0 + 4.0 * PI * PI;
+    let b_p = move |s: f64| 2.0 + ((2.0 * PI * s).sin() - 2.0 * PI * (2.0 * PI * s).cos()) / w2;
+    let exact = integrate(&|s| 1.0 / b_p(s).sqrt(), 0.0, 1.0, 1e-14);
+    let (step, r) = check_time("steady state, periodic", &field, Boundary::Periodic, exact);
+    let w = b_p(0.0);
+    assert!((step.sdot_start - w.sqrt()).abs() < 1e-9 && (step.sdot_end - w.sqrt()).abs() < 1e-9);
+    assert!((step.sdot_i_max - 5f64.sqrt()).abs() < 1e-12);
+    let u1 = 5.0 * (-1f64).exp() + 2.0 * (1.0 - (-1f64).exp()) * (1.0 - PI / w2);
+    assert!(
+        (step.sdot_f_max - u1.sqrt()).abs() < 1e-9,
+        "{} vs {}",
+        step.sdot_f_max,
+        u1.sqrt()
+    );
+    assert!(step.switch_points.is_empty());
+    assert!(rel(r.sdot_start, w.sqrt()) < 1e-3);
+}

@@ -177,3 +177,29 @@ fn cannot_start_from_rest() {
     assert_eq!(inf.lower, vec![Source::NonNegativeSpeed]);
     reach(&field, Boundary::FromRest);
 }
+
+#[test]
+fn no_periodic_speed_when_always_braking() {
+    // a <= -0.1 everywhere: every trajectory ends slower than it starts.
+    let field = Field::new(&[])
+        .a_max(0, |_| -0.1)
+        .a_min(0, |_| -1.0)
+        .cap(1, |_| 2.0);
+    let inf = ni(&field, Boundary::Periodic);
+    assert_eq!(inf.reason, InfeasibleReason::NoPeriodicSpeed);
+    assert_eq!(
+        reach(&field, Boundary::Periodic).reason,
+        InfeasibleReason::NoPeriodicSpeed
+    );
+    // A last step to rest exists: from the speed limit, braking all the way.
+    let plane = solve(
+        &field,
+        &NiOptions {
+            boundary: Boundary::ToRest,
+            ..NiOptions::default()
+        },
+    )
+    .unwrap();
+    let step = plane.outcome.feasible().unwrap();
+    assert!((step.sdot_start - 2f64.sqrt()).abs() < 1e-12);
+}
