@@ -11,7 +11,7 @@ use faer::MatRef;
 use crate::error::PolygonError;
 use crate::parallel::RANK_PIVOT_RATIO;
 
-/// `[Lambda_0, Lambda_a, Lambda_b, n]` such that every solution of
+/// For every column `j`, `[Lambda_0j, Lambda_aj, Lambda_bj, n_j]` such that every solution of
 /// `Abar Lambda = c a + d b + e` is `Lambda_0 + a Lambda_a + b Lambda_b + t n` (`n = 0` when
 /// `m = n`; otherwise unscaled). The particular solution sets the `Lambda` of the last pivot
 /// column to zero. Requires `m` in `{n, n + 1}` and finite entries (checked by the caller).
@@ -22,7 +22,7 @@ pub(crate) fn solution_family(
     e: &[f64],
     c: &[f64],
     d: &[f64],
-) -> Result<[Vec<f64>; 4], PolygonError> {
+) -> Result<Vec<[f64; 4]>, PolygonError> {
     let (n, m) = (abar.nrows(), abar.ncols());
     let w = m + 3;
     // Row-major augmented matrix [Abar | e c d].
@@ -101,11 +101,9 @@ pub(crate) fn solution_family(
         }
         y[k] = acc.map(|a| a / row[k]);
     }
-    let mut out = [vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]];
+    let mut out = vec![[0.0; 4]; m];
     for (l, &col) in cols.iter().enumerate() {
-        for (r, o) in out.iter_mut().enumerate() {
-            o[col] = y[l][r];
-        }
+        out[col] = y[l];
     }
     Ok(out)
 }

@@ -36,18 +36,24 @@ pub const FEASIBILITY_TOL: f64 = 1.0e-9;
 /// zero and every row is direct.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Elimination {
-    lambda0: Vec<f64>,
-    lambda_a: Vec<f64>,
-    lambda_b: Vec<f64>,
+    rows: Vec<RowFamily>,
     null: Vec<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
+}
+
+/// Row `j` of the family: `Lambda_j = p[0] + a p[1] + b p[2] + t n`, `lo <= Lambda_j <= hi`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RowFamily {
+    p: [f64; 3],
+    n: f64,
+    lo: f64,
+    hi: f64,
 }
 
 /// One bound on `t`: `w t >= g` (lower) or `w t <= g` (upper), `w > 0`, with
 /// `g = g0 + ga a + gb b`.
 #[derive(Debug, Clone, Copy)]
 struct TBound {
+    lower: bool,
     w: f64,
     g: [f64; 3],
     limit: Limit,
@@ -56,30 +62,35 @@ struct TBound {
 impl Elimination {
     pub(crate) fn new(rows: &ParallelRows) -> Result<Elimination, PolygonError> {
         rows.validate()?;
-        let [lambda0, lambda_a, lambda_b, mut null] =
-            solution_family(rows.abar.as_ref(), &rows.e, &rows.c, &rows.d)?;
-        let (k_max, scale) = null
+        let family = solution_family(rows.abar.as_ref(), &rows.e, &rows.c, &rows.d)?;
+        // Scale n to max |n_j| = 1 with its largest component positive.
+        let (k_max, scale) = family
             .iter()
             .enumerate()
-            .fold((0, 0.0_f64), |(k, s), (j, v)| {
-                if v.abs() > s {
-                    (j, v.abs())
+            .fold((0, 0.0_f64), |(k, s), (j, f)| {
+                if f[3].abs() > s {
+                    (j, f[3].abs())
                 } else {
                     (k, s)
                 }
             });
-        if scale > 0.0 {
-            let f = null[k_max].signum() / scale;
-            null.iter_mut().for_each(|v| *v *= f);
-        }
-        Ok(Elimination {
-            lambda0,
-            lambda_a,
-            lambda_b,
-            null,
-            lo: rows.lo.clone(),
-            hi: rows.hi.clone(),
-        })
+        let factor = if scale > 0.0 {
+            family[k_max][3].signum() / scale
+        } else {
+            0.0
+        };
+        let rows: Vec<RowFamily> = family
+            .iter()
+            .zip(rows.lo.iter().zip(&rows.hi))
+            .map(|(f, (&lo, &hi))| RowFamily {
+                p: [f[0], f[1], f[2]],
+                n: f[3] * factor,
+                lo,
+                hi,
+            })
+            .collect();
+        let null = rows.iter().map(|r| r.n).collect();
+        Ok(Elimination { rows, null })
     }
 
     /// The particular solution `Lambda_p(a, b) = Lambda_0 + a Lambda_a + b Lambda_b`.
@@ -101,7 +112,8 @@ impl Elimination {
 
     #[inline]
     fn p(&self, j: usize, a: f64, b: f64) -> f64 {
-        self.lambda0[j] + a * self.lambda_a[j] + b * self.lambda_b[j]
+        let p = &self.rows[j].p;
+        p[0] + a * p[1] + b * p[2]
     }
 
     /// The interval `[t_lo, t_hi]` of null-space coordinates for which `Lambda_p(a, b) + t n`
@@ -112,9 +124,10 @@ impl Elimination {
         let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
         for j in 0..self.null.len() {
             let p = self.p(j, a, b);
-            let lo = self.lo[j] - tol * (1.0 + self.lo[j].abs());
-            let hi = self.hi[j] + tol * (1.0 + self.hi[j].abs());
-            let nj = self.null[j];
+            let row = &self.rows[j];
+            let lo = row.lo - tol * (1.0 + row.lo.abs());
+            let hi = row.hi + tol * (1.0 + row.hi.abs());
+            let nj = row.n;
             if nj.abs() <= NULL_TINY {
                 if p < lo || p > hi {
                     return None;
@@ -150,7 +163,7 @@ impl Elimination {
         b: f64,
         weights: &[f64],
     ) -> Result<Option<Vec<f64>>, PolygonError> {
-        let m = self.null.len();
+        let m = self.rows.len();
         if weights.len() != m {
             return Err(PolygonError::DimensionMismatch {
                 what: "weights",
@@ -186,17 +199,13 @@ impl Elimination {
     /// (`Source::Pair`). A lower and an upper bound from the same row combine to
     /// `lo_j <= hi_j`, always true for valid input, and are skipped.
     pub fn half_planes(&self) -> Vec<HalfPlane> {
-        let m = self.null.len();
+        let m = self.rows.len();
         let mut out = Vec::with_capacity(m * m);
-        let mut lowers: Vec<TBound> = Vec::with_capacity(m);
-        let mut uppers: Vec<TBound> = Vec::with_capacity(m);
-        for j in 0..m {
-            let p = [self.lambda0[j], self.lambda_a[j], self.lambda_b[j]];
-            let (lo, hi) = (self.lo[j], self.hi[j]);
-            let nj = self.null[j];
+        let mut bounds: Vec<TBound> = Vec::with_capacity(2 * m);
+        for (j, row) in self.rows.iter().enumerate() {
+            let RowFamily { p, n: nj, lo, hi } = *row;
             if nj.abs() <= NULL_TINY {
-                let row = [self.lambda_a[j], self.lambda_b[j], self.lambda0[j]];
-                push_strip(&mut out, row, lo, hi, |bound| {
+                push_strip(&mut out, [p[1], p[2], p[0]], lo, hi, |bound| {
                     Source::Row(Limit { row: j, bound })
                 });
                 continue;
@@ -205,36 +214,33 @@ impl Elimination {
             // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
             let minus = |bound: f64| [bound - p[0], -p[1], -p[2]];
             let plus = |bound: f64| [p[0] - bound, p[1], p[2]];
-            let limit = |bound| Limit { row: j, bound };
             if lo > f64::NEG_INFINITY {
                 // n_j > 0: n_j t >= lo - p (lower). n_j < 0: |n_j| t <= p - lo (upper).
-                let (list, g) = if nj > 0.0 {
-                    (&mut lowers, minus(lo))
-                } else {
-                    (&mut uppers, plus(lo))
-                };
-                list.push(TBound {
+                bounds.push(TBound {
+                    lower: nj > 0.0,
                     w,
-                    g,
-                    limit: limit(Bound::Lower),
+                    g: if nj > 0.0 { minus(lo) } else { plus(lo) },
+                    limit: Limit {
+                        row: j,
+                        bound: Bound::Lower,
+                    },
                 });
             }
             if hi < f64::INFINITY {
                 // n_j > 0: n_j t <= hi - p (upper). n_j < 0: |n_j| t >= p - hi (lower).
-                let (list, g) = if nj > 0.0 {
-                    (&mut uppers, minus(hi))
-                } else {
-                    (&mut lowers, plus(hi))
-                };
-                list.push(TBound {
+                bounds.push(TBound {
+                    lower: nj < 0.0,
                     w,
-                    g,
-                    limit: limit(Bound::Upper),
+                    g: if nj > 0.0 { minus(hi) } else { plus(hi) },
+                    limit: Limit {
+                        row: j,
+                        bound: Bound::Upper,
+                    },
                 });
             }
         }
-        for l in &lowers {
-            for u in &uppers {
+        for l in bounds.iter().filter(|b| b.lower) {
+            for u in bounds.iter().filter(|b| !b.lower) {
                 if l.limit.row == u.limit.row {
                     continue;
                 }
