@@ -149,3 +149,29 @@ fn biped_shapes_fixed_seeds_worst_disagreement() {
          exact {exact:e}, subsets {subsets:e}"
     );
 }
+
+/// The Appendix's reading (intersection of the subset polygons) against the truth on the
+/// biped's shape: always inside the region and strictly smaller on every one of 200 fixed
+/// seeds (usually empty).
+#[test]
+fn appendix_intersection_is_strictly_smaller() {
+    let mut empty = 0;
+    for seed in 0..200 {
+        let mut rng = Rng::new(seed);
+        let rows = support::biped_like_parallel(&mut rng);
+        let truth = rows.region_exact().unwrap();
+        let inter = rows.region_by_intersection().unwrap();
+        let b_truth = truth.b_max().unwrap();
+        match inter.b_max() {
+            None => empty += 1,
+            Some(b) => {
+                assert!(inter
+                    .vertices()
+                    .iter()
+                    .all(|v| truth.contains(v.a, v.b, 1e-9)));
+                assert!(b < b_truth - 1e-6, "seed {seed}: {b} vs {b_truth}");
+            }
+        }
+    }
+    eprintln!("Appendix intersection empty in {empty} of 200 cases");
+}
