@@ -110,6 +110,33 @@ struct Analyser<'p, 'a, F: ?Sized> {
     out: Analysis,
 }
 
+/// Recomputes, by central differences of step `delta` (two region evaluations each), the
+/// rough slopes of the tops (`tops[k]` for segment `k`) where they can matter: where the
+/// sign of `g_lo` or `g_hi` differs from a neighbour's (a wrong sign there would make or hide
+/// a tangent point).
+pub(crate) fn refine<F: RegionField + ?Sized>(probe: &Probe<'_, F>, tops: &mut [Vec<Top>]) {
+    let signs = |t: &Top| (t.g_lo() > 0.0, t.g_hi() > 0.0);
+    for (seg, ts) in tops.iter_mut().enumerate() {
+        let m = ts.len();
+        let todo: Vec<usize> = (0..m)
+            .filter(|&i| ts[i].rough)
+            .filter(|&i| {
+                let own = signs(&ts[i]);
+                let left = i.checked_sub(1).map(|j| signs(&ts[j]));
+                let right = (i + 1 < m).then(|| signs(&ts[i + 1]));
+                left.is_some_and(|x| x != own) || right.is_some_and(|x| x != own)
+            })
+            .collect();
+        for i in todo {
+            let t = &mut ts[i];
+            if let Some(slope) = probe.slope(seg, t.s, t.pair, t.b_max, Difference::Central) {
+                t.slope = slope;
+                t.rough = false;
+            }
+        }
+    }
+}
+
 /// Runs Step 2 on the tops of every segment (`tops[k]` for segment `k`, all regions
 /// non-empty).
 pub(crate) fn analyse<F: RegionField + ?Sized>(

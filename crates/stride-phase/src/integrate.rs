@@ -30,6 +30,20 @@ enum Band {
     Below,
 }
 
+/// Tolerance, as a fraction of the step, of the location of a change of the saturated
+/// constraint (its error enters the solution only at second order).
+const SWITCH_TOL: f64 = 1.0e-7;
+
+/// The end of a step shortened to a change of the saturated constraint.
+struct Switch {
+    s: f64,
+    b: f64,
+    db: f64,
+    source: Source,
+    mid: Region,
+    end: Region,
+}
+
 /// The integrator over a probe's grid.
 pub(crate) struct Integrator<'p, 'a, F: ?Sized> {
     /// Field and sample grid.
@@ -186,12 +200,33 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             } else {
                 Cow::Owned(self.probe.region(seg, s + 0.5 * h))
             };
-            let end = &sg.samples[2 * j];
-            let Some((b1, db1, src1)) = rk4(b, db, h, &mid, end, control) else {
+            let end: Cow<'p, Region> = Cow::Borrowed(&sg.samples[2 * j]);
+            let Some((b1, db1, src1)) = rk4(b, db, h, &mid, &end, control) else {
                 return finish(nodes, Termination::UpperBoundary);
             };
+            // A change of the saturated constraint inside the step is a kink of the
+            // right-hand side: end the step there.
+            let from = nodes.last().map_or(src1, |n| n.source);
+            let switch = (from != src1)
+                .then(|| {
+                    let ends = ((s, b, db), (s1, b1, db1));
+                    self.locate_switch(seg, ends, (&region, &end), (from, src1), control)
+                })
+                .flatten();
+            let (s1, b1, db1, src1, mid, end) = match switch {
+                Some(k) => (
+                    k.s,
+                    k.b,
+                    k.db,
+                    k.source,
+                    Cow::Owned(k.mid),
+                    Cow::Owned(k.end),
+                ),
+                None => (s1, b1, db1, src1, mid, end),
+            };
+            let h = s1 - s;
             let bm = hermite(s, b, db, s1, b1, db1, s + 0.5 * h).0;
-            let (mid_band, end_band) = (self.band(&mid, bm), self.band(end, b1));
+            let (mid_band, end_band) = (self.band(&mid, bm), self.band(&end, b1));
             if mid_band != Band::Inside || end_band != Band::Inside {
                 let (t_hi, kind) = if mid_band != Band::Inside {
                     (0.5, mid_band)
@@ -218,8 +253,57 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             s = s1;
             b = b1;
             db = db1;
-            region = Cow::Borrowed(end);
+            region = end;
         }
+    }
+
+    /// Where the step from `p` to `q` (each `(s, b, db/ds)`) passes the vertex between the
+    /// edges `from` (saturated at `p`) and `to` (at `q`): the root of the height of the
+    /// step's Hermite interpolant above that vertex, by a bracketed secant search with the
+    /// exact region, and the partial RK4 step to it. `None` if the vertex is not found at
+    /// both ends with a sign change, or the root is at an end.
+    fn locate_switch(
+        &self,
+        seg: usize,
+        (p, q): ((f64, f64, f64), (f64, f64, f64)),
+        (start, end): (&Region, &Region),
+        (from, to): (Source, Source),
+        control: Control,
+    ) -> Option<Switch> {
+        let h = q.0 - p.0;
+        let gap = |r: &Region, t: f64| -> Option<f64> {
+            let v = r.vertices().iter().find(|v| {
+                (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
+            })?;
+            Some(hermite(p.0, p.1, p.2, q.0, q.1, q.2, p.0 + t * h).0 - v.b)
+        };
+        let (g0, g1) = (gap(start, 0.0)?, gap(end, 1.0)?);
+        if g0 * g1 >= 0.0 {
+            return None;
+        }
+        let probe = |t: f64| gap(&self.probe.region(seg, p.0 + t * h), t);
+        let (neg, pos) = if g0 < 0.0 {
+            ((0.0, g0), (1.0, g1))
+        } else {
+            ((1.0, g1), (0.0, g0))
+        };
+        let br = illinois(probe, neg, pos, SWITCH_TOL, 30);
+        let t = 0.5 * (br.neg + br.pos);
+        if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
+            return None;
+        }
+        let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
+        let end = self.probe.region(seg, p.0 + t * h);
+        let (b, db, _) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
+        // At the vertex both edges are saturated; the branch continues along `to`.
+        Some(Switch {
+            s: p.0 + t * h,
+            b,
+            db,
+            source: to,
+            mid,
+            end,
+        })
     }
 
     /// Locates where the step of signed length `h` from `(s, b, db)` leaves the band (above or

@@ -67,6 +67,10 @@ pub(crate) struct Top {
     pub a_hi: f64,
     /// `d b_max / d s` (NaN if it could not be estimated).
     pub slope: f64,
+    /// Whether `slope` is only a rough estimate: a one-sided difference inside the segment,
+    /// next to a change of the top vertex (where the next samples may lie past another
+    /// corner), to be recomputed with a short difference where it matters.
+    pub rough: bool,
 }
 
 impl Top {
@@ -83,6 +87,7 @@ impl Top {
             a_lo: slice.a_min,
             a_hi: slice.a_max,
             slope: f64::NAN,
+            rough: false,
         })
     }
 
@@ -187,6 +192,9 @@ pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
     let b_max: Vec<f64> = out.iter().map(|t| t.b_max).collect();
     for (i, (top, h)) in out.iter_mut().zip(&heights).enumerate() {
         let mut h = *h;
+        let at_end = i == 0 || i + 1 == m;
+        let central = h[1].is_some() && h[3].is_some();
+        top.rough = !(at_end || central);
         if h[1].is_none() && h[3].is_none() {
             h[1] = i.checked_sub(1).map(|j| b_max[j]);
             h[3] = b_max.get(i + 1).copied();

@@ -28,14 +28,17 @@ pub(crate) fn illinois(
     }
     let mut last_kept = 0i8;
     let mut width = (xp - xn).abs();
-    let mut bisect = false;
+    let mut slow = 0;
     for _ in 0..max_iter {
         if (xp - xn).abs() <= tol {
             break;
         }
         let secant = (xn * gp - xp * gn) / (gp - gn);
         let inside = secant.is_finite() && (secant - xn) * (secant - xp) < 0.0;
-        let x = if bisect || !inside {
+        // Illinois steps converge superlinearly; a bisection when the bracket has failed
+        // to halve over three of them keeps the worst case linear.
+        let x = if slow >= 3 || !inside {
+            slow = 0;
             0.5 * (xn + xp)
         } else {
             secant
@@ -63,8 +66,12 @@ pub(crate) fn illinois(
             last_kept = -1;
         }
         let new_width = (xp - xn).abs();
-        bisect = new_width > 0.5 * width;
-        width = new_width;
+        if new_width > 0.5 * width {
+            slow += 1;
+        } else {
+            slow = 0;
+            width = new_width;
+        }
     }
     Bracket { neg: xn, pos: xp }
 }

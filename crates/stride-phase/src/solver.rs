@@ -21,7 +21,7 @@ use stride_polygon::{Region, Source};
 
 use crate::boundary::Boundary;
 use crate::branch::{Branch, BranchNode, BranchRole, Control, Termination};
-use crate::critical::{analyse, CriticalPoint, Seed};
+use crate::critical::{analyse, refine, CriticalPoint, Seed};
 use crate::envelope::{lower_envelope, lowest_at};
 use crate::error::SolveError;
 use crate::field::RegionField;
@@ -161,7 +161,8 @@ pub fn solve<F: RegionField + ?Sized>(
     let bt = opts.b_tolerance;
     check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
     let probe = Probe::build(field, opts.step, d)?;
-    let all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
+    let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
+    refine(&probe, &mut all_tops);
     let mut plane = PhasePlane {
         nfb: all_tops.iter().flatten().map(Top::sample).collect(),
         critical_points: Vec::new(),
@@ -223,10 +224,22 @@ pub fn solve<F: RegionField + ?Sized>(
         }
     };
     let mut all = switching;
-    let start = solver.start_branch(ends.0, &all);
+    let start = ends
+        .start
+        .unwrap_or_else(|| solver.start_branch(ends.b0, &all));
     let start_fails = solver.at_lower_boundary(&start, InfeasibleReason::ProfileAtLowerBoundary);
+    // An end branch integrated before the start branch existed is still right if the start
+    // branch has no length (nothing to meet).
+    let end = match ends.end {
+        Some(end) if !start.has_length() => end,
+        _ => {
+            all.push(start.clone());
+            let end = solver.end_branch(ends.b1, &all);
+            all.pop();
+            end
+        }
+    };
     all.push(start);
-    let end = solver.end_branch(ends.1, &all);
     let end_fails = solver.at_lower_boundary(&end, InfeasibleReason::ProfileAtLowerBoundary);
     all.push(end);
     all.extend(arcs);
@@ -239,8 +252,8 @@ pub fn solve<F: RegionField + ?Sized>(
     let (samples, switch_points, step_time) = build(&all, &pieces);
     let sdot = |b: f64| b.max(0.0).sqrt();
     let (b_start, b_end) = (
-        samples.first().map_or(ends.0, |p| p.b),
-        samples.last().map_or(ends.1, |p| p.b),
+        samples.first().map_or(ends.b0, |p| p.b),
+        samples.last().map_or(ends.b1, |p| p.b),
     );
     plane.branches = all;
     plane.outcome = Outcome::Feasible(Step {
@@ -385,7 +398,7 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
         switching: &[Branch],
         u0: f64,
         u1: f64,
-    ) -> Result<(f64, f64), Infeasible> {
+    ) -> Result<Ends, Infeasible> {
         let last = self.probe.segments.len() - 1;
         let first_region = &self.probe.segments[0].samples[0];
         let last_region = &self.probe.segments[last].samples[2 * self.probe.segments[last].n];
@@ -402,29 +415,43 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
                 });
             }
         }
+        let given = |b0, b1| Ends {
+            b0,
+            b1,
+            start: None,
+            end: None,
+        };
         match boundary {
-            Boundary::FromRest => Ok((0.0, u1)),
-            Boundary::ToRest => Ok((u0, 0.0)),
-            Boundary::RestToRest => Ok((0.0, 0.0)),
+            Boundary::FromRest => Ok(given(0.0, u1)),
+            Boundary::ToRest => Ok(given(u0, 0.0)),
+            Boundary::RestToRest => Ok(given(0.0, 0.0)),
             Boundary::Periodic => {
                 // The highest speed reachable at one end from `w` at the other (the end of
-                // the trajectory from `w`, or the switching curve's if it meets it).
-                let reach_end = |w: f64| {
-                    let br = self.start_branch(w, switching);
-                    reached(&br, br.nodes.last(), u1) - w
-                };
-                let reach_start = |w: f64| {
-                    let br = self.end_branch(w, switching);
-                    reached(&br, br.nodes.first(), u0) - w
-                };
+                // the trajectory from `w`, or the switching curve's if it meets it), less `w`.
+                let reach_end = |br: &Branch, w: f64| reached(br, br.nodes.last(), u1) - w;
+                let reach_start = |br: &Branch, w: f64| reached(br, br.nodes.first(), u0) - w;
                 let w0 = u0.min(u1);
                 let tol = 1.0e-12 * (1.0 + w0.abs());
-                let w = periodic_speed(reach_end, w0, tol)
-                    .zip(periodic_speed(reach_start, w0, tol))
+                let (start, end) = (
+                    self.start_branch(w0, switching),
+                    self.end_branch(w0, switching),
+                );
+                if reach_end(&start, w0) >= -tol && reach_start(&end, w0) >= -tol {
+                    return Ok(Ends {
+                        b0: w0,
+                        b1: w0,
+                        start: Some(start),
+                        end: Some(end),
+                    });
+                }
+                let g_end = |w: f64| reach_end(&self.start_branch(w, switching), w);
+                let g_start = |w: f64| reach_start(&self.end_branch(w, switching), w);
+                let w = periodic_speed(g_end, w0, tol)
+                    .zip(periodic_speed(g_start, w0, tol))
                     .map(|(a, b)| a.min(b))
-                    .filter(|&w| reach_end(w) >= -tol && reach_start(w) >= -tol);
+                    .filter(|&w| g_end(w) >= -tol && g_start(w) >= -tol);
                 match w {
-                    Some(w) => Ok((w, w)),
+                    Some(w) => Ok(given(w, w)),
                     None => Err(Infeasible {
                         s: 1.0,
                         reason: InfeasibleReason::NoPeriodicSpeed,
@@ -435,6 +462,15 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             }
         }
     }
+}
+
+/// The speeds `b = sdot^2` prescribed at the ends, with the start and end branches if they
+/// were integrated on the way.
+struct Ends {
+    b0: f64,
+    b1: f64,
+    start: Option<Branch>,
+    end: Option<Branch>,
 }
 
 /// Where a start (end) branch leaves the other end: its own last node if it got there, the
