@@ -90,13 +90,13 @@ impl ParallelRows {
         check_bounds(&self.lo, &self.hi)
     }
 
-    /// Check that `Abar` has full row rank ([`RANK_PIVOT_RATIO`]); returns its full-pivoting
-    /// LU factorisation.
-    pub(crate) fn factor(&self) -> Result<FullPivLu<f64>, PolygonError> {
+    /// Check that `Abar` has full row rank: the pivot ratio of its full-pivoting LU (`faer`)
+    /// is at least [`RANK_PIVOT_RATIO`].
+    pub(crate) fn check_rank(&self) -> Result<(), PolygonError> {
         let lu = FullPivLu::new(self.abar.as_ref());
         let ratio = pivot_ratio(lu.U(), self.equations());
         if ratio >= RANK_PIVOT_RATIO {
-            Ok(lu)
+            Ok(())
         } else {
             Err(PolygonError::RankDeficient { pivot_ratio: ratio })
         }

@@ -42,7 +42,7 @@ impl ParallelRows {
         mut visit: impl FnMut(Option<Limit>, &[HalfPlane]),
     ) -> Result<(), PolygonError> {
         self.validate()?;
-        self.factor()?;
+        self.check_rank()?;
         let n = self.equations();
         let m = self.unknowns();
         let mut half_planes = Vec::with_capacity(2 * m);
