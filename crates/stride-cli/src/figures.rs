@@ -234,35 +234,38 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
     Ok(out)
 }
 
-/// Fig. 17: intervals of time in which each constraint is saturated.
+/// Fig. 17: intervals of time in which each constraint is saturated, one labelled row per
+/// constraint that saturates somewhere.
 fn saturation_figure(dir: &Path, traj: &Trajectory) -> Result<Figure> {
     let mut chart = Chart::new(
-        "Fig. 17: saturated constraints (SSP rows 0-9, DSP rows 10-19)",
+        "Fig. 17: intervals of constraint saturation",
         "time t (s)",
-        "constraint (see legend)",
+        "saturated constraint (row)",
     );
-    for (phase, offset) in [(Phase::Ssp, 0usize), (Phase::Dsp, 10usize)] {
+    let mut row = 0usize;
+    for phase in [Phase::Ssp, Phase::Dsp] {
         let names = lambda_names(phase);
         for (j, name) in names.iter().enumerate() {
+            let on = |p: &stride_sweep::Sample| p.phase == phase && p.saturated.contains(&j);
+            if !traj.samples.iter().any(on) {
+                continue;
+            }
+            let y = row as f64;
             let pts: Vec<(f64, f64)> = traj
                 .samples
                 .iter()
-                .map(|p| {
-                    let on = p.phase == phase && p.saturated.contains(&j);
-                    (p.t, if on { (offset + j) as f64 } else { f64::NAN })
-                })
+                .map(|p| (p.t, if on(p) { y } else { f64::NAN }))
                 .collect();
-            if pts.iter().any(|p| p.1.is_finite()) {
-                chart = chart.with(Series::new(
-                    &format!("{}: {} {name}", offset + j, phase),
-                    pts,
-                    Style::Bold,
-                    offset + j,
-                ));
-            }
+            chart = chart.with(Series::new("", pts, Style::Bold, row));
+            chart
+                .annotations
+                .push((0.0, y + 0.45, format!("{phase}: {name}"), row));
+            row += 1;
         }
     }
-    chart.y_range = Some((-1.0, 20.0));
+    let t_end = traj.samples.last().map_or(1.0, |p| p.t);
+    chart.x_range = Some((-0.01 * t_end, 1.02 * t_end));
+    chart.y_range = Some((-0.5, row as f64 + 0.2));
     write(
         dir,
         "fig17_saturation",

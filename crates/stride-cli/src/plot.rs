@@ -75,6 +75,8 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
     /// Keep one unit of x as long as one unit of y (stick diagrams).
     pub equal_aspect: bool,
+    /// Text labels at data coordinates `(x, y)`, drawn in the palette colour given.
+    pub annotations: Vec<(f64, f64, String, usize)>,
 }
 
 impl Chart {
@@ -88,6 +90,7 @@ impl Chart {
             x_range: None,
             y_range: None,
             equal_aspect: false,
+            annotations: Vec::new(),
         }
     }
 
@@ -187,6 +190,14 @@ where
             }
             first = false;
         }
+    }
+    for (x, y, text, c) in &chart.annotations {
+        cc.draw_series(std::iter::once(Text::new(
+            text.clone(),
+            (*x, *y),
+            ("sans-serif", 13).into_font().color(&color(*c)),
+        )))
+        .map_err(|e| anyhow!("{e:?}"))?;
     }
     if chart.series.iter().any(|s| !s.label.is_empty()) {
         cc.configure_series_labels()
