@@ -466,10 +466,16 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Fi
     )
 }
 
-/// Fig. 10: the sink/source function `f(s) = 2 a*(s) - b_max'(s)` along the NFB.
+/// Fig. 10: the sink/source function along the NFB in the paper's form,
+/// `sddot/sdot - d sdot_max/ds = f / (2 sdot_max)` with `f = 2 a* - b_max'` (same sign as
+/// `f`: positive at a sink, negative at a source).
 pub fn sink_source_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Figure> {
     let pp = &sol.phase_plane;
-    let f: Vec<(f64, f64)> = pp.nfb.iter().map(|n| (n.s, n.f)).collect();
+    let f: Vec<(f64, f64)> = pp
+        .nfb
+        .iter()
+        .map(|n| (n.s, n.f / (2.0 * n.b_max.max(f64::MIN_POSITIVE).sqrt())))
+        .collect();
     let mut vals: Vec<f64> = f
         .iter()
         .map(|p| p.1.abs())
@@ -485,9 +491,9 @@ pub fn sink_source_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Fi
     let mut chart = Chart::new(
         "Fig. 10: sink (f > 0) and source (f < 0) along the NFB",
         "path parameter s",
-        "f = 2 a* - d b_max/ds (1/s^2)",
+        "sddot/sdot - d sdot_max/ds (1/s)",
     )
-    .with(Series::new("f(s)", f, Style::Line, 0))
+    .with(Series::new("on the NFB", f, Style::Line, 0))
     .with(Series::new(
         "0",
         vec![(0.0, 0.0), (1.0, 0.0)],
