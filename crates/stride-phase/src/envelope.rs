@@ -38,27 +38,42 @@ pub(crate) fn lower_envelope(branches: &[Branch]) -> Result<Vec<Piece>, SolveErr
     let live: Vec<usize> = (0..branches.len())
         .filter(|&k| branches[k].has_length())
         .collect();
-    let mut xs: Vec<f64> = live
-        .iter()
-        .flat_map(|&k| branches[k].nodes.iter().map(|n| n.s))
-        .filter(|s| (0.0..=1.0).contains(s))
-        .collect();
-    xs.push(0.0);
-    xs.push(1.0);
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
+    // The union of the nodes, by merging the (sorted) node lists.
+    let mut xs: Vec<f64> = vec![0.0, 1.0];
+    let mut merged: Vec<f64> = Vec::new();
+    for &k in &live {
+        let nodes = &branches[k].nodes;
+        merged.clear();
+        merged.reserve(xs.len() + nodes.len());
+        let (mut i, mut j) = (0, 0);
+        while i < xs.len() || j < nodes.len() {
+            let take_x = j >= nodes.len() || (i < xs.len() && xs[i] <= nodes[j].s);
+            let v = if take_x {
+                i += 1;
+                xs[i - 1]
+            } else {
+                j += 1;
+                nodes[j - 1].s
+            };
+            if (0.0..=1.0).contains(&v) && merged.last() != Some(&v) {
+                merged.push(v);
+            }
+        }
+        std::mem::swap(&mut xs, &mut merged);
+    }
     let mut pieces: Vec<Piece> = Vec::new();
     let mut gap: Option<(f64, f64)> = None;
+    let ranges: Vec<(f64, f64)> = live.iter().map(|&k| branches[k].s_range()).collect();
+    let mut cover: Vec<usize> = Vec::with_capacity(live.len());
     for w in xs.windows(2) {
         let (lo, hi) = (w[0], w[1]);
-        let cover: Vec<usize> = live
-            .iter()
-            .copied()
-            .filter(|&k| {
-                let (a, b) = branches[k].s_range();
-                a <= lo && b >= hi
-            })
-            .collect();
+        cover.clear();
+        cover.extend(
+            live.iter()
+                .zip(&ranges)
+                .filter(|(_, &(a, b))| a <= lo && b >= hi)
+                .map(|(&k, _)| k),
+        );
         if cover.is_empty() {
             gap = Some(gap.map_or((lo, hi), |(g0, _)| (g0, hi)));
             continue;
@@ -87,6 +102,10 @@ fn envelope_on(
     depth: usize,
     out: &mut Vec<Piece>,
 ) {
+    if cover.len() == 1 {
+        push(out, cover[0], lo, hi);
+        return;
+    }
     let value = |k: usize, s: f64| branches[k].value_at(s).map_or(f64::INFINITY, |v| v.0);
     // The lowest at `s`, ties broken by the value a little inside the interval.
     let lowest = |s: f64, toward: f64| -> usize {

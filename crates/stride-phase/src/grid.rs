@@ -122,9 +122,9 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             .par_iter()
             .map(|&(k, s)| field.region(s, side_in_segment(s, bounds[k].0)))
             .collect();
-        for (&(k, s), r) in jobs.iter().zip(&regions) {
-            check_finite(r, s)?;
-            segs[k].samples.push(r.clone());
+        for (&(k, s), r) in jobs.iter().zip(regions) {
+            check_finite(&r, s)?;
+            segs[k].samples.push(r);
         }
         Ok(Probe {
             field,

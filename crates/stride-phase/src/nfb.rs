@@ -17,7 +17,6 @@ use serde::{Deserialize, Serialize};
 use stride_polygon::{Region, Source, Vertex, CLIP_TOL};
 
 use crate::grid::{vertex_with, Pair, Segment};
-use crate::infeasible::top_sources;
 
 /// Relative width above which the top of a region is an edge rather than a vertex.
 pub const EDGE_TOL: f64 = 1.0e-9;
@@ -81,7 +80,9 @@ impl Top {
         Some(Top {
             s,
             pair: (v.incoming, v.outgoing),
-            source: top_sources(region).first().copied().unwrap_or(v.incoming),
+            // The top vertex is the left end of a horizontal top edge, which (counter-
+            // clockwise) arrives at it.
+            source: v.incoming,
             b_max: v.b,
             b_min: region.b_min()?,
             a_lo: slice.a_min,
@@ -175,37 +176,36 @@ pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
         return out;
     }
     let d = 0.5 * (seg.s1 - seg.s0) / seg.n as f64;
-    let heights: Vec<[Option<f64>; 5]> = (0..m)
-        .map(|i| {
-            let mut h = [None; 5];
-            for (k, slot) in h.iter_mut().enumerate() {
-                let j = i as isize + k as isize - 2;
-                if j >= 0 && (j as usize) < m {
-                    *slot = vertex_with(&seg.samples[j as usize], out[i].pair).map(|v| v.b);
-                }
-            }
-            h
-        })
-        .collect();
-    // Where the vertex is not found at the neighbours (e.g. duplicate rows trading the top
-    // edge), the heights of the tops themselves.
     let b_max: Vec<f64> = out.iter().map(|t| t.b_max).collect();
-    for (i, (top, h)) in out.iter_mut().zip(&heights).enumerate() {
-        let mut h = *h;
+    for i in 0..m {
+        let pair = out[i].pair;
+        // Height of the same vertex at sample `i + k`, looked up only when needed.
+        let at = |k: isize| -> Option<f64> {
+            let j = usize::try_from(i as isize + k).ok().filter(|&j| j < m)?;
+            vertex_with(&seg.samples[j], pair).map(|v| v.b)
+        };
+        let c = out[i].b_max;
+        let (l, r) = (at(-1), at(1));
         let at_end = i == 0 || i + 1 == m;
-        let central = h[1].is_some() && h[3].is_some();
-        top.rough = !(at_end || central);
-        if h[1].is_none() && h[3].is_none() {
-            h[1] = i.checked_sub(1).map(|j| b_max[j]);
-            h[3] = b_max.get(i + 1).copied();
-        }
-        top.slope = match h {
-            [_, Some(l), Some(_), Some(r), _] => (r - l) / (2.0 * d),
-            [_, _, Some(c), Some(r1), Some(r2)] => (-3.0 * c + 4.0 * r1 - r2) / (2.0 * d),
-            [Some(l2), Some(l1), Some(c), _, _] => (3.0 * c - 4.0 * l1 + l2) / (2.0 * d),
-            [_, _, Some(c), Some(r), _] => (r - c) / d,
-            [_, Some(l), Some(c), _, _] => (c - l) / d,
-            _ => f64::NAN,
+        out[i].rough = !(at_end || (l.is_some() && r.is_some()));
+        out[i].slope = match (l, r) {
+            (Some(l), Some(r)) => (r - l) / (2.0 * d),
+            // Where the vertex is not found at either neighbour (e.g. duplicate rows trading
+            // the top edge), the heights of the tops themselves.
+            (None, None) => match (i.checked_sub(1).map(|j| b_max[j]), b_max.get(i + 1)) {
+                (Some(l), Some(r)) => (r - l) / (2.0 * d),
+                (Some(l), None) => (c - l) / d,
+                (None, Some(r)) => (r - c) / d,
+                (None, None) => f64::NAN,
+            },
+            (None, Some(r1)) => match at(2) {
+                Some(r2) => (-3.0 * c + 4.0 * r1 - r2) / (2.0 * d),
+                None => (r1 - c) / d,
+            },
+            (Some(l1), None) => match at(-2) {
+                Some(l2) => (3.0 * c - 4.0 * l1 + l2) / (2.0 * d),
+                None => (c - l1) / d,
+            },
         };
     }
     out

@@ -4,6 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(dead_code)]
 
+pub mod synthetic;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use stride_phase::RegionField;
