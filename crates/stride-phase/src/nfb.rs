@@ -177,18 +177,18 @@ pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
     }
     let d = 0.5 * (seg.s1 - seg.s0) / seg.n as f64;
     let b_max: Vec<f64> = out.iter().map(|t| t.b_max).collect();
-    for i in 0..m {
-        let pair = out[i].pair;
+    for (i, top) in out.iter_mut().enumerate() {
+        let pair = top.pair;
         // Height of the same vertex at sample `i + k`, looked up only when needed.
         let at = |k: isize| -> Option<f64> {
             let j = usize::try_from(i as isize + k).ok().filter(|&j| j < m)?;
             vertex_with(&seg.samples[j], pair).map(|v| v.b)
         };
-        let c = out[i].b_max;
+        let c = top.b_max;
         let (l, r) = (at(-1), at(1));
         let at_end = i == 0 || i + 1 == m;
-        out[i].rough = !(at_end || (l.is_some() && r.is_some()));
-        out[i].slope = match (l, r) {
+        top.rough = !(at_end || (l.is_some() && r.is_some()));
+        top.slope = match (l, r) {
             (Some(l), Some(r)) => (r - l) / (2.0 * d),
             // Where the vertex is not found at either neighbour (e.g. duplicate rows trading
             // the top edge), the heights of the tops themselves.
