@@ -320,6 +320,15 @@ fn breakpoint_with_the_limit_dropping() {
     assert!((step.sdot_i_max - 1.8f64.sqrt()).abs() < 1e-9);
     assert!((step.sdot_f_max - 0.6f64.sqrt()).abs() < 1e-9);
     let plane = solve(&field, &NiOptions::default()).unwrap();
+    // Both one-sided limits of the NFB at the breakpoint are sampled.
+    let at_s_c: Vec<f64> = plane
+        .nfb
+        .iter()
+        .filter(|p| p.s == 0.6)
+        .map(|p| p.b_max)
+        .collect();
+    assert_eq!(at_s_c.len(), 2);
+    assert!((at_s_c[0] - 2.0).abs() < 1e-12 && (at_s_c[1] - 0.6).abs() < 1e-12);
     assert!(plane
         .critical_points
         .iter()
