@@ -344,25 +344,29 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         ) else {
             return Vec::new();
         };
-        if convex {
-            let (a_lo, a_hi) = (
-                left.a_star().min(right.a_star()),
-                left.a_star().max(right.a_star()),
-            );
-            if 2.0 * a_lo >= left.slope && 2.0 * a_hi <= right.slope {
-                let b = region(s_k).b_max().unwrap_or(left.b_max);
-                self.out.seeds.push(Seed {
-                    s: s_k,
-                    b,
-                    backward: Some(seg),
-                    forward: Some(seg),
-                });
-                self.out.critical.push(CriticalPoint {
-                    s: s_k,
-                    sdot: b.max(0.0).sqrt(),
-                    kind: CriticalKind::Corner,
-                });
-            }
+        let (a_lo, a_hi) = (
+            left.a_star().min(right.a_star()),
+            left.a_star().max(right.a_star()),
+        );
+        // The corner is critical when a trajectory through it with an admissible `a` stays
+        // below the NFB on both sides: some `a` of the top's range at `s_k` (a single value
+        // at a kink of a vertex, the whole edge between the two one-sided `a*` when the top
+        // vertex jumps) has `b_max'(s_k-) <= 2 a <= b_max'(s_k+)`: the NFB turns from sink to
+        // source there.
+        let critical = left.slope.max(2.0 * a_lo) <= right.slope.min(2.0 * a_hi);
+        if critical {
+            let b = region(s_k).b_max().unwrap_or(left.b_max);
+            self.out.seeds.push(Seed {
+                s: s_k,
+                b,
+                backward: Some(seg),
+                forward: Some(seg),
+            });
+            self.out.critical.push(CriticalPoint {
+                s: s_k,
+                sdot: b.max(0.0).sqrt(),
+                kind: CriticalKind::Corner,
+            });
         }
         let mut found = self.tangents(seg, l, &left);
         found.extend(self.tangents(seg, &right, r));

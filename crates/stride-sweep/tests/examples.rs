@@ -28,6 +28,16 @@ fn summary(step: &Step) -> Summary {
     sol.summary
 }
 
+/// Whether a critical point lies within 0.01 in `s` of each of the paper's `expected`.
+fn has_critical_points_near(s: &Summary, expected: &[f64]) -> Result<(), String> {
+    for &e in expected {
+        if !s.critical_points.iter().any(|c| (c.s - e).abs() < 0.01) {
+            return Err(format!("no critical point near {e}: {:?}", s.critical_points));
+        }
+    }
+    Ok(())
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
@@ -61,6 +71,9 @@ fn example1_matches_the_independent_implementation() {
     assert_eq!(s.switch_points.len(), 2, "{:?}", s.switch_points);
     assert!((s.switch_points[0].s - 0.075).abs() < 0.01);
     assert!((s.switch_points[1].s - 0.396).abs() < 0.02);
+    // Five of the paper's six critical points (0.829 appears only with the foot's centre of
+    // mass at the sole, docs/validation.md); 0.559 is a corner of the NFB here.
+    has_critical_points_near(&s, &[0.075, 0.559, 0.665, 0.841, 0.968]).unwrap();
     let m = s.max_violation.unwrap();
     assert!(m.equations_of_motion < 1e-9, "{m:?}");
     assert!(m.inequalities < 1e-6, "{m:?}");
