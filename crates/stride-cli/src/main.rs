@@ -118,7 +118,8 @@ impl SolverArgs {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Solve one minimum-time step; write summary.json, nfb.csv, profile.csv and figures.
+    /// Solve one minimum-time step; write summary.json (with the independent check),
+    /// inputs.json, nfb.csv, profile.csv and figures.
     Solve {
         #[command(flatten)]
         inputs: Inputs,
@@ -189,6 +190,19 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Check a solution folder written by `solve` independently (SPEC 10): the equations of
+    /// motion from the exported time series, every inequality, and a forward simulation.
+    /// Exit code 2 if a violation exceeds its threshold.
+    Verify {
+        /// The folder with profile.csv and inputs.json.
+        dir: PathBuf,
+        /// Check against this robot file instead of the one in DIR/inputs.json.
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Check against this gait file instead of the one in DIR/inputs.json.
+        #[arg(long)]
+        gait: Option<PathBuf>,
+    },
     /// Print the model along the path at one s as JSON (SPEC 9).
     Inspect {
         #[command(flatten)]
@@ -254,6 +268,9 @@ fn run(cli: Cli) -> Result<()> {
             refine: !no_refine,
             solver,
         }),
+        Command::Verify { dir, robot, gait } => {
+            commands::verify_dir(&dir, robot.as_deref(), gait.as_deref())
+        }
         Command::Merge { shards, out } => commands::merge(&shards, &out),
         Command::Index { dirs, out } => commands::index(&dirs, &out),
     }
@@ -263,6 +280,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<commands::VerificationFailed>().is_some() => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

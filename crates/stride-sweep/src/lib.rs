@@ -5,14 +5,18 @@
 
 pub mod error;
 pub mod inspect;
+pub mod simulate;
 pub mod solve;
 pub mod step;
 pub mod sweep;
 pub mod trajectory;
+pub mod verify;
 
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
+pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
 pub use sweep::{refine, solve_point, sweep, Best, SweepGrid, SweepPoint};
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};

@@ -12,8 +12,10 @@ use stride_phase::{
 use stride_polygon::{Bound, Region, Side, Source};
 
 use crate::error::StepError;
+use crate::simulate::Simulation;
 use crate::step::Step;
 use crate::trajectory::{trajectory, ProfilePoint, Trajectory};
+use crate::verify::Verification;
 
 /// The biped step seen by the generic solvers: the exact region at any `s`, and the one
 /// breakpoint `s_c` where single support ends.
@@ -130,6 +132,12 @@ pub struct Summary {
     pub reachability_step_time_s: Option<f64>,
     /// Why no step exists, when it does not.
     pub infeasible: Option<InfeasibleSummary>,
+    /// The independent certificate of the exported time series (SPEC 10,
+    /// [`crate::verify`]), filled by whoever exports it (`stride solve`); `None` here.
+    pub verification: Option<Verification>,
+    /// The forward simulation of the exported time series ([`crate::simulate`]), filled by
+    /// whoever exports it (`stride solve`); `None` here.
+    pub forward_simulation: Option<Simulation>,
 }
 
 /// A solved step: the phase plane, the trajectory and the summary.
@@ -268,6 +276,8 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
         max_violation: None,
         reachability_step_time_s: None,
         infeasible: None,
+        verification: None,
+        forward_simulation: None,
     };
     if let Some(reach) = &options.cross_check {
         if let Ok(Outcome::Feasible(r)) = solve_reachability(&field, reach) {

@@ -1,0 +1,391 @@
+//! Forward simulation of a solution: the constrained dynamics integrated open loop from the
+//! solution's initial state with its recovered joint torques, to see how far the hip drifts
+//! from the planned path.
+//!
+//! In each phase the contact set holds (SSP: the stance heel and toe on the ground; DSP: the
+//! rear toe and the front heel pinned), and the accelerations and contact forces solve
+//!
+//! ```text
+//! [ M(q)  -J(q)^T ] [ qdd ]   [ B tau(t) - H(q, qd) ]
+//! [ J(q)     0    ] [  F  ] = [ -Jdot(q, qd) qd     ]
+//! ```
+//!
+//! (Eq 5 with the second time derivative of the contact constraints, Eqs 1-4). The state
+//! `(q, qd)` is integrated with classical RK4, a fixed number of steps per interval between
+//! two samples of the exported time series, so that every sample time is a step boundary.
+//!
+//! The torques are the exported samples interpolated linearly in time: `tau(t)` is the
+//! feed-forward of the plan, applied open loop. (Indexing them by the simulated hip position
+//! instead, through `s = (x - x_i) / D_s`, would feed back the hip's progress and hide part
+//! of the drift this simulation measures.) At the switches of the profile the torques jump;
+//! the time series has a sample on each side of such an instant and the jump happens at a
+//! step boundary.
+//!
+//! At heel strike (the first DSP sample) the contact set switches; the swing foot arrives
+//! with zero planned velocity, so the simulated state carries only the drift `J_dsp qd`,
+//! which a plastic impact removes: `qd+ = qd- - M^-1 J^T (J M^-1 J^T)^-1 J qd-` (the
+//! M-orthogonal projection onto `J qd = 0`). The DSP contacts are pinned where the simulated
+//! rear toe and front heel are at that instant.
+//!
+//! The initial velocity is the numerical derivative of the exported `q(t)` at the first
+//! sample ([`crate::verify::derivatives`]), projected onto the SSP contact constraint the
+//! same way, so the simulation, like the certificate, uses the exported time series only.
+//!
+//! The system is an open-loop inverted pendulum: any error in the initial state or in the
+//! torques grows along the step. With exact torques the simulation would reproduce the plan
+//! to the integrator's accuracy; with torques interpolated linearly between samples spaced
+//! `h` apart the torque error is at most `h^2 / 8 |tau''|`, so the drift shrinks like `h^2`
+//! when the sampling is refined. That convergence is the test of consistency.
+
+use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector2};
+use serde::Serialize;
+use stride_dynamics::eom::EquationsOfMotion;
+use stride_dynamics::kinematics::{self, BodyPoint};
+use stride_dynamics::{actuation, contact, Coords, Robot};
+use stride_gait::{Gait, Phase};
+
+use crate::trajectory::ContactForces;
+use crate::verify::{derivatives, Profile, ProfileRow, VerifyError};
+
+/// RK4 steps per interval between two samples of the time series, by default.
+pub const SUBSTEPS: usize = 2;
+
+/// One sample of the simulation, at the time of a sample of the time series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimulatedSample {
+    /// Time, s.
+    pub t: f64,
+    /// The contact phase.
+    pub phase: Phase,
+    /// Simulated hip position `(x, z)`, m.
+    pub hip: [f64; 2],
+    /// Planned hip position `(x, z)` (the exported `q`), m.
+    pub planned_hip: [f64; 2],
+    /// Simulated contact forces, N, in the layout of the exported ones.
+    pub forces: ContactForces,
+}
+
+/// What the forward simulation found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simulation {
+    /// RK4 steps per interval between samples.
+    pub substeps: usize,
+    /// Largest `|hip(t) - hip_planned(t)|` over the sample times, m.
+    pub hip_drift_max_m: f64,
+    /// Time of the largest drift, s.
+    pub hip_drift_max_t: f64,
+    /// `|hip - hip_planned|` at the end of the step, m.
+    pub hip_drift_end_m: f64,
+    /// Smallest simulated normal force of a contact in use, N (negative: the foot would
+    /// lift off or tip).
+    pub min_normal_force_n: f64,
+    /// Time of the smallest simulated normal force, s.
+    pub min_normal_force_t: f64,
+    /// Smallest planned (exported) normal force of a contact in use, N, for comparison.
+    pub planned_min_normal_force_n: f64,
+    /// Largest `|F_x| - mu F_z` of the simulated forces over the friction cones of the
+    /// contacts in use, N (positive: the foot would slip).
+    pub friction_excess_n: f64,
+    /// The same of the planned (exported) forces, N, for comparison.
+    pub planned_friction_excess_n: f64,
+    /// Largest displacement of a contact point from where its phase pinned it, m
+    /// (integration drift of the constraints).
+    pub contact_drift_m: f64,
+    /// `|J_dsp qd|` just before heel strike, m/s: the velocity the plastic impact removes.
+    pub heel_strike_velocity_m_s: f64,
+    /// The simulated samples (not serialised: the record keeps the figures above).
+    #[serde(skip)]
+    pub samples: Vec<SimulatedSample>,
+}
+
+/// The state `(q, qd)`.
+type State = (Coords, Coords);
+
+/// The contact Jacobian `J(q)` (rows) and `Jdot(q, qd) qd` of `phase`.
+fn contact_terms(
+    robot: &Robot,
+    phase: Phase,
+    q: &Coords,
+    qd: &Coords,
+) -> (DMatrix<f64>, DVector<f64>) {
+    match phase {
+        Phase::Ssp => {
+            let j: SMatrix<f64, 3, 9> = contact::jacobian_ssp(robot, q);
+            let a: SVector<f64, 3> = contact::jdot_qd_ssp(robot, q, qd);
+            (
+                DMatrix::from_fn(3, 9, |r, c| j[(r, c)]),
+                DVector::from_column_slice(a.as_slice()),
+            )
+        }
+        Phase::Dsp => {
+            let j: SMatrix<f64, 4, 9> = contact::jacobian_dsp(robot, q);
+            let a: SVector<f64, 4> = contact::jdot_qd_dsp(robot, q, qd);
+            (
+                DMatrix::from_fn(4, 9, |r, c| j[(r, c)]),
+                DVector::from_column_slice(a.as_slice()),
+            )
+        }
+    }
+}
+
+/// `qdd` and the contact forces `F` of the constrained dynamics (module documentation) at
+/// the state `(q, qd)` with joint torques `tau`; `None` if the system is singular.
+fn constrained_dynamics(
+    robot: &Robot,
+    phase: Phase,
+    (q, qd): &State,
+    tau: &[f64; 6],
+) -> Option<(Coords, DVector<f64>)> {
+    let eom = EquationsOfMotion::new(robot, q, qd);
+    let (j, jdot_qd) = contact_terms(robot, phase, q, qd);
+    let c = j.nrows();
+    let n = 9 + c;
+    let mut kkt = DMatrix::<f64>::zeros(n, n);
+    let mut rhs = DVector::<f64>::zeros(n);
+    let force =
+        actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
+    for r in 0..9 {
+        for col in 0..9 {
+            kkt[(r, col)] = eom.mass_matrix[(r, col)];
+        }
+        for k in 0..c {
+            kkt[(r, 9 + k)] = -j[(k, r)];
+            kkt[(9 + k, r)] = j[(k, r)];
+        }
+        rhs[r] = force[r];
+    }
+    for k in 0..c {
+        rhs[9 + k] = -jdot_qd[k];
+    }
+    let x = kkt.lu().solve(&rhs)?;
+    let qdd = Coords::from_fn(|i, _| x[i]);
+    Some((qdd, x.rows(9, c).into_owned()))
+}
+
+/// The M-orthogonal projection of `qd` onto `J(q) qd = 0` for `phase`'s contacts (a
+/// plastic impact): `qd - M^-1 J^T (J M^-1 J^T)^-1 J qd`, and `|J qd|` before it.
+fn project_velocity(robot: &Robot, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
+    let m = EquationsOfMotion::new(robot, q, qd).mass_matrix;
+    let (j, _) = contact_terms(robot, phase, q, qd);
+    let m_inv = m.try_inverse()?;
+    let m_inv = DMatrix::from_fn(9, 9, |r, c| m_inv[(r, c)]);
+    let v = DVector::from_column_slice(qd.as_slice());
+    let jv = &j * &v;
+    let schur = &j * &m_inv * j.transpose();
+    let impulse = schur.lu().solve(&jv)?;
+    let corrected = &v - &m_inv * j.transpose() * impulse;
+    Some((Coords::from_fn(|i, _| corrected[i]), jv.norm()))
+}
+
+/// The simulated forces in the layout of the exported ones.
+fn forces_layout(phase: Phase, f: &DVector<f64>) -> ContactForces {
+    match phase {
+        Phase::Ssp => ContactForces {
+            stance_heel_z: f[0],
+            stance_toe_z: f[1],
+            stance_x: f[2],
+            ..ContactForces::default()
+        },
+        Phase::Dsp => ContactForces {
+            stance_x: f[0],
+            stance_toe_z: f[1],
+            swing_x: f[2],
+            swing_heel_z: f[3],
+            ..ContactForces::default()
+        },
+    }
+}
+
+/// Normal forces of the contacts in use, and `(|F_x|, F_z)` pairs of the friction cones.
+fn normal_and_friction(phase: Phase, f: &ContactForces) -> (Vec<f64>, Vec<(f64, f64)>) {
+    match phase {
+        Phase::Ssp => (
+            vec![f.stance_heel_z, f.stance_toe_z],
+            vec![(f.stance_x.abs(), f.stance_heel_z + f.stance_toe_z)],
+        ),
+        Phase::Dsp => (
+            vec![f.stance_toe_z, f.swing_heel_z],
+            vec![
+                (f.stance_x.abs(), f.stance_toe_z),
+                (f.swing_x.abs(), f.swing_heel_z),
+            ],
+        ),
+    }
+}
+
+/// The contact points of `phase` and where they are at `q`.
+fn contact_points(robot: &Robot, phase: Phase, q: &Coords) -> Vec<Vector2<f64>> {
+    let points: &[BodyPoint] = match phase {
+        Phase::Ssp => &[BodyPoint::StanceHeel, BodyPoint::StanceToe],
+        Phase::Dsp => &[BodyPoint::StanceToe, BodyPoint::SwingHeel],
+    };
+    points
+        .iter()
+        .map(|p| kinematics::point(robot, q, *p))
+        .collect()
+}
+
+fn singular(t: f64) -> VerifyError {
+    VerifyError::Profile(format!("the constrained dynamics are singular at t = {t}"))
+}
+
+/// Integrate the constrained dynamics of `robot` from the first sample of `profile` with
+/// its torques interpolated linearly in time, `substeps` RK4 steps per sample interval,
+/// SSP then DSP (module documentation); `gait` supplies `mu`. Errors if the time series has
+/// fewer than 3 samples, does not start in SSP, or the dynamics are singular.
+pub fn simulate(
+    robot: &Robot,
+    gait: &Gait,
+    profile: &Profile,
+    substeps: usize,
+) -> Result<Simulation, VerifyError> {
+    let rows: &[ProfileRow] = &profile.rows;
+    if rows.len() < 3 || substeps == 0 {
+        return Err(VerifyError::Profile(format!(
+            "{} samples and {substeps} steps per interval; at least 3 and 1 are needed",
+            rows.len()
+        )));
+    }
+    if rows[0].phase != Phase::Ssp {
+        return Err(VerifyError::Profile(
+            "the time series must start in single support".to_string(),
+        ));
+    }
+    let Some((qd0, _)) = derivatives(rows)[0] else {
+        return Err(VerifyError::Profile(
+            "no velocity at the first sample: its smooth piece is too short".to_string(),
+        ));
+    };
+    let q0 = rows[0].q;
+    let (qd0, _) = project_velocity(robot, Phase::Ssp, &q0, &qd0).ok_or_else(|| singular(0.0))?;
+    let mut state: State = (q0, qd0);
+    let mut phase = Phase::Ssp;
+    let mut pinned = contact_points(robot, phase, &q0);
+    let mut sim = Simulation {
+        substeps,
+        hip_drift_max_m: 0.0,
+        hip_drift_max_t: 0.0,
+        hip_drift_end_m: 0.0,
+        min_normal_force_n: f64::INFINITY,
+        min_normal_force_t: 0.0,
+        planned_min_normal_force_n: f64::INFINITY,
+        friction_excess_n: f64::NEG_INFINITY,
+        planned_friction_excess_n: f64::NEG_INFINITY,
+        contact_drift_m: 0.0,
+        heel_strike_velocity_m_s: 0.0,
+        samples: Vec::with_capacity(rows.len()),
+    };
+    for k in 0..rows.len() {
+        let row = &rows[k];
+        if k > 0 {
+            let prev = &rows[k - 1];
+            if row.phase != phase {
+                // Heel strike: the DSP contacts engage where the feet are.
+                let (qd, jump) = project_velocity(robot, row.phase, &state.0, &state.1)
+                    .ok_or_else(|| singular(row.t))?;
+                sim.heel_strike_velocity_m_s = jump;
+                state.1 = qd;
+                phase = row.phase;
+                pinned = contact_points(robot, phase, &state.0);
+            }
+            if row.t > prev.t {
+                state = integrate(robot, phase, state, prev, row, substeps)?;
+            }
+        }
+        let (_, f) =
+            constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
+        let forces = forces_layout(phase, &f);
+        record(&mut sim, robot, gait, phase, &state, row, forces, &pinned);
+    }
+    if let Some(last) = sim.samples.last() {
+        sim.hip_drift_end_m = distance(last.hip, last.planned_hip);
+    }
+    Ok(sim)
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Record the simulated sample at `row`'s time and update the running extremes.
+#[allow(clippy::too_many_arguments)]
+fn record(
+    sim: &mut Simulation,
+    robot: &Robot,
+    gait: &Gait,
+    phase: Phase,
+    (q, _): &State,
+    row: &ProfileRow,
+    forces: ContactForces,
+    pinned: &[Vector2<f64>],
+) {
+    let sample = SimulatedSample {
+        t: row.t,
+        phase,
+        hip: [q[7], q[8]],
+        planned_hip: [row.q[7], row.q[8]],
+        forces,
+    };
+    let drift = distance(sample.hip, sample.planned_hip);
+    if drift > sim.hip_drift_max_m {
+        sim.hip_drift_max_m = drift;
+        sim.hip_drift_max_t = row.t;
+    }
+    let (normal, friction) = normal_and_friction(phase, &forces);
+    for n in normal {
+        if n < sim.min_normal_force_n {
+            sim.min_normal_force_n = n;
+            sim.min_normal_force_t = row.t;
+        }
+    }
+    for (tangential, n) in friction {
+        sim.friction_excess_n = sim.friction_excess_n.max(tangential - gait.mu * n);
+    }
+    let (planned, planned_friction) = normal_and_friction(row.phase, &row.forces);
+    for n in planned {
+        sim.planned_min_normal_force_n = sim.planned_min_normal_force_n.min(n);
+    }
+    for (tangential, n) in planned_friction {
+        sim.planned_friction_excess_n = sim.planned_friction_excess_n.max(tangential - gait.mu * n);
+    }
+    for (now, at) in contact_points(robot, phase, q).iter().zip(pinned) {
+        sim.contact_drift_m = sim.contact_drift_m.max((now - at).norm());
+    }
+    sim.samples.push(sample);
+}
+
+/// RK4 over the interval from sample `a` to sample `b` with `tau` linear in time between
+/// theirs.
+fn integrate(
+    robot: &Robot,
+    phase: Phase,
+    start: State,
+    a: &ProfileRow,
+    b: &ProfileRow,
+    substeps: usize,
+) -> Result<State, VerifyError> {
+    let tau_at = |t: f64| -> [f64; 6] {
+        let u = (t - a.t) / (b.t - a.t);
+        std::array::from_fn(|j| a.tau[j] + u * (b.tau[j] - a.tau[j]))
+    };
+    let rate = |t: f64, s: &State| -> Result<State, VerifyError> {
+        let (qdd, _) =
+            constrained_dynamics(robot, phase, s, &tau_at(t)).ok_or_else(|| singular(t))?;
+        Ok((s.1, qdd))
+    };
+    let h = (b.t - a.t) / substeps as f64;
+    let mut state = start;
+    for i in 0..substeps {
+        let t = a.t + h * i as f64;
+        let add = |s: &State, d: &State, f: f64| (s.0 + d.0 * f, s.1 + d.1 * f);
+        let k1 = rate(t, &state)?;
+        let k2 = rate(t + 0.5 * h, &add(&state, &k1, 0.5 * h))?;
+        let k3 = rate(t + 0.5 * h, &add(&state, &k2, 0.5 * h))?;
+        let k4 = rate(t + h, &add(&state, &k3, h))?;
+        state = (
+            state.0 + (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * (h / 6.0),
+            state.1 + (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * (h / 6.0),
+        );
+    }
+    Ok(state)
+}

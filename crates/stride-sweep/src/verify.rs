@@ -1,0 +1,1036 @@
+//! The independent certificate of a solution (SPEC 10, second level): from the exported time
+//! series alone — times, postures, joint torques and contact forces, as `profile.csv` holds
+//! them — recompute the equations of motion and every inequality.
+//!
+//! Nothing of the solver is reused: the velocities and accelerations are numerical
+//! derivatives of `q(t)` in time ([`derivatives`]), not the path derivatives `q'(s)`,
+//! `q''(s)`; the model terms come from `stride-dynamics` at the exported `q`. The checks:
+//!
+//! - equations of motion (Eq 5): `r = M(q) qdd + H(q, qd) - B tau - J^T F`, with `F` the
+//!   phase's contact forces taken from the exported columns, relative to `|G(q)|` (the
+//!   generalised weight, at least `m g`);
+//! - torque limits `|tau_j| <= tau_max_j`, relative to `tau_max_j`;
+//! - normal forces `>= 0` and friction cones `|F_x| <= mu F_z` (SSP: the flat foot's one
+//!   tangential force against the sum of its heel and toe normal forces; DSP: per contact,
+//!   rear toe and front heel), relative to the weight `m g`;
+//! - contacts: the points in contact where SPEC 4 puts them (SSP: stance heel at
+//!   `(-l_h, 0)`, toe at `(l_f, 0)`; DSP: rear toe at `(l_f, 0)`, front heel at
+//!   `(D_s - l_h, 0)`), the other heel and toe points not below the ground, and no force at a
+//!   point that is not in contact; relative to the leg length (positions) or `m g` (forces).
+//!
+//! The numerical derivatives limit what the residual can resolve. Their resolution is
+//! estimated by doubling the sampling interval (every second sample) and by doubling it
+//! again: a residual that is derivative error shrinks with the interval at the order of the
+//! stencil; a modelling error does not shrink at all ([`EomCheck`]).
+
+use std::collections::HashMap;
+
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+use stride_dynamics::eom::EquationsOfMotion;
+use stride_dynamics::kinematics::{self, Points};
+use stride_dynamics::{actuation, contact, Coords, Robot};
+use stride_gait::projection::lambda_names;
+use stride_gait::{Gait, Phase};
+use stride_polygon::Side;
+use thiserror::Error;
+
+use stride_phase::Control;
+use stride_polygon::Region;
+
+use crate::error::StepError;
+use crate::solve::Solution;
+use crate::step::Step;
+use crate::trajectory::{trajectory, ContactForces, ProfilePoint, Sample, Trajectory};
+
+/// Largest admissible unexplained equations-of-motion residual at any row
+/// ([`EomCheck::unexplained`], relative to `|G(q)|`). At the default export the worst rows
+/// of the paper's examples sit next to kinks of the acceleration that the solver steps over
+/// (up to `5e-4`, see `docs/verification.md`); a torque or a mass off by 5 % gives `1e-2` and
+/// more at every row.
+pub const EOM_THRESHOLD: f64 = 1.0e-3;
+
+/// Largest admissible typical equations-of-motion residual ([`EomCheck::typical`], relative
+/// to `|G(q)|`): a correct export is at `1e-8 .. 1e-7` there (derivative and round-off
+/// error), a systematic modelling error of 0.01 % or more is above it.
+pub const EOM_TYPICAL_THRESHOLD: f64 = 1.0e-6;
+
+/// The quantile of the rows' residuals reported as typical ([`EomCheck::typical`],
+/// [`EomCheck::resolution`]): 90 % of the rows are at or below it.
+pub const TYPICAL_QUANTILE: f64 = 0.9;
+
+/// Largest admissible violation of a torque limit (relative to the limit), a normal force or
+/// a friction cone (relative to `m g`): the solver's exact check is at round-off, the
+/// solver's root-finding tolerance is `1e-6`.
+pub const INEQUALITY_THRESHOLD: f64 = 1.0e-6;
+
+/// Largest admissible contact violation, relative to the leg length (positions) or `m g`
+/// (forces at a point that is not in contact): the postures are exact, so this is round-off.
+pub const CONTACT_THRESHOLD: f64 = 1.0e-9;
+
+/// Number of samples of the numerical-derivative stencil (a local polynomial of degree 4:
+/// fourth-order first and second derivatives on a smooth, uniformly refined grid; third
+/// order at the ends of a smooth piece, where the stencil is one-sided).
+pub const STENCIL: usize = 5;
+
+/// Profile points inserted per solver interval in the exported time series by default
+/// ([`dense_trajectory`] with `refinement = EXPORT_REFINEMENT`).
+pub const EXPORT_REFINEMENT: usize = 4;
+
+/// How far (relative to `1 + |a|`) the admissible acceleration nearest to the interpolant's
+/// may lie from it at an inserted sample before the interval counts as holding a kink the
+/// solver stepped over ([`dense_trajectory`]): the interpolant is fourth-order accurate, so
+/// on a smooth interval it is off by round-off and the solver's tolerances only.
+pub const INTERPOLANT_TOLERANCE: f64 = 1.0e-6;
+
+/// An error reading or checking an exported solution.
+#[derive(Debug, Error)]
+pub enum VerifyError {
+    /// The time series is not a table of the expected form.
+    #[error("profile.csv line {line}: {message}")]
+    Csv {
+        /// 1-based line number (the header is line 1).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A column the check needs is missing.
+    #[error("profile.csv has no column `{0}`")]
+    MissingColumn(String),
+    /// The time series cannot be checked.
+    #[error("profile: {0}")]
+    Profile(String),
+    /// `inputs.json` is malformed.
+    #[error("{origin}: {message}")]
+    Inputs {
+        /// The file or source that was parsed.
+        origin: String,
+        /// The parser's or validator's message.
+        message: String,
+    },
+}
+
+/// The robot and gait a solution was solved for, written by `stride solve` as
+/// `inputs.json` beside `profile.csv` so that `stride verify DIR` needs nothing else.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolvedInputs {
+    /// The robot (SPEC 9 robot file).
+    pub robot: Robot,
+    /// The gait, with the step length actually solved (SPEC 9 gait file).
+    pub gait: Gait,
+}
+
+impl SolvedInputs {
+    /// Parse and validate `inputs.json` text; `origin` names the source in errors.
+    pub fn from_json_str(text: &str, origin: &str) -> Result<SolvedInputs, VerifyError> {
+        let err = |message: String| VerifyError::Inputs {
+            origin: origin.to_string(),
+            message,
+        };
+        let inputs: SolvedInputs = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
+        inputs.robot.validate().map_err(|e| err(e.to_string()))?;
+        inputs.gait.validate().map_err(|e| err(e.to_string()))?;
+        Ok(inputs)
+    }
+}
+
+/// One row of the exported time series: what the check reads of `profile.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileRow {
+    /// Time since the start of the step, s.
+    pub t: f64,
+    /// Contact phase.
+    pub phase: Phase,
+    /// Generalised coordinates `q = [q1 .. q7, x, z]`.
+    pub q: Coords,
+    /// Joint torques (stance ankle, knee, hip; swing hip, knee, ankle), N m.
+    pub tau: [f64; 6],
+    /// Contact forces, N.
+    pub forces: ContactForces,
+}
+
+/// The exported time series, rows in time order. An instant where the acceleration may
+/// jump (a switch of the profile, the heel strike) appears twice, with the same `t`, once
+/// with each one-sided value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// The rows.
+    pub rows: Vec<ProfileRow>,
+}
+
+/// The coordinate columns of `profile.csv`, in the order of `q`.
+pub const COORD_COLUMNS: [&str; 9] = ["q1", "q2", "q3", "q4", "q5", "q6", "q7", "x", "z"];
+
+/// The torque columns of `profile.csv` (SPEC 9), in the order of `tau`.
+pub const TORQUE_COLUMNS: [&str; 6] = [
+    "tau_stance_ankle",
+    "tau_stance_knee",
+    "tau_stance_hip",
+    "tau_swing_hip",
+    "tau_swing_knee",
+    "tau_swing_ankle",
+];
+
+/// The contact-force columns of `profile.csv`, in the order of [`ContactForces`]' fields.
+pub const FORCE_COLUMNS: [&str; 5] = [
+    "f_stance_heel_z",
+    "f_stance_toe_z",
+    "f_stance_x",
+    "f_swing_heel_z",
+    "f_swing_x",
+];
+
+impl Profile {
+    /// The time series of a trajectory, as it is exported.
+    pub fn from_trajectory(trajectory: &Trajectory) -> Profile {
+        Profile {
+            rows: trajectory
+                .samples
+                .iter()
+                .map(|p| ProfileRow {
+                    t: p.t,
+                    phase: p.phase,
+                    q: p.q,
+                    tau: p.tau,
+                    forces: p.forces,
+                })
+                .collect(),
+        }
+    }
+
+    /// Read the columns `t`, `phase`, `q1 .. q7, x, z`, the six torques and the five
+    /// contact forces of a `profile.csv` text (other columns are ignored).
+    pub fn from_csv_str(text: &str) -> Result<Profile, VerifyError> {
+        let mut lines = text.lines().enumerate();
+        let header: HashMap<&str, usize> = match lines.next() {
+            Some((_, h)) => h
+                .split(',')
+                .enumerate()
+                .map(|(i, c)| (c.trim(), i))
+                .collect(),
+            None => {
+                return Err(VerifyError::Csv {
+                    line: 1,
+                    message: "empty file".to_string(),
+                })
+            }
+        };
+        let column = |name: &str| {
+            header
+                .get(name)
+                .copied()
+                .ok_or_else(|| VerifyError::MissingColumn(name.to_string()))
+        };
+        let t_col = column("t")?;
+        let phase_col = column("phase")?;
+        let q_cols = COORD_COLUMNS.map(column);
+        let tau_cols = TORQUE_COLUMNS.map(column);
+        let f_cols = FORCE_COLUMNS.map(column);
+        let collect = |cols: &[Result<usize, VerifyError>]| -> Result<Vec<usize>, VerifyError> {
+            cols.iter()
+                .map(|c| match c {
+                    Ok(i) => Ok(*i),
+                    Err(VerifyError::MissingColumn(n)) => {
+                        Err(VerifyError::MissingColumn(n.clone()))
+                    }
+                    Err(e) => Err(VerifyError::Profile(e.to_string())),
+                })
+                .collect()
+        };
+        let (q_cols, tau_cols, f_cols) =
+            (collect(&q_cols)?, collect(&tau_cols)?, collect(&f_cols)?);
+        let mut rows = Vec::new();
+        for (i, line) in lines {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let n = i + 1;
+            let cells: Vec<&str> = line.split(',').collect();
+            let cell = |c: usize| -> Result<&str, VerifyError> {
+                cells
+                    .get(c)
+                    .map(|s| s.trim())
+                    .ok_or_else(|| VerifyError::Csv {
+                        line: n,
+                        message: format!("{} cells, expected at least {}", cells.len(), c + 1),
+                    })
+            };
+            let number = |c: usize| -> Result<f64, VerifyError> {
+                let text = cell(c)?;
+                let v: f64 = text.parse().map_err(|_| VerifyError::Csv {
+                    line: n,
+                    message: format!("not a number: {text:?}"),
+                })?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(VerifyError::Csv {
+                        line: n,
+                        message: format!("not a finite number: {text:?}"),
+                    })
+                }
+            };
+            let phase = match cell(phase_col)? {
+                "ssp" => Phase::Ssp,
+                "dsp" => Phase::Dsp,
+                other => {
+                    return Err(VerifyError::Csv {
+                        line: n,
+                        message: format!("phase must be \"ssp\" or \"dsp\", got {other:?}"),
+                    })
+                }
+            };
+            let mut q = Coords::zeros();
+            for (k, &c) in q_cols.iter().enumerate() {
+                q[k] = number(c)?;
+            }
+            let mut tau = [0.0; 6];
+            for (k, &c) in tau_cols.iter().enumerate() {
+                tau[k] = number(c)?;
+            }
+            let f: Vec<f64> = f_cols
+                .iter()
+                .map(|&c| number(c))
+                .collect::<Result<_, _>>()?;
+            rows.push(ProfileRow {
+                t: number(t_col)?,
+                phase,
+                q,
+                tau,
+                forces: ContactForces {
+                    stance_heel_z: f[0],
+                    stance_toe_z: f[1],
+                    stance_x: f[2],
+                    swing_heel_z: f[3],
+                    swing_x: f[4],
+                },
+            });
+        }
+        Ok(Profile { rows })
+    }
+}
+
+/// The largest violation of one kind of inequality over the time series.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    /// Largest violation, relative to the kind's scale (0 when every row satisfies it).
+    pub max: f64,
+    /// Time of the row where it occurs.
+    pub t: f64,
+    /// What is violated there (the constraint's name).
+    pub at: String,
+}
+
+impl Violation {
+    fn none() -> Violation {
+        Violation {
+            max: 0.0,
+            t: 0.0,
+            at: String::new(),
+        }
+    }
+
+    fn record(&mut self, value: f64, t: f64, at: &str) {
+        if value > self.max {
+            self.max = value;
+            self.t = t;
+            self.at = at.to_string();
+        }
+    }
+}
+
+/// The equations-of-motion residual and the resolution of the numerical derivatives, all
+/// relative to `|G(q)|`. `r_h` is the residual at a row with derivatives from all samples,
+/// `r_2h` and `r_4h` from every second and every fourth sample (interleaved, so that every
+/// row has all three).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EomCheck {
+    /// Largest `|r_h|` over the rows.
+    pub max: f64,
+    /// Time of the row where it occurs.
+    pub t: f64,
+    /// The [`TYPICAL_QUANTILE`] quantile of `|r_h|` over the rows: the level of the
+    /// residual away from the few rows next to a kink of the acceleration.
+    pub typical: f64,
+    /// Resolution of the derivatives: the [`TYPICAL_QUANTILE`] quantile of `|r_2h - r_h|`
+    /// over the rows. For a stencil of order `p` the change is `2^p - 1` times the
+    /// derivative error of `r_h` where `q(t)` is smooth, and about equal to it at a kink of
+    /// the acceleration; a modelling error cancels from it.
+    pub resolution: f64,
+    /// Largest `|r_2h - r_h|` over the rows (the resolution at the worst row, next to a
+    /// kink of the acceleration).
+    pub resolution_max: f64,
+    /// Largest part of a row's residual that the halving does not explain,
+    /// `max(0, |r_h| - |r_2h - r_h|)`: zero where the residual is derivative error (it
+    /// grows when the interval is doubled), the size of the error where the model, the
+    /// torques or the forces are wrong (it stays put).
+    pub unexplained: f64,
+    /// Time of the row where the unexplained part is largest.
+    pub unexplained_t: f64,
+    /// The [`TYPICAL_QUANTILE`] quantile of `|r_h|`, `|r_2h|` and `|r_4h|`: how the typical
+    /// residual scales with the sampling interval `h`, `2 h`, `4 h` (by `2^p` per doubling
+    /// where it is derivative error; not at all where it is a modelling error).
+    pub halving: [f64; 3],
+    /// Rows whose smooth piece had fewer than 3 samples (no second derivative): unchecked.
+    pub unresolved: usize,
+}
+
+/// The certificate of one solution: the largest violation of each kind and whether all are
+/// within their thresholds ([`EOM_THRESHOLD`], [`EOM_TYPICAL_THRESHOLD`],
+/// [`INEQUALITY_THRESHOLD`], [`CONTACT_THRESHOLD`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    /// Rows of the time series.
+    pub samples: usize,
+    /// Largest sampling interval, s.
+    pub max_interval_s: f64,
+    /// Equations of motion (Eq 5).
+    pub equations_of_motion: EomCheck,
+    /// Torque limits, relative to the limit.
+    pub torque_limits: Violation,
+    /// Normal forces `>= 0`, relative to `m g`.
+    pub normal_forces: Violation,
+    /// Friction cones, relative to `m g`.
+    pub friction: Violation,
+    /// Contact positions, ground penetration (relative to the leg length) and forces at
+    /// points out of contact (relative to `m g`).
+    pub contacts: Violation,
+    /// Every violation within its threshold.
+    pub passed: bool,
+}
+
+/// Weights of the first and second derivative at `z` of the interpolating polynomial
+/// through the abscissae `x` (Fornberg's recursion, any spacing), for `x.len() <= STENCIL`.
+fn derivative_weights(z: f64, x: &[f64]) -> [[f64; STENCIL]; 3] {
+    let mut c = [[0.0; STENCIL]; 3];
+    let n = x.len();
+    let mut c1 = 1.0;
+    let mut c4 = x[0] - z;
+    c[0][0] = 1.0;
+    for i in 1..n {
+        let mn = i.min(2);
+        let mut c2 = 1.0;
+        let c5 = c4;
+        c4 = x[i] - z;
+        for j in 0..i {
+            let c3 = x[i] - x[j];
+            c2 *= c3;
+            if j == i - 1 {
+                for k in (1..=mn).rev() {
+                    c[k][i] = c1 * (k as f64 * c[k - 1][i - 1] - c5 * c[k][i - 1]) / c2;
+                }
+                c[0][i] = -c1 * c5 * c[0][i - 1] / c2;
+            }
+            for k in (1..=mn).rev() {
+                c[k][j] = (c4 * c[k][j] - k as f64 * c[k - 1][j]) / c3;
+            }
+            c[0][j] *= c4 / c3;
+        }
+        c1 = c2;
+    }
+    c
+}
+
+/// The highest divided difference of `q` over the rows `window` (order `window.len() - 1`),
+/// by its norm: small where `q(t)` is smooth over the window, large where the window
+/// straddles a kink or a jump of the acceleration.
+fn roughness(window: &[ProfileRow]) -> f64 {
+    let mut table: Vec<Coords> = window.iter().map(|r| r.q).collect();
+    for order in 1..window.len() {
+        for i in 0..window.len() - order {
+            table[i] = (table[i + 1] - table[i]) / (window[i + order].t - window[i].t);
+        }
+    }
+    table[0].norm()
+}
+
+/// The first row of the stencil for row `k` of the smooth piece `start..end`: among the
+/// windows of `width` consecutive rows of the piece that contain `k`, the one over which
+/// `q(t)` is smoothest ([`roughness`], essentially non-oscillatory selection), so that a
+/// stencil does not straddle a kink of the acceleration (a change of the saturated
+/// constraint) when a window on one side of it exists; the centred window when it is within
+/// a factor [`ENO_PREFERENCE`] of the smoothest.
+fn stencil_start(rows: &[ProfileRow], start: usize, end: usize, k: usize, width: usize) -> usize {
+    let lo = k.saturating_sub(width - 1).max(start);
+    let hi = k.min(end - width);
+    let centred = k.saturating_sub(width / 2).clamp(lo, hi);
+    let score = |first: usize| roughness(&rows[first..first + width]);
+    let (best, best_score) =
+        (lo..=hi)
+            .map(|f| (f, score(f)))
+            .fold((centred, f64::INFINITY), |acc, (f, sc)| {
+                if sc < acc.1 {
+                    (f, sc)
+                } else {
+                    acc
+                }
+            });
+    if score(centred) <= ENO_PREFERENCE * best_score {
+        centred
+    } else {
+        best
+    }
+}
+
+/// A centred stencil is kept unless another window is this many times smoother.
+pub const ENO_PREFERENCE: f64 = 4.0;
+
+/// The maximal runs `start..end` of rows with strictly increasing times in one phase: the
+/// smooth pieces of the time series.
+fn pieces(rows: &[ProfileRow]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < rows.len() {
+        let mut end = start + 1;
+        while end < rows.len()
+            && rows[end].t > rows[end - 1].t
+            && rows[end].phase == rows[start].phase
+        {
+            end += 1;
+        }
+        out.push((start, end));
+        start = end;
+    }
+    out
+}
+
+/// Numerical `qd` and `qdd` at every row of `rows`, from the rows themselves: each smooth
+/// piece (a maximal run of strictly increasing times in one phase) is differentiated on its
+/// own with the [`STENCIL`]-point local polynomial, on the smoothest window containing the
+/// row ([`stencil_start`]). `None` at the rows of pieces with fewer than 3 samples.
+pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
+    let mut out = vec![None; rows.len()];
+    for (start, end) in pieces(rows) {
+        let n = end - start;
+        if n < 3 {
+            continue;
+        }
+        let width = n.min(STENCIL);
+        for (k, slot) in out.iter_mut().enumerate().take(end).skip(start) {
+            let first = stencil_start(rows, start, end, k, width);
+            let window = &rows[first..first + width];
+            let x: Vec<f64> = window.iter().map(|r| r.t).collect();
+            let w = derivative_weights(rows[k].t, &x);
+            let mut qd = Coords::zeros();
+            let mut qdd = Coords::zeros();
+            for (j, r) in window.iter().enumerate() {
+                qd += r.q * w[1][j];
+                qdd += r.q * w[2][j];
+            }
+            *slot = Some((qd, qdd));
+        }
+    }
+    out
+}
+
+/// The phase's contact forces `F` (SSP `[F_A^z, F_B^z, F_AB^x]`, DSP `[F_B^x, F_B^z, F_C^x,
+/// F_C^z]`) mapped to generalised forces, `J(q)^T F`.
+fn contact_generalised_force(robot: &Robot, row: &ProfileRow) -> Coords {
+    let f = &row.forces;
+    match row.phase {
+        Phase::Ssp => {
+            contact::jacobian_ssp(robot, &row.q).transpose()
+                * SVector::<f64, 3>::new(f.stance_heel_z, f.stance_toe_z, f.stance_x)
+        }
+        Phase::Dsp => {
+            contact::jacobian_dsp(robot, &row.q).transpose()
+                * SVector::<f64, 4>::new(f.stance_x, f.stance_toe_z, f.swing_x, f.swing_heel_z)
+        }
+    }
+}
+
+/// The relative residual vector `(M(q) qdd + H(q, qd) - B tau - J^T F) / |G(q)|` at one row.
+fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> Coords {
+    let eom = EquationsOfMotion::new(robot, &row.q, qd);
+    let tau = SVector::<f64, 6>::from_column_slice(&row.tau);
+    let r = eom.mass_matrix * qdd + eom.bias()
+        - actuation::actuation_matrix() * tau
+        - contact_generalised_force(robot, row);
+    r / eom.gravity.norm()
+}
+
+/// The relative residual vector at every row with the sampling interval multiplied by
+/// `stride`: each smooth piece is split into `stride` interleaved sub-series (rows
+/// `start + o, start + o + stride, ...` for `o = 0 .. stride`), each differentiated on its
+/// own, so that every row gets a residual from the coarser sampling. `None` at rows whose
+/// sub-series has fewer than 3 samples.
+pub fn residuals(robot: &Robot, rows: &[ProfileRow], stride: usize) -> Vec<Option<Coords>> {
+    let mut out = vec![None; rows.len()];
+    for (start, end) in pieces(rows) {
+        for offset in 0..stride.min(end - start) {
+            let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
+            let sub: Vec<ProfileRow> = picked.iter().map(|&k| rows[k]).collect();
+            for ((&k, row), d) in picked.iter().zip(&sub).zip(derivatives(&sub)) {
+                if let Some((qd, qdd)) = d {
+                    out[k] = Some(eom_residual(robot, row, &qd, &qdd));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The `q` quantile (`0 <= q <= 1`, nearest rank) of `values`; 0 for none.
+fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let rank = ((values.len() - 1) as f64 * q).round() as usize;
+    values[rank.min(values.len() - 1)]
+}
+
+fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
+    let levels = [1, 2, 4].map(|stride| residuals(robot, rows, stride));
+    let mut check = EomCheck {
+        max: 0.0,
+        t: 0.0,
+        typical: 0.0,
+        resolution: 0.0,
+        resolution_max: 0.0,
+        unexplained: 0.0,
+        unexplained_t: 0.0,
+        halving: [0.0; 3],
+        unresolved: levels[0].iter().filter(|r| r.is_none()).count(),
+    };
+    let mut changes = Vec::with_capacity(rows.len());
+    for (k, r1) in levels[0].iter().enumerate() {
+        let Some(r1) = r1 else { continue };
+        let size = r1.norm();
+        if size > check.max {
+            check.max = size;
+            check.t = rows[k].t;
+        }
+        // A row without a coarser residual is unexplained in full.
+        let change = levels[1][k].map_or(0.0, |r2| (r2 - r1).norm());
+        changes.push(change);
+        check.resolution_max = check.resolution_max.max(change);
+        if size - change > check.unexplained {
+            check.unexplained = size - change;
+            check.unexplained_t = rows[k].t;
+        }
+    }
+    check.resolution = quantile(changes, TYPICAL_QUANTILE);
+    check.halving = [0, 1, 2].map(|l| {
+        quantile(
+            levels[l].iter().flatten().map(|r| r.norm()).collect(),
+            TYPICAL_QUANTILE,
+        )
+    });
+    check.typical = check.halving[0];
+    check
+}
+
+/// Torque limits, normal forces, friction cones and contacts at one row, recorded into the
+/// running maxima.
+struct Inequalities<'a> {
+    robot: &'a Robot,
+    gait: &'a Gait,
+    torque: Violation,
+    normal: Violation,
+    friction: Violation,
+    contacts: Violation,
+}
+
+impl Inequalities<'_> {
+    fn row(&mut self, row: &ProfileRow) {
+        let names = lambda_names(row.phase);
+        let limits = self.robot.torque_limits.as_array();
+        for j in 0..6 {
+            self.torque
+                .record((row.tau[j].abs() - limits[j]) / limits[j], row.t, names[j]);
+        }
+        let weight = self.robot.total_mass() * self.robot.gravity;
+        let mu = self.gait.mu;
+        let f = &row.forces;
+        let p = kinematics::points(self.robot, &row.q);
+        let leg = self.leg_length();
+        let g = &self.robot.foot_geometry;
+        let mut at_ground = |name: &str, point: nalgebra::Vector2<f64>, x: f64| {
+            let off = (point.x - x).abs().max(point.y.abs()) / leg;
+            self.contacts.record(off, row.t, name);
+        };
+        match row.phase {
+            Phase::Ssp => {
+                at_ground("stance heel off its ground point", p.stance_heel, -g.heel);
+                at_ground("stance toe off its ground point", p.stance_toe, g.toe);
+                self.normal
+                    .record(-f.stance_heel_z / weight, row.t, "heel normal force");
+                self.normal
+                    .record(-f.stance_toe_z / weight, row.t, "toe normal force");
+                let n = f.stance_heel_z + f.stance_toe_z;
+                self.friction.record(
+                    (f.stance_x.abs() - mu * n) / weight,
+                    row.t,
+                    "stance foot friction",
+                );
+                self.off_contact(
+                    row,
+                    &p,
+                    &["swing_heel", "swing_toe"],
+                    &[f.swing_heel_z, f.swing_x],
+                );
+            }
+            Phase::Dsp => {
+                at_ground("rear toe off its ground point", p.stance_toe, g.toe);
+                at_ground(
+                    "front heel off its ground point",
+                    p.swing_heel,
+                    self.gait.step_length - g.heel,
+                );
+                self.normal
+                    .record(-f.stance_toe_z / weight, row.t, "rear toe normal force");
+                self.normal
+                    .record(-f.swing_heel_z / weight, row.t, "front heel normal force");
+                self.friction.record(
+                    (f.stance_x.abs() - mu * f.stance_toe_z) / weight,
+                    row.t,
+                    "rear toe friction",
+                );
+                self.friction.record(
+                    (f.swing_x.abs() - mu * f.swing_heel_z) / weight,
+                    row.t,
+                    "front heel friction",
+                );
+                self.off_contact(row, &p, &["stance_heel", "swing_toe"], &[f.stance_heel_z]);
+            }
+        }
+    }
+
+    /// The named points must not be below the ground; the listed force components, which
+    /// act at points out of contact, must vanish.
+    fn off_contact(&mut self, row: &ProfileRow, p: &Points, free: &[&str], forces: &[f64]) {
+        let leg = self.leg_length();
+        let weight = self.robot.total_mass() * self.robot.gravity;
+        for (name, point) in p.named() {
+            if free.contains(&name) {
+                self.contacts
+                    .record(-point.y / leg, row.t, &format!("{name} below the ground"));
+            }
+        }
+        for f in forces {
+            self.contacts
+                .record(f.abs() / weight, row.t, "force at a point out of contact");
+        }
+    }
+
+    /// `l_a + l_sh + l_th`, the straight leg from hip to sole.
+    fn leg_length(&self) -> f64 {
+        let l = &self.robot.links;
+        self.robot.foot_geometry.height + l.shin.length + l.thigh.length
+    }
+}
+
+/// Check the exported time series `profile` of a solution for `robot` walking `gait`
+/// (module documentation): the equations-of-motion residual with its resolution, and the
+/// largest violation of every inequality. Errors if the time series has fewer than 3 rows
+/// or its times decrease.
+pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verification, VerifyError> {
+    let rows = &profile.rows;
+    if rows.len() < 3 {
+        return Err(VerifyError::Profile(format!(
+            "{} rows; at least 3 are needed for second derivatives",
+            rows.len()
+        )));
+    }
+    let mut max_interval = 0.0_f64;
+    for w in rows.windows(2) {
+        let dt = w[1].t - w[0].t;
+        if dt < 0.0 {
+            return Err(VerifyError::Profile(format!(
+                "time decreases from {} to {}",
+                w[0].t, w[1].t
+            )));
+        }
+        max_interval = max_interval.max(dt);
+    }
+    let mut ineq = Inequalities {
+        robot,
+        gait,
+        torque: Violation::none(),
+        normal: Violation::none(),
+        friction: Violation::none(),
+        contacts: Violation::none(),
+    };
+    rows.iter().for_each(|r| ineq.row(r));
+    let eom = eom_check(robot, rows);
+    let passed = eom.unexplained <= EOM_THRESHOLD
+        && eom.typical <= EOM_TYPICAL_THRESHOLD
+        && eom.unresolved == 0
+        && ineq.torque.max <= INEQUALITY_THRESHOLD
+        && ineq.normal.max <= INEQUALITY_THRESHOLD
+        && ineq.friction.max <= INEQUALITY_THRESHOLD
+        && ineq.contacts.max <= CONTACT_THRESHOLD;
+    Ok(Verification {
+        samples: rows.len(),
+        max_interval_s: max_interval,
+        equations_of_motion: eom,
+        torque_limits: ineq.torque,
+        normal_forces: ineq.normal,
+        friction: ineq.friction,
+        contacts: ineq.contacts,
+        passed,
+    })
+}
+
+/// The cubic Hermite interpolant of `b(s)` through two profile points (slopes `2 a`), and
+/// its `a = b'/2`, at `s` — the solver's own representation of a branch between nodes.
+fn hermite(p: &ProfilePoint, q: &ProfilePoint, s: f64) -> (f64, f64) {
+    let h = q.s - p.s;
+    let u = (s - p.s) / h;
+    let (u2, u3) = (u * u, u * u * u);
+    let (m0, m1) = (2.0 * p.a, 2.0 * q.a);
+    let b = (2.0 * u3 - 3.0 * u2 + 1.0) * p.b
+        + (u3 - 2.0 * u2 + u) * h * m0
+        + (-2.0 * u3 + 3.0 * u2) * q.b
+        + (u3 - u2) * h * m1;
+    let db = (6.0 * u2 - 6.0 * u) / h * p.b
+        + (3.0 * u2 - 4.0 * u + 1.0) * m0
+        + (-6.0 * u2 + 6.0 * u) / h * q.b
+        + (3.0 * u2 - 2.0 * u) * m1;
+    (b, 0.5 * db)
+}
+
+/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]`.
+#[allow(clippy::excessive_precision)]
+const GAUSS: [(f64, f64); 8] = [
+    (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
+    (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
+    (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
+    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
+    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
+    (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
+    (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
+    (0.980_144_928_248_768_2, 0.050_614_268_145_188_13),
+];
+
+/// The time `integral ds / sqrt(b(s))` from profile point `p` to `q` along the cubic
+/// Hermite `b(s)` of the two, by 8-point Gauss-Legendre quadrature; where one end is at rest
+/// (`b` below `1e-12` of the other end's) the integrand is singular there and the
+/// substitution `s = s_rest + (s_other - s_rest) u^2` makes it smooth first.
+fn hermite_time(p: &ProfilePoint, q: &ProfilePoint) -> f64 {
+    let h = q.s - p.s;
+    let b_at = |s: f64| hermite(p, q, s).0.max(0.0);
+    let (lo, hi) = (p.b.min(q.b), p.b.max(q.b));
+    if lo <= 1.0e-12 * hi {
+        let (rest, other) = if p.b <= q.b { (p.s, q.s) } else { (q.s, p.s) };
+        let d = other - rest;
+        GAUSS
+            .iter()
+            .map(|&(u, w)| w * 2.0 * u / b_at(rest + d * u * u).sqrt())
+            .sum::<f64>()
+            * d.abs()
+    } else {
+        GAUSS
+            .iter()
+            .map(|&(u, w)| w / b_at(p.s + h * u).sqrt())
+            .sum::<f64>()
+            * h
+    }
+}
+
+/// Sub-intervals per export interval where the solver's interpolant is re-integrated
+/// ([`dense_trajectory`]): enough that a kink of `a(s, b)` close to the start of a phase
+/// still has a full derivative stencil of samples between the two.
+pub const ROUGH_REFINEMENT: usize = 4;
+
+/// The acceleration `control` applies at `b` in `region`: `a_max` or `a_min` of the slice at
+/// `b` clamped into the region's band of speeds; `None` for an empty region.
+fn control_acceleration(region: &Region, b: f64, control: Control) -> Option<f64> {
+    let (lo, hi) = (region.b_min()?, region.b_max()?);
+    region.slice(b.clamp(lo, hi)).map(|sl| match control {
+        Control::MinAcceleration => sl.a_min,
+        _ => sl.a_max,
+    })
+}
+
+/// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control`:
+/// classical RK4 on `db/ds = 2 a(s, b)` with `intervals` equal steps from `p`, and the
+/// mismatch with `q.b` at the end (the solver's own step error) spread linearly over the
+/// interval (`b` corrected by the fraction `(s - p.s) / (q.s - p.s)` of it, `a` by half its
+/// slope), so that the points join `p` and `q` exactly. Returns the points strictly inside;
+/// `None` if the region empties on the way.
+fn reintegrate(
+    step: &Step,
+    p: &ProfilePoint,
+    q: &ProfilePoint,
+    control: Control,
+    intervals: usize,
+) -> Result<Option<Vec<ProfilePoint>>, StepError> {
+    let length = q.s - p.s;
+    let h = length / intervals as f64;
+    let mut nodes = Vec::with_capacity(intervals);
+    let (mut s, mut b) = (p.s, p.b);
+    let mut db = 2.0 * p.a;
+    for k in 1..=intervals {
+        let s1 = if k == intervals {
+            q.s
+        } else {
+            p.s + h * k as f64
+        };
+        let hk = s1 - s;
+        let mid = step.region(s + 0.5 * hk, p.side)?;
+        let end = step.region(s1, p.side)?;
+        let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
+            return Ok(None);
+        };
+        let Some(k3) = control_acceleration(&mid, b + hk * k2, control) else {
+            return Ok(None);
+        };
+        let Some(k4) = control_acceleration(&end, b + 2.0 * hk * k3, control) else {
+            return Ok(None);
+        };
+        // k2, k3, k4 above are accelerations a; the slopes are 2 a.
+        b += hk / 6.0 * (db + 4.0 * k2 + 4.0 * k3 + 2.0 * k4);
+        let Some(a1) = control_acceleration(&end, b, control) else {
+            return Ok(None);
+        };
+        db = 2.0 * a1;
+        s = s1;
+        nodes.push((s, b, a1));
+    }
+    let mismatch = q.b - b;
+    nodes.pop();
+    Ok(Some(
+        nodes
+            .into_iter()
+            .map(|(s, b, a)| ProfilePoint {
+                s,
+                side: p.side,
+                b: b + mismatch * (s - p.s) / length,
+                a: a + 0.5 * mismatch / length,
+            })
+            .collect(),
+    ))
+}
+
+/// The solver's profile of a feasible `solution` as profile points (the sides as the
+/// trajectory's phases) with the control applied on each.
+fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, StepError> {
+    let Some(st) = solution.phase_plane.outcome.feasible() else {
+        return Ok(Vec::new());
+    };
+    if st.samples.len() != solution.trajectory.samples.len() {
+        return Err(StepError::Option {
+            option: "solution",
+            reason: "the trajectory does not match the solver's profile".to_string(),
+        });
+    }
+    Ok(st
+        .samples
+        .iter()
+        .zip(&solution.trajectory.samples)
+        .map(|(p, sample)| {
+            let side = match sample.phase {
+                Phase::Ssp => Side::Before,
+                Phase::Dsp => Side::After,
+            };
+            (
+                ProfilePoint {
+                    s: p.s,
+                    side,
+                    b: p.b,
+                    a: p.a,
+                },
+                p.control,
+            )
+        })
+        .collect())
+}
+
+/// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
+/// extra profile points in every interval of positive length between the solver's samples,
+/// on the cubic Hermite interpolant of `b(s)` with slopes `2 a` (the solver's own
+/// representation of its branches), and torques and forces recovered there as at the
+/// solver's samples. Where that interpolant leaves the admissible slice by more than
+/// [`INTERPOLANT_TOLERANCE`] (an interval that holds a kink of `a(s, b)` the solver stepped
+/// over, where a cubic cannot follow the extremal acceleration), the interval is instead
+/// re-integrated under the solver's control with `ROUGH_REFINEMENT * refinement` RK4 steps
+/// ([`reintegrate`]). The times of all samples are the integral of `ds / sdot` along the
+/// interpolant of consecutive samples ([`hermite_time`]), so that `t`, `s(t)` and the
+/// accelerations the efforts were recovered for are one motion to the quadrature's
+/// accuracy. An infeasible solution gives an empty trajectory.
+pub fn dense_trajectory(
+    step: &Step,
+    solution: &Solution,
+    refinement: usize,
+) -> Result<Trajectory, StepError> {
+    if refinement == 0 {
+        return Err(StepError::Option {
+            option: "refinement",
+            reason: "must be at least 1".to_string(),
+        });
+    }
+    let points = solver_profile(solution)?;
+    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(points.len() * refinement);
+    let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
+    for (k, (p, control)) in points.iter().enumerate() {
+        profile.push(*p);
+        samples.extend(trajectory(step, std::slice::from_ref(p))?.samples);
+        let Some((q, _)) = points.get(k + 1) else {
+            break;
+        };
+        if !(q.s > p.s && q.side == p.side) || refinement == 1 {
+            continue;
+        }
+        let inserted: Vec<ProfilePoint> = (1..refinement)
+            .map(|j| {
+                let s = p.s + (q.s - p.s) * j as f64 / refinement as f64;
+                let (b, a) = hermite(p, q, s);
+                ProfilePoint {
+                    s,
+                    side: p.side,
+                    b,
+                    a,
+                }
+            })
+            .collect();
+        let recovered = trajectory(step, &inserted)?.samples;
+        let admissible = inserted
+            .iter()
+            .zip(&recovered)
+            .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()));
+        let redone = match control {
+            Control::MaxAcceleration | Control::MinAcceleration if !admissible => {
+                reintegrate(step, p, q, *control, ROUGH_REFINEMENT * refinement)?
+            }
+            _ => None,
+        };
+        match redone {
+            Some(fine) => {
+                samples.extend(trajectory(step, &fine)?.samples);
+                profile.extend(fine);
+            }
+            None => {
+                samples.extend(recovered);
+                profile.extend(inserted);
+            }
+        }
+    }
+    let mut t = 0.0;
+    for k in 0..samples.len() {
+        if k > 0 && profile[k].s > profile[k - 1].s {
+            t += hermite_time(&profile[k - 1], &profile[k]);
+        }
+        if !t.is_finite() {
+            return Err(StepError::Option {
+                option: "profile",
+                reason: format!(
+                    "the speed vanishes on an interval ending at s = {}",
+                    profile[k].s
+                ),
+            });
+        }
+        samples[k].t = t;
+    }
+    Ok(Trajectory { samples })
+}
+
+/// The robot and gait of `step`, for `inputs.json`.
+pub fn inputs_of(step: &Step) -> SolvedInputs {
+    SolvedInputs {
+        robot: step.robot().clone(),
+        gait: *step.gait(),
+    }
+}
