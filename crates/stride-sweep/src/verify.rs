@@ -18,10 +18,14 @@
 //!   `(D_s - l_h, 0)`), the other heel and toe points not below the ground, and no force at a
 //!   point that is not in contact; relative to the leg length (positions) or `m g` (forces).
 //!
-//! The numerical derivatives limit what the residual can resolve. Their resolution is
+//! The time series is written densely enough for this by [`export::dense_trajectory`]; the
+//! derivatives are those of [`derivative`]. They limit what the residual can resolve. Their resolution is
 //! estimated by doubling the sampling interval (every second sample) and by doubling it
 //! again: a residual that is derivative error shrinks with the interval at the order of the
 //! stencil; a modelling error does not shrink at all ([`EomCheck`]).
+
+pub mod derivative;
+pub mod export;
 
 use std::collections::HashMap;
 
@@ -32,16 +36,12 @@ use stride_dynamics::kinematics::{self, Points};
 use stride_dynamics::{actuation, contact, Coords, Robot};
 use stride_gait::projection::lambda_names;
 use stride_gait::{Gait, Phase};
-use stride_polygon::Side;
 use thiserror::Error;
 
-use stride_phase::Control;
-use stride_polygon::Region;
+use crate::trajectory::{ContactForces, Trajectory};
 
-use crate::error::StepError;
-use crate::solve::Solution;
-use crate::step::Step;
-use crate::trajectory::{trajectory, ContactForces, ProfilePoint, Sample, Trajectory};
+pub use derivative::{derivatives, STENCIL};
+pub use export::{dense_trajectory, inputs_of, EXPORT_REFINEMENT};
 
 /// Largest admissible unexplained equations-of-motion residual at any row
 /// ([`EomCheck::unexplained`], relative to `|G(q)|`). At the default export the worst rows
@@ -67,21 +67,6 @@ pub const INEQUALITY_THRESHOLD: f64 = 1.0e-6;
 /// Largest admissible contact violation, relative to the leg length (positions) or `m g`
 /// (forces at a point that is not in contact): the postures are exact, so this is round-off.
 pub const CONTACT_THRESHOLD: f64 = 1.0e-9;
-
-/// Number of samples of the numerical-derivative stencil (a local polynomial of degree 4:
-/// fourth-order first and second derivatives on a smooth, uniformly refined grid; third
-/// order at the ends of a smooth piece, where the stencil is one-sided).
-pub const STENCIL: usize = 5;
-
-/// Profile points inserted per solver interval in the exported time series by default
-/// ([`dense_trajectory`] with `refinement = EXPORT_REFINEMENT`).
-pub const EXPORT_REFINEMENT: usize = 4;
-
-/// How far (relative to `1 + |a|`) the admissible acceleration nearest to the interpolant's
-/// may lie from it at an inserted sample before the interval counts as holding a kink the
-/// solver stepped over ([`dense_trajectory`]): the interpolant is fourth-order accurate, so
-/// on a smooth interval it is off by round-off and the solver's tolerances only.
-pub const INTERPOLANT_TOLERANCE: f64 = 1.0e-6;
 
 /// An error reading or checking an exported solution.
 #[derive(Debug, Error)]
@@ -400,130 +385,6 @@ pub struct Verification {
     pub passed: bool,
 }
 
-/// Weights of the first and second derivative at `z` of the interpolating polynomial
-/// through the abscissae `x` (Fornberg's recursion, any spacing), for `x.len() <= STENCIL`.
-fn derivative_weights(z: f64, x: &[f64]) -> [[f64; STENCIL]; 3] {
-    let mut c = [[0.0; STENCIL]; 3];
-    let n = x.len();
-    let mut c1 = 1.0;
-    let mut c4 = x[0] - z;
-    c[0][0] = 1.0;
-    for i in 1..n {
-        let mn = i.min(2);
-        let mut c2 = 1.0;
-        let c5 = c4;
-        c4 = x[i] - z;
-        for j in 0..i {
-            let c3 = x[i] - x[j];
-            c2 *= c3;
-            if j == i - 1 {
-                for k in (1..=mn).rev() {
-                    c[k][i] = c1 * (k as f64 * c[k - 1][i - 1] - c5 * c[k][i - 1]) / c2;
-                }
-                c[0][i] = -c1 * c5 * c[0][i - 1] / c2;
-            }
-            for k in (1..=mn).rev() {
-                c[k][j] = (c4 * c[k][j] - k as f64 * c[k - 1][j]) / c3;
-            }
-            c[0][j] *= c4 / c3;
-        }
-        c1 = c2;
-    }
-    c
-}
-
-/// The highest divided difference of `q` over the rows `window` (order `window.len() - 1`),
-/// by its norm: small where `q(t)` is smooth over the window, large where the window
-/// straddles a kink or a jump of the acceleration.
-fn roughness(window: &[ProfileRow]) -> f64 {
-    let mut table: Vec<Coords> = window.iter().map(|r| r.q).collect();
-    for order in 1..window.len() {
-        for i in 0..window.len() - order {
-            table[i] = (table[i + 1] - table[i]) / (window[i + order].t - window[i].t);
-        }
-    }
-    table[0].norm()
-}
-
-/// The first row of the stencil for row `k` of the smooth piece `start..end`: among the
-/// windows of `width` consecutive rows of the piece that contain `k`, the one over which
-/// `q(t)` is smoothest ([`roughness`], essentially non-oscillatory selection), so that a
-/// stencil does not straddle a kink of the acceleration (a change of the saturated
-/// constraint) when a window on one side of it exists; the centred window when it is within
-/// a factor [`ENO_PREFERENCE`] of the smoothest.
-fn stencil_start(rows: &[ProfileRow], start: usize, end: usize, k: usize, width: usize) -> usize {
-    let lo = k.saturating_sub(width - 1).max(start);
-    let hi = k.min(end - width);
-    let centred = k.saturating_sub(width / 2).clamp(lo, hi);
-    let score = |first: usize| roughness(&rows[first..first + width]);
-    let (best, best_score) =
-        (lo..=hi)
-            .map(|f| (f, score(f)))
-            .fold((centred, f64::INFINITY), |acc, (f, sc)| {
-                if sc < acc.1 {
-                    (f, sc)
-                } else {
-                    acc
-                }
-            });
-    if score(centred) <= ENO_PREFERENCE * best_score {
-        centred
-    } else {
-        best
-    }
-}
-
-/// A centred stencil is kept unless another window is this many times smoother.
-pub const ENO_PREFERENCE: f64 = 4.0;
-
-/// The maximal runs `start..end` of rows with strictly increasing times in one phase: the
-/// smooth pieces of the time series.
-fn pieces(rows: &[ProfileRow]) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut start = 0;
-    while start < rows.len() {
-        let mut end = start + 1;
-        while end < rows.len()
-            && rows[end].t > rows[end - 1].t
-            && rows[end].phase == rows[start].phase
-        {
-            end += 1;
-        }
-        out.push((start, end));
-        start = end;
-    }
-    out
-}
-
-/// Numerical `qd` and `qdd` at every row of `rows`, from the rows themselves: each smooth
-/// piece (a maximal run of strictly increasing times in one phase) is differentiated on its
-/// own with the [`STENCIL`]-point local polynomial, on the smoothest window containing the
-/// row ([`stencil_start`]). `None` at the rows of pieces with fewer than 3 samples.
-pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
-    let mut out = vec![None; rows.len()];
-    for (start, end) in pieces(rows) {
-        let n = end - start;
-        if n < 3 {
-            continue;
-        }
-        let width = n.min(STENCIL);
-        for (k, slot) in out.iter_mut().enumerate().take(end).skip(start) {
-            let first = stencil_start(rows, start, end, k, width);
-            let window = &rows[first..first + width];
-            let x: Vec<f64> = window.iter().map(|r| r.t).collect();
-            let w = derivative_weights(rows[k].t, &x);
-            let mut qd = Coords::zeros();
-            let mut qdd = Coords::zeros();
-            for (j, r) in window.iter().enumerate() {
-                qd += r.q * w[1][j];
-                qdd += r.q * w[2][j];
-            }
-            *slot = Some((qd, qdd));
-        }
-    }
-    out
-}
-
 /// The phase's contact forces `F` (SSP `[F_A^z, F_B^z, F_AB^x]`, DSP `[F_B^x, F_B^z, F_C^x,
 /// F_C^z]`) mapped to generalised forces, `J(q)^T F`.
 fn contact_generalised_force(robot: &Robot, row: &ProfileRow) -> Coords {
@@ -555,9 +416,9 @@ fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> C
 /// `start + o, start + o + stride, ...` for `o = 0 .. stride`), each differentiated on its
 /// own, so that every row gets a residual from the coarser sampling. `None` at rows whose
 /// sub-series has fewer than 3 samples.
-pub fn residuals(robot: &Robot, rows: &[ProfileRow], stride: usize) -> Vec<Option<Coords>> {
+fn residuals(robot: &Robot, rows: &[ProfileRow], stride: usize) -> Vec<Option<Coords>> {
     let mut out = vec![None; rows.len()];
-    for (start, end) in pieces(rows) {
+    for (start, end) in derivative::pieces(rows) {
         for offset in 0..stride.min(end - start) {
             let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
             let sub: Vec<ProfileRow> = picked.iter().map(|&k| rows[k]).collect();
@@ -772,265 +633,4 @@ pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verificat
         contacts: ineq.contacts,
         passed,
     })
-}
-
-/// The cubic Hermite interpolant of `b(s)` through two profile points (slopes `2 a`), and
-/// its `a = b'/2`, at `s` — the solver's own representation of a branch between nodes.
-fn hermite(p: &ProfilePoint, q: &ProfilePoint, s: f64) -> (f64, f64) {
-    let h = q.s - p.s;
-    let u = (s - p.s) / h;
-    let (u2, u3) = (u * u, u * u * u);
-    let (m0, m1) = (2.0 * p.a, 2.0 * q.a);
-    let b = (2.0 * u3 - 3.0 * u2 + 1.0) * p.b
-        + (u3 - 2.0 * u2 + u) * h * m0
-        + (-2.0 * u3 + 3.0 * u2) * q.b
-        + (u3 - u2) * h * m1;
-    let db = (6.0 * u2 - 6.0 * u) / h * p.b
-        + (3.0 * u2 - 4.0 * u + 1.0) * m0
-        + (-6.0 * u2 + 6.0 * u) / h * q.b
-        + (3.0 * u2 - 2.0 * u) * m1;
-    (b, 0.5 * db)
-}
-
-/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]`.
-#[allow(clippy::excessive_precision)]
-const GAUSS: [(f64, f64); 8] = [
-    (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
-    (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
-    (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
-    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
-    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
-    (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
-    (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
-    (0.980_144_928_248_768_2, 0.050_614_268_145_188_13),
-];
-
-/// The time `integral ds / sqrt(b(s))` from profile point `p` to `q` along the cubic
-/// Hermite `b(s)` of the two, by 8-point Gauss-Legendre quadrature; where one end is at rest
-/// (`b` below `1e-12` of the other end's) the integrand is singular there and the
-/// substitution `s = s_rest + (s_other - s_rest) u^2` makes it smooth first.
-fn hermite_time(p: &ProfilePoint, q: &ProfilePoint) -> f64 {
-    let h = q.s - p.s;
-    let b_at = |s: f64| hermite(p, q, s).0.max(0.0);
-    let (lo, hi) = (p.b.min(q.b), p.b.max(q.b));
-    if lo <= 1.0e-12 * hi {
-        let (rest, other) = if p.b <= q.b { (p.s, q.s) } else { (q.s, p.s) };
-        let d = other - rest;
-        GAUSS
-            .iter()
-            .map(|&(u, w)| w * 2.0 * u / b_at(rest + d * u * u).sqrt())
-            .sum::<f64>()
-            * d.abs()
-    } else {
-        GAUSS
-            .iter()
-            .map(|&(u, w)| w / b_at(p.s + h * u).sqrt())
-            .sum::<f64>()
-            * h
-    }
-}
-
-/// Sub-intervals per export interval where the solver's interpolant is re-integrated
-/// ([`dense_trajectory`]): enough that a kink of `a(s, b)` close to the start of a phase
-/// still has a full derivative stencil of samples between the two.
-pub const ROUGH_REFINEMENT: usize = 4;
-
-/// The acceleration `control` applies at `b` in `region`: `a_max` or `a_min` of the slice at
-/// `b` clamped into the region's band of speeds; `None` for an empty region.
-fn control_acceleration(region: &Region, b: f64, control: Control) -> Option<f64> {
-    let (lo, hi) = (region.b_min()?, region.b_max()?);
-    region.slice(b.clamp(lo, hi)).map(|sl| match control {
-        Control::MinAcceleration => sl.a_min,
-        _ => sl.a_max,
-    })
-}
-
-/// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control`:
-/// classical RK4 on `db/ds = 2 a(s, b)` with `intervals` equal steps from `p`, and the
-/// mismatch with `q.b` at the end (the solver's own step error) spread linearly over the
-/// interval (`b` corrected by the fraction `(s - p.s) / (q.s - p.s)` of it, `a` by half its
-/// slope), so that the points join `p` and `q` exactly. Returns the points strictly inside;
-/// `None` if the region empties on the way.
-fn reintegrate(
-    step: &Step,
-    p: &ProfilePoint,
-    q: &ProfilePoint,
-    control: Control,
-    intervals: usize,
-) -> Result<Option<Vec<ProfilePoint>>, StepError> {
-    let length = q.s - p.s;
-    let h = length / intervals as f64;
-    let mut nodes = Vec::with_capacity(intervals);
-    let (mut s, mut b) = (p.s, p.b);
-    let mut db = 2.0 * p.a;
-    for k in 1..=intervals {
-        let s1 = if k == intervals {
-            q.s
-        } else {
-            p.s + h * k as f64
-        };
-        let hk = s1 - s;
-        let mid = step.region(s + 0.5 * hk, p.side)?;
-        let end = step.region(s1, p.side)?;
-        let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
-            return Ok(None);
-        };
-        let Some(k3) = control_acceleration(&mid, b + hk * k2, control) else {
-            return Ok(None);
-        };
-        let Some(k4) = control_acceleration(&end, b + 2.0 * hk * k3, control) else {
-            return Ok(None);
-        };
-        // k2, k3, k4 above are accelerations a; the slopes are 2 a.
-        b += hk / 6.0 * (db + 4.0 * k2 + 4.0 * k3 + 2.0 * k4);
-        let Some(a1) = control_acceleration(&end, b, control) else {
-            return Ok(None);
-        };
-        db = 2.0 * a1;
-        s = s1;
-        nodes.push((s, b, a1));
-    }
-    let mismatch = q.b - b;
-    nodes.pop();
-    Ok(Some(
-        nodes
-            .into_iter()
-            .map(|(s, b, a)| ProfilePoint {
-                s,
-                side: p.side,
-                b: b + mismatch * (s - p.s) / length,
-                a: a + 0.5 * mismatch / length,
-            })
-            .collect(),
-    ))
-}
-
-/// The solver's profile of a feasible `solution` as profile points (the sides as the
-/// trajectory's phases) with the control applied on each.
-fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, StepError> {
-    let Some(st) = solution.phase_plane.outcome.feasible() else {
-        return Ok(Vec::new());
-    };
-    if st.samples.len() != solution.trajectory.samples.len() {
-        return Err(StepError::Option {
-            option: "solution",
-            reason: "the trajectory does not match the solver's profile".to_string(),
-        });
-    }
-    Ok(st
-        .samples
-        .iter()
-        .zip(&solution.trajectory.samples)
-        .map(|(p, sample)| {
-            let side = match sample.phase {
-                Phase::Ssp => Side::Before,
-                Phase::Dsp => Side::After,
-            };
-            (
-                ProfilePoint {
-                    s: p.s,
-                    side,
-                    b: p.b,
-                    a: p.a,
-                },
-                p.control,
-            )
-        })
-        .collect())
-}
-
-/// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
-/// extra profile points in every interval of positive length between the solver's samples,
-/// on the cubic Hermite interpolant of `b(s)` with slopes `2 a` (the solver's own
-/// representation of its branches), and torques and forces recovered there as at the
-/// solver's samples. Where that interpolant leaves the admissible slice by more than
-/// [`INTERPOLANT_TOLERANCE`] (an interval that holds a kink of `a(s, b)` the solver stepped
-/// over, where a cubic cannot follow the extremal acceleration), the interval is instead
-/// re-integrated under the solver's control with `ROUGH_REFINEMENT * refinement` RK4 steps
-/// ([`reintegrate`]). The times of all samples are the integral of `ds / sdot` along the
-/// interpolant of consecutive samples ([`hermite_time`]), so that `t`, `s(t)` and the
-/// accelerations the efforts were recovered for are one motion to the quadrature's
-/// accuracy. An infeasible solution gives an empty trajectory.
-pub fn dense_trajectory(
-    step: &Step,
-    solution: &Solution,
-    refinement: usize,
-) -> Result<Trajectory, StepError> {
-    if refinement == 0 {
-        return Err(StepError::Option {
-            option: "refinement",
-            reason: "must be at least 1".to_string(),
-        });
-    }
-    let points = solver_profile(solution)?;
-    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(points.len() * refinement);
-    let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
-    for (k, (p, control)) in points.iter().enumerate() {
-        profile.push(*p);
-        samples.extend(trajectory(step, std::slice::from_ref(p))?.samples);
-        let Some((q, _)) = points.get(k + 1) else {
-            break;
-        };
-        if !(q.s > p.s && q.side == p.side) || refinement == 1 {
-            continue;
-        }
-        let inserted: Vec<ProfilePoint> = (1..refinement)
-            .map(|j| {
-                let s = p.s + (q.s - p.s) * j as f64 / refinement as f64;
-                let (b, a) = hermite(p, q, s);
-                ProfilePoint {
-                    s,
-                    side: p.side,
-                    b,
-                    a,
-                }
-            })
-            .collect();
-        let recovered = trajectory(step, &inserted)?.samples;
-        let admissible = inserted
-            .iter()
-            .zip(&recovered)
-            .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()));
-        let redone = match control {
-            Control::MaxAcceleration | Control::MinAcceleration if !admissible => {
-                reintegrate(step, p, q, *control, ROUGH_REFINEMENT * refinement)?
-            }
-            _ => None,
-        };
-        match redone {
-            Some(fine) => {
-                samples.extend(trajectory(step, &fine)?.samples);
-                profile.extend(fine);
-            }
-            None => {
-                samples.extend(recovered);
-                profile.extend(inserted);
-            }
-        }
-    }
-    let mut t = 0.0;
-    for k in 0..samples.len() {
-        if k > 0 && profile[k].s > profile[k - 1].s {
-            t += hermite_time(&profile[k - 1], &profile[k]);
-        }
-        if !t.is_finite() {
-            return Err(StepError::Option {
-                option: "profile",
-                reason: format!(
-                    "the speed vanishes on an interval ending at s = {}",
-                    profile[k].s
-                ),
-            });
-        }
-        samples[k].t = t;
-    }
-    Ok(Trajectory { samples })
-}
-
-/// The robot and gait of `step`, for `inputs.json`.
-pub fn inputs_of(step: &Step) -> SolvedInputs {
-    SolvedInputs {
-        robot: step.robot().clone(),
-        gait: *step.gait(),
-    }
 }
