@@ -209,22 +209,12 @@ impl Profile {
         };
         let t_col = column("t")?;
         let phase_col = column("phase")?;
-        let q_cols = COORD_COLUMNS.map(column);
-        let tau_cols = TORQUE_COLUMNS.map(column);
-        let f_cols = FORCE_COLUMNS.map(column);
-        let collect = |cols: &[Result<usize, VerifyError>]| -> Result<Vec<usize>, VerifyError> {
-            cols.iter()
-                .map(|c| match c {
-                    Ok(i) => Ok(*i),
-                    Err(VerifyError::MissingColumn(n)) => {
-                        Err(VerifyError::MissingColumn(n.clone()))
-                    }
-                    Err(e) => Err(VerifyError::Profile(e.to_string())),
-                })
-                .collect()
+        let columns = |names: &[&str]| -> Result<Vec<usize>, VerifyError> {
+            names.iter().map(|n| column(n)).collect()
         };
-        let (q_cols, tau_cols, f_cols) =
-            (collect(&q_cols)?, collect(&tau_cols)?, collect(&f_cols)?);
+        let q_cols = columns(&COORD_COLUMNS)?;
+        let tau_cols = columns(&TORQUE_COLUMNS)?;
+        let f_cols = columns(&FORCE_COLUMNS)?;
         let mut rows = Vec::new();
         for (i, line) in lines {
             if line.trim().is_empty() {

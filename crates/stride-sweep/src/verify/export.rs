@@ -215,7 +215,8 @@ pub fn dense_trajectory(
     let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
     for (k, (p, control)) in points.iter().enumerate() {
         profile.push(*p);
-        samples.extend(trajectory(step, std::slice::from_ref(p))?.samples);
+        // The solver's own sample, with the efforts `solve_step` recovered there.
+        samples.push(solution.trajectory.samples[k].clone());
         let Some((q, _)) = points.get(k + 1) else {
             break;
         };
