@@ -133,9 +133,9 @@ pub struct Summary {
     /// Why no step exists, when it does not.
     pub infeasible: Option<InfeasibleSummary>,
     /// The independent certificate of the exported time series (SPEC 10,
-    /// [`crate::verify`]), filled by whoever exports it (`stride solve`); `None` here.
+    /// [`mod@crate::verify`]), filled by whoever exports it (`stride solve`); `None` here.
     pub verification: Option<Verification>,
-    /// The forward simulation of the exported time series ([`crate::simulate`]), filled by
+    /// The forward simulation of the exported time series ([`mod@crate::simulate`]), filled by
     /// whoever exports it (`stride solve`); `None` here.
     pub forward_simulation: Option<Simulation>,
 }
