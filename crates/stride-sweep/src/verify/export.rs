@@ -195,10 +195,11 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, S
 /// [`INTERPOLANT_TOLERANCE`] (an interval that holds a kink of `a(s, b)` the solver stepped
 /// over, where a cubic cannot follow the extremal acceleration), the interval is instead
 /// re-integrated under the solver's control with `ROUGH_REFINEMENT * refinement` RK4 steps
-/// (the mismatch with the far node spread linearly over the interval). The times of all samples are the integral of `ds / sdot` along the
-/// interpolant of consecutive samples (8-point Gauss-Legendre), so that `t`, `s(t)` and the
-/// accelerations the efforts were recovered for are one motion to the quadrature's
-/// accuracy. An infeasible solution gives an empty trajectory.
+/// (the mismatch with the far node spread linearly over the interval). The times of all
+/// samples are the integral of `ds / sdot` along the interpolant of consecutive samples
+/// (8-point Gauss-Legendre), so that `t`, `s(t)` and the accelerations the efforts were
+/// recovered for are one motion to the quadrature's accuracy. An infeasible solution gives
+/// an empty trajectory.
 pub fn dense_trajectory(
     step: &Step,
     solution: &Solution,
