@@ -19,10 +19,10 @@
 //!   point that is not in contact; relative to the leg length (positions) or `m g` (forces).
 //!
 //! The time series is written densely enough for this by [`export::dense_trajectory`]; the
-//! derivatives are those of [`derivative`]. They limit what the residual can resolve. Their resolution is
-//! estimated by doubling the sampling interval (every second sample) and by doubling it
-//! again: a residual that is derivative error shrinks with the interval at the order of the
-//! stencil; a modelling error does not shrink at all ([`EomCheck`]).
+//! derivatives are those of [`derivative`]. They limit what the residual can resolve. Their
+//! resolution is estimated by doubling the sampling interval (every second sample) and by
+//! doubling it again: a residual that is derivative error shrinks with the interval at the
+//! order of the stencil; a modelling error does not shrink at all ([`EomCheck`]).
 
 pub mod derivative;
 pub mod export;

@@ -110,7 +110,8 @@ pub(crate) fn pieces(rows: &[ProfileRow]) -> Vec<(usize, usize)> {
 /// Numerical `qd` and `qdd` at every row of `rows`, from the rows themselves: each smooth
 /// piece (a maximal run of strictly increasing times in one phase) is differentiated on its
 /// own with the [`STENCIL`]-point local polynomial, on the smoothest window containing the
-/// row (the essentially non-oscillatory choice of the window). `None` at the rows of pieces with fewer than 3 samples.
+/// row (the essentially non-oscillatory choice of the window). `None` at the rows of pieces
+/// with fewer than 3 samples.
 pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
     let mut out = vec![None; rows.len()];
     for (start, end) in pieces(rows) {
