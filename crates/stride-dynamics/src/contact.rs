@@ -39,9 +39,13 @@ impl ContactSet {
 /// SSP constraint Jacobian `J = ∂φ/∂q` (3x9) of `φ = [z_A, z_B, x_B - c1]` (Eq 1), A the
 /// stance heel and B the stance toe.
 pub fn jacobian_ssp(robot: &Robot, q: &Coords) -> SMatrix<f64, 3, 9> {
-    let angles = Angles::new(q);
-    let ja = body_chain(robot, BodyPoint::StanceHeel).jacobian(&angles);
-    let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(&angles);
+    jacobian_ssp_at(robot, &Angles::new(q))
+}
+
+/// [`jacobian_ssp`] at a configuration whose trigonometric functions are already known.
+pub fn jacobian_ssp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 3, 9> {
+    let ja = body_chain(robot, BodyPoint::StanceHeel).jacobian(angles);
+    let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(angles);
     SMatrix::<f64, 3, 9>::from_rows(&[
         ja.row(1).into_owned(),
         jb.row(1).into_owned(),
@@ -60,9 +64,13 @@ pub fn jdot_qd_ssp(robot: &Robot, q: &Coords, qd: &Coords) -> SVector<f64, 3> {
 /// DSP constraint Jacobian `J = ∂φ/∂q` (4x9) of `φ = [x_B - c2, z_B, x_C - c3, z_C]`
 /// (Eq 3), B the rear (stance) toe and C the front (swing) heel.
 pub fn jacobian_dsp(robot: &Robot, q: &Coords) -> SMatrix<f64, 4, 9> {
-    let angles = Angles::new(q);
-    let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(&angles);
-    let jc = body_chain(robot, BodyPoint::SwingHeel).jacobian(&angles);
+    jacobian_dsp_at(robot, &Angles::new(q))
+}
+
+/// [`jacobian_dsp`] at a configuration whose trigonometric functions are already known.
+pub fn jacobian_dsp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 4, 9> {
+    let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(angles);
+    let jc = body_chain(robot, BodyPoint::SwingHeel).jacobian(angles);
     SMatrix::<f64, 4, 9>::from_rows(&[
         jb.row(0).into_owned(),
         jb.row(1).into_owned(),

@@ -83,16 +83,19 @@ pub enum BodyPoint {
     SegmentCom(Segment),
 }
 
-/// `sin` and `cos` of the seven absolute angles, computed once per configuration.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Angles {
+/// `sin` and `cos` of the seven absolute angles `q1 .. q7` of one configuration, computed
+/// once and shared by every quantity evaluated there (the path dynamics of
+/// [`crate::eom::PathDynamics::at`] and the contact Jacobians of
+/// [`crate::contact::jacobian_ssp_at`] and [`crate::contact::jacobian_dsp_at`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Angles {
     sin: [f64; ANGLES],
     cos: [f64; ANGLES],
 }
 
 impl Angles {
     /// Evaluate the trigonometric functions of `q1 .. q7`.
-    pub(crate) fn new(q: &Coords) -> Angles {
+    pub fn new(q: &Coords) -> Angles {
         let mut sin = [0.0; ANGLES];
         let mut cos = [0.0; ANGLES];
         for i in 0..ANGLES {
@@ -151,7 +154,8 @@ impl Chain {
         }
     }
 
-    fn terms(&self) -> &[(usize, Vector2<f64>)] {
+    /// The rotated body vectors `(angle index, r_i)`.
+    pub(crate) fn terms(&self) -> &[(usize, Vector2<f64>)] {
         &self.terms[..self.len]
     }
 

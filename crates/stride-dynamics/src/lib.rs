@@ -21,6 +21,7 @@ pub mod zmp;
 
 pub use contact::ContactSet;
 pub use coords::{Coords, MassMatrix, Segment};
-pub use eom::EquationsOfMotion;
+pub use eom::{EquationsOfMotion, PathDynamics};
 pub use error::ModelError;
+pub use kinematics::Angles;
 pub use params::{FootCom, FootGeometry, FootLink, Link, Links, Robot, TorqueLimits};

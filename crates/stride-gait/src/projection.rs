@@ -15,11 +15,13 @@
 //!   `T = blockdiag(I_6, D_dsp)` (10x10); the solutions `Lambda` form a line
 //!   ([`DspFamily`]).
 //!
-//! Everything is fixed-size and on the stack.
+//! Neither solve factors a 9x9 matrix: `B` is the constant 0/±1 matrix of the relative joint
+//! torques, so the three rows `W` of [`actuation::torque_free_rows`] (`W B = 0`) give the
+//! contact forces from a 3x3 (SSP) or 3x4 (DSP) system and the torques follow by cumulative
+//! sums ([`actuation::torques_for`]). Everything is fixed-size and on the stack.
 
 use nalgebra::{SMatrix, SVector};
-use stride_dynamics::eom::EquationsOfMotion;
-use stride_dynamics::{actuation, contact, Coords, Robot};
+use stride_dynamics::{actuation, contact, Angles, Coords, PathDynamics, Robot};
 
 use crate::error::GaitError;
 use crate::path_point::{PathPoint, Phase};
@@ -80,6 +82,10 @@ pub struct DspRows {
     pub stability_inverse: SMatrix<f64, 4, 4>,
 }
 
+/// Relative size of the largest 3x3 minor of `S = W G` (see [`DspRows::family`]) below
+/// which `Abar` is treated as rank-deficient and no family is returned.
+pub const FAMILY_RANK_TOL: f64 = 1.0e-12;
+
 /// All solutions of the DSP's `Abar Lambda = c a + d b + e`:
 /// `Lambda = lambda_c a + lambda_d b + lambda_e + t null`, `t` real. The particular part is
 /// the minimum-norm solution (orthogonal to `null`), `null` a unit vector spanning the null
@@ -105,45 +111,75 @@ impl DspFamily {
     }
 }
 
-/// `Abar` without column `k`.
-fn without_column(abar: &SMatrix<f64, 9, 10>, k: usize) -> SMatrix<f64, 9, 9> {
-    SMatrix::from_fn(|i, j| abar[(i, if j < k { j } else { j + 1 })])
-}
-
 impl DspRows {
-    /// The line of solutions `Lambda` ([`DspFamily`]); `None` if `Abar` is rank-deficient.
+    /// The line of solutions `Lambda` ([`DspFamily`]); `None` if `Abar` is rank-deficient
+    /// (numerically: the largest 3x3 minor of `S` below [`FAMILY_RANK_TOL`] times the
+    /// product of the row norms of `S`).
     ///
-    /// The null vector is the generalised cross product of the rows of `Abar`
-    /// (`null_k = (-1)^k det Abar_{-k}`, `Abar_{-k}` without column `k`); the particular
-    /// solutions come from the best-conditioned 9x9 block (largest `|det|`), made
+    /// With `Abar = [B, G]`, `G = J^T D^-1`, and `W` the rows of
+    /// [`actuation::torque_free_rows`] (`W B = 0`), `Abar Lambda = r` splits into the three
+    /// equations `S E = W r`, `S = W G` (3x4), for the contact part `E`, and
+    /// `tau = `[`actuation::torques_for`]`(r - G E)`. The null vector is
+    /// `[torques_for(-G n_E); n_E]` with `n_E` the generalised cross product of the rows of
+    /// `S` (`n_E,k = (-1)^k det S_{-k}`, `S_{-k}` without column `k`), normalised with its
+    /// largest component positive; the particular solutions set the component of `E` where
+    /// `|n_E|` is largest to zero (the best-conditioned 3x3 block of `S`) and are then made
     /// orthogonal to the null vector.
     pub fn family(&self) -> Option<DspFamily> {
-        let mut null = [0.0; 10];
-        for (k, n) in null.iter_mut().enumerate() {
+        let g = self.abar.fixed_columns::<4>(6);
+        let s = SMatrix::<f64, 3, 4>::from_columns(&[
+            actuation::torque_free(&g.column(0).into_owned()),
+            actuation::torque_free(&g.column(1).into_owned()),
+            actuation::torque_free(&g.column(2).into_owned()),
+            actuation::torque_free(&g.column(3).into_owned()),
+        ]);
+        let minor = |k: usize| -> SMatrix<f64, 3, 3> {
+            SMatrix::from_fn(|i, j| s[(i, if j < k { j } else { j + 1 })])
+        };
+        let n_e: [f64; 4] = std::array::from_fn(|k| {
             let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-            *n = sign * without_column(&self.abar, k).lu().determinant();
+            sign * minor(k).determinant()
+        });
+        // Rank: the largest 3x3 minor against Hadamard's bound (the product of the row
+        // norms of S), which it reaches for orthogonal rows.
+        let hadamard: f64 = (0..3).map(|i| s.row(i).norm()).product();
+        let largest_minor = n_e.iter().fold(0.0_f64, |m, n| m.max(n.abs()));
+        let regular = largest_minor > FAMILY_RANK_TOL * hadamard;
+        if !regular {
+            return None;
         }
+        let n_e_vec = SVector::<f64, 4>::from_column_slice(&n_e);
+        let tau_n = actuation::torques_for(&(-(g * n_e_vec)));
+        let mut null: [f64; 10] =
+            std::array::from_fn(|k| if k < 6 { tau_n[k] } else { n_e[k - 6] });
         let norm = null.iter().map(|n| n * n).sum::<f64>().sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             return None;
         }
-        null.iter_mut().for_each(|n| *n /= norm);
-        let pivot = (0..10).fold(0, |best, k| {
-            if null[k].abs() > null[best].abs() {
+        let largest = null
+            .iter()
+            .fold(0.0_f64, |m, &n| if n.abs() > m.abs() { n } else { m });
+        let scale = largest.signum() / norm;
+        null.iter_mut().for_each(|n| *n *= scale);
+        let pivot = (0..4).fold(0, |best, k| {
+            if n_e[k].abs() > n_e[best].abs() {
                 k
             } else {
                 best
             }
         });
-        let lu = without_column(&self.abar, pivot).lu();
-        let rhs = SMatrix::<f64, 9, 3>::from_fn(|i, j| [self.c, self.d, self.e][j][i]);
-        let y = lu.solve(&rhs)?;
-        let particular = |j: usize| -> [f64; 10] {
-            let mut lambda: [f64; 10] = std::array::from_fn(|k| match k.cmp(&pivot) {
-                std::cmp::Ordering::Less => y[(k, j)],
+        let inverse = minor(pivot).try_inverse()?;
+        let particular = |rhs: &[f64; 9]| -> [f64; 10] {
+            let r = SVector::<f64, 9>::from_column_slice(rhs);
+            let y = inverse * actuation::torque_free(&r);
+            let e = SVector::<f64, 4>::from_fn(|k, _| match k.cmp(&pivot) {
+                std::cmp::Ordering::Less => y[k],
                 std::cmp::Ordering::Equal => 0.0,
-                std::cmp::Ordering::Greater => y[(k - 1, j)],
+                std::cmp::Ordering::Greater => y[k - 1],
             });
+            let tau = actuation::torques_for(&(r - g * e));
+            let mut lambda: [f64; 10] =
+                std::array::from_fn(|k| if k < 6 { tau[k] } else { e[k - 6] });
             let along: f64 = lambda.iter().zip(&null).map(|(l, n)| l * n).sum();
             lambda
                 .iter_mut()
@@ -152,9 +188,9 @@ impl DspRows {
             lambda
         };
         Some(DspFamily {
-            lambda_c: particular(0),
-            lambda_d: particular(1),
-            lambda_e: particular(2),
+            lambda_c: particular(&self.c),
+            lambda_d: particular(&self.d),
+            lambda_e: particular(&self.e),
             null,
         })
     }
@@ -231,18 +267,6 @@ pub fn lambda_names(phase: Phase) -> [&'static str; 10] {
     std::array::from_fn(|i| if i < 6 { TORQUES[i] } else { e[i - 6] })
 }
 
-/// `c = M q'`, `d = M q'' + C(q, q') q'`, `e = G(q)` at a path point (SPEC 5).
-fn path_dynamics(robot: &Robot, point: &PathPoint) -> [Coords; 3] {
-    // At qd = q' the velocity terms are C(q, q') q'.
-    let eom = EquationsOfMotion::new(robot, &point.q, &point.dq);
-    let m = eom.mass_matrix;
-    [
-        m * point.dq,
-        m * point.ddq + eom.velocity_terms,
-        eom.gravity,
-    ]
-}
-
 /// The path-projected constraint rows at `point` (SPEC 5, Eqs 29-30) for `robot` walking
 /// `pattern` (which supplies `mu`).
 ///
@@ -254,8 +278,8 @@ pub fn rows(
     pattern: &WalkingPattern,
     point: &PathPoint,
 ) -> Result<ConstraintRows, GaitError> {
-    let [c, d, e] = path_dynamics(robot, point);
-    let b = actuation::actuation_matrix();
+    let angles = Angles::new(&point.q);
+    let PathDynamics { c, d, e } = PathDynamics::at(robot, &angles, &point.dq, &point.ddq);
     let (lo, hi) = contact::lambda_bounds(robot);
     let singular = GaitError::SingularContact {
         s: point.s,
@@ -263,37 +287,43 @@ pub fn rows(
     };
     match point.phase {
         Phase::Ssp => {
-            let jt = contact::jacobian_ssp(robot, &point.q).transpose();
-            let a = SMatrix::<f64, 9, 9>::from_fn(
-                |i, j| if j < 6 { b[(i, j)] } else { jt[(i, j - 6)] },
-            );
-            let rhs = SMatrix::<f64, 9, 3>::from_columns(&[c, d, e]);
-            let u = a.lu().solve(&rhs).ok_or(singular)?;
+            // A u = r with A = [B J^T]: the rows W of `torque_free_rows` (W B = 0) give the
+            // 3x3 system (W J^T) F = W r for the forces, then tau = torques_for(r - J^T F).
+            let jt = contact::jacobian_ssp_at(robot, &angles).transpose();
+            let s_inv = SMatrix::<f64, 3, 3>::from_columns(&[
+                actuation::torque_free(&jt.column(0).into_owned()),
+                actuation::torque_free(&jt.column(1).into_owned()),
+                actuation::torque_free(&jt.column(2).into_owned()),
+            ])
+            .try_inverse()
+            .ok_or(singular)?;
+            let solve = |r: &Coords| -> Coords {
+                let f = s_inv * actuation::torque_free(r);
+                let tau = actuation::torques_for(&(r - jt * f));
+                Coords::from_fn(|i, _| if i < 6 { tau[i] } else { f[i - 6] })
+            };
+            let u = [solve(&c), solve(&d), solve(&e)];
             let dm = contact::stability_matrix_ssp(pattern.mu());
-            let project = |k: usize| -> [f64; 10] {
-                let col = u.column(k);
+            let project = |col: &Coords| -> [f64; 10] {
                 let e = dm * col.fixed_rows::<3>(6);
                 std::array::from_fn(|i| if i < 6 { col[i] } else { e[i - 6] })
             };
             Ok(ConstraintRows::Ssp(SspRows {
-                cbar: project(0),
-                dbar: project(1),
-                ebar: project(2),
+                cbar: project(&u[0]),
+                dbar: project(&u[1]),
+                ebar: project(&u[2]),
                 lo,
                 hi,
-                u: [
-                    u.column(0).into_owned(),
-                    u.column(1).into_owned(),
-                    u.column(2).into_owned(),
-                ],
+                u,
             }))
         }
         Phase::Dsp => {
-            let jt = contact::jacobian_dsp(robot, &point.q).transpose();
+            let jt = contact::jacobian_dsp_at(robot, &angles).transpose();
             let d_inv = contact::stability_matrix_dsp(pattern.mu())
                 .try_inverse()
                 .ok_or(singular)?;
             let jt_d_inv = jt * d_inv;
+            let b = actuation::actuation_matrix();
             let abar = SMatrix::<f64, 9, 10>::from_fn(|i, j| {
                 if j < 6 {
                     b[(i, j)]

@@ -1,7 +1,8 @@
 //! The solution family of the parallel form's equations by Gaussian elimination with full
 //! pivoting, written for the small systems of one path sample (`n = 9`, `m = 10` for a
-//! biped): one pass over the augmented matrix `[Abar | e c d]`, no allocation beyond it.
-//! At `9 x 10` it builds the whole [`crate::Elimination`] in about 1.3 us against 2.0 us
+//! biped): one pass over the augmented matrix `[Abar | e c d]`, in buffers reused per thread
+//! (no allocation). At `9 x 10` it built the whole [`crate::Elimination`] in about 1.3 us
+//! against 2.0 us
 //! with `faer`'s `FullPivLu` and triangular solves (criterion, `region/parallel_factor`);
 //! the subset construction keeps `faer`, so the two constructions share no linear-algebra
 //! code and check each other.
@@ -11,22 +12,44 @@ use faer::MatRef;
 use crate::error::PolygonError;
 use crate::parallel::RANK_PIVOT_RATIO;
 
-/// For every column `j`, `[Lambda_0j, Lambda_aj, Lambda_bj, n_j]` such that every solution of
-/// `Abar Lambda = c a + d b + e` is `Lambda_0 + a Lambda_a + b Lambda_b + t n` (`n = 0` when
-/// `m = n`; otherwise unscaled). The particular solution sets the `Lambda` of the last pivot
-/// column to zero. Requires `m` in `{n, n + 1}` and finite entries (checked by the caller).
-/// Fails with [`PolygonError::RankDeficient`] when the pivot ratio
-/// `min |pivot| / max |pivot|` is below [`RANK_PIVOT_RATIO`].
+/// The buffers of [`solution_family`]; `family` holds its result.
+#[derive(Debug, Default)]
+pub(crate) struct EchelonBuffers {
+    /// Row-major augmented matrix `[Abar | e c d]`.
+    aug: Vec<f64>,
+    /// `cols[k]`: the original column stored at position `k`.
+    cols: Vec<usize>,
+    /// The solution in pivot order.
+    y: Vec<[f64; 4]>,
+    /// The result: one `[Lambda_0j, Lambda_aj, Lambda_bj, n_j]` per column `j`.
+    pub(crate) family: Vec<[f64; 4]>,
+}
+
+/// For every column `j`, `[Lambda_0j, Lambda_aj, Lambda_bj, n_j]` (into `buffers.family`)
+/// such that every solution of `Abar Lambda = c a + d b + e` is
+/// `Lambda_0 + a Lambda_a + b Lambda_b + t n` (`n = 0` when `m = n`; otherwise unscaled). The
+/// particular solution sets the `Lambda` of the last pivot column to zero. Requires `m` in
+/// `{n, n + 1}` and finite entries (checked by the caller). Fails with
+/// [`PolygonError::RankDeficient`] when the pivot ratio `min |pivot| / max |pivot|` is below
+/// [`RANK_PIVOT_RATIO`].
 pub(crate) fn solution_family(
     abar: MatRef<'_, f64>,
     e: &[f64],
     c: &[f64],
     d: &[f64],
-) -> Result<Vec<[f64; 4]>, PolygonError> {
+    buffers: &mut EchelonBuffers,
+) -> Result<(), PolygonError> {
     let (n, m) = (abar.nrows(), abar.ncols());
     let w = m + 3;
+    let EchelonBuffers {
+        aug,
+        cols,
+        y,
+        family,
+    } = buffers;
     // Row-major augmented matrix [Abar | e c d].
-    let mut aug = vec![0.0; n * w];
+    aug.clear();
+    aug.resize(n * w, 0.0);
     for i in 0..n {
         let row = &mut aug[i * w..(i + 1) * w];
         for (j, x) in row.iter_mut().take(m).enumerate() {
@@ -38,7 +61,8 @@ pub(crate) fn solution_family(
     }
     // cols[k]: the original column now stored at position k (columns are swapped in place,
     // so the updates run over contiguous memory).
-    let mut cols: Vec<usize> = (0..m).collect();
+    cols.clear();
+    cols.extend(0..m);
     let (mut p_min, mut p_max) = (f64::INFINITY, 0.0_f64);
     for k in 0..n {
         let (mut best, mut bi, mut bj) = (-1.0, k, k);
@@ -86,7 +110,8 @@ pub(crate) fn solution_family(
     }
     // Back substitution on U y = rhs for the right-hand sides e, c, d (free y = 0) and
     // -u_free (free y = 1), in pivot order.
-    let mut y = vec![[0.0; 4]; m];
+    y.clear();
+    y.resize(m, [0.0; 4]);
     if m > n {
         y[n][3] = 1.0;
     }
@@ -101,9 +126,10 @@ pub(crate) fn solution_family(
         }
         y[k] = acc.map(|a| a / row[k]);
     }
-    let mut out = vec![[0.0; 4]; m];
+    family.clear();
+    family.resize(m, [0.0; 4]);
     for (l, &col) in cols.iter().enumerate() {
-        out[col] = y[l];
+        family[col] = y[l];
     }
-    Ok(out)
+    Ok(())
 }

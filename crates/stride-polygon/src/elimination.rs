@@ -11,8 +11,9 @@
 use crate::echelon::solution_family;
 use crate::error::PolygonError;
 use crate::parallel::ParallelRows;
-use crate::region::{Bound, HalfPlane, Limit, Region, Source};
-use crate::serial::push_strip;
+use crate::region::{clip_box, Bound, HalfPlane, Limit, Region, Source};
+use crate::serial::{check_bounds, check_finite, push_strip};
+use crate::workspace::{with_workspace, Workspace};
 
 /// Null-vector components with `|n_j| <= NULL_TINY` (after scaling `n` to `max_j |n_j| = 1`)
 /// are treated as zero: row `j` then does not involve `t` and is a direct half-plane in
@@ -42,7 +43,7 @@ pub struct Elimination {
 
 /// Row `j` of the family: `Lambda_j = p[0] + a p[1] + b p[2] + t n`, `lo <= Lambda_j <= hi`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct RowFamily {
+pub(crate) struct RowFamily {
     p: [f64; 3],
     n: f64,
     lo: f64,
@@ -52,45 +53,174 @@ struct RowFamily {
 /// One bound on `t`: `w t >= g` (lower) or `w t <= g` (upper), `w > 0`, with
 /// `g = g0 + ga a + gb b`.
 #[derive(Debug, Clone, Copy)]
-struct TBound {
+pub(crate) struct TBound {
     lower: bool,
     w: f64,
     g: [f64; 3],
     limit: Limit,
 }
 
-impl Elimination {
-    pub(crate) fn new(rows: &ParallelRows) -> Result<Elimination, PolygonError> {
-        rows.validate()?;
-        let family = solution_family(rows.abar.as_ref(), &rows.e, &rows.c, &rows.d)?;
-        // Scale n to max |n_j| = 1 with its largest component positive.
-        let (k_max, scale) = family
+/// A solution family of the parallel form known to the caller (e.g. from the structure of
+/// its `Abar`), borrowed: every admissible `Lambda` is
+/// `Lambda_j = p_j[0] + a p_j[1] + b p_j[2] + t n_j` with `lo_j <= Lambda_j <= hi_j`, where
+/// `p_j = particular[j]` and `n = null` spans the null space of `Abar` (any scale and sign;
+/// zero when `Abar` is square). Gives the same [`Elimination`] and region as
+/// [`ParallelRows::elimination`] up to round-off (the Fourier-Motzkin half-planes do not
+/// depend on which particular solution is used), without factoring `Abar`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FamilyView<'a> {
+    /// `[Lambda_0j, Lambda_aj, Lambda_bj]` for every row `j`: the constant and the
+    /// coefficients of `a` and `b` of one particular solution.
+    pub particular: &'a [[f64; 3]],
+    /// The null vector `n` of `Abar`.
+    pub null: &'a [f64],
+    /// Lower bounds on `Lambda` (may be `-inf`).
+    pub lo: &'a [f64],
+    /// Upper bounds on `Lambda` (may be `+inf`).
+    pub hi: &'a [f64],
+}
+
+impl FamilyView<'_> {
+    /// Check lengths, finiteness of the family and validity of the bounds.
+    pub fn validate(&self) -> Result<(), PolygonError> {
+        let m = self.particular.len();
+        for (what, v) in [("null", self.null), ("lo", self.lo), ("hi", self.hi)] {
+            if v.len() != m {
+                return Err(PolygonError::DimensionMismatch {
+                    what,
+                    expected: m,
+                    found: v.len(),
+                });
+            }
+        }
+        if let Some(j) = self
+            .particular
             .iter()
-            .enumerate()
-            .fold((0, 0.0_f64), |(k, s), (j, f)| {
-                if f[3].abs() > s {
-                    (j, f[3].abs())
-                } else {
-                    (k, s)
-                }
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
+            return Err(PolygonError::NotFinite {
+                what: "particular",
+                index: j,
             });
-        let factor = if scale > 0.0 {
-            family[k_max][3].signum() / scale
-        } else {
-            0.0
-        };
-        let rows: Vec<RowFamily> = family
+        }
+        check_finite("null", self.null)?;
+        check_bounds(self.lo, self.hi)
+    }
+
+    /// The [`Elimination`] of this family.
+    pub fn elimination(&self) -> Result<Elimination, PolygonError> {
+        self.validate()?;
+        let mut rows = Vec::with_capacity(self.particular.len());
+        family_rows(self.family(), self.lo, self.hi, &mut rows);
+        Ok(Elimination::from_rows(rows))
+    }
+
+    /// The admissible region ([`Elimination::region`]), allocating nothing but the region.
+    pub fn region(&self) -> Result<Region, PolygonError> {
+        self.validate()?;
+        Ok(with_workspace(|w| {
+            family_rows(self.family(), self.lo, self.hi, &mut w.rows);
+            region_of_rows(w)
+        }))
+    }
+
+    fn family(&self) -> impl Iterator<Item = [f64; 4]> + Clone + '_ {
+        self.particular
             .iter()
-            .zip(rows.lo.iter().zip(&rows.hi))
+            .zip(self.null)
+            .map(|(p, &n)| [p[0], p[1], p[2], n])
+    }
+}
+
+/// The rows of a family `[Lambda_0j, Lambda_aj, Lambda_bj, n_j]` with bounds into `out`, the
+/// null vector scaled to `max_j |n_j| = 1` with its largest component positive (zero stays
+/// zero).
+fn family_rows(
+    family: impl Iterator<Item = [f64; 4]> + Clone,
+    lo: &[f64],
+    hi: &[f64],
+    out: &mut Vec<RowFamily>,
+) {
+    let (largest, scale) = family.clone().fold((0.0, 0.0_f64), |(n, s), f| {
+        if f[3].abs() > s {
+            (f[3], f[3].abs())
+        } else {
+            (n, s)
+        }
+    });
+    let factor = if scale > 0.0 {
+        f64::signum(largest) / scale
+    } else {
+        0.0
+    };
+    out.clear();
+    out.extend(
+        family
+            .zip(lo.iter().zip(hi))
             .map(|(f, (&lo, &hi))| RowFamily {
                 p: [f[0], f[1], f[2]],
                 n: f[3] * factor,
                 lo,
                 hi,
-            })
-            .collect();
+            }),
+    );
+}
+
+/// The region of the family in `w.rows`: its half-planes ([`push_half_planes`]) clipped.
+fn region_of_rows(w: &mut Workspace) -> Region {
+    w.half_planes.clear();
+    push_half_planes(&w.rows, &mut w.bounds, &mut w.half_planes);
+    clip_box(&w.half_planes, &mut w.clip)
+}
+
+impl ParallelRows {
+    /// The exact region ([`ParallelRows::region_exact`]) with the workspace buffers.
+    pub(crate) fn region_by_elimination(&self) -> Result<Region, PolygonError> {
+        self.validate()?;
+        with_workspace(|w| {
+            solution_family(
+                self.abar.as_ref(),
+                &self.e,
+                &self.c,
+                &self.d,
+                &mut w.echelon,
+            )?;
+            family_rows(
+                w.echelon.family.iter().copied(),
+                &self.lo,
+                &self.hi,
+                &mut w.rows,
+            );
+            Ok(region_of_rows(w))
+        })
+    }
+}
+
+impl Elimination {
+    pub(crate) fn new(rows: &ParallelRows) -> Result<Elimination, PolygonError> {
+        rows.validate()?;
+        with_workspace(|w| {
+            solution_family(
+                rows.abar.as_ref(),
+                &rows.e,
+                &rows.c,
+                &rows.d,
+                &mut w.echelon,
+            )?;
+            let mut out = Vec::with_capacity(rows.unknowns());
+            family_rows(
+                w.echelon.family.iter().copied(),
+                &rows.lo,
+                &rows.hi,
+                &mut out,
+            );
+            Ok(Elimination::from_rows(out))
+        })
+    }
+
+    fn from_rows(rows: Vec<RowFamily>) -> Elimination {
         let null = rows.iter().map(|r| r.n).collect();
-        Ok(Elimination { rows, null })
+        Elimination { rows, null }
     }
 
     /// The particular solution `Lambda_p(a, b) = Lambda_0 + a Lambda_a + b Lambda_b`.
@@ -201,63 +331,222 @@ impl Elimination {
     pub fn half_planes(&self) -> Vec<HalfPlane> {
         let m = self.rows.len();
         let mut out = Vec::with_capacity(m * m);
-        let mut bounds: Vec<TBound> = Vec::with_capacity(2 * m);
-        for (j, row) in self.rows.iter().enumerate() {
-            let RowFamily { p, n: nj, lo, hi } = *row;
-            if nj.abs() <= NULL_TINY {
-                push_strip(&mut out, [p[1], p[2], p[0]], lo, hi, |bound| {
-                    Source::Row(Limit { row: j, bound })
-                });
-                continue;
-            }
-            let w = nj.abs();
-            // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
-            let minus = |bound: f64| [bound - p[0], -p[1], -p[2]];
-            let plus = |bound: f64| [p[0] - bound, p[1], p[2]];
-            if lo > f64::NEG_INFINITY {
-                // n_j > 0: n_j t >= lo - p (lower). n_j < 0: |n_j| t <= p - lo (upper).
-                bounds.push(TBound {
-                    lower: nj > 0.0,
-                    w,
-                    g: if nj > 0.0 { minus(lo) } else { plus(lo) },
-                    limit: Limit {
-                        row: j,
-                        bound: Bound::Lower,
-                    },
-                });
-            }
-            if hi < f64::INFINITY {
-                // n_j > 0: n_j t <= hi - p (upper). n_j < 0: |n_j| t >= p - hi (lower).
-                bounds.push(TBound {
-                    lower: nj < 0.0,
-                    w,
-                    g: if nj > 0.0 { minus(hi) } else { plus(hi) },
-                    limit: Limit {
-                        row: j,
-                        bound: Bound::Upper,
-                    },
-                });
-            }
-        }
-        for l in bounds.iter().filter(|b| b.lower) {
-            for u in bounds.iter().filter(|b| !b.lower) {
-                if l.limit.row == u.limit.row {
-                    continue;
-                }
-                // w_U g_L - w_L g_U <= 0 with g = g0 + ga a + gb b.
-                out.push(HalfPlane {
-                    alpha: u.w * l.g[1] - l.w * u.g[1],
-                    beta: u.w * l.g[2] - l.w * u.g[2],
-                    gamma: -(u.w * l.g[0] - l.w * u.g[0]),
-                    source: Source::pair(l.limit, u.limit),
-                });
-            }
-        }
+        push_half_planes(&self.rows, &mut Vec::with_capacity(2 * m), &mut out);
         out
     }
 
     /// The admissible region: the intersection of [`Elimination::half_planes`] with `b >= 0`.
     pub fn region(&self) -> Region {
-        Region::from_half_planes(&self.half_planes())
+        with_workspace(|w| {
+            w.half_planes.clear();
+            push_half_planes(&self.rows, &mut w.bounds, &mut w.half_planes);
+            clip_box(&w.half_planes, &mut w.clip)
+        })
+    }
+}
+
+/// Append the half-planes of [`Elimination::half_planes`] for `rows` to `out`, with `bounds`
+/// as the buffer of the bounds on `t`.
+fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<HalfPlane>) {
+    bounds.clear();
+    for (j, row) in rows.iter().enumerate() {
+        let RowFamily { p, n: nj, lo, hi } = *row;
+        if nj.abs() <= NULL_TINY {
+            push_strip(out, [p[1], p[2], p[0]], lo, hi, |bound| {
+                Source::Row(Limit { row: j, bound })
+            });
+            continue;
+        }
+        let w = nj.abs();
+        // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
+        let minus = |bound: f64| [bound - p[0], -p[1], -p[2]];
+        let plus = |bound: f64| [p[0] - bound, p[1], p[2]];
+        if lo > f64::NEG_INFINITY {
+            // n_j > 0: n_j t >= lo - p (lower). n_j < 0: |n_j| t <= p - lo (upper).
+            bounds.push(TBound {
+                lower: nj > 0.0,
+                w,
+                g: if nj > 0.0 { minus(lo) } else { plus(lo) },
+                limit: Limit {
+                    row: j,
+                    bound: Bound::Lower,
+                },
+            });
+        }
+        if hi < f64::INFINITY {
+            // n_j > 0: n_j t <= hi - p (upper). n_j < 0: |n_j| t >= p - hi (lower).
+            bounds.push(TBound {
+                lower: nj < 0.0,
+                w,
+                g: if nj > 0.0 { minus(hi) } else { plus(hi) },
+                limit: Limit {
+                    row: j,
+                    bound: Bound::Upper,
+                },
+            });
+        }
+    }
+    for l in bounds.iter().filter(|b| b.lower) {
+        for u in bounds.iter().filter(|b| !b.lower) {
+            if l.limit.row == u.limit.row {
+                continue;
+            }
+            // w_U g_L - w_L g_U <= 0 with g = g0 + ga a + gb b.
+            out.push(HalfPlane {
+                alpha: u.w * l.g[1] - l.w * u.g[1],
+                beta: u.w * l.g[2] - l.w * u.g[2],
+                gamma: -(u.w * l.g[0] - l.w * u.g[0]),
+                source: Source::pair(l.limit, u.limit),
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use faer::Mat;
+
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// A 9 x 10 parallel problem with a known family: null vector `v`, particular solution
+    /// `p` (rows `[Lambda_0, Lambda_a, Lambda_b]`), `Abar` random with `Abar v = 0`,
+    /// `[e c d] = Abar p`, bounds around `Lambda(a0, b0, 0)` (six two-sided, four lower).
+    fn problem(rng: &mut Lcg) -> (ParallelRows, Vec<[f64; 3]>, Vec<f64>) {
+        let (n, m) = (9, 10);
+        let v: Vec<f64> = (0..m).map(|_| rng.next()).collect();
+        let p: Vec<[f64; 3]> = (0..m)
+            .map(|_| [rng.next(), rng.next(), rng.next()])
+            .collect();
+        let v2: f64 = v.iter().map(|x| x * x).sum();
+        let r = Mat::from_fn(n, m, |_, _| rng.next());
+        let abar = Mat::from_fn(n, m, |i, j| {
+            let rv: f64 = (0..m).map(|k| r[(i, k)] * v[k]).sum();
+            r[(i, j)] - rv * v[j] / v2
+        });
+        let rhs = |k: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| (0..m).map(|j| abar[(i, j)] * p[j][k]).sum())
+                .collect()
+        };
+        let (a0, b0) = (0.5 * rng.next(), 1.0 + rng.next().abs());
+        let (mut lo, mut hi) = (Vec::new(), Vec::new());
+        for (j, pj) in p.iter().enumerate() {
+            let l = pj[0] + a0 * pj[1] + b0 * pj[2];
+            lo.push(l - 0.2 - rng.next().abs());
+            hi.push(if j < 6 {
+                l + 0.2 + rng.next().abs()
+            } else {
+                f64::INFINITY
+            });
+        }
+        let rows = ParallelRows {
+            e: rhs(0),
+            c: rhs(1),
+            d: rhs(2),
+            abar,
+            lo,
+            hi,
+        };
+        (rows, p, v)
+    }
+
+    #[test]
+    fn a_given_family_gives_the_region_of_the_factorisation() {
+        let mut rng = Lcg(5);
+        let mut checked = 0;
+        for _ in 0..200 {
+            let (rows, p, v) = problem(&mut rng);
+            // Another particular solution (shifted along the null vector by an affine
+            // function of (a, b)) and another scale and sign of the null vector.
+            let shift = [rng.next(), rng.next(), rng.next()];
+            let particular: Vec<[f64; 3]> = p
+                .iter()
+                .zip(&v)
+                .map(|(pj, vj)| std::array::from_fn(|k| pj[k] + shift[k] * vj))
+                .collect();
+            let null: Vec<f64> = v.iter().map(|x| -3.7 * x).collect();
+            let view = FamilyView {
+                particular: &particular,
+                null: &null,
+                lo: &rows.lo,
+                hi: &rows.hi,
+            };
+            let given = view.region().unwrap();
+            let factored = rows.region_exact().unwrap();
+            assert_eq!(given.vertices().len(), factored.vertices().len());
+            let scale = 1.0 + given.b_max().unwrap_or(0.0).abs();
+            for (x, y) in given.vertices().iter().zip(factored.vertices()) {
+                assert_eq!((x.incoming, x.outgoing), (y.incoming, y.outgoing));
+                assert!((x.a - y.a).abs() + (x.b - y.b).abs() < 1e-9 * scale);
+            }
+            let el = view.elimination().unwrap();
+            assert_eq!(el.region(), given);
+            let max = el.null().iter().fold(0.0_f64, |m, n| m.max(n.abs()));
+            assert!((max - 1.0).abs() < 1e-15);
+            if !given.is_empty() {
+                // The centroid of the vertices is admissible (convexity).
+                let k = given.vertices().len() as f64;
+                let a = given.vertices().iter().map(|x| x.a).sum::<f64>() / k;
+                let b = given.vertices().iter().map(|x| x.b).sum::<f64>() / k;
+                let (t_lo, t_hi) = el.t_interval(a, b, 0.0).unwrap();
+                let (u_lo, u_hi) = rows.t_interval(a, b).unwrap().unwrap();
+                assert!((t_hi - t_lo - (u_hi - u_lo)).abs() < 1e-9 * (1.0 + (u_hi - u_lo)));
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "only {checked} non-empty regions");
+    }
+
+    #[test]
+    fn a_malformed_family_is_an_error() {
+        let particular = [[0.0, 1.0, 0.0]; 2];
+        let view = FamilyView {
+            particular: &particular,
+            null: &[1.0, -1.0],
+            lo: &[-1.0, -1.0],
+            hi: &[1.0, 1.0],
+        };
+        assert!(view.region().is_ok());
+        assert!(matches!(
+            FamilyView {
+                null: &[1.0],
+                ..view
+            }
+            .region(),
+            Err(PolygonError::DimensionMismatch { what: "null", .. })
+        ));
+        assert!(matches!(
+            FamilyView {
+                particular: &[[0.0, f64::NAN, 0.0], [0.0; 3]],
+                ..view
+            }
+            .elimination(),
+            Err(PolygonError::NotFinite {
+                what: "particular",
+                index: 0
+            })
+        ));
+        assert!(matches!(
+            FamilyView {
+                lo: &[2.0, -1.0],
+                ..view
+            }
+            .region(),
+            Err(PolygonError::InvalidBounds { row: 0, .. })
+        ));
     }
 }

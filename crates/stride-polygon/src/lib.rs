@@ -29,9 +29,10 @@ pub mod region;
 pub mod serial;
 pub mod side;
 pub mod subsets;
+mod workspace;
 
 pub use constraints::{Constraints, IntoRegion, Method};
-pub use elimination::{Elimination, FEASIBILITY_TOL, NULL_TINY};
+pub use elimination::{Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
 pub use error::PolygonError;
 pub use hull::HULL_MERGE;
 pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};
@@ -40,6 +41,6 @@ pub use region::{
     Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, A_BOX, B_BOX, CLIP_TOL,
     DEGENERATE_NORMAL,
 };
-pub use serial::SerialRows;
+pub use serial::{SerialRows, SerialView};
 pub use side::Side;
 pub use subsets::{SubsetPolygon, SUBSET_PIVOT_RATIO};

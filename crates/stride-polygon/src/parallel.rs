@@ -111,7 +111,7 @@ impl ParallelRows {
     /// The admissible region by exact elimination of the null-space coordinate
     /// (Fourier-Motzkin, SPEC 6).
     pub fn region_exact(&self) -> Result<Region, PolygonError> {
-        Ok(self.elimination()?.region())
+        self.region_by_elimination()
     }
 
     /// The family of solutions at `(a, b)`: `(Lambda_p(a, b), n)` with every solution of

@@ -6,6 +6,8 @@
 //! which limits bound the speed at its top (the NFB), which limit saturates at `a_min(b)` and
 //! `a_max(b)` (the paper's Fig. 17), and which limits conflict where it closes.
 
+use crate::workspace::with_workspace;
+
 /// Which side of a two-sided limit `lo <= value <= hi` a half-plane encodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Bound {
@@ -151,53 +153,7 @@ impl Region {
     /// normal is degenerate ([`DEGENERATE_NORMAL`]) are dropped when `gamma >= 0` and make the
     /// region empty otherwise.
     pub fn from_half_planes(half_planes: &[HalfPlane]) -> Region {
-        // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
-        let mut poly = vec![
-            Corner::new(-A_BOX, 0.0, [0.0, -1.0, 0.0], EDGE_SPEED),
-            Corner::new(A_BOX, 0.0, [1.0, 0.0, A_BOX], EDGE_BOX),
-            Corner::new(A_BOX, B_BOX, [0.0, 1.0, B_BOX], EDGE_BOX),
-            Corner::new(-A_BOX, B_BOX, [-1.0, 0.0, A_BOX], EDGE_BOX),
-        ];
-        let mut next = Vec::with_capacity(16);
-        for (index, hp) in half_planes.iter().enumerate() {
-            let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
-            if norm.is_nan()
-                || hp.gamma.is_nan()
-                || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
-            {
-                if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
-                    return Region::empty();
-                }
-                continue;
-            }
-            // Redundant half-planes (the common case once the polygon is small) cost one
-            // residual per vertex, tested before normalising, and no copy.
-            if poly.iter().all(|c| hp.residual(c.a, c.b) <= c.tol * norm) {
-                continue;
-            }
-            let inv = 1.0 / norm;
-            let line = [hp.alpha * inv, hp.beta * inv, hp.gamma * inv];
-            clip(&poly, line, index, &mut next);
-            std::mem::swap(&mut poly, &mut next);
-            if poly.is_empty() {
-                return Region::empty();
-            }
-        }
-        let source = |edge: usize| match edge {
-            EDGE_SPEED => Source::NonNegativeSpeed,
-            EDGE_BOX => Source::BoundingBox,
-            i => half_planes[i].source,
-        };
-        let k = poly.len();
-        let vertices = (0..k)
-            .map(|i| Vertex {
-                a: poly[i].a,
-                b: poly[i].b,
-                incoming: source(poly[(i + k - 1) % k].edge),
-                outgoing: source(poly[i].edge),
-            })
-            .collect();
-        Region { vertices }
+        with_workspace(|w| clip_box(half_planes, &mut w.clip))
     }
 
     /// Whether no `(a, b)` is admissible.
@@ -227,6 +183,23 @@ impl Region {
     /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible, SPEC 7).
     pub fn b_min(&self) -> Option<f64> {
         self.vertices.iter().map(|v| v.b).reduce(f64::min)
+    }
+
+    /// `(b_min, b_max)` in one pass.
+    fn b_range(&self) -> Option<(f64, f64)> {
+        let first = self.vertices.first()?.b;
+        Some(
+            self.vertices[1..]
+                .iter()
+                .fold((first, first), |(lo, hi), v| (lo.min(v.b), hi.max(v.b))),
+        )
+    }
+
+    /// The edges `(v_i, v_{i+1})` in order, the last one closing the polygon.
+    fn edges(&self) -> impl Iterator<Item = (&Vertex, &Vertex)> {
+        self.vertices
+            .iter()
+            .zip(self.vertices.iter().skip(1).chain(self.vertices.first()))
     }
 
     /// The top of the region: the vertex of greatest `b`. On the NFB the admissible `a` is a
@@ -265,12 +238,8 @@ impl Region {
         let tol = CLIP_TOL * (1.0 + b_max.abs());
         let at_top = |v: &Vertex| v.b >= b_max - tol;
         if n >= 2 {
-            for i in 0..n {
-                let p = &self.vertices[i];
-                let q = &self.vertices[(i + 1) % n];
-                if at_top(p) && at_top(q) {
-                    return vec![p.outgoing];
-                }
+            if let Some((p, _)) = self.edges().find(|(p, q)| at_top(p) && at_top(q)) {
+                return vec![p.outgoing];
             }
         }
         self.top()
@@ -294,53 +263,49 @@ impl Region {
     /// The admissible accelerations at speed `b = sdot^2`: `[a_min(b), a_max(b)]` with the
     /// constraints saturated at each end, or `None` if `b` is outside `[b_min, b_max]`.
     pub fn slice(&self, b: f64) -> Option<Slice> {
-        let n = self.vertices.len();
-        if n == 0 || !b.is_finite() {
+        if !b.is_finite() {
             return None;
         }
-        let (b_lo, b_hi) = (self.b_min()?, self.b_max()?);
+        let (b_lo, b_hi) = self.b_range()?;
         let tol = CLIP_TOL * (1.0 + b.abs());
         if b < b_lo - tol || b > b_hi + tol {
             return None;
         }
-        let mut best: Option<Slice> = None;
-        let mut consider = |a: f64, src: Source| {
+        // (a_min, at_min, a_max, at_max), the sources borrowed until the end.
+        let mut best: Option<(f64, &Source, f64, &Source)> = None;
+        let mut consider = |a: f64, src| {
             best = Some(match best {
-                None => Slice {
-                    a_min: a,
-                    a_max: a,
-                    at_min: src,
-                    at_max: src,
-                },
-                Some(mut s) => {
-                    if a < s.a_min {
-                        s.a_min = a;
-                        s.at_min = src;
+                None => (a, src, a, src),
+                Some((mut lo, mut at_lo, mut hi, mut at_hi)) => {
+                    if a < lo {
+                        (lo, at_lo) = (a, src);
                     }
-                    if a > s.a_max {
-                        s.a_max = a;
-                        s.at_max = src;
+                    if a > hi {
+                        (hi, at_hi) = (a, src);
                     }
-                    s
+                    (lo, at_lo, hi, at_hi)
                 }
             });
         };
-        for i in 0..n {
-            let p = self.vertices[i];
-            let q = self.vertices[(i + 1) % n];
+        for (p, q) in self.edges() {
             if (p.b - b).abs() <= tol {
                 // A vertex at this height: saturates both of its edges; report the edge
                 // arriving at it (the one that continues below or above is found on its own).
-                consider(p.a, p.outgoing);
-                consider(p.a, p.incoming);
+                consider(p.a, &p.outgoing);
+                consider(p.a, &p.incoming);
             }
             let (lo, hi) = if p.b <= q.b { (p.b, q.b) } else { (q.b, p.b) };
             if b > lo + tol && b < hi - tol {
                 let t = (b - p.b) / (q.b - p.b);
-                consider(p.a + t * (q.a - p.a), p.outgoing);
+                consider(p.a + t * (q.a - p.a), &p.outgoing);
             }
         }
-        best
+        best.map(|(a_min, at_min, a_max, at_max)| Slice {
+            a_min,
+            a_max,
+            at_min: *at_min,
+            at_max: *at_max,
+        })
     }
 
     /// Whether `(a, b)` lies in the region, up to `tol` in the normalised residual of every
@@ -401,21 +366,97 @@ impl Corner {
     }
 }
 
+/// The polygon being clipped and the buffer its next version is written to.
+#[derive(Debug, Default)]
+pub(crate) struct ClipBuffers {
+    poly: Vec<Corner>,
+    next: Vec<Corner>,
+}
+
+/// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
+pub(crate) fn clip_box(half_planes: &[HalfPlane], buffers: &mut ClipBuffers) -> Region {
+    let ClipBuffers { poly, next } = buffers;
+    // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
+    poly.clear();
+    poly.extend_from_slice(&[
+        Corner::new(-A_BOX, 0.0, [0.0, -1.0, 0.0], EDGE_SPEED),
+        Corner::new(A_BOX, 0.0, [1.0, 0.0, A_BOX], EDGE_BOX),
+        Corner::new(A_BOX, B_BOX, [0.0, 1.0, B_BOX], EDGE_BOX),
+        Corner::new(-A_BOX, B_BOX, [-1.0, 0.0, A_BOX], EDGE_BOX),
+    ]);
+    for (index, hp) in half_planes.iter().enumerate() {
+        let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
+        if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
+        {
+            if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
+                return Region::empty();
+            }
+            continue;
+        }
+        // Redundant half-planes (the common case once the polygon is small) cost one
+        // residual per vertex, tested before normalising, and no copy.
+        if poly.iter().all(|c| hp.residual(c.a, c.b) <= c.tol * norm) {
+            continue;
+        }
+        let inv = 1.0 / norm;
+        let line = [hp.alpha * inv, hp.beta * inv, hp.gamma * inv];
+        clip(poly, line, index, next);
+        std::mem::swap(poly, next);
+        if poly.is_empty() {
+            return Region::empty();
+        }
+    }
+    let source = |edge: usize| match edge {
+        EDGE_SPEED => Source::NonNegativeSpeed,
+        EDGE_BOX => Source::BoundingBox,
+        i => half_planes[i].source,
+    };
+    let k = poly.len();
+    let mut incoming = source(poly[k - 1].edge);
+    let vertices = poly
+        .iter()
+        .map(|c| {
+            let outgoing = source(c.edge);
+            let v = Vertex {
+                a: c.a,
+                b: c.b,
+                incoming,
+                outgoing,
+            };
+            incoming = outgoing;
+            v
+        })
+        .collect();
+    Region { vertices }
+}
+
 /// Clip the convex polygon `poly` by the half-plane `line` (normalised, label `edge`) into
 /// `out`.
 fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
     out.clear();
-    let n = poly.len();
     let residual = |c: &Corner| line[0] * c.a + line[1] * c.b - line[2];
-    for i in 0..n {
-        let p = &poly[i];
-        let q = &poly[(i + 1) % n];
-        let rp = residual(p);
-        let rq = residual(q);
+    let Some(first) = poly.first() else {
+        return;
+    };
+    let r_first = residual(first);
+    let mut rp = r_first;
+    // Whether the last vertex of `out` is an unmerged copy of the previous vertex of `poly`:
+    // consecutive vertices of `poly` are never the same point (they were merged when it was
+    // built), so the next vertex, if kept, is appended without the comparison of [`push`].
+    let mut copied = false;
+    for (i, p) in poly.iter().enumerate() {
+        let (q, rq) = match poly.get(i + 1) {
+            Some(q) => (q, residual(q)),
+            None => (first, r_first),
+        };
         let p_in = rp <= p.tol;
         let q_in = rq <= q.tol;
         if p_in {
-            push(out, *p);
+            if copied {
+                out.push(*p);
+            } else {
+                copied = push(out, *p);
+            }
         }
         if p_in != q_in {
             let (a, b) = crossing(p, q, rp, rq, &line);
@@ -427,7 +468,11 @@ fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
                 Corner::new(a, b, p.line, p.edge)
             };
             push(out, c);
+            copied = false;
+        } else if !p_in {
+            copied = false;
         }
+        rp = rq;
     }
     // The last vertex may coincide with the first: keep the first (its outgoing edge is
     // the one of positive length).
@@ -479,16 +524,17 @@ fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
 }
 
 /// Append `c`, merging it with the previous vertex when they coincide (the merged vertex
-/// keeps the later outgoing edge).
-fn push(out: &mut Vec<Corner>, c: Corner) {
+/// keeps the later outgoing edge). Returns whether `c` was appended.
+fn push(out: &mut Vec<Corner>, c: Corner) -> bool {
     if let Some(last) = out.last_mut() {
         if same_point(last, &c) {
             last.line = c.line;
             last.edge = c.edge;
-            return;
+            return false;
         }
     }
     out.push(c);
+    true
 }
 
 fn same_point(p: &Corner, q: &Corner) -> bool {

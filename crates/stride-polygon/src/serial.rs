@@ -3,7 +3,8 @@
 //! is the intersection of strips (Pfeiffer and Johanni).
 
 use crate::error::PolygonError;
-use crate::region::{Bound, HalfPlane, Limit, Region, Source};
+use crate::region::{clip_box, Bound, HalfPlane, Limit, Region, Source};
+use crate::workspace::with_workspace;
 
 /// Rows `lo_i <= c_i a + d_i b + e_i <= hi_i` in `a = sddot`, `b = sdot^2` (Eq 40).
 ///
@@ -33,14 +34,58 @@ impl SerialRows {
         self.c.is_empty()
     }
 
+    /// The same rows borrowed as slices.
+    pub fn view(&self) -> SerialView<'_> {
+        SerialView {
+            c: &self.c,
+            d: &self.d,
+            e: &self.e,
+            lo: &self.lo,
+            hi: &self.hi,
+        }
+    }
+
+    /// Check lengths, finiteness of the coefficients and validity of the bounds.
+    pub fn validate(&self) -> Result<(), PolygonError> {
+        self.view().validate()
+    }
+
+    /// The half-planes of every finite bound, with sources `Source::Row`.
+    pub fn half_planes(&self) -> Result<Vec<HalfPlane>, PolygonError> {
+        self.view().half_planes()
+    }
+
+    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`.
+    pub fn region(&self) -> Result<Region, PolygonError> {
+        self.view().region()
+    }
+}
+
+/// The serial form (Eq 40) borrowed from slices, e.g. fixed-size arrays of the caller: the
+/// rows of [`SerialRows`] without copying them into vectors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SerialView<'a> {
+    /// Coefficients of `a`.
+    pub c: &'a [f64],
+    /// Coefficients of `b`.
+    pub d: &'a [f64],
+    /// Constant terms.
+    pub e: &'a [f64],
+    /// Lower bounds (may be `-inf`).
+    pub lo: &'a [f64],
+    /// Upper bounds (may be `+inf`).
+    pub hi: &'a [f64],
+}
+
+impl SerialView<'_> {
     /// Check lengths, finiteness of the coefficients and validity of the bounds.
     pub fn validate(&self) -> Result<(), PolygonError> {
         let n = self.c.len();
         for (what, v) in [
-            ("d", &self.d),
-            ("e", &self.e),
-            ("lo", &self.lo),
-            ("hi", &self.hi),
+            ("d", self.d),
+            ("e", self.e),
+            ("lo", self.lo),
+            ("hi", self.hi),
         ] {
             if v.len() != n {
                 return Err(PolygonError::DimensionMismatch {
@@ -50,31 +95,41 @@ impl SerialRows {
                 });
             }
         }
-        check_finite("c", &self.c)?;
-        check_finite("d", &self.d)?;
-        check_finite("e", &self.e)?;
-        check_bounds(&self.lo, &self.hi)
+        check_finite("c", self.c)?;
+        check_finite("d", self.d)?;
+        check_finite("e", self.e)?;
+        check_bounds(self.lo, self.hi)
     }
 
     /// The half-planes of every finite bound, with sources `Source::Row`.
     pub fn half_planes(&self) -> Result<Vec<HalfPlane>, PolygonError> {
         self.validate()?;
-        let mut out = Vec::with_capacity(2 * self.len());
-        for i in 0..self.len() {
+        let mut out = Vec::with_capacity(2 * self.c.len());
+        self.push_half_planes(&mut out);
+        Ok(out)
+    }
+
+    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`,
+    /// allocating nothing but the region.
+    pub fn region(&self) -> Result<Region, PolygonError> {
+        self.validate()?;
+        Ok(with_workspace(|w| {
+            w.half_planes.clear();
+            self.push_half_planes(&mut w.half_planes);
+            clip_box(&w.half_planes, &mut w.clip)
+        }))
+    }
+
+    fn push_half_planes(&self, out: &mut Vec<HalfPlane>) {
+        for i in 0..self.c.len() {
             push_strip(
-                &mut out,
+                out,
                 [self.c[i], self.d[i], self.e[i]],
                 self.lo[i],
                 self.hi[i],
                 |bound| Source::Row(Limit { row: i, bound }),
             );
         }
-        Ok(out)
-    }
-
-    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`.
-    pub fn region(&self) -> Result<Region, PolygonError> {
-        Ok(Region::from_half_planes(&self.half_planes()?))
     }
 }
 

@@ -5,7 +5,9 @@ use faer::Mat;
 use stride_dynamics::Robot;
 use stride_gait::projection::{self, ConstraintRows, DspRows, SspRows};
 use stride_gait::{Gait, PathPoint, Phase, WalkingPattern};
-use stride_polygon::{Constraints, Method, ParallelRows, Region, SerialRows, Side};
+use stride_polygon::{
+    Constraints, FamilyView, Method, ParallelRows, Region, SerialRows, SerialView, Side,
+};
 
 use crate::error::StepError;
 
@@ -89,8 +91,41 @@ impl Step {
     }
 
     /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`.
+    ///
+    /// The same region as [`Step::constraints`] followed by [`Constraints::region`], built
+    /// from the fixed-size rows without copying them into the run-time-sized canonical form:
+    /// the SSP rows as a [`SerialView`], and for the exact DSP region the solution family of
+    /// [`DspRows::family`] (from the structure of `Abar`) as a [`FamilyView`], so that
+    /// `Abar` is never factored. A DSP sample without a well-conditioned family, and the
+    /// subset construction, go through the canonical form.
     pub fn region(&self, s: f64, side: Side) -> Result<Region, StepError> {
-        Ok(self.constraints(s, side)?.region(self.method)?)
+        let (_, rows) = self.rows(s, side)?;
+        let region = match (&rows, self.method) {
+            (ConstraintRows::Ssp(r), _) => SerialView {
+                c: &r.cbar,
+                d: &r.dbar,
+                e: &r.ebar,
+                lo: &r.lo,
+                hi: &r.hi,
+            }
+            .region()?,
+            (ConstraintRows::Dsp(r), Method::Exact) => match r.family() {
+                Some(f) => {
+                    let particular: [[f64; 3]; 10] =
+                        std::array::from_fn(|j| [f.lambda_e[j], f.lambda_c[j], f.lambda_d[j]]);
+                    FamilyView {
+                        particular: &particular,
+                        null: &f.null,
+                        lo: &r.lo,
+                        hi: &r.hi,
+                    }
+                    .region()?
+                }
+                None => canonical(&rows).region(self.method)?,
+            },
+            (ConstraintRows::Dsp(_), Method::Subsets) => canonical(&rows).region(self.method)?,
+        };
+        Ok(region)
     }
 }
 
@@ -122,5 +157,64 @@ pub fn parallel_rows(r: &DspRows) -> ParallelRows {
         abar: Mat::from_fn(9, 10, |i, j| r.abar[(i, j)]),
         lo: r.lo.to_vec(),
         hi: r.hi.to_vec(),
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::path::Path;
+
+    use stride_polygon::grid;
+
+    use super::*;
+
+    fn step(robot: &str, gait: &str) -> Step {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+        let robot = Robot::from_path(&root.join(robot)).unwrap();
+        let gait = Gait::from_path(&root.join(gait)).unwrap();
+        Step::new(robot, gait).unwrap()
+    }
+
+    /// The direct construction of [`Step::region`] against the canonical form factored by
+    /// the polygon crate: the same polygon, edge for edge, to round-off.
+    #[test]
+    fn region_equals_the_region_of_the_canonical_form() {
+        for (robot, gait) in [
+            ("data/robots/table2.json", "data/gaits/example1.json"),
+            ("data/robots/table3.json", "data/gaits/example2.json"),
+        ] {
+            let st = step(robot, gait);
+            let mut dsp = 0;
+            for (s, side) in grid(200, &[st.pattern().s_c()]) {
+                let direct = st.region(s, side).unwrap();
+                let canonical = st
+                    .constraints(s, side)
+                    .unwrap()
+                    .region(Method::Exact)
+                    .unwrap();
+                assert_eq!(
+                    direct.vertices().len(),
+                    canonical.vertices().len(),
+                    "s = {s}"
+                );
+                let scale = 1.0 + canonical.b_max().unwrap_or(0.0);
+                for (x, y) in direct.vertices().iter().zip(canonical.vertices()) {
+                    assert_eq!(
+                        (x.incoming, x.outgoing),
+                        (y.incoming, y.outgoing),
+                        "s = {s}"
+                    );
+                    assert!(
+                        (x.a - y.a).abs() + (x.b - y.b).abs() < 1e-9 * scale,
+                        "s = {s}"
+                    );
+                }
+                if st.phase(s, side) == Phase::Dsp {
+                    dsp += 1;
+                }
+            }
+            assert!(dsp > 10);
+        }
     }
 }
