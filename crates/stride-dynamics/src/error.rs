@@ -40,3 +40,243 @@ impl ModelError {
         }
     }
 }
+
+impl ModelError {
+    /// A [`ModelError::Parse`] for `error` found parsing `text` from `origin`, with the
+    /// message of [`json_error_message`].
+    pub fn parse(origin: &str, text: &str, error: &serde_json::Error) -> ModelError {
+        ModelError::Parse {
+            origin: origin.to_string(),
+            message: json_error_message(text, error),
+        }
+    }
+}
+
+/// The message of a JSON error found parsing `text`, made to name what went wrong: the
+/// dotted path of the field where the parser stopped (`at `links.shin.mass`: invalid type:
+/// string "heavy", expected f64 at line 6 column 44`), a note when the offending token is a
+/// NaN or an infinity (which JSON does not have), and a plain message for an empty file.
+/// Shared by the robot and gait loaders.
+pub fn json_error_message(text: &str, error: &serde_json::Error) -> String {
+    if text.trim().is_empty() {
+        return "the file is empty: expected a JSON object".to_string();
+    }
+    let Some(end) = byte_offset(text, error.line(), error.column()) else {
+        return error.to_string();
+    };
+    let path = json_path_at(text, end);
+    let mut message = if path.is_empty() {
+        error.to_string()
+    } else {
+        format!("at `{path}`: {error}")
+    };
+    if is_non_finite_token(text, end) {
+        message.push_str("; JSON has no NaN or Infinity: every value must be a finite number");
+    }
+    message
+}
+
+/// The byte offset just after the character at 1-based `line` and `column` (serde_json's
+/// convention: the column of the last character read, counted in bytes; column 0 is the
+/// start of the line). `None` when the error carries no position (line 0).
+fn byte_offset(text: &str, line: usize, column: usize) -> Option<usize> {
+    if line == 0 {
+        return None;
+    }
+    let mut start = 0;
+    for _ in 1..line {
+        start += text.get(start..)?.find('\n')? + 1;
+    }
+    Some((start + column).min(text.len()))
+}
+
+/// Whether the token around the character before `end` reads NaN or Infinity (any case,
+/// any sign).
+fn is_non_finite_token(text: &str, end: usize) -> bool {
+    let bytes = text.as_bytes();
+    let is_token = |b: u8| b.is_ascii_alphanumeric() || matches!(b, b'+' | b'-' | b'.');
+    let Some(last) = end.checked_sub(1) else {
+        return false;
+    };
+    if !bytes.get(last).copied().is_some_and(is_token) {
+        return false;
+    }
+    let mut from = last;
+    while from > 0 && is_token(bytes[from - 1]) {
+        from -= 1;
+    }
+    let mut to = last + 1;
+    while to < bytes.len() && is_token(bytes[to]) {
+        to += 1;
+    }
+    let token = text.get(from..to).unwrap_or("").to_ascii_lowercase();
+    let unsigned = token.trim_start_matches(['+', '-']);
+    unsigned.starts_with("nan") || unsigned.starts_with("inf")
+}
+
+/// One level of nesting of a JSON document, as scanned by [`json_path_at`].
+enum Level {
+    /// In an object: the key whose value is being read (after its `:`), and a string that
+    /// may be the next key.
+    Object {
+        key: Option<String>,
+        candidate: Option<String>,
+    },
+    /// In an array: the index of the element being read.
+    Array { index: usize },
+}
+
+/// The dotted path (`links.shin.mass`, `links.foot.com[1]`) of the JSON value being read at
+/// byte `end` of `text`: a scan of the brackets, keys and commas before it. Empty at the top
+/// level. Malformed text gives the best path up to the point the scan understands; the scan
+/// never fails.
+pub fn json_path_at(text: &str, end: usize) -> String {
+    let bytes = text.as_bytes();
+    let end = end.min(bytes.len());
+    let mut levels: Vec<Level> = Vec::new();
+    let mut i = 0;
+    while i < end {
+        match bytes[i] {
+            b'"' => {
+                let mut j = i + 1;
+                while j < end && bytes[j] != b'"' {
+                    j += if bytes[j] == b'\\' { 2 } else { 1 };
+                }
+                if j >= end {
+                    break;
+                }
+                if let Some(Level::Object {
+                    key: None,
+                    candidate,
+                }) = levels.last_mut()
+                {
+                    *candidate = text.get(i + 1..j).map(str::to_string);
+                }
+                i = j;
+            }
+            b'{' => levels.push(Level::Object {
+                key: None,
+                candidate: None,
+            }),
+            b'[' => levels.push(Level::Array { index: 0 }),
+            b'}' | b']' => {
+                levels.pop();
+            }
+            b':' => {
+                if let Some(Level::Object { key, candidate }) = levels.last_mut() {
+                    *key = candidate.take();
+                }
+            }
+            b',' => match levels.last_mut() {
+                Some(Level::Object { key, candidate }) => {
+                    *key = None;
+                    *candidate = None;
+                }
+                Some(Level::Array { index }) => *index += 1,
+                None => {}
+            },
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for level in &levels {
+        match level {
+            Level::Object { key: Some(k), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Level::Object { key: None, .. } => {}
+            Level::Array { index } => path.push_str(&format!("[{index}]")),
+        }
+    }
+    path
+}
+
+/// Check that the JSON document `text` (a file holding `what`: "a robot", "a gait") gives
+/// every struct as an object with named keys: serde also reads a struct from an array of its
+/// fields in order, which a configuration file must not rely on (its keys are its
+/// documentation). Arrays are accepted only at the dotted paths `allowed`. The error is the
+/// message naming the first offending path; malformed JSON is left to the typed parse.
+pub fn named_fields(text: &str, allowed: &[&str], what: &str) -> Result<(), String> {
+    fn walk(value: &serde_json::Value, path: &str, allowed: &[&str]) -> Option<String> {
+        match value {
+            serde_json::Value::Array(_) if !allowed.contains(&path) => Some(path.to_string()),
+            serde_json::Value::Object(map) => map.iter().find_map(|(k, v)| {
+                let child = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                walk(v, &child, allowed)
+            }),
+            _ => None,
+        }
+    }
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(text) else {
+        return Ok(());
+    };
+    match walk(&value, "", allowed) {
+        None => Ok(()),
+        Some(path) if path.is_empty() => Err(format!(
+            "the file holds a JSON array; {what} file is a JSON object with named keys"
+        )),
+        Some(path) => Err(format!(
+            "at `{path}`: a JSON array where an object with named keys is expected (fields \
+             are read by name, not by position)"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The path at the end of `prefix` (the scan stops there).
+    fn path(prefix: &str) -> String {
+        json_path_at(prefix, prefix.len())
+    }
+
+    #[test]
+    fn the_path_follows_keys_objects_and_arrays() {
+        assert_eq!(path(r#"{"a": {"b": 1, "c": "#), "a.c");
+        assert_eq!(path(r#"{"a": {"b": 1, "c"#), "a");
+        assert_eq!(path(r#"{"a": {"b": 1}, "#), "");
+        assert_eq!(path(r#"{"a": {"b": 1}"#), "a");
+        assert_eq!(path(r#"{"a": [1, [2, 3], 4"#), "a[2]");
+        assert_eq!(path(r#"{"a": [1, [2, 3"#), "a[1][1]");
+        // Braces, commas and escaped quotes inside strings are text.
+        assert_eq!(path(r#"{"k\"{,": "v,}", "x": "#), "x");
+        assert_eq!(path(r#"{"a": "unterminated, {"#), "a");
+        assert_eq!(json_path_at(r#"{"a": 1}"#, 1000), "");
+        assert_eq!(json_path_at("", 5), "");
+    }
+
+    #[test]
+    fn non_finite_tokens_are_recognised() {
+        for (text, at) in [
+            ("[NaN]", 2),
+            ("[-Infinity]", 3),
+            ("[inf]", 2),
+            ("[+nan]", 3),
+        ] {
+            assert!(is_non_finite_token(text, at), "{text}");
+        }
+        for (text, at) in [("[1.5]", 2), ("[null]", 2), ("", 0), ("[", 9)] {
+            assert!(!is_non_finite_token(text, at), "{text}");
+        }
+    }
+
+    #[test]
+    fn positions_become_byte_offsets() {
+        let text = "ab\ncd\nef";
+        assert_eq!(byte_offset(text, 1, 2), Some(2));
+        assert_eq!(byte_offset(text, 2, 0), Some(3));
+        assert_eq!(byte_offset(text, 3, 2), Some(8));
+        assert_eq!(byte_offset(text, 3, 99), Some(8));
+        assert_eq!(byte_offset(text, 4, 1), None);
+        assert_eq!(byte_offset(text, 0, 0), None);
+    }
+}

@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::Path;
 
 use crate::coords::Segment;
-use crate::error::ModelError;
+use crate::error::{named_fields, ModelError};
 
 /// Centre-of-mass position of a foot, in the foot's own frame.
 ///
@@ -220,12 +220,35 @@ fn check_finite(field: &str, v: f64) -> Result<(), ModelError> {
     Ok(())
 }
 
+/// `0 <= v <= hi`, for a centre of mass that must lie on its link.
+fn check_within(field: &str, v: f64, hi: f64, what: &str) -> Result<(), ModelError> {
+    check_finite(field, v)?;
+    if (0.0..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(ModelError::invalid(
+            field,
+            format!("must lie between 0 and {hi} ({what}), got {v}"),
+        ))
+    }
+}
+
 impl Robot {
     /// Parse and validate a robot from JSON text. `origin` names the source in errors.
+    ///
+    /// Errors: [`ModelError::Parse`] for malformed JSON, a missing, unknown or duplicate
+    /// field, a value of the wrong type, a NaN or infinity token, or a JSON array where an
+    /// object with named keys is expected (only the foot's `com` may be an array), each
+    /// naming the field (see [`crate::error::json_error_message`]);
+    /// [`ModelError::Invalid`] from [`Robot::validate`].
     pub fn from_json_str(text: &str, origin: &str) -> Result<Robot, ModelError> {
-        let robot: Robot = serde_json::from_str(text).map_err(|e| ModelError::Parse {
-            origin: origin.to_string(),
-            message: e.to_string(),
+        let robot: Robot =
+            serde_json::from_str(text).map_err(|e| ModelError::parse(origin, text, &e))?;
+        named_fields(text, &["links.foot.com"], "a robot").map_err(|message| {
+            ModelError::Parse {
+                origin: origin.to_string(),
+                message,
+            }
         })?;
         robot.validate()?;
         Ok(robot)
@@ -241,8 +264,12 @@ impl Robot {
         Robot::from_json_str(&text, &origin)
     }
 
-    /// Check every physical quantity: lengths, masses and limits positive and finite,
-    /// inertias and centre-of-mass offsets finite and non-negative where they must be.
+    /// Check every physical quantity: gravity, lengths, masses, the ankle height and the
+    /// torque limits positive and finite; inertias, heel and toe distances finite and
+    /// non-negative, with `heel + toe > 0`; every centre of mass on its link: `0 <= com <=
+    /// length` for shin, thigh and trunk, and the foot's inside the foot (`-heel <= forward
+    /// <= toe`, `0 <= below <= height`). A centre of mass outside its link is most often a
+    /// length in the wrong unit.
     pub fn validate(&self) -> Result<(), ModelError> {
         check_positive("gravity", self.gravity)?;
         let f = &self.links.foot;
@@ -260,7 +287,12 @@ impl Robot {
             check_positive(&format!("links.{name}.length"), l.length)?;
             check_positive(&format!("links.{name}.mass"), l.mass)?;
             check_nonnegative(&format!("links.{name}.inertia"), l.inertia)?;
-            check_finite(&format!("links.{name}.com"), l.com)?;
+            check_within(
+                &format!("links.{name}.com"),
+                l.com,
+                l.length,
+                "its distance from the proximal joint along the link",
+            )?;
         }
         let g = &self.foot_geometry;
         check_nonnegative("foot_geometry.heel", g.heel)?;
@@ -272,6 +304,22 @@ impl Robot {
                 "heel + toe must be positive: the foot needs a support length".to_string(),
             ));
         }
+        if !(-g.heel..=g.toe).contains(&fwd) {
+            return Err(ModelError::invalid(
+                "links.foot.com",
+                format!(
+                    "the forward offset must lie between -heel = {} and toe = {} (inside the \
+                     foot), got {fwd}",
+                    -g.heel, g.toe
+                ),
+            ));
+        }
+        check_within(
+            "links.foot.com",
+            below,
+            g.height,
+            "the depth below the ankle: between the ankle and the sole",
+        )?;
         let t = &self.torque_limits;
         check_positive("torque_limits.ankle", t.ankle)?;
         check_positive("torque_limits.knee", t.knee)?;

@@ -4,6 +4,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+use stride_dynamics::error::{json_error_message, named_fields};
+
 use crate::error::GaitError;
 
 /// Tolerance on the consistency `x_e - x_s = 1` of the Table I hip coefficients.
@@ -101,11 +103,20 @@ fn nonnegative(field: &str, v: f64) -> Result<(), GaitError> {
 
 impl Gait {
     /// Parse and validate a gait from JSON text. `origin` names the source in errors.
+    ///
+    /// Errors: [`GaitError::Parse`] for malformed JSON, a missing, unknown or duplicate
+    /// field, a value of the wrong type, a NaN or infinity token, or a JSON array where an
+    /// object with named keys is expected, each naming the field (see
+    /// [`stride_dynamics::error::json_error_message`]); [`GaitError::Invalid`] from
+    /// [`Gait::validate`].
     pub fn from_json_str(text: &str, origin: &str) -> Result<Gait, GaitError> {
-        let gait: Gait = serde_json::from_str(text).map_err(|e| GaitError::Parse {
+        let parse_error = |message: String| GaitError::Parse {
             origin: origin.to_string(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let gait: Gait =
+            serde_json::from_str(text).map_err(|e| parse_error(json_error_message(text, &e)))?;
+        named_fields(text, &[], "a gait").map_err(parse_error)?;
         gait.validate()?;
         Ok(gait)
     }
