@@ -17,22 +17,49 @@ use crate::step::Step;
 use crate::trajectory::{trajectory, ProfilePoint, Trajectory};
 use crate::verify::Verification;
 
-/// The biped step seen by the generic solvers: the exact region at any `s`, and the one
-/// breakpoint `s_c` where single support ends.
+/// The biped step seen by the generic solvers: the exact region at any `s`, and its
+/// breakpoints: the swing ankle's apex (where the two cubics of Eq 23 join, so the third
+/// path derivative and the slope of `a_max(s, b)` jump although the region itself is
+/// continuous) and `s_c`, where single support ends and the constraints jump.
 #[derive(Debug)]
 pub struct BipedField<'a> {
     step: &'a Step,
-    breakpoints: [f64; 1],
+    breakpoints: Vec<f64>,
 }
 
 impl<'a> BipedField<'a> {
     /// The field of `step`.
     pub fn new(step: &'a Step) -> BipedField<'a> {
-        BipedField {
-            step,
-            breakpoints: [step.pattern().s_c()],
+        let mut breakpoints = Vec::with_capacity(2);
+        if let Some(apex) = apex_s(step) {
+            breakpoints.push(apex);
+        }
+        breakpoints.push(step.pattern().s_c());
+        BipedField { step, breakpoints }
+    }
+}
+
+/// The `s` in `(0, s_c)` at which the swing ankle passes its apex, `x_a(s) = d` (Eq 23), by
+/// bisection on the increasing quintic `x_a(s)`; `None` unless it lies strictly inside.
+fn apex_s(step: &Step) -> Option<f64> {
+    let pattern = step.pattern();
+    let (d, s_c) = (pattern.table_i().d, pattern.s_c());
+    let x_a = |s: f64| pattern.trajectories().x_a.jet(s).value - d;
+    let (mut lo, mut hi) = (0.0, s_c);
+    if !(x_a(lo) < 0.0 && x_a(hi) > 0.0) {
+        return None;
+    }
+    while hi - lo > 1e-15 {
+        let mid = 0.5 * (lo + hi);
+        if x_a(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
+    let s = 0.5 * (lo + hi);
+    // Too close to an end to bound a segment of its own.
+    (s > 1e-6 && s < s_c - 1e-6).then_some(s)
 }
 
 impl RegionField for BipedField<'_> {
