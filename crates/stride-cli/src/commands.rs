@@ -327,19 +327,41 @@ fn profile_csv(export: &Trajectory) -> Csv {
 }
 
 /// Arguments of `stride sweep`.
-#[derive(Debug, Clone)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct SweepArgs {
+    #[command(flatten)]
     pub inputs: Inputs,
+    /// Shortest step length, m.
+    #[arg(long, default_value_t = 0.30)]
     pub from: f64,
+    /// Longest step length, m.
+    #[arg(long, default_value_t = 0.55)]
     pub to: f64,
+    /// Number of step lengths.
+    #[arg(long, default_value_t = 11)]
     pub count: usize,
+    /// Values of s_c to sweep (comma-separated; default: the gait file's).
+    #[arg(long = "s-c", value_delimiter = ',')]
     pub s_c: Vec<f64>,
+    /// Values of mu to sweep (comma-separated; default: the gait file's).
+    #[arg(long, value_delimiter = ',')]
     pub mu: Vec<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "results/sweep")]
     pub out: PathBuf,
+    /// Run only slice K of N (1-based, `K/N`): points i with i mod N = K - 1.
+    #[arg(long)]
     pub shard: Option<String>,
+    /// Skip points already recorded in OUT/points.jsonl.
+    #[arg(long)]
     pub resume: bool,
-    pub refine: bool,
+    /// Do not refine the best step length.
+    #[arg(long = "no-refine")]
+    pub no_refine: bool,
+    #[command(flatten)]
     pub solver: SolverArgs,
 }
 
@@ -506,7 +528,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             .partial_cmp(&(b.mu, b.s_c, b.step_length_m))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let refined = if args.refine && n == 1 {
+    let refined = if !args.no_refine && n == 1 {
         refine_all(&robot, &gait, &grid, &points, &options, &pool)
     } else {
         Vec::new()

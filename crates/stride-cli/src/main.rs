@@ -136,42 +136,7 @@ enum Command {
         solver: SolverArgs,
     },
     /// Sweep step length (x s_c x mu), in parallel; write sweep.json, sweep.csv and the plot.
-    Sweep {
-        #[command(flatten)]
-        inputs: Inputs,
-        /// Shortest step length, m.
-        #[arg(long, default_value_t = 0.30)]
-        from: f64,
-        /// Longest step length, m.
-        #[arg(long, default_value_t = 0.55)]
-        to: f64,
-        /// Number of step lengths.
-        #[arg(long, default_value_t = 11)]
-        count: usize,
-        /// Values of s_c to sweep (comma-separated; default: the gait file's).
-        #[arg(long = "s-c", value_delimiter = ',')]
-        s_c: Vec<f64>,
-        /// Values of mu to sweep (comma-separated; default: the gait file's).
-        #[arg(long, value_delimiter = ',')]
-        mu: Vec<f64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Output folder.
-        #[arg(long, default_value = "results/sweep")]
-        out: PathBuf,
-        /// Run only slice K of N (1-based, `K/N`): points i with i mod N = K - 1.
-        #[arg(long)]
-        shard: Option<String>,
-        /// Skip points already recorded in OUT/points.jsonl.
-        #[arg(long)]
-        resume: bool,
-        /// Do not refine the best step length.
-        #[arg(long = "no-refine")]
-        no_refine: bool,
-        #[command(flatten)]
-        solver: SolverArgs,
-    },
+    Sweep(commands::SweepArgs),
     /// Merge shard folders (their points.jsonl) into one sweep.
     Merge {
         /// Shard folders written by `stride sweep --shard`.
@@ -241,33 +206,7 @@ fn run(cli: Cli) -> Result<()> {
             no_cross_check,
             solver,
         } => commands::solve(&inputs, &out, !no_figures, !no_cross_check, &solver),
-        Command::Sweep {
-            inputs,
-            from,
-            to,
-            count,
-            s_c,
-            mu,
-            threads,
-            out,
-            shard,
-            resume,
-            no_refine,
-            solver,
-        } => commands::sweep(&commands::SweepArgs {
-            inputs,
-            from,
-            to,
-            count,
-            s_c,
-            mu,
-            threads,
-            out,
-            shard,
-            resume,
-            refine: !no_refine,
-            solver,
-        }),
+        Command::Sweep(args) => commands::sweep(&args),
         Command::Verify { dir, robot, gait } => {
             commands::verify_dir(&dir, robot.as_deref(), gait.as_deref())
         }
