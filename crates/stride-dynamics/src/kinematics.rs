@@ -106,6 +106,19 @@ impl Angles {
         Angles { sin, cos }
     }
 
+    /// The angles from their sines and cosines, known from elsewhere (e.g. the inverse
+    /// kinematics that produced them): `sin[i] = sin q_{i+1}`, `cos[i] = cos q_{i+1}`. The
+    /// caller is responsible for their consistency (`sin^2 + cos^2 = 1` to round-off, and the
+    /// angles of the configuration the quantities are then evaluated at).
+    pub fn from_sin_cos(sin: [f64; ANGLES], cos: [f64; ANGLES]) -> Angles {
+        Angles { sin, cos }
+    }
+
+    /// `(sin q_{i+1}, cos q_{i+1})` for `i` in `0 .. 7`.
+    pub fn sin_cos(&self, i: usize) -> (f64, f64) {
+        (self.sin[i], self.cos[i])
+    }
+
     /// `R(q_i) u`.
     #[inline]
     pub(crate) fn rotate(&self, i: usize, u: Vector2<f64>) -> Vector2<f64> {

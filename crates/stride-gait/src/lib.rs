@@ -19,5 +19,7 @@ pub use gait::{Gait, Pattern};
 pub use jet::{Jet, PointJet};
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
-pub use projection::{lambda_names, rows, ConstraintRows, DspFamily, DspRows, SspRows};
+pub use projection::{
+    lambda_names, rows, rows_at, ConstraintRows, DspFamily, DspRows, SspRows, FAMILY_RANK_TOL,
+};
 pub use walking_pattern::{TableI, Trajectories, WalkingPattern, REACH_MARGIN};

@@ -278,8 +278,18 @@ pub fn rows(
     pattern: &WalkingPattern,
     point: &PathPoint,
 ) -> Result<ConstraintRows, GaitError> {
-    let angles = Angles::new(&point.q);
-    let PathDynamics { c, d, e } = PathDynamics::at(robot, &angles, &point.dq, &point.ddq);
+    rows_at(robot, pattern, point, &Angles::new(&point.q))
+}
+
+/// [`rows`] with the sines and cosines of `point.q` already known (from
+/// [`WalkingPattern::point_and_angles`]).
+pub fn rows_at(
+    robot: &Robot,
+    pattern: &WalkingPattern,
+    point: &PathPoint,
+    angles: &Angles,
+) -> Result<ConstraintRows, GaitError> {
+    let PathDynamics { c, d, e } = PathDynamics::at(robot, angles, &point.dq, &point.ddq);
     let (lo, hi) = contact::lambda_bounds(robot);
     let singular = GaitError::SingularContact {
         s: point.s,
@@ -289,7 +299,7 @@ pub fn rows(
         Phase::Ssp => {
             // A u = r with A = [B J^T]: the rows W of `torque_free_rows` (W B = 0) give the
             // 3x3 system (W J^T) F = W r for the forces, then tau = torques_for(r - J^T F).
-            let jt = contact::jacobian_ssp_at(robot, &angles).transpose();
+            let jt = contact::jacobian_ssp_at(robot, angles).transpose();
             let s_inv = SMatrix::<f64, 3, 3>::from_columns(&[
                 actuation::torque_free(&jt.column(0).into_owned()),
                 actuation::torque_free(&jt.column(1).into_owned()),
@@ -318,7 +328,7 @@ pub fn rows(
             }))
         }
         Phase::Dsp => {
-            let jt = contact::jacobian_dsp_at(robot, &angles).transpose();
+            let jt = contact::jacobian_dsp_at(robot, angles).transpose();
             let d_inv = contact::stability_matrix_dsp(pattern.mu())
                 .try_inverse()
                 .ok_or(singular)?;

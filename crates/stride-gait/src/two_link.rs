@@ -17,18 +17,18 @@ pub fn link_direction(q: f64) -> Vector2<f64> {
     Vector2::new(-q.sin(), -q.cos())
 }
 
-/// `du/dq` of [`link_direction`].
-fn link_direction_derivative(q: f64) -> Vector2<f64> {
-    Vector2::new(-q.cos(), q.sin())
-}
-
-/// Absolute pitch angles of thigh and shin, each as a jet in `s`.
+/// Absolute pitch angles of thigh and shin, each as a jet in `s`, with their sines and
+/// cosines.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegAngles {
     /// Thigh pitch `q_th`.
     pub thigh: Jet,
     /// Shin pitch `q_sh`.
     pub shin: Jet,
+    /// `(sin q_th, cos q_th)`.
+    pub thigh_sin_cos: (f64, f64),
+    /// `(sin q_sh, cos q_sh)`.
+    pub shin_sin_cos: (f64, f64),
 }
 
 /// The geometric failure of [`solve`]: the hip-ankle distance is outside
@@ -54,19 +54,28 @@ pub fn solve(
     if !(distance < thigh + shin && distance > (thigh - shin).abs()) {
         return Err(Unreachable { distance });
     }
-    // Direction of the hip-ankle line, r = L u(phi).
+    // Direction of the hip-ankle line, r = L u(phi): sin phi = -r_x / L, cos phi = -r_z / L.
     let phi = (-r.value.x).atan2(-r.value.y);
+    let (sin_phi, cos_phi) = (-r.value.x / distance, -r.value.y / distance);
     // Angle between thigh and the line (law of cosines); the knee goes in front, i.e. the
     // thigh is rotated towards negative pitch.
-    let cos_hip = (thigh * thigh + distance * distance - shin * shin) / (2.0 * thigh * distance);
-    let q_th = phi - cos_hip.clamp(-1.0, 1.0).acos();
-    let knee_to_ankle = r.value - thigh * link_direction(q_th);
+    let cos_hip = ((thigh * thigh + distance * distance - shin * shin) / (2.0 * thigh * distance))
+        .clamp(-1.0, 1.0);
+    let sin_hip = (1.0 - cos_hip * cos_hip).sqrt();
+    let q_th = phi - cos_hip.acos();
+    // sin and cos of q_th = phi - hip by the difference formulas, of q_sh from the direction
+    // of the shin: no further trigonometric calls.
+    let sin_th = sin_phi * cos_hip - cos_phi * sin_hip;
+    let cos_th = cos_phi * cos_hip + sin_phi * sin_hip;
+    let u_th = Vector2::new(-sin_th, -cos_th);
+    let knee_to_ankle = r.value - thigh * u_th;
     let q_sh = (-knee_to_ankle.x).atan2(-knee_to_ankle.y);
+    let u_sh = knee_to_ankle / knee_to_ankle.norm();
+    let (sin_sh, cos_sh) = (-u_sh.x, -u_sh.y);
 
-    let u_th = link_direction(q_th);
-    let u_sh = link_direction(q_sh);
-    let du_th = thigh * link_direction_derivative(q_th);
-    let du_sh = shin * link_direction_derivative(q_sh);
+    // du/dq = (-cos q, sin q).
+    let du_th = thigh * Vector2::new(-cos_th, sin_th);
+    let du_sh = shin * Vector2::new(-cos_sh, sin_sh);
     let det = du_th.x * du_sh.y - du_th.y * du_sh.x;
     if det == 0.0 {
         return Err(Unreachable { distance });
@@ -92,5 +101,7 @@ pub fn solve(
             d1: d1_sh,
             d2: d2_sh,
         },
+        thigh_sin_cos: (sin_th, cos_th),
+        shin_sin_cos: (sin_sh, cos_sh),
     })
 }

@@ -9,7 +9,7 @@
 //! kinematics (module [`crate::two_link`]).
 
 use nalgebra::Vector2;
-use stride_dynamics::{Coords, Robot};
+use stride_dynamics::{Angles, Coords, Robot};
 
 use crate::error::{GaitError, Leg};
 use crate::gait::Gait;
@@ -91,6 +91,10 @@ struct Targets {
     stance_ankle: PointJet,
     swing_foot: Jet,
     swing_ankle: PointJet,
+    /// `(sin, cos)` of the stance-foot angle.
+    stance_foot_sin_cos: (f64, f64),
+    /// `(sin, cos)` of the swing-foot angle when already evaluated (DSP).
+    swing_foot_sin_cos: Option<(f64, f64)>,
 }
 
 /// The fixed walking pattern of one step: `q(s)` and its path derivatives for `s in [0, 1]`
@@ -108,19 +112,25 @@ pub struct WalkingPattern {
 
 /// The ankle of a foot of pitch `angle` whose sole point `contact` (in the foot frame,
 /// relative to the ankle) is pinned at `pivot`: `ankle = pivot - R(angle) contact`, with
-/// `d/dq R v = (w_z, -w_x)` and `d^2/dq^2 R v = -R v` for `w = R v`.
-fn pivoting_ankle(pivot: Vector2<f64>, contact: Vector2<f64>, angle: Jet) -> PointJet {
+/// `d/dq R v = (w_z, -w_x)` and `d^2/dq^2 R v = -R v` for `w = R v`; with `(sin, cos)` of the
+/// angle.
+fn pivoting_ankle(
+    pivot: Vector2<f64>,
+    contact: Vector2<f64>,
+    angle: Jet,
+) -> (PointJet, (f64, f64)) {
     let (sin, cos) = angle.value.sin_cos();
     let w = Vector2::new(
         contact.x * cos + contact.y * sin,
         -contact.x * sin + contact.y * cos,
     );
     let dw = Vector2::new(w.y, -w.x);
-    PointJet {
+    let jet = PointJet {
         value: pivot - w,
         d1: -dw * angle.d1,
         d2: w * (angle.d1 * angle.d1) - dw * angle.d2,
-    }
+    };
+    (jet, (sin, cos))
 }
 
 impl WalkingPattern {
@@ -312,25 +322,28 @@ impl WalkingPattern {
                     stance_ankle: PointJet::fixed(Vector2::new(0.0, g.height)),
                     swing_foot: t.q7_ssp.jet(s),
                     swing_ankle: PointJet::from_coordinates(x_a, z_a),
+                    stance_foot_sin_cos: (0.0, 1.0),
+                    swing_foot_sin_cos: None,
                 }
             }
             Phase::Dsp => {
                 let q1 = t.q1_dsp.jet(s);
                 let q7 = t.q7_dsp.jet(s);
+                let (stance_ankle, stance_foot_sin_cos) =
+                    pivoting_ankle(Vector2::new(g.toe, 0.0), Vector2::new(g.toe, -g.height), q1);
+                let (swing_ankle, swing_foot_sin_cos) = pivoting_ankle(
+                    Vector2::new(self.step_length - g.heel, 0.0),
+                    Vector2::new(-g.heel, -g.height),
+                    q7,
+                );
                 Targets {
                     hip: PointJet::from_coordinates(x, t.z_dsp.jet(s)),
                     stance_foot: q1,
-                    stance_ankle: pivoting_ankle(
-                        Vector2::new(g.toe, 0.0),
-                        Vector2::new(g.toe, -g.height),
-                        q1,
-                    ),
+                    stance_ankle,
                     swing_foot: q7,
-                    swing_ankle: pivoting_ankle(
-                        Vector2::new(self.step_length - g.heel, 0.0),
-                        Vector2::new(-g.heel, -g.height),
-                        q7,
-                    ),
+                    swing_ankle,
+                    stance_foot_sin_cos,
+                    swing_foot_sin_cos: Some(swing_foot_sin_cos),
                 }
             }
         }
@@ -414,6 +427,14 @@ impl WalkingPattern {
     /// `s` must lie in `[0, 1]` and in the phase (`[0, s_c]` for SSP, `[s_c, 1]` for DSP; at
     /// `s_c` both give the one-sided limits).
     pub fn point(&self, s: f64, phase: Phase) -> Result<PathPoint, GaitError> {
+        Ok(self.point_and_angles(s, phase)?.0)
+    }
+
+    /// [`WalkingPattern::point`] with the sines and cosines of its seven angles, taken from
+    /// the construction (the inverse kinematics gives them algebraically, the foot angles
+    /// need at most one `sin_cos` each) rather than recomputed from `q`: equal to
+    /// `Angles::new(&point.q)` to round-off, for [`crate::projection::rows_at`].
+    pub fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
         if !(0.0..=1.0).contains(&s) {
             return Err(GaitError::OutsideStep { s });
         }
@@ -453,17 +474,67 @@ impl WalkingPattern {
             x,
             z,
         ];
-        Ok(PathPoint {
+        let trig = [
+            t.stance_foot_sin_cos,
+            stance.shin_sin_cos,
+            stance.thigh_sin_cos,
+            (0.0, 1.0),
+            swing.thigh_sin_cos,
+            swing.shin_sin_cos,
+            t.swing_foot_sin_cos
+                .unwrap_or_else(|| t.swing_foot.value.sin_cos()),
+        ];
+        let point = PathPoint {
             s,
             phase,
             q: Coords::from_fn(|i, _| jets[i].value),
             dq: Coords::from_fn(|i, _| jets[i].d1),
             ddq: Coords::from_fn(|i, _| jets[i].d2),
-        })
+        };
+        let angles = Angles::from_sin_cos(trig.map(|(sin, _)| sin), trig.map(|(_, cos)| cos));
+        Ok((point, angles))
     }
 
     /// [`WalkingPattern::point`] in the phase that holds at `s` ([`WalkingPattern::phase_at`]).
     pub fn point_at(&self, s: f64) -> Result<PathPoint, GaitError> {
         self.point(s, self.phase_at(s))
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    #[test]
+    fn construction_angles_are_the_sines_and_cosines_of_q() {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data"));
+        for (robot, gait) in [
+            ("robots/table2.json", "gaits/example1.json"),
+            ("robots/table3.json", "gaits/example2.json"),
+        ] {
+            let robot = Robot::from_path(&root.join(robot)).unwrap();
+            let gait = Gait::from_path(&root.join(gait)).unwrap();
+            let pattern = WalkingPattern::new(&robot, &gait).unwrap();
+            for i in 0..=100 {
+                let s = i as f64 / 100.0;
+                for phase in [Phase::Ssp, Phase::Dsp] {
+                    let Ok((point, angles)) = pattern.point_and_angles(s, phase) else {
+                        continue;
+                    };
+                    assert_eq!(point, pattern.point(s, phase).unwrap());
+                    for k in 0..7 {
+                        let (sin, cos) = angles.sin_cos(k);
+                        let (sin_q, cos_q) = point.q[k].sin_cos();
+                        assert!(
+                            (sin - sin_q).abs() < 1e-14 && (cos - cos_q).abs() < 1e-14,
+                            "s = {s}, angle {k}: ({sin}, {cos}) vs ({sin_q}, {cos_q})"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

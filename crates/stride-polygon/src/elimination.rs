@@ -11,7 +11,7 @@
 use crate::echelon::solution_family;
 use crate::error::PolygonError;
 use crate::parallel::ParallelRows;
-use crate::region::{clip_box, Bound, HalfPlane, Limit, Region, Source};
+use crate::region::{clip_box, Bound, Clip, ClipBuffers, HalfPlane, Limit, Region, Source};
 use crate::serial::{check_bounds, check_finite, push_strip};
 use crate::workspace::{with_workspace, Workspace};
 
@@ -56,8 +56,17 @@ pub(crate) struct RowFamily {
 pub(crate) struct TBound {
     lower: bool,
     w: f64,
+    /// `1 / w`, to evaluate the bound `g / w` at a point.
+    inv_w: f64,
     g: [f64; 3],
     limit: Limit,
+}
+
+impl TBound {
+    /// The bound on `t` at `(a, b)`: `g(a, b) / w` (to round-off).
+    fn at(&self, a: f64, b: f64) -> f64 {
+        (self.g[0] + self.g[1] * a + self.g[2] * b) * self.inv_w
+    }
 }
 
 /// A solution family of the parallel form known to the caller (e.g. from the structure of
@@ -166,11 +175,9 @@ fn family_rows(
     );
 }
 
-/// The region of the family in `w.rows`: its half-planes ([`push_half_planes`]) clipped.
+/// The region of the family in `w.rows` ([`region_of`]).
 fn region_of_rows(w: &mut Workspace) -> Region {
-    w.half_planes.clear();
-    push_half_planes(&w.rows, &mut w.bounds, &mut w.half_planes);
-    clip_box(&w.half_planes, &mut w.clip)
+    region_of(&w.rows, &mut w.half_planes, &mut w.bounds, &mut w.clip)
 }
 
 impl ParallelRows {
@@ -336,18 +343,106 @@ impl Elimination {
     }
 
     /// The admissible region: the intersection of [`Elimination::half_planes`] with `b >= 0`.
+    ///
+    /// Built by cutting planes ([`region_of`]): only the Fourier-Motzkin half-planes that
+    /// cut the polygon at one of its vertices are generated and clipped (about 8 of 58 for a
+    /// biped in double support).
     pub fn region(&self) -> Region {
-        with_workspace(|w| {
-            w.half_planes.clear();
-            push_half_planes(&self.rows, &mut w.bounds, &mut w.half_planes);
-            clip_box(&w.half_planes, &mut w.clip)
-        })
+        with_workspace(|w| region_of(&self.rows, &mut w.half_planes, &mut w.bounds, &mut w.clip))
     }
+}
+
+/// The region of the family `rows`, by Fourier-Motzkin elimination with the pair half-planes
+/// generated lazily (cutting planes); `half_planes`, `bounds` and `clip` are buffers.
+///
+/// The direct rows (`|n_j| <= NULL_TINY`) are clipped first. Then, while the polygon has a
+/// vertex not yet checked, the bounds on `t` are evaluated there: if the largest lower bound
+/// exceeds the smallest upper bound beyond [`CLIP_TOL`](crate::CLIP_TOL) (in the pair's
+/// normalised residual, [`violated_pair`]), the pair half-plane of those two is clipped,
+/// which cuts the vertex off; otherwise every pair holds at the vertex and it is marked
+/// checked.
+/// Cuts are intersections with valid half-planes, so the polygon always contains the
+/// region; at the end every vertex satisfies every pair, so the polygon, convex, lies in
+/// every pair half-plane: it is the region, the same polygon as clipping all pairs, with
+/// the same edge sources (up to round-off in degenerate cases). Should the cuts ever exceed
+/// the number of pairs (round-off cycling), all pairs are clipped instead.
+fn region_of(
+    rows: &[RowFamily],
+    half_planes: &mut Vec<HalfPlane>,
+    bounds: &mut Vec<TBound>,
+    clip: &mut ClipBuffers,
+) -> Region {
+    half_planes.clear();
+    split_rows(rows, bounds, half_planes);
+    clip.reset();
+    for (index, hp) in half_planes.iter().enumerate() {
+        if clip.add(hp, index) == Clip::Empty {
+            return Region::empty();
+        }
+    }
+    let lowers = bounds.iter().filter(|b| b.lower).count();
+    let pairs = lowers * (bounds.len() - lowers);
+    let mut cuts = 0;
+    while let Some((k, a, b, tol)) = clip.unchecked() {
+        let Some(hp) = violated_pair(bounds, lowers, a, b, tol) else {
+            clip.check(k);
+            continue;
+        };
+        if cuts == pairs {
+            push_pairs(bounds, half_planes);
+            return clip_box(half_planes, clip);
+        }
+        cuts += 1;
+        half_planes.push(hp);
+        match clip.add(&hp, half_planes.len() - 1) {
+            Clip::Empty => return Region::empty(),
+            Clip::Cut => {}
+            Clip::Unchanged => clip.check(k),
+        }
+    }
+    clip.region(half_planes)
+}
+
+/// The pair of the largest lower and the smallest upper bound on `t` at `(a, b)` as a
+/// half-plane, if it is violated there beyond `tol` (normalised residual). `None` means the
+/// vertex is accepted: every pair holds in `t`, or the deepest one holds to `tol`, and then
+/// any other pair holds to a multiple of `tol` (its `t`-gap is smaller; the multiple is the
+/// ratio of the gradients of the two gaps).
+fn violated_pair(bounds: &[TBound], lowers: usize, a: f64, b: f64, tol: f64) -> Option<HalfPlane> {
+    let (lower, upper) = bounds.split_at(lowers);
+    let (mut t_l, mut l) = (f64::NEG_INFINITY, lower.first()?);
+    for bound in lower {
+        let t = bound.at(a, b);
+        if t > t_l {
+            (t_l, l) = (t, bound);
+        }
+    }
+    let (mut t_u, mut u) = (f64::INFINITY, upper.first()?);
+    for bound in upper {
+        let t = bound.at(a, b);
+        if t < t_u {
+            (t_u, u) = (t, bound);
+        }
+    }
+    // A lower and an upper bound of one row never conflict (lo <= hi).
+    if t_l <= t_u || l.limit.row == u.limit.row {
+        return None;
+    }
+    let hp = pair_half_plane(l, u);
+    (hp.residual(a, b) > tol * hp.alpha.hypot(hp.beta)).then_some(hp)
 }
 
 /// Append the half-planes of [`Elimination::half_planes`] for `rows` to `out`, with `bounds`
 /// as the buffer of the bounds on `t`.
 fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<HalfPlane>) {
+    split_rows(rows, bounds, out);
+    push_pairs(bounds, out);
+}
+
+/// The direct rows of `rows` (`|n_j| <= NULL_TINY`) as half-planes appended to `out`, and the
+/// bounds on `t` of the others into `bounds`, the lower bounds first (each kind in row
+/// order).
+fn split_rows(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<HalfPlane>) {
     bounds.clear();
     for (j, row) in rows.iter().enumerate() {
         let RowFamily { p, n: nj, lo, hi } = *row;
@@ -358,6 +453,7 @@ fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<
             continue;
         }
         let w = nj.abs();
+        let inv_w = 1.0 / w;
         // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
         let minus = |bound: f64| [bound - p[0], -p[1], -p[2]];
         let plus = |bound: f64| [p[0] - bound, p[1], p[2]];
@@ -366,6 +462,7 @@ fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<
             bounds.push(TBound {
                 lower: nj > 0.0,
                 w,
+                inv_w,
                 g: if nj > 0.0 { minus(lo) } else { plus(lo) },
                 limit: Limit {
                     row: j,
@@ -378,6 +475,7 @@ fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<
             bounds.push(TBound {
                 lower: nj < 0.0,
                 w,
+                inv_w,
                 g: if nj > 0.0 { minus(hi) } else { plus(hi) },
                 limit: Limit {
                     row: j,
@@ -386,19 +484,29 @@ fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<
             });
         }
     }
+    bounds.sort_by_key(|b| !b.lower);
+}
+
+/// One Fourier-Motzkin half-plane `w_U g_L - w_L g_U <= 0` for every lower bound and upper
+/// bound of `bounds` from different rows, appended to `out`.
+fn push_pairs(bounds: &[TBound], out: &mut Vec<HalfPlane>) {
     for l in bounds.iter().filter(|b| b.lower) {
         for u in bounds.iter().filter(|b| !b.lower) {
-            if l.limit.row == u.limit.row {
-                continue;
+            if l.limit.row != u.limit.row {
+                out.push(pair_half_plane(l, u));
             }
-            // w_U g_L - w_L g_U <= 0 with g = g0 + ga a + gb b.
-            out.push(HalfPlane {
-                alpha: u.w * l.g[1] - l.w * u.g[1],
-                beta: u.w * l.g[2] - l.w * u.g[2],
-                gamma: -(u.w * l.g[0] - l.w * u.g[0]),
-                source: Source::pair(l.limit, u.limit),
-            });
         }
+    }
+}
+
+/// The half-plane `w_U g_L(a, b) - w_L g_U(a, b) <= 0` of a lower bound `w_L t >= g_L` and an
+/// upper bound `w_U t <= g_U` (a `t` between them exists), `g = g0 + ga a + gb b`.
+fn pair_half_plane(l: &TBound, u: &TBound) -> HalfPlane {
+    HalfPlane {
+        alpha: u.w * l.g[1] - l.w * u.g[1],
+        beta: u.w * l.g[2] - l.w * u.g[2],
+        gamma: -(u.w * l.g[0] - l.w * u.g[0]),
+        source: Source::pair(l.limit, u.limit),
     }
 }
 
@@ -408,6 +516,7 @@ mod tests {
     use faer::Mat;
 
     use super::*;
+    use crate::region::Vertex;
 
     /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
     struct Lcg(u64);
@@ -464,6 +573,24 @@ mod tests {
         (rows, p, v)
     }
 
+    /// The same vertices (to 1e-9 relative) with the same edge sources, in the same cyclic
+    /// order (the first vertex depends on the order of the cuts).
+    fn assert_same_polygon(x: &Region, y: &Region) {
+        let (xs, ys) = (x.vertices(), y.vertices());
+        assert_eq!(xs.len(), ys.len());
+        let Some(first) = xs.first() else {
+            return;
+        };
+        let scale = 1.0 + x.b_max().unwrap_or(0.0).abs();
+        let close = |p: &Vertex, q: &Vertex| (p.a - q.a).abs() + (p.b - q.b).abs() < 1e-9 * scale;
+        let shift = ys.iter().position(|q| close(first, q)).unwrap();
+        for (i, p) in xs.iter().enumerate() {
+            let q = &ys[(i + shift) % ys.len()];
+            assert!(close(p, q), "{p:?} vs {q:?}");
+            assert_eq!((p.incoming, p.outgoing), (q.incoming, q.outgoing));
+        }
+    }
+
     #[test]
     fn a_given_family_gives_the_region_of_the_factorisation() {
         let mut rng = Lcg(5);
@@ -486,14 +613,13 @@ mod tests {
                 hi: &rows.hi,
             };
             let given = view.region().unwrap();
-            let factored = rows.region_exact().unwrap();
-            assert_eq!(given.vertices().len(), factored.vertices().len());
-            let scale = 1.0 + given.b_max().unwrap_or(0.0).abs();
-            for (x, y) in given.vertices().iter().zip(factored.vertices()) {
-                assert_eq!((x.incoming, x.outgoing), (y.incoming, y.outgoing));
-                assert!((x.a - y.a).abs() + (x.b - y.b).abs() < 1e-9 * scale);
-            }
             let el = view.elimination().unwrap();
+            // Against the factorisation of Abar, and against clipping every pair.
+            let factored = rows.region_exact().unwrap();
+            let all_pairs = Region::from_half_planes(&el.half_planes());
+            for other in [&factored, &all_pairs] {
+                assert_same_polygon(&given, other);
+            }
             assert_eq!(el.region(), given);
             let max = el.null().iter().fold(0.0_f64, |m, n| m.max(n.abs()));
             assert!((max - 1.0).abs() < 1e-15);

@@ -334,106 +334,194 @@ impl Region {
     }
 }
 
-/// Edge label of the `b >= 0` edge in [`Corner::edge`] (half-plane `i` is labelled `i`).
+/// The polygon being clipped, the buffer its next version is written to, and the lines of
+/// its edges.
+#[derive(Debug, Default)]
+pub(crate) struct ClipBuffers {
+    poly: Vec<Corner>,
+    next: Vec<Corner>,
+    lines: Vec<Line>,
+}
+
+/// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
+pub(crate) fn clip_box(half_planes: &[HalfPlane], buffers: &mut ClipBuffers) -> Region {
+    buffers.reset();
+    for (index, hp) in half_planes.iter().enumerate() {
+        if buffers.add(hp, index) == Clip::Empty {
+            return Region::empty();
+        }
+    }
+    buffers.region(half_planes)
+}
+
+/// What [`ClipBuffers::add`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Clip {
+    /// The half-plane cut the polygon.
+    Cut,
+    /// The polygon is inside the half-plane (to [`CLIP_TOL`]), or its normal is degenerate
+    /// with `gamma >= 0`: nothing changed.
+    Unchanged,
+    /// The polygon is now empty.
+    Empty,
+}
+
+impl ClipBuffers {
+    /// Start again from the bounding box (`|a| <= A_BOX`, `0 <= b <= B_BOX`).
+    pub(crate) fn reset(&mut self) {
+        // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
+        self.lines.clear();
+        self.lines.extend_from_slice(&[
+            Line::new([0.0, -1.0, 0.0], EDGE_SPEED),
+            Line::new([1.0, 0.0, A_BOX], EDGE_BOX),
+            Line::new([0.0, 1.0, B_BOX], EDGE_BOX),
+            Line::new([-1.0, 0.0, A_BOX], EDGE_BOX),
+        ]);
+        self.poly.clear();
+        self.poly.extend_from_slice(&[
+            Corner::new(-A_BOX, 0.0, 0),
+            Corner::new(A_BOX, 0.0, 1),
+            Corner::new(A_BOX, B_BOX, 2),
+            Corner::new(-A_BOX, B_BOX, 3),
+        ]);
+    }
+
+    /// Clip the polygon by `hp`, labelled `index` (its position in the list the sources are
+    /// taken from at the end, [`ClipBuffers::region`]). The half-plane is normalised so that
+    /// `(alpha, beta)` has unit length; a degenerate normal ([`DEGENERATE_NORMAL`]) leaves the
+    /// polygon unchanged when `gamma >= 0` and empties it otherwise.
+    pub(crate) fn add(&mut self, hp: &HalfPlane, index: usize) -> Clip {
+        let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
+        if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
+        {
+            if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
+                self.poly.clear();
+                return Clip::Empty;
+            }
+            return Clip::Unchanged;
+        }
+        // Redundant half-planes (the common case once the polygon is small) cost one
+        // residual per vertex, tested before normalising, and no copy.
+        if self
+            .poly
+            .iter()
+            .all(|c| hp.residual(c.a, c.b) <= c.tol * norm)
+        {
+            return Clip::Unchanged;
+        }
+        let inv = 1.0 / norm;
+        self.lines.push(Line::new(
+            [hp.alpha * inv, hp.beta * inv, hp.gamma * inv],
+            index,
+        ));
+        clip(&self.poly, &self.lines, &mut self.next);
+        std::mem::swap(&mut self.poly, &mut self.next);
+        if self.poly.is_empty() {
+            Clip::Empty
+        } else {
+            Clip::Cut
+        }
+    }
+
+    /// The first vertex not yet marked checked: its index, coordinates and clipping
+    /// tolerance. Vertices created by a cut are unchecked; kept vertices keep their mark.
+    pub(crate) fn unchecked(&self) -> Option<(usize, f64, f64, f64)> {
+        self.poly
+            .iter()
+            .enumerate()
+            .find(|(_, c)| !c.checked)
+            .map(|(k, c)| (k, c.a, c.b, c.tol))
+    }
+
+    /// Mark vertex `k` checked.
+    pub(crate) fn check(&mut self, k: usize) {
+        self.poly[k].checked = true;
+    }
+
+    /// The polygon as a [`Region`], edge sources from `half_planes` (by the labels given to
+    /// [`ClipBuffers::add`]).
+    pub(crate) fn region(&self, half_planes: &[HalfPlane]) -> Region {
+        let source = |c: &Corner| match self.lines[c.line].edge {
+            EDGE_SPEED => Source::NonNegativeSpeed,
+            EDGE_BOX => Source::BoundingBox,
+            i => half_planes[i].source,
+        };
+        let Some(last) = self.poly.last() else {
+            return Region::empty();
+        };
+        let mut incoming = source(last);
+        let vertices = self
+            .poly
+            .iter()
+            .map(|c| {
+                let outgoing = source(c);
+                let v = Vertex {
+                    a: c.a,
+                    b: c.b,
+                    incoming,
+                    outgoing,
+                };
+                incoming = outgoing;
+                v
+            })
+            .collect();
+        Region { vertices }
+    }
+}
+
+/// Edge label of the `b >= 0` edge in [`Line::edge`] (half-plane `i` is labelled `i`).
 const EDGE_SPEED: usize = usize::MAX;
 /// Edge label of a bounding-box edge.
 const EDGE_BOX: usize = usize::MAX - 1;
 
-/// A vertex of the polygon being clipped, with the line `alpha a + beta b = gamma` of its
-/// outgoing edge (so that new vertices are exact line intersections rather than
-/// interpolations along the huge bounding-box edges) and that edge's label (the index of its
-/// half-plane, [`EDGE_SPEED`] or [`EDGE_BOX`]); sources are attached at the end. The incoming
-/// edge of a vertex is the outgoing edge of the previous one.
+/// The line `alpha a + beta b = gamma` (unit normal) of an edge of the polygon being
+/// clipped, with the edge's label (the index of its half-plane, [`EDGE_SPEED`] or
+/// [`EDGE_BOX`]). New vertices are exact line intersections rather than interpolations along
+/// the huge bounding-box edges.
+#[derive(Debug, Clone, Copy)]
+struct Line {
+    coef: [f64; 3],
+    edge: usize,
+}
+
+impl Line {
+    fn new(coef: [f64; 3], edge: usize) -> Line {
+        Line { coef, edge }
+    }
+}
+
+/// A vertex of the polygon being clipped and its outgoing edge, the index of its [`Line`]
+/// in [`ClipBuffers::lines`]; sources are attached at the end. The incoming edge of a
+/// vertex is the outgoing edge of the previous one.
 #[derive(Debug, Clone, Copy)]
 struct Corner {
     a: f64,
     b: f64,
     /// Clipping tolerance at this vertex: residuals up to this count as on a line.
     tol: f64,
-    line: [f64; 3],
-    edge: usize,
+    line: usize,
+    /// Marked by [`ClipBuffers::check`] (for the cutting-plane construction).
+    checked: bool,
 }
 
 impl Corner {
-    fn new(a: f64, b: f64, line: [f64; 3], edge: usize) -> Corner {
+    fn new(a: f64, b: f64, line: usize) -> Corner {
         Corner {
             a,
             b,
             tol: CLIP_TOL * (1.0 + a.abs() + b.abs()),
             line,
-            edge,
+            checked: false,
         }
     }
 }
 
-/// The polygon being clipped and the buffer its next version is written to.
-#[derive(Debug, Default)]
-pub(crate) struct ClipBuffers {
-    poly: Vec<Corner>,
-    next: Vec<Corner>,
-}
-
-/// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
-pub(crate) fn clip_box(half_planes: &[HalfPlane], buffers: &mut ClipBuffers) -> Region {
-    let ClipBuffers { poly, next } = buffers;
-    // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
-    poly.clear();
-    poly.extend_from_slice(&[
-        Corner::new(-A_BOX, 0.0, [0.0, -1.0, 0.0], EDGE_SPEED),
-        Corner::new(A_BOX, 0.0, [1.0, 0.0, A_BOX], EDGE_BOX),
-        Corner::new(A_BOX, B_BOX, [0.0, 1.0, B_BOX], EDGE_BOX),
-        Corner::new(-A_BOX, B_BOX, [-1.0, 0.0, A_BOX], EDGE_BOX),
-    ]);
-    for (index, hp) in half_planes.iter().enumerate() {
-        let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
-        if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
-        {
-            if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
-                return Region::empty();
-            }
-            continue;
-        }
-        // Redundant half-planes (the common case once the polygon is small) cost one
-        // residual per vertex, tested before normalising, and no copy.
-        if poly.iter().all(|c| hp.residual(c.a, c.b) <= c.tol * norm) {
-            continue;
-        }
-        let inv = 1.0 / norm;
-        let line = [hp.alpha * inv, hp.beta * inv, hp.gamma * inv];
-        clip(poly, line, index, next);
-        std::mem::swap(poly, next);
-        if poly.is_empty() {
-            return Region::empty();
-        }
-    }
-    let source = |edge: usize| match edge {
-        EDGE_SPEED => Source::NonNegativeSpeed,
-        EDGE_BOX => Source::BoundingBox,
-        i => half_planes[i].source,
-    };
-    let k = poly.len();
-    let mut incoming = source(poly[k - 1].edge);
-    let vertices = poly
-        .iter()
-        .map(|c| {
-            let outgoing = source(c.edge);
-            let v = Vertex {
-                a: c.a,
-                b: c.b,
-                incoming,
-                outgoing,
-            };
-            incoming = outgoing;
-            v
-        })
-        .collect();
-    Region { vertices }
-}
-
-/// Clip the convex polygon `poly` by the half-plane `line` (normalised, label `edge`) into
-/// `out`.
-fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
+/// Clip the convex polygon `poly` by the last line of `lines` (the clipping half-plane,
+/// normalised) into `out`.
+fn clip(poly: &[Corner], lines: &[Line], out: &mut Vec<Corner>) {
     out.clear();
+    let id = lines.len() - 1;
+    let line = &lines[id].coef;
     let residual = |c: &Corner| line[0] * c.a + line[1] * c.b - line[2];
     let Some(first) = poly.first() else {
         return;
@@ -459,14 +547,10 @@ fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
             }
         }
         if p_in != q_in {
-            let (a, b) = crossing(p, q, rp, rq, &line);
+            let (a, b) = crossing(p, q, rp, rq, &lines[p.line].coef, line);
             // Leaving (p in): the clipping line leaves the new vertex. Entering: the edge
             // p -> q leaves it, and the clipping line arrives (it is the previous outgoing).
-            let c = if p_in {
-                Corner::new(a, b, line, edge)
-            } else {
-                Corner::new(a, b, p.line, p.edge)
-            };
+            let c = Corner::new(a, b, if p_in { id } else { p.line });
             push(out, c);
             copied = false;
         } else if !p_in {
@@ -486,17 +570,26 @@ fn clip(poly: &[Corner], line: [f64; 3], edge: usize, out: &mut Vec<Corner>) {
 /// bounding-box edges, but it is ill-conditioned along the lines when they are nearly
 /// parallel; a point off the segment is then replaced by interpolation along the segment,
 /// which always stays on it (so the polygon stays convex).
-fn crossing(p: &Corner, q: &Corner, rp: f64, rq: f64, line: &[f64; 3]) -> (f64, f64) {
+fn crossing(
+    p: &Corner,
+    q: &Corner,
+    rp: f64,
+    rq: f64,
+    p_line: &[f64; 3],
+    line: &[f64; 3],
+) -> (f64, f64) {
     let (ea, eb) = (q.a - p.a, q.b - p.b);
     let len2 = ea * ea + eb * eb;
-    if let Some((a, b)) = intersect(&p.line, line) {
-        let t = if len2 > 0.0 {
-            ((a - p.a) * ea + (b - p.b) * eb) / len2
-        } else {
-            0.0
-        };
+    if let Some((a, b)) = intersect(p_line, line) {
+        // On the segment (parameter t in [-slack, 1 + slack]), without dividing by len2.
+        let along = (a - p.a) * ea + (b - p.b) * eb;
         let slack = 1.0e-9;
-        if (-slack..=1.0 + slack).contains(&t) {
+        let on_segment = if len2 > 0.0 {
+            along >= -slack * len2 && along <= (1.0 + slack) * len2
+        } else {
+            true
+        };
+        if on_segment {
             return (a, b);
         }
     }
@@ -529,7 +622,6 @@ fn push(out: &mut Vec<Corner>, c: Corner) -> bool {
     if let Some(last) = out.last_mut() {
         if same_point(last, &c) {
             last.line = c.line;
-            last.edge = c.edge;
             return false;
         }
     }

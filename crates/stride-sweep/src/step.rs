@@ -79,8 +79,8 @@ impl Step {
 
     /// The path point and its projected rows (Eqs 29-30) at `(s, side)`.
     pub fn rows(&self, s: f64, side: Side) -> Result<(PathPoint, ConstraintRows), StepError> {
-        let point = self.path_point(s, side)?;
-        let rows = projection::rows(&self.robot, &self.pattern, &point)?;
+        let (point, angles) = self.pattern.point_and_angles(s, self.phase(s, side))?;
+        let rows = projection::rows_at(&self.robot, &self.pattern, &point, &angles)?;
         Ok((point, rows))
     }
 
@@ -165,7 +165,7 @@ pub fn parallel_rows(r: &DspRows) -> ParallelRows {
 mod tests {
     use std::path::Path;
 
-    use stride_polygon::grid;
+    use stride_polygon::{grid, Vertex};
 
     use super::*;
 
@@ -193,20 +193,19 @@ mod tests {
                     .unwrap()
                     .region(Method::Exact)
                     .unwrap();
-                assert_eq!(
-                    direct.vertices().len(),
-                    canonical.vertices().len(),
-                    "s = {s}"
-                );
+                let (xs, ys) = (direct.vertices(), canonical.vertices());
+                assert_eq!(xs.len(), ys.len(), "s = {s}");
                 let scale = 1.0 + canonical.b_max().unwrap_or(0.0);
-                for (x, y) in direct.vertices().iter().zip(canonical.vertices()) {
+                let close =
+                    |x: &Vertex, y: &Vertex| (x.a - y.a).abs() + (x.b - y.b).abs() < 1e-9 * scale;
+                // The same cyclic order; the first vertex may differ.
+                let shift = ys.iter().position(|y| close(&xs[0], y)).unwrap();
+                for (i, x) in xs.iter().enumerate() {
+                    let y = &ys[(i + shift) % ys.len()];
+                    assert!(close(x, y), "s = {s}");
                     assert_eq!(
                         (x.incoming, x.outgoing),
                         (y.incoming, y.outgoing),
-                        "s = {s}"
-                    );
-                    assert!(
-                        (x.a - y.a).abs() + (x.b - y.b).abs() < 1e-9 * scale,
                         "s = {s}"
                     );
                 }
