@@ -455,6 +455,8 @@ fn a_path_parameter_outside_the_step_is_rejected() {
         inspect_rejects(&["--s", s], &["outside the step [0, 1]"]);
     }
     inspect_rejects(&["--s=-0.1"], &["s = -0.1 is outside the step [0, 1]"]);
+    // Without `=`, clap takes `-0.1` for short options.
+    inspect_rejects(&["--s", "-0.1"], &["unexpected argument '-0'"]);
     inspect_rejects(&["--s", "abc"], &["invalid value 'abc' for '--s <S>'"]);
     inspect_rejects(&[], &["--s <S>"]);
 }

@@ -4,19 +4,22 @@
 //! Every case must end in one of three ways:
 //! - solved: status `"ok"`, every number finite (step time, speeds, the whole profile), the
 //!   exact check of SPEC 10 below [`VIOLATION_BOUND`] (relative), and the reachability
-//!   solver's step time within [`AGREEMENT_BOUND`] of the NI solver's;
+//!   solver's step time, extrapolated to a zero grid interval, within [`AGREEMENT_BOUND`] of
+//!   the NI solver's;
 //! - infeasible: status `"infeasible"` with a non-empty reason and message, and the
 //!   reachability solver finding no step either;
 //! - out of reach: `Step::new` refuses the step because a leg cannot reach it.
 //!
 //! A panic (caught per case), a NaN, any other error or a disagreement is a failure,
-//! reported with the case's seed and its robot and gait as JSON. The ranges are documented
-//! in `docs/robustness.md` and in [`perturbed_case`]. Environment:
-//! `STRIDE_ROBUSTNESS_CASES` (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default
-//! [`DEFAULT_SEED`]), `STRIDE_ROBUSTNESS_FIRST` (index of the first case, default 0, to
-//! rerun one case: `STRIDE_ROBUSTNESS_FIRST=417 STRIDE_ROBUSTNESS_CASES=1`),
-//! `STRIDE_ROBUSTNESS_VERBOSE=1` (one line per case), `STRIDE_ROBUSTNESS_STRICT=1` (known
-//! failures fail too), `STRIDE_ROBUSTNESS_NI_STEP` (the NI solver's step, default 2e-3).
+//! reported with the case's seed and its robot and gait as JSON. The known failures of the
+//! solvers, documented with reproductions in `docs/robustness.md` (K1-K4), are tallied and
+//! printed but do not fail the test unless `STRIDE_ROBUSTNESS_STRICT=1`. The ranges are
+//! documented there and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
+//! (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default [`DEFAULT_SEED`]),
+//! `STRIDE_ROBUSTNESS_FIRST` (index of the first case, default 0; one case:
+//! `STRIDE_ROBUSTNESS_FIRST=417 STRIDE_ROBUSTNESS_CASES=1`), `STRIDE_ROBUSTNESS_VERBOSE=1`
+//! (one line per case with its robot and gait as JSON), `STRIDE_ROBUSTNESS_NI_STEP` (the NI
+//! solver's step, default 2e-3).
 
 #![allow(clippy::unwrap_used)]
 
@@ -30,7 +33,7 @@ use stride_gait::{Gait, GaitError};
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_sweep::{solve_step, BipedField, Solution, SolveOptions, Step, StepError};
 
-/// Cases run by `cargo test` (10-20 s in release on 2 cores).
+/// Cases run by `cargo test` (about 6 s in release on 2 idle cores).
 const DEFAULT_CASES: usize = 500;
 /// Base seed of the suite; case `k` uses the stream seeded by `splitmix(seed + k)`.
 const DEFAULT_SEED: u64 = 0x5354_5249_4445; // "STRIDE"
@@ -52,6 +55,22 @@ const K1_NAN_F_AFTER_EMPTY_REGION: &str =
 /// mostly where the reachability solver finds a step.
 const K2_UNCOVERED_SWITCHING_CURVE: &str =
     "K2: NI solver error \"the switching curve does not cover\" instead of a result";
+
+/// Known failure K3 of `docs/robustness.md` (one case in 10000): the NI profile breaks a
+/// torque limit by 6e-4 (relative) at a switch point, where a maximum-acceleration branch
+/// ends slightly above the arc it joins.
+const K3_VIOLATION_AT_A_SWITCH: &str =
+    "K3: the NI profile breaks a limit at a switch point (exact check 5.9e-4)";
+/// Known failure K4 of `docs/robustness.md` (one case in 10000): a certified NI step through
+/// a narrow corridor that the reachability solver misses on every grid up to 16000
+/// intervals (it finds it at 64000).
+const K4_REACHABILITY_MISSES_A_CORRIDOR: &str =
+    "K4: the reachability solver misses a narrow corridor the NI solver passes";
+/// The single cases of K3 and K4, by seed: their failures are expected, any other is not.
+const KNOWN_CASES: [(u64, &str); 2] = [
+    (0x4f9c_0625_c03f_8097, K3_VIOLATION_AT_A_SWITCH),
+    (0xb65a_5792_5160_6332, K4_REACHABILITY_MISSES_A_CORRIDOR),
+];
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed deterministic generator.
 struct Rng(u64);
@@ -529,9 +548,10 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     Ok(verdict)
 }
 
-/// [`check`] with a panic turned into a failure that carries its message.
+/// [`check`] with a panic turned into a failure that carries its message, and the failure
+/// of a case of [`KNOWN_CASES`] marked as known.
 fn run(case: &Case) -> Result<Verdict, Failure> {
-    match catch_unwind(AssertUnwindSafe(|| check(case))) {
+    let result = match catch_unwind(AssertUnwindSafe(|| check(case))) {
         Ok(result) => result,
         Err(payload) => {
             let msg = payload
@@ -541,6 +561,18 @@ fn run(case: &Case) -> Result<Verdict, Failure> {
                 .unwrap_or_else(|| "(non-string payload)".to_string());
             fail("panic", msg)
         }
+    };
+    match result {
+        Err(f) if !f.known => match KNOWN_CASES.iter().find(|(seed, _)| *seed == case.seed) {
+            Some((_, kind)) => Err(Failure {
+                kind: kind.to_string(),
+                detail: format!("{}: {}", f.kind, f.detail),
+                known: true,
+                outcome: f.outcome,
+            }),
+            None => Err(f),
+        },
+        other => other,
     }
 }
 
@@ -577,7 +609,8 @@ fn describe_verdict(verdict: &Verdict) -> String {
 #[derive(Default)]
 struct Tally {
     solved: usize,
-    /// Cases that gave neither a step nor a reason (solver error or panic).
+    /// Cases that gave neither an accepted step nor a reason (solver error, panic, failed
+    /// check).
     without_result: usize,
     /// Infeasible cases by reason kind, and by reason and constraints.
     infeasible_reasons: BTreeMap<String, usize>,
@@ -672,7 +705,7 @@ impl Tally {
         let out_of_reach: usize = self.out_of_reach.values().sum();
         let mut out = format!(
             "robustness: {cases} cases from {first} (seed {seed:#x}): {} solved, {infeasible} \
-             infeasible, {out_of_reach} out of reach, {} without a result; {} known failures \
+             infeasible, {out_of_reach} out of reach, {} without an accepted result; {} known failures \
              (docs/robustness.md), {} failed\n",
             self.solved,
             self.without_result,
@@ -774,6 +807,10 @@ fn random_robots_and_gaits_solve_cleanly_or_say_why_not() {
         !strict || tally.known_failures.is_empty(),
         "STRIDE_ROBUSTNESS_STRICT=1 and known failures remain:\n{report}"
     );
-    // The suite must exercise the solved path, not only rejections.
-    assert!(tally.solved > 0, "no case was solved:\n{report}");
+    // A run of the suite (not the rerun of a few cases) must exercise the solved path, not
+    // only rejections.
+    assert!(
+        cases < 50 || tally.solved > 0,
+        "no case was solved:\n{report}"
+    );
 }
