@@ -241,6 +241,7 @@ impl BodyVectors {
 
     /// The chain of a landmark. Stance leg: thigh `q3`, shin `q2`, foot `q1`; swing leg:
     /// thigh `q5`, shin `q6`, foot `q7`.
+    #[inline]
     fn chain(&self, p: BodyPoint) -> Chain {
         use coords::{
             STANCE_FOOT as SF, STANCE_SHIN as SS, STANCE_THIGH as ST, SWING_FOOT as WF,
@@ -270,6 +271,7 @@ impl BodyVectors {
 }
 
 /// The chain of a landmark of `robot` (crate-internal building block of the dynamics).
+#[inline]
 pub(crate) fn body_chain(robot: &Robot, p: BodyPoint) -> Chain {
     BodyVectors::new(robot).chain(p)
 }
@@ -278,7 +280,17 @@ pub(crate) fn body_chain(robot: &Robot, p: BodyPoint) -> Chain {
 /// (crate-internal building block of the dynamics).
 pub(crate) fn segment_com_chains(robot: &Robot) -> [Chain; 7] {
     let v = BodyVectors::new(robot);
-    Segment::ALL.map(|s| v.chain(BodyPoint::SegmentCom(s)))
+    // Written out (rather than mapped over `Segment::ALL`) so that each `chain` is resolved
+    // at compile time: the chains are rebuilt at every path sample.
+    [
+        v.chain(BodyPoint::SegmentCom(Segment::StanceFoot)),
+        v.chain(BodyPoint::SegmentCom(Segment::StanceShin)),
+        v.chain(BodyPoint::SegmentCom(Segment::StanceThigh)),
+        v.chain(BodyPoint::SegmentCom(Segment::Trunk)),
+        v.chain(BodyPoint::SegmentCom(Segment::SwingThigh)),
+        v.chain(BodyPoint::SegmentCom(Segment::SwingShin)),
+        v.chain(BodyPoint::SegmentCom(Segment::SwingFoot)),
+    ]
 }
 
 fn hip(q: &Coords) -> Vector2<f64> {

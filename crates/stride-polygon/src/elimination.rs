@@ -429,7 +429,8 @@ fn violated_pair(bounds: &[TBound], lowers: usize, a: f64, b: f64, tol: f64) -> 
         return None;
     }
     let hp = pair_half_plane(l, u);
-    (hp.residual(a, b) > tol * hp.alpha.hypot(hp.beta)).then_some(hp)
+    let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
+    (hp.residual(a, b) > tol * norm).then_some(hp)
 }
 
 /// Append the half-planes of [`Elimination::half_planes`] for `rows` to `out`, with `bounds`
@@ -445,46 +446,47 @@ fn push_half_planes(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<
 fn split_rows(rows: &[RowFamily], bounds: &mut Vec<TBound>, out: &mut Vec<HalfPlane>) {
     bounds.clear();
     for (j, row) in rows.iter().enumerate() {
-        let RowFamily { p, n: nj, lo, hi } = *row;
-        if nj.abs() <= NULL_TINY {
+        if row.n.abs() <= NULL_TINY {
+            let RowFamily { p, lo, hi, .. } = *row;
             push_strip(out, [p[1], p[2], p[0]], lo, hi, |bound| {
                 Source::Row(Limit { row: j, bound })
             });
-            continue;
-        }
-        let w = nj.abs();
-        let inv_w = 1.0 / w;
-        // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
-        let minus = |bound: f64| [bound - p[0], -p[1], -p[2]];
-        let plus = |bound: f64| [p[0] - bound, p[1], p[2]];
-        if lo > f64::NEG_INFINITY {
-            // n_j > 0: n_j t >= lo - p (lower). n_j < 0: |n_j| t <= p - lo (upper).
-            bounds.push(TBound {
-                lower: nj > 0.0,
-                w,
-                inv_w,
-                g: if nj > 0.0 { minus(lo) } else { plus(lo) },
-                limit: Limit {
-                    row: j,
-                    bound: Bound::Lower,
-                },
-            });
-        }
-        if hi < f64::INFINITY {
-            // n_j > 0: n_j t <= hi - p (upper). n_j < 0: |n_j| t >= p - hi (lower).
-            bounds.push(TBound {
-                lower: nj < 0.0,
-                w,
-                inv_w,
-                g: if nj > 0.0 { minus(hi) } else { plus(hi) },
-                limit: Limit {
-                    row: j,
-                    bound: Bound::Upper,
-                },
-            });
         }
     }
-    bounds.sort_by_key(|b| !b.lower);
+    // Lower bounds in the first pass, upper bounds in the second.
+    for lower in [true, false] {
+        for (j, row) in rows.iter().enumerate() {
+            let RowFamily { p, n: nj, lo, hi } = *row;
+            if nj.abs() <= NULL_TINY {
+                continue;
+            }
+            let w = nj.abs();
+            let inv_w = 1.0 / w;
+            // `bound - p` (for `n_j t >= or <= bound - p`) and its negative.
+            let g = |bound: f64| {
+                if nj > 0.0 {
+                    [bound - p[0], -p[1], -p[2]]
+                } else {
+                    [p[0] - bound, p[1], p[2]]
+                }
+            };
+            // n_j > 0: n_j t >= lo - p (lower) and n_j t <= hi - p (upper). n_j < 0:
+            // |n_j| t <= p - lo (upper) and |n_j| t >= p - hi (lower).
+            for (value, bound, is_lower) in
+                [(lo, Bound::Lower, nj > 0.0), (hi, Bound::Upper, nj < 0.0)]
+            {
+                if value.is_finite() && is_lower == lower {
+                    bounds.push(TBound {
+                        lower,
+                        w,
+                        inv_w,
+                        g: g(value),
+                        limit: Limit { row: j, bound },
+                    });
+                }
+            }
+        }
+    }
 }
 
 /// One Fourier-Motzkin half-plane `w_U g_L - w_L g_U <= 0` for every lower bound and upper

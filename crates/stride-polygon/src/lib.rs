@@ -10,6 +10,12 @@
 //! - [`Region`]: the convex polygon, with `b_max` (the NFB), `b_min`, slices
 //!   `[a_min(b), a_max(b)]` and the constraint behind every edge.
 //! - [`nfb`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.
+//! - [`SerialView`] and [`FamilyView`]: the same regions from borrowed slices (e.g. a
+//!   caller's fixed-size arrays), the parallel one from a null-space family the caller
+//!   already knows, so that `Abar` is not factored.
+//!
+//! The serial and exact constructions allocate nothing but the region's vertex list: their
+//! working buffers are kept per thread and reused.
 //!
 //! Tolerances (all relative): [`CLIP_TOL`] (vertex on a line), [`DEGENERATE_NORMAL`]
 //! (row without `(a, b)` dependence), [`RANK_PIVOT_RATIO`] (rank of `Abar`),

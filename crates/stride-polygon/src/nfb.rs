@@ -7,7 +7,7 @@ use thiserror::Error;
 
 use crate::constraints::{IntoRegion, Method};
 use crate::error::PolygonError;
-use crate::region::{Region, Source};
+use crate::region::{Region, Source, Vertex, CLIP_TOL};
 use crate::side::Side;
 
 /// Grid points closer than this to a breakpoint are replaced by its two one-sided samples.
@@ -80,14 +80,54 @@ pub enum NfbError<E: std::error::Error + 'static> {
     },
 }
 
-/// The band of one region (`None` if empty).
+/// The band of one region (`None` if empty): [`Region::b_max`], [`Region::b_min`],
+/// [`Region::a_at_b_max`], [`Region::top_sources`] and [`Region::touches_box`], computed in
+/// two passes over the vertices with the same results.
 pub fn band(region: &Region) -> Option<Band> {
+    let vertices = region.vertices();
+    let first = vertices.first()?;
+    let (b_min, b_max) = vertices[1..]
+        .iter()
+        .fold((first.b, first.b), |(lo, hi), v| (lo.min(v.b), hi.max(v.b)));
+    // `Region::slice` is `None` for a non-finite height, hence `a_at_b_max` too.
+    if !b_max.is_finite() {
+        return None;
+    }
+    // At b = b_max no edge crosses strictly inside, so the slice there is spanned by the
+    // vertices within the tolerance of the top (Region::slice); the top edge is the first
+    // edge with both ends at the top, the top vertex the highest (then leftmost) one
+    // (Region::top_sources, Region::top).
+    let tol = CLIP_TOL * (1.0 + b_max.abs());
+    let at_top = |v: &Vertex| v.b >= b_max - tol;
+    let (mut a_min, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut top_edge = None;
+    let mut top = first;
+    let mut unbounded = false;
+    let nexts = vertices[1..].iter().chain(std::iter::once(first));
+    for (p, q) in vertices.iter().zip(nexts) {
+        if (p.b - b_max).abs() <= tol {
+            a_min = a_min.min(p.a);
+            a_max = a_max.max(p.a);
+        }
+        if top_edge.is_none() && vertices.len() >= 2 && at_top(p) && at_top(q) {
+            top_edge = Some(p.outgoing);
+        }
+        if p.b > top.b || (p.b == top.b && p.a < top.a) {
+            top = p;
+        }
+        unbounded |= p.outgoing == Source::BoundingBox;
+    }
+    let top_sources = match top_edge {
+        Some(edge) => vec![edge],
+        None if top.incoming == top.outgoing => vec![top.outgoing],
+        None => vec![top.incoming, top.outgoing],
+    };
     Some(Band {
-        b_max: region.b_max()?,
-        b_min: region.b_min()?,
-        a_star: region.a_at_b_max()?,
-        top_sources: region.top_sources(),
-        unbounded: region.touches_box(),
+        b_max,
+        b_min,
+        a_star: 0.5 * (a_min + a_max),
+        top_sources,
+        unbounded,
     })
 }
 
@@ -154,4 +194,65 @@ pub fn grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
     out.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
     out.dedup();
     out
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::region::{Bound, HalfPlane, Limit};
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The fused band against the region's own methods, on random polygons, some with a
+    /// horizontal top edge, some unbounded, some empty.
+    #[test]
+    fn band_equals_the_region_methods() {
+        let mut rng = Lcg(17);
+        let mut flat = 0;
+        for case in 0..2000 {
+            let k = 1 + case % 7;
+            let half_planes: Vec<HalfPlane> = (0..k)
+                .map(|row| {
+                    let flat_top = row == 0 && case % 3 == 0;
+                    HalfPlane {
+                        alpha: if flat_top { 0.0 } else { rng.next() },
+                        beta: if flat_top { 1.0 } else { rng.next() },
+                        gamma: 2.0 * rng.next() + 1.0,
+                        source: Source::Row(Limit {
+                            row,
+                            bound: Bound::Upper,
+                        }),
+                    }
+                })
+                .collect();
+            let region = Region::from_half_planes(&half_planes);
+            let expected = (|| {
+                Some(Band {
+                    b_max: region.b_max()?,
+                    b_min: region.b_min()?,
+                    a_star: region.a_at_b_max()?,
+                    top_sources: region.top_sources(),
+                    unbounded: region.touches_box(),
+                })
+            })();
+            let got = band(&region);
+            assert_eq!(got, expected, "case {case}: {region:?}");
+            if got.is_some_and(|b| b.top_sources.len() == 1) {
+                flat += 1;
+            }
+        }
+        assert!(flat > 100, "only {flat} horizontal tops");
+    }
 }

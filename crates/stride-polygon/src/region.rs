@@ -611,8 +611,9 @@ fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
     if det.abs() <= PARALLEL_DET {
         return None;
     }
-    let a = (l1[2] * l2[1] - l1[1] * l2[2]) / det;
-    let b = (l1[0] * l2[2] - l1[2] * l2[0]) / det;
+    let inv = 1.0 / det;
+    let a = (l1[2] * l2[1] - l1[1] * l2[2]) * inv;
+    let b = (l1[0] * l2[2] - l1[2] * l2[0]) * inv;
     Some((a, b))
 }
 
