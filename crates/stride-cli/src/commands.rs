@@ -32,10 +32,10 @@ pub fn solve(
 ) -> Result<()> {
     let step = inputs.step_with(args.method())?;
     let options = args.options(cross_check)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let started = std::time::Instant::now();
     let sol = stride_sweep::solve_step(&step, &options)?;
     let elapsed = started.elapsed();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_json(&out.join("inputs.json"), &verify::inputs_of(&step))?;
     nfb_csv(&sol).write(&out.join("nfb.csv"))?;
     let export = dense_trajectory(&step, &sol, verify::EXPORT_REFINEMENT)?;
@@ -332,19 +332,19 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub inputs: Inputs,
     /// Shortest step length, m.
-    #[arg(long, default_value_t = 0.30)]
+    #[arg(long, default_value_t = 0.30, allow_negative_numbers = true)]
     pub from: f64,
     /// Longest step length, m.
-    #[arg(long, default_value_t = 0.55)]
+    #[arg(long, default_value_t = 0.55, allow_negative_numbers = true)]
     pub to: f64,
     /// Number of step lengths.
     #[arg(long, default_value_t = 11)]
     pub count: usize,
     /// Values of s_c to sweep (comma-separated; default: the gait file's).
-    #[arg(long = "s-c", value_delimiter = ',')]
+    #[arg(long = "s-c", value_delimiter = ',', allow_negative_numbers = true)]
     pub s_c: Vec<f64>,
     /// Values of mu to sweep (comma-separated; default: the gait file's).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub mu: Vec<f64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -433,6 +433,16 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     }
     if args.count == 0 {
         bail!("--count must be at least 1");
+    }
+    if let Some(v) = args
+        .s_c
+        .iter()
+        .find(|v| !(v.is_finite() && **v > 0.0 && **v < 1.0))
+    {
+        bail!("--s-c values must lie in the open interval (0, 1), got {v}");
+    }
+    if let Some(v) = args.mu.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        bail!("--mu values must be positive, got {v}");
     }
     let grid = SweepGrid {
         step_lengths: SweepGrid::linspace(args.from, args.to, args.count),

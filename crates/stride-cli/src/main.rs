@@ -35,7 +35,7 @@ struct Inputs {
     #[arg(long)]
     gait: PathBuf,
     /// Override the gait file's step length, in m.
-    #[arg(long = "step-length", value_name = "M")]
+    #[arg(long = "step-length", value_name = "M", allow_negative_numbers = true)]
     step_length: Option<f64>,
 }
 
@@ -84,7 +84,7 @@ impl From<BoundaryArg> for Boundary {
 #[derive(clap::Args, Debug, Clone)]
 struct SolverArgs {
     /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it).
-    #[arg(long, default_value_t = 2.0e-3)]
+    #[arg(long, default_value_t = 2.0e-3, allow_negative_numbers = true)]
     ds: f64,
     /// End conditions.
     #[arg(long, value_enum, default_value = "periodic")]
@@ -173,7 +173,7 @@ enum Command {
         #[command(flatten)]
         inputs: Inputs,
         /// Path parameter s in [0, 1].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         s: f64,
         /// At s = s_c, take the double-support side (default: single support).
         #[arg(long)]

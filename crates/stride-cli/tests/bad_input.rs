@@ -454,18 +454,20 @@ fn a_path_parameter_outside_the_step_is_rejected() {
     for s in ["1.5", "NaN"] {
         inspect_rejects(&["--s", s], &["outside the step [0, 1]"]);
     }
+    // Both spellings reach the validation (negative numbers are values, not options).
     inspect_rejects(&["--s=-0.1"], &["s = -0.1 is outside the step [0, 1]"]);
-    // Without `=`, clap takes `-0.1` for short options.
-    inspect_rejects(&["--s", "-0.1"], &["unexpected argument '-0'"]);
+    inspect_rejects(&["--s", "-0.1"], &["s = -0.1 is outside the step [0, 1]"]);
     inspect_rejects(&["--s", "abc"], &["invalid value 'abc' for '--s <S>'"]);
     inspect_rejects(&[], &["--s <S>"]);
 }
 
 #[test]
 fn bad_step_length_overrides_are_rejected() {
-    // clap reads a bare negative number as an option: `--step-length -1` is refused before
-    // the value is seen, `--step-length=-1` reaches the validation.
-    inspect_rejects(&["--s", "0.3", "--step-length", "-1"], &["'-1'"]);
+    // Both spellings reach the validation (negative numbers are values, not options).
+    inspect_rejects(
+        &["--s", "0.3", "--step-length", "-1"],
+        &["invalid value of `step_length`", "must be positive, got -1"],
+    );
     inspect_rejects(
         &["--s", "0.3", "--step-length=-1"],
         &["invalid value of `step_length`", "must be positive, got -1"],
@@ -596,38 +598,24 @@ fn merging_or_indexing_folders_that_are_not_results_is_an_error() {
 }
 
 #[test]
-fn sweep_values_out_of_range_are_reported_per_point() {
-    // `--s-c` and `--mu` values are validated per point: each point says why it is invalid.
-    for (arg, field) in [("--s-c=1.5", "`s_c`"), ("--mu=-1", "`mu`")] {
-        let dir = scratch();
-        let out_dir = dir.join("out");
-        let out = stride(&[
-            "sweep",
-            "--robot",
-            ROBOT,
-            "--gait",
-            GAIT,
-            "--count",
-            "2",
-            "--no-refine",
-            arg,
-            "--out",
-            out_dir.to_str().unwrap(),
-        ]);
-        let err = stderr(&out);
-        assert!(!err.contains("panicked"), "{err}");
-        if out.status.success() {
-            let v: serde_json::Value =
-                serde_json::from_slice(&std::fs::read(out_dir.join("sweep.json")).unwrap())
-                    .unwrap();
-            let points = v["points"].as_array().unwrap();
-            assert_eq!(points.len(), 2);
-            for p in points {
-                assert_eq!(p["status"], "invalid", "{p}");
-                assert!(p["reason"].as_str().unwrap().contains(field), "{p}");
-            }
-        } else {
-            assert!(err.contains(field), "{err}");
+fn sweep_values_out_of_range_are_rejected_up_front() {
+    // `--s-c` and `--mu` values are checked before any point is solved.
+    for (arg, needle) in [
+        (
+            "--s-c=1.5",
+            "--s-c values must lie in the open interval (0, 1), got 1.5",
+        ),
+        (
+            "--s-c=0",
+            "--s-c values must lie in the open interval (0, 1), got 0",
+        ),
+        ("--mu=-1", "--mu values must be positive, got -1"),
+        ("--mu", "--mu values must be positive, got -1"),
+    ] {
+        let mut extra = vec!["--count", "2", arg];
+        if arg == "--mu" {
+            extra.push("-1");
         }
+        sweep_rejects(&extra, &[needle]);
     }
 }

@@ -14,6 +14,9 @@ pub enum StepError {
     /// The canonical form could not be turned into a region (malformed rows).
     #[error("admissible region: {0}")]
     Polygon(#[from] stride_polygon::PolygonError),
+    /// A solver failed on a well-posed problem (a limitation of the solver, not bad input).
+    #[error("solver failure (not an input error): {0}")]
+    Solver(String),
     /// An option is outside its meaningful range.
     #[error("invalid option `{option}`: {reason}")]
     Option {

@@ -280,10 +280,9 @@ fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
 /// the summary. Infeasibility is a normal result (status `"infeasible"` with a reason).
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);
-    let phase_plane = solve(&field, &options.ni).map_err(|e| StepError::Option {
-        option: "solver",
-        reason: e.to_string(),
-    })?;
+    // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
+    // curve it cannot close, docs/robustness.md K2), not the user's input.
+    let phase_plane = solve(&field, &options.ni).map_err(|e| StepError::Solver(e.to_string()))?;
     let gait = step.gait();
     let mut summary = Summary {
         status: "ok".to_string(),

@@ -7,11 +7,12 @@ use serde::{Deserialize, Serialize};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 
+use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};
 use crate::step::Step;
 
-/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"out_of_reach"` or
-/// `"invalid"`; `reason` says why when it is not `"ok"`.
+/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"out_of_reach"`,
+/// `"solver_failed"` (a limitation of the phase-plane solver on a valid step) or `"invalid"`; `reason` says why when it is not `"ok"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Step length `D_s`, m.
@@ -106,6 +107,8 @@ pub fn solve_point(
         Err(e) => {
             point.status = if e.is_out_of_reach() {
                 "out_of_reach"
+            } else if matches!(e, StepError::Solver(_)) {
+                "solver_failed"
             } else {
                 "invalid"
             }
