@@ -32,7 +32,10 @@ fn summary(step: &Step) -> Summary {
 fn has_critical_points_near(s: &Summary, expected: &[f64]) -> Result<(), String> {
     for &e in expected {
         if !s.critical_points.iter().any(|c| (c.s - e).abs() < 0.01) {
-            return Err(format!("no critical point near {e}: {:?}", s.critical_points));
+            return Err(format!(
+                "no critical point near {e}: {:?}",
+                s.critical_points
+            ));
         }
     }
     Ok(())
