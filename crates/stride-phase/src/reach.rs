@@ -334,8 +334,11 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
             .map_or(f64::NEG_INFINITY, |(lo, hi)| (hi - w).min(w - lo))
     };
     let tol = 1.0e-13 * (1.0 + k0.1.abs());
-    if phi(k0.1) >= 0.0 {
-        return Some(k0.1);
+    // The top of K_0 itself can lose its forward pass to round-off (the greedy pass from an
+    // exact vertex of the controllable sets comes out empty): test just inside it.
+    let top = (k0.1 - tol * 10.0).max(k0.0);
+    if phi(top) >= 0.0 {
+        return Some(top);
     }
     let golden = 0.5 * (5f64.sqrt() - 1.0);
     let (mut lo, mut hi) = k0;
