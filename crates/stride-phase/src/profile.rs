@@ -55,9 +55,10 @@ pub fn linear_b_time(s0: f64, b0: f64, s1: f64, b1: f64) -> f64 {
 /// Ends below this fraction of the other end's `b` count as at rest.
 const REST: f64 = 1.0e-9;
 
-/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]`.
+/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]` (exact for polynomials of degree
+/// 15), used for the step time along a branch.
 #[allow(clippy::excessive_precision)]
-const GAUSS: [(f64, f64); 8] = [
+pub const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
     (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
     (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
     (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
@@ -86,7 +87,7 @@ fn interval_time(br: &Branch, s0: f64, b0: f64, s1: f64, b1: f64) -> f64 {
         let (rest, other) = if b0 <= b1 { (s0, s1) } else { (s1, s0) };
         let d = other - rest;
         let mut t = 0.0;
-        for (u, w) in GAUSS {
+        for (u, w) in GAUSS_LEGENDRE_8 {
             let b = br.value_at(rest + d * u * u).map_or(f64::NAN, |v| v.0);
             t += w * 2.0 * u / b.max(0.0).sqrt();
         }

@@ -3,7 +3,7 @@
 //! times integrated along the solver's own interpolant.
 
 use stride_gait::Phase;
-use stride_phase::Control;
+use stride_phase::{Control, GAUSS_LEGENDRE_8};
 use stride_polygon::{Region, Side};
 
 use super::SolvedInputs;
@@ -40,19 +40,6 @@ fn hermite(p: &ProfilePoint, q: &ProfilePoint, s: f64) -> (f64, f64) {
     (b, 0.5 * db)
 }
 
-/// Gauss-Legendre nodes and weights of order 8 on `[0, 1]`.
-#[allow(clippy::excessive_precision)]
-const GAUSS: [(f64, f64); 8] = [
-    (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
-    (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
-    (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
-    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
-    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
-    (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
-    (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
-    (0.980_144_928_248_768_2, 0.050_614_268_145_188_13),
-];
-
 /// The time `integral ds / sqrt(b(s))` from profile point `p` to `q` along the cubic
 /// Hermite `b(s)` of the two, by 8-point Gauss-Legendre quadrature; where one end is at rest
 /// (`b` below `1e-12` of the other end's) the integrand is singular there and the
@@ -64,13 +51,13 @@ fn hermite_time(p: &ProfilePoint, q: &ProfilePoint) -> f64 {
     if lo <= 1.0e-12 * hi {
         let (rest, other) = if p.b <= q.b { (p.s, q.s) } else { (q.s, p.s) };
         let d = other - rest;
-        GAUSS
+        GAUSS_LEGENDRE_8
             .iter()
             .map(|&(u, w)| w * 2.0 * u / b_at(rest + d * u * u).sqrt())
             .sum::<f64>()
             * d.abs()
     } else {
-        GAUSS
+        GAUSS_LEGENDRE_8
             .iter()
             .map(|&(u, w)| w / b_at(p.s + h * u).sqrt())
             .sum::<f64>()
