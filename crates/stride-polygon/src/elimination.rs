@@ -519,19 +519,7 @@ mod tests {
 
     use super::*;
     use crate::region::Vertex;
-
-    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
+    use crate::test_support::Lcg;
 
     /// A 9 x 10 parallel problem with a known family: null vector `v`, particular solution
     /// `p` (rows `[Lambda_0, Lambda_a, Lambda_b]`), `Abar` random with `Abar v = 0`,

@@ -177,19 +177,7 @@ fn edge_source(edges: &[Edge], u: (f64, f64), v: (f64, f64)) -> Source {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::region::{Bound, HalfPlane, Limit};
-
-    fn hp(alpha: f64, beta: f64, gamma: f64, row: usize) -> HalfPlane {
-        HalfPlane {
-            alpha,
-            beta,
-            gamma,
-            source: Source::Row(Limit {
-                row,
-                bound: Bound::Upper,
-            }),
-        }
-    }
+    use crate::test_support::upper as hp;
 
     #[test]
     fn hull_of_two_boxes_keeps_edge_sources() {

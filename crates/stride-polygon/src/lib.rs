@@ -35,6 +35,8 @@ pub mod region;
 pub mod serial;
 pub mod side;
 pub mod subsets;
+#[cfg(test)]
+mod test_support;
 mod workspace;
 
 pub use constraints::{Constraints, IntoRegion, Method};

@@ -201,19 +201,7 @@ pub fn grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
 mod tests {
     use super::*;
     use crate::region::{Bound, HalfPlane, Limit};
-
-    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
+    use crate::test_support::Lcg;
 
     /// The fused band against the region's own methods, on random polygons, some with a
     /// horizontal top edge, some unbounded, some empty.

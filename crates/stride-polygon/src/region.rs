@@ -639,18 +639,7 @@ fn same_point(p: &Corner, q: &Corner) -> bool {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-
-    fn row(alpha: f64, beta: f64, gamma: f64, row: usize) -> HalfPlane {
-        HalfPlane {
-            alpha,
-            beta,
-            gamma,
-            source: Source::Row(Limit {
-                row,
-                bound: Bound::Upper,
-            }),
-        }
-    }
+    use crate::test_support::upper as row;
 
     #[test]
     fn triangle_top_and_slice() {
