@@ -113,14 +113,20 @@ struct Analyser<'p, 'a, F: ?Sized> {
 /// Recomputes, by central differences of step `delta` (two region evaluations each), the
 /// rough slopes of the tops (`tops[k]` for segment `k`) where they can matter: where the
 /// sign of `g_lo` or `g_hi` differs from a neighbour's (a wrong sign there would make or hide
-/// a tangent point).
+/// a tangent point); and the slopes the samples could not give at all (a non-empty region
+/// between two empty ones), by the nearest difference that stays on non-empty regions.
 pub(crate) fn refine<F: RegionField + ?Sized>(probe: &Probe<'_, F>, tops: &mut [Vec<Top>]) {
     let signs = |t: &Top| (t.g_lo() > 0.0, t.g_hi() > 0.0);
     for (seg, ts) in tops.iter_mut().enumerate() {
         let m = ts.len();
         let todo: Vec<usize> = (0..m)
-            .filter(|&i| ts[i].rough)
             .filter(|&i| {
+                if ts[i].slope.is_nan() {
+                    return true;
+                }
+                if !ts[i].rough {
+                    return false;
+                }
                 let own = signs(&ts[i]);
                 let left = i.checked_sub(1).map(|j| signs(&ts[j]));
                 let right = (i + 1 < m).then(|| signs(&ts[i + 1]));

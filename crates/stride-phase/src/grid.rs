@@ -45,6 +45,11 @@ impl Segment {
         }
     }
 
+    /// Length of one integration step.
+    pub fn step(&self) -> f64 {
+        (self.s1 - self.s0) / self.n as f64
+    }
+
     /// Path parameter of node `j`.
     pub fn node_s(&self, j: usize) -> f64 {
         self.sample_s(2 * j)

@@ -19,7 +19,8 @@ use stride_polygon::{Region, Source};
 
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
 use crate::field::RegionField;
-use crate::grid::Probe;
+use crate::grid::{Difference, Probe};
+use crate::nfb::{Class, Top};
 use crate::root::illinois;
 
 /// Where `b` lies relative to the admissible band at one `s`.
@@ -160,6 +161,9 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             return finish(nodes, t);
         };
         nodes.push(node(s, b, db, src));
+        // The longest step allowed while a step that left the band is being retried with
+        // shorter ones (see `numerical_exit`); infinite on the grid.
+        let mut h_max = f64::INFINITY;
         loop {
             let sg = &segs[seg];
             let at_end = if forward { s >= sg.s1 } else { s <= sg.s0 };
@@ -192,15 +196,25 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             let Some(j) = sg.next_node(s, forward) else {
                 return finish(nodes, Termination::PathEnd);
             };
-            let s1 = sg.node_s(j);
+            let node_s = sg.node_s(j);
+            let shortened = (node_s - s).abs() > h_max;
+            let s1 = if shortened {
+                s + h_max.copysign(node_s - s)
+            } else {
+                node_s
+            };
             let h = s1 - s;
-            let full = sg.node_at(s).is_some();
+            let full = !shortened && sg.node_at(s).is_some();
             let mid: Cow<'p, Region> = if full {
                 Cow::Borrowed(&sg.samples[2 * j.min(if forward { j - 1 } else { j + 1 }) + 1])
             } else {
                 Cow::Owned(self.probe.region(seg, s + 0.5 * h))
             };
-            let end: Cow<'p, Region> = Cow::Borrowed(&sg.samples[2 * j]);
+            let end: Cow<'p, Region> = if shortened {
+                Cow::Owned(self.probe.region(seg, s1))
+            } else {
+                Cow::Borrowed(&sg.samples[2 * j])
+            };
             let Some((b1, db1, src1)) = rk4(b, db, h, &mid, &end, control) else {
                 return finish(nodes, Termination::UpperBoundary);
             };
@@ -233,8 +247,26 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 } else {
                     (1.0, end_band)
                 };
+                let exit_s = s + t_hi * h;
+                if kind == Band::Above
+                    && h.abs() > self.s_tol
+                    && (h_max.is_finite() || self.numerical_exit(seg, exit_s, control))
+                {
+                    h_max = 0.5 * h.abs();
+                    continue;
+                }
                 let (se, be, dbe, srce) =
                     self.locate_exit(seg, (s, b, db), &region, h, t_hi, kind, control);
+                // An earlier branch met before the exit ends the branch there instead.
+                if let Some(met) = meet(existing, (s, b, db), (se, be, dbe), forward) {
+                    nodes.push(node(
+                        met.0,
+                        met.1,
+                        met.2,
+                        nodes.last().map_or(srce, |n| n.source),
+                    ));
+                    return finish(nodes, Termination::MetBranch(met.3));
+                }
                 nodes.push(node(se, be, dbe, srce));
                 let t = if kind == Band::Below {
                     Termination::LowerBoundary
@@ -243,17 +275,51 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 };
                 return finish(nodes, t);
             }
-            if let Some((u, k)) = first_crossing(existing, (s, b, db), (s1, b1, db1), forward) {
-                let (bu, dbu) = hermite(s, b, db, s1, b1, db1, u);
-                let src = nodes.last().map_or(src1, |n| n.source);
-                nodes.push(node(u, bu, dbu, src));
-                return finish(nodes, Termination::MetBranch(k));
+            if let Some(met) = meet(existing, (s, b, db), (s1, b1, db1), forward) {
+                nodes.push(node(
+                    met.0,
+                    met.1,
+                    met.2,
+                    nodes.last().map_or(src1, |n| n.source),
+                ));
+                return finish(nodes, Termination::MetBranch(met.3));
             }
             nodes.push(node(s1, b1, db1, src1));
+            h_max = if 2.0 * h_max < sg.step() {
+                2.0 * h_max
+            } else {
+                f64::INFINITY
+            };
             s = s1;
             b = b1;
             db = db1;
             region = end;
+        }
+    }
+
+    /// Whether a step that left the band above near `s` did so only numerically: where the
+    /// NFB is a sink (`g_lo > 0`) no exact backward `a_min` trajectory reaches it from
+    /// below, and where it is a source (`g_hi < 0`) no forward `a_max` one does. It happens
+    /// where the edge below the top vertex is nearly horizontal (next to a corner of the
+    /// NFB), so that `a_min` (`a_max`) changes fast with `b` just below the NFB and a step
+    /// of the grid is too long for the stiff equation; the step is then retried with
+    /// shorter ones.
+    fn numerical_exit(&self, seg: usize, s: f64, control: Control) -> bool {
+        let region = self.probe.region(seg, s);
+        let Some(mut top) = Top::of(&region, s) else {
+            return false;
+        };
+        let Some(slope) = self
+            .probe
+            .slope(seg, s, top.pair, top.b_max, Difference::Central)
+        else {
+            return false;
+        };
+        top.slope = slope;
+        match control {
+            Control::MinAcceleration => top.class() == Class::Sink,
+            Control::MaxAcceleration => top.class() == Class::Source,
+            Control::SpeedLimit => false,
         }
     }
 
@@ -356,6 +422,19 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         let (dbe, src) = rhs(&r, bc, control).unwrap_or((db, Source::NonNegativeSpeed));
         (se, bc, dbe, src)
     }
+}
+
+/// Where the step from `p` to `q` (each `(s, b, db/ds)`) first meets an existing branch:
+/// `(s, b, db/ds, index)` on the step's Hermite interpolant.
+fn meet(
+    existing: &[Branch],
+    p: (f64, f64, f64),
+    q: (f64, f64, f64),
+    forward: bool,
+) -> Option<(f64, f64, f64, usize)> {
+    let (u, k) = first_crossing(existing, p, q, forward)?;
+    let (bu, dbu) = hermite(p.0, p.1, p.2, q.0, q.1, q.2, u);
+    Some((u, bu, dbu, k))
 }
 
 /// The first point (in the direction of integration) in the step from `p` to `q` (each

@@ -163,21 +163,20 @@ pub(crate) fn top_vertex(region: &Region) -> Option<Vertex> {
 
 /// The tops at all samples of a segment whose regions are non-empty, with slopes from
 /// differences of the same vertex's height at neighbouring samples (central where possible,
-/// else second-order one-sided, else first-order).
+/// else second-order one-sided, else first-order). A slope that no neighbouring sample gives
+/// (both neighbours empty) is left NaN, for [`crate::grid::Probe::slope`] to fill.
 pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
     let m = seg.samples.len();
-    let mut out: Vec<Top> = seg
+    let mut all: Vec<Option<Top>> = seg
         .samples
         .iter()
         .enumerate()
-        .filter_map(|(i, r)| Top::of(r, seg.sample_s(i)))
+        .map(|(i, r)| Top::of(r, seg.sample_s(i)))
         .collect();
-    if out.len() != m {
-        return out;
-    }
     let d = 0.5 * (seg.s1 - seg.s0) / seg.n as f64;
-    let b_max: Vec<f64> = out.iter().map(|t| t.b_max).collect();
-    for (i, top) in out.iter_mut().enumerate() {
+    let b_max: Vec<Option<f64>> = all.iter().map(|t| t.map(|t| t.b_max)).collect();
+    for (i, top) in all.iter_mut().enumerate() {
+        let Some(top) = top else { continue };
         let pair = top.pair;
         // Height of the same vertex at sample `i + k`, looked up only when needed.
         let at = |k: isize| -> Option<f64> {
@@ -192,12 +191,15 @@ pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
             (Some(l), Some(r)) => (r - l) / (2.0 * d),
             // Where the vertex is not found at either neighbour (e.g. duplicate rows trading
             // the top edge), the heights of the tops themselves.
-            (None, None) => match (i.checked_sub(1).map(|j| b_max[j]), b_max.get(i + 1)) {
-                (Some(l), Some(r)) => (r - l) / (2.0 * d),
-                (Some(l), None) => (c - l) / d,
-                (None, Some(r)) => (r - c) / d,
-                (None, None) => f64::NAN,
-            },
+            (None, None) => {
+                let left = i.checked_sub(1).and_then(|j| b_max[j]);
+                match (left, b_max.get(i + 1).copied().flatten()) {
+                    (Some(l), Some(r)) => (r - l) / (2.0 * d),
+                    (Some(l), None) => (c - l) / d,
+                    (None, Some(r)) => (r - c) / d,
+                    (None, None) => f64::NAN,
+                }
+            }
             (None, Some(r1)) => match at(2) {
                 Some(r2) => (-3.0 * c + 4.0 * r1 - r2) / (2.0 * d),
                 None => (r1 - c) / d,
@@ -208,5 +210,5 @@ pub(crate) fn tops(seg: &Segment) -> Vec<Top> {
             },
         };
     }
-    out
+    all.into_iter().flatten().collect()
 }

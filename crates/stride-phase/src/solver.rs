@@ -110,7 +110,9 @@ pub struct Step {
 /// Everything the NI solver found: the phase plane and the outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhasePlane {
-    /// The NFB samples of Step 1 (breakpoints twice: before and after).
+    /// The NFB samples of Step 1 (breakpoints twice: before and after), where the region is
+    /// non-empty and the slope of `b_max` can be estimated (everywhere but at a sample
+    /// whose region is non-empty within less than the difference step only).
     pub nfb: Vec<NfbSample>,
     /// The critical points of Step 2, in increasing `s`.
     pub critical_points: Vec<CriticalPoint>,
@@ -164,7 +166,12 @@ pub fn solve<F: RegionField + ?Sized>(
     let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
     refine(&probe, &mut all_tops);
     let mut plane = PhasePlane {
-        nfb: all_tops.iter().flatten().map(Top::sample).collect(),
+        nfb: all_tops
+            .iter()
+            .flatten()
+            .filter(|t| t.slope.is_finite())
+            .map(Top::sample)
+            .collect(),
         critical_points: Vec::new(),
         branches: Vec::new(),
         outcome: Outcome::Infeasible(Infeasible {

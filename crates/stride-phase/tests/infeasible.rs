@@ -16,7 +16,14 @@ fn ni(field: &Field, boundary: Boundary) -> Infeasible {
         boundary,
         ..NiOptions::default()
     };
-    match solve(field, &opts).unwrap().outcome {
+    let plane = solve(field, &opts).unwrap();
+    // The NFB is exported for plotting even without a step: every number of it finite,
+    // also next to an empty region.
+    for p in &plane.nfb {
+        let values = [p.s, p.b_max, p.b_min, p.a_star, p.f];
+        assert!(values.iter().all(|v| v.is_finite()), "{p:?}");
+    }
+    match plane.outcome {
         Outcome::Infeasible(i) => i,
         Outcome::Feasible(s) => panic!("feasible, T = {}", s.step_time),
     }
