@@ -7,10 +7,12 @@
 //!   (for a vertex top `g_lo = g_hi = f`, the sink-to-source change of the paper);
 //! - corners: where the top vertex changes to a neighbouring vertex (the edge between them is
 //!   horizontal there, `b_max` has a convex kink and `a*` jumps from `a_P` to `a_Q`), located
-//!   by a secant search on `b_P - b_Q`, and critical when `2 min(a_P, a_Q) >= b_max'(s-)` and
-//!   `2 max(a_P, a_Q) <= b_max'(s+)`. Where a new constraint cuts the top instead, `b_max` has
-//!   a concave kink, which is never critical; the change is located (by bisection) only
-//!   when a sign change of `g` beside it must be resolved;
+//!   by a secant search on `b_P - b_Q` where both vertices exist at both samples, else by
+//!   bisection on which vertex is the top (a vertex joins or leaves the region next to the
+//!   change), and critical when some `a` between `a_P` and `a_Q` has `b_max'(s-) <= 2 a <=
+//!   b_max'(s+)`. Where a new constraint cuts the top instead, `b_max` has a concave kink,
+//!   which fails that test. Several changes inside one sample interval are separated by
+//!   halving it; a region found empty next to a change ends the solve as infeasible;
 //! - discontinuities: at a breakpoint the effective limit is the lower of `b_max(s_c-)` and
 //!   `b_max(s_c+)`; it is critical unless the NFB is a source just before it or a sink just
 //!   after it (on a side where it is the NFB), and the backward (forward) branch is
@@ -75,7 +77,22 @@ pub(crate) struct Analysis {
     pub seeds: Vec<Seed>,
     /// Followable arcs of the NFB.
     pub arcs: Vec<Branch>,
+    /// An empty region found between two samples (where the band closes just past a change
+    /// of the top vertex): its segment and an interval `[lo, hi]` with the region non-empty
+    /// at `lo` and empty at `hi`.
+    pub empty: Option<(usize, f64, f64)>,
 }
+
+/// How many times a sample interval is halved to separate several changes of the top
+/// vertex inside it.
+const MAX_SPLITS: usize = 8;
+
+/// The width, as a fraction of the sample interval, to which a change of the top vertex is
+/// first located by bisection (enough to decide whether the corner is critical).
+const COARSE: f64 = 1.0e-4;
+
+/// How many sample intervals a tangent point's bracket is widened by at most.
+const MAX_WIDEN: usize = 4;
 
 /// Which sign test a tangent point belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -157,6 +174,7 @@ pub(crate) fn analyse<F: RegionField + ?Sized>(
             critical: Vec::new(),
             seeds: Vec::new(),
             arcs: Vec::new(),
+            empty: None,
         },
     };
     for (k, t) in tops.iter().enumerate() {
@@ -188,16 +206,41 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
     }
 
     /// The root of `test` between `left` (value > 0) and `right` (value <= 0), tops of the
-    /// same vertex.
+    /// same vertex. The search sees the slope by the short difference of [`Probe::slope`]
+    /// only; where that and the samples' longer differences disagree on a sign at an end
+    /// (the root is within the long difference's error of a sample), the bracket is widened
+    /// by sample intervals, at most [`MAX_WIDEN`] times, until the short differences bracket
+    /// it.
     fn tangent(&self, seg: usize, left: &Top, right: &Top, test: Test) -> Option<Tangent> {
         let pair = left.pair;
+        let value = |s: f64| {
+            self.top_with(seg, s, pair, Difference::Central)
+                .map(|t| test.value(&t))
+        };
+        let width = right.s - left.s;
+        let (s0, s1) = (self.probe.segments[seg].s0, self.probe.segments[seg].s1);
+        let (mut l, mut r) = ((left.s, value(left.s)?), (right.s, value(right.s)?));
+        for _ in 0..MAX_WIDEN {
+            if l.1 > 0.0 && r.1 <= 0.0 {
+                break;
+            }
+            if l.1 <= 0.0 {
+                r = l;
+                let s = (l.0 - width).max(s0);
+                l = (s, value(s)?);
+            } else {
+                l = r;
+                let s = (r.0 + width).min(s1);
+                r = (s, value(s)?);
+            }
+        }
+        if !(l.1 > 0.0 && r.1 <= 0.0) {
+            return None;
+        }
         let bracket = illinois(
-            |s| {
-                self.top_with(seg, s, pair, Difference::Central)
-                    .map(|t| -test.value(&t))
-            },
-            (left.s, -test.value(left)),
-            (right.s, -test.value(right)),
+            |s| value(s).map(|v| -v),
+            (l.0, -l.1),
+            (r.0, -r.1),
             self.s_tol,
             60,
         );
@@ -252,7 +295,7 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
             let found = if l.pair == r.pair {
                 self.tangents(seg, l, r)
             } else {
-                self.corner(seg, l, r)
+                self.changes(seg, l, r, MAX_SPLITS)
             };
             for t in &found {
                 self.add_tangent(seg, t);
@@ -302,52 +345,104 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         }
     }
 
-    /// A change of the top vertex between two samples: the corner itself if it is critical,
-    /// and the tangent points beside it.
+    /// The changes of the top vertex between two tops `l` and `r` of different vertices:
+    /// [`Self::corner`] if the top at the midpoint is one of theirs (a single change), else
+    /// the two halves, up to `splits` more times (several vertices take the top within one
+    /// sample interval, e.g. a new constraint cutting it just before a corner).
+    fn changes(&mut self, seg: usize, l: &Top, r: &Top, splits: usize) -> Vec<Tangent> {
+        let mid = 0.5 * (l.s + r.s);
+        let m = (splits > 0 && r.s - l.s > self.s_tol)
+            .then(|| {
+                let pair = top_vertex(&self.probe.region(seg, mid))?;
+                self.top_with(
+                    seg,
+                    mid,
+                    (pair.incoming, pair.outgoing),
+                    Difference::Central,
+                )
+            })
+            .flatten()
+            .filter(|m| m.pair != l.pair && m.pair != r.pair);
+        match m {
+            Some(m) => {
+                let mut found = self.changes(seg, l, &m, splits - 1);
+                found.extend(self.changes(seg, &m, r, splits - 1));
+                found
+            }
+            None => self.corner(seg, l, r),
+        }
+    }
+
+    /// The top at `s` with the slope of its vertex's height by the difference `diff`, or of
+    /// `b_max` itself where the vertex does not last for the difference.
+    fn top_at(&self, seg: usize, s: f64, diff: Difference) -> Option<Top> {
+        let mut top = Top::of(&self.probe.region(seg, s), s)?;
+        top.slope = self
+            .probe
+            .slope(seg, s, top.pair, top.b_max, diff)
+            .or_else(|| self.probe.top_slope(seg, s, top.b_max, diff))?;
+        Some(top)
+    }
+
+    /// Bisection for where the top stops being vertex `p`, from `[lo, hi]` (`p` the top at
+    /// `lo`, not at `hi`) down to a width of `tol`.
+    fn bisect_top(
+        &self,
+        seg: usize,
+        p: Pair,
+        (mut lo, mut hi): (f64, f64),
+        tol: f64,
+    ) -> (f64, f64) {
+        let is_p = |s: f64| {
+            top_vertex(&self.probe.region(seg, s)).map(|v| (v.incoming, v.outgoing)) == Some(p)
+        };
+        while hi - lo > tol {
+            let mid = 0.5 * (lo + hi);
+            if is_p(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo, hi)
+    }
+
+    /// A change of the top vertex between two tops `l` (vertex `P`) and `r` (vertex `Q`):
+    /// the corner itself if it is critical, and the tangent points beside it. The change is
+    /// located by a secant search on `b_Q - b_P` where both vertices exist at both ends,
+    /// else (another vertex of the region joins or leaves next to the change) by bisection
+    /// on which vertex is the top, first to [`COARSE`] of the cell and, if the corner is
+    /// critical, to the `s` tolerance. Where a new constraint cuts the top the kink is
+    /// concave and the criterion below fails by itself.
     fn corner(&mut self, seg: usize, l: &Top, r: &Top) -> Vec<Tangent> {
         let sg = &self.probe.segments[seg];
         let (p, q) = (l.pair, r.pair);
         let region = |s: f64| self.probe.region(seg, s);
-        let i = ((l.s - sg.s0) / (sg.s1 - sg.s0) * (2 * sg.n) as f64).round() as usize;
-        let (rl, rr) = (&sg.samples[i], &sg.samples[(i + 1).min(2 * sg.n)]);
-        let convex = vertex_with(rr, p).is_some() && vertex_with(rl, q).is_some();
-        let may_have_tangent = [Test::Lo, Test::Hi]
-            .iter()
-            .any(|t| t.value(l) > 0.0 && t.value(r) <= 0.0);
-        let s_k = if convex {
-            let gap = |s: f64| -> Option<f64> {
-                let rg = region(s);
-                Some(vertex_with(&rg, q)?.b - vertex_with(&rg, p)?.b)
-            };
-            let (Some(g0), Some(g1)) = (gap(l.s), gap(r.s)) else {
-                return Vec::new();
-            };
-            if !(g0 <= 0.0 && g1 >= 0.0) {
-                return Vec::new();
+        let gap = |s: f64| -> Option<f64> {
+            let rg = region(s);
+            Some(vertex_with(&rg, q)?.b - vertex_with(&rg, p)?.b)
+        };
+        let (lo, hi, exact) = match (gap(l.s), gap(r.s)) {
+            (Some(g0), Some(g1)) if g0 <= 0.0 && g1 >= 0.0 => {
+                let g0 = g0.min(-f64::MIN_POSITIVE);
+                let br = illinois(gap, (l.s, g0), (r.s, g1), self.s_tol, 60);
+                let s_k = 0.5 * (br.neg + br.pos);
+                (s_k, s_k, true)
             }
-            let g0 = g0.min(-f64::MIN_POSITIVE);
-            let br = illinois(gap, (l.s, g0), (r.s, g1), self.s_tol, 60);
-            0.5 * (br.neg + br.pos)
-        } else if may_have_tangent {
-            let is_p = |s: f64| top_vertex(&region(s)).map(|v| (v.incoming, v.outgoing)) == Some(p);
-            let (mut lo, mut hi) = (l.s, r.s);
-            while hi - lo > self.s_tol {
-                let mid = 0.5 * (lo + hi);
-                if is_p(mid) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
+            _ => {
+                let (lo, hi) = self.bisect_top(seg, p, (l.s, r.s), COARSE * (r.s - l.s));
+                (lo, hi, false)
             }
-            0.5 * (lo + hi)
-        } else {
-            return Vec::new();
         };
         let eps = 1.0e-8 * (sg.s1 - sg.s0);
         let (Some(left), Some(right)) = (
-            self.top_with(seg, (s_k - eps).max(l.s), p, Difference::Left),
-            self.top_with(seg, (s_k + eps).min(r.s), q, Difference::Right),
+            self.top_at(seg, (lo - eps).max(l.s), Difference::Left),
+            self.top_at(seg, (hi + eps).min(r.s), Difference::Right),
         ) else {
+            let x = (hi + eps).min(r.s);
+            if self.probe.region(seg, x).is_empty() {
+                self.out.empty.get_or_insert((seg, lo, x));
+            }
             return Vec::new();
         };
         let (a_lo, a_hi) = (
@@ -361,6 +456,12 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         // source there.
         let critical = left.slope.max(2.0 * a_lo) <= right.slope.min(2.0 * a_hi);
         if critical {
+            let s_k = if exact {
+                lo
+            } else {
+                let (lo, hi) = self.bisect_top(seg, p, (lo, hi), self.s_tol);
+                0.5 * (lo + hi)
+            };
             let b = region(s_k).b_max().unwrap_or(left.b_max);
             self.out.seeds.push(Seed {
                 s: s_k,

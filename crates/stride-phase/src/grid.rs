@@ -149,9 +149,26 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
     /// its height is `b`, by a finite difference of step `delta` that stays inside the
     /// segment (one-sided near its ends, or where the vertex does not exist on one side).
     pub fn slope(&self, seg: usize, s: f64, pair: Pair, b: f64, diff: Difference) -> Option<f64> {
+        self.slope_of(seg, s, b, diff, |r| vertex_with(r, pair).map(|v| v.b))
+    }
+
+    /// The slope of `b_max(s)` itself, whichever vertex is the top, as [`Probe::slope`]
+    /// does for one vertex (for a vertex that does not last for two difference steps).
+    pub fn top_slope(&self, seg: usize, s: f64, b: f64, diff: Difference) -> Option<f64> {
+        self.slope_of(seg, s, b, diff, Region::b_max)
+    }
+
+    fn slope_of(
+        &self,
+        seg: usize,
+        s: f64,
+        b: f64,
+        diff: Difference,
+        of: impl Fn(&Region) -> Option<f64>,
+    ) -> Option<f64> {
         let sg = &self.segments[seg];
         let d = self.delta;
-        let height = |x: f64| vertex_with(&self.region(seg, x), pair).map(|v| v.b);
+        let height = |x: f64| of(&self.region(seg, x));
         let right = || {
             if s + 2.0 * d > sg.s1 {
                 return None;

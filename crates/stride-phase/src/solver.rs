@@ -186,6 +186,10 @@ pub fn solve<F: RegionField + ?Sized>(
         return Ok(plane);
     }
     let analysis = analyse(&probe, &all_tops, st);
+    if let Some((k, lo, hi)) = analysis.empty {
+        plane.outcome = Outcome::Infeasible(closing(&probe, k, (lo, hi), st));
+        return Ok(plane);
+    }
     plane.critical_points = analysis.critical;
     let solver = Solver {
         probe: &probe,
@@ -585,35 +589,55 @@ fn empty_region<F: RegionField + ?Sized>(probe: &Probe<'_, F>, s_tol: f64) -> Op
         let Some(i) = sg.samples.iter().position(Region::is_empty) else {
             continue;
         };
-        let (s, last) = if i > 0 {
-            let (mut lo, mut hi) = (sg.sample_s(i - 1), sg.sample_s(i));
-            let mut last = sg.samples[i - 1].clone();
-            while hi - lo > s_tol {
-                let mid = 0.5 * (lo + hi);
-                let r = probe.region(k, mid);
-                if r.is_empty() {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                    last = r;
-                }
-            }
-            (0.5 * (lo + hi), Some(last))
-        } else if k > 0 {
+        if i > 0 {
+            return Some(closing(
+                probe,
+                k,
+                (sg.sample_s(i - 1), sg.sample_s(i)),
+                s_tol,
+            ));
+        }
+        let (s, last) = if k > 0 {
             let prev = &probe.segments[k - 1];
             (sg.s0, prev.samples.last().cloned())
         } else {
             (0.0, None)
         };
-        let last = last.unwrap_or_default();
-        return Some(Infeasible {
-            s,
-            reason: InfeasibleReason::EmptyRegion,
-            upper: top_sources(&last),
-            lower: bottom_sources(&last),
-        });
+        return Some(empty_at(s, &last.unwrap_or_default()));
     }
     None
+}
+
+/// Where the region closes in segment `k` between `lo` (non-empty) and `hi` (empty), by
+/// bisection, with the constraints at the top and bottom of the last non-empty region.
+fn closing<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    k: usize,
+    (mut lo, mut hi): (f64, f64),
+    s_tol: f64,
+) -> Infeasible {
+    let mut last = probe.region(k, lo);
+    while hi - lo > s_tol {
+        let mid = 0.5 * (lo + hi);
+        let r = probe.region(k, mid);
+        if r.is_empty() {
+            hi = mid;
+        } else {
+            lo = mid;
+            last = r;
+        }
+    }
+    empty_at(0.5 * (lo + hi), &last)
+}
+
+/// The region is empty from `s` on; `last` is the last non-empty one.
+fn empty_at(s: f64, last: &Region) -> Infeasible {
+    Infeasible {
+        s,
+        reason: InfeasibleReason::EmptyRegion,
+        upper: top_sources(last),
+        lower: bottom_sources(last),
+    }
 }
 
 /// A breakpoint where the one-sided bands do not overlap.

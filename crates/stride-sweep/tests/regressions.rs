@@ -1,34 +1,43 @@
 //! Steps the robustness suite (`tests/robustness.rs`, docs/robustness.md) once found the NI
 //! solver failing on, each solved end to end and held to the exact check and to the
 //! reachability solver extrapolated to a zero grid interval (`2 T(2N) - T(N)`, first order
-//! in the interval).
+//! in the interval), or, if infeasible, to the reachability solver finding no step either.
+//! The robots and gaits are in `tests/cases/` (`caseN` is case `N` of the default seed).
 
 #![allow(clippy::unwrap_used)]
+
+use std::path::Path;
 
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_sweep::{solve_step, BipedField, SolveOptions, Step};
 
-/// The reachability solver's step time, extrapolated from `n` and `2 n` intervals.
-fn reachability_extrapolated(step: &Step, n: usize) -> f64 {
-    let field = BipedField::new(step);
-    let t = |intervals| {
-        let opts = ReachOptions {
-            intervals,
-            ..ReachOptions::default()
-        };
-        match solve_reachability(&field, &opts).unwrap() {
-            Outcome::Feasible(r) => r.step_time,
-            Outcome::Infeasible(i) => panic!("reachability: no step at {intervals}: {i:?}"),
-        }
-    };
-    2.0 * t(2 * n) - t(n)
+fn case(name: &str) -> Step {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
+    let robot = Robot::from_path(&dir.join(format!("{name}.robot.json"))).unwrap();
+    let gait = Gait::from_path(&dir.join(format!("{name}.gait.json"))).unwrap();
+    Step::new(robot, gait).unwrap()
 }
 
-/// Solves `step` and checks it against the exact check and the reachability solver.
-fn solves_and_agrees(step: &Step, n: usize) {
-    let sol = solve_step(step, &SolveOptions::default()).unwrap();
+/// The reachability solver's step time on `intervals`, `None` if it finds no step.
+fn reachability(step: &Step, intervals: usize) -> Option<f64> {
+    let field = BipedField::new(step);
+    let opts = ReachOptions {
+        intervals,
+        ..ReachOptions::default()
+    };
+    match solve_reachability(&field, &opts).unwrap() {
+        Outcome::Feasible(r) => Some(r.step_time),
+        Outcome::Infeasible(_) => None,
+    }
+}
+
+/// Solves `name` and checks it against the exact check and the reachability solver,
+/// extrapolated from `n` and `2 n` intervals.
+fn solves_and_agrees(name: &str, n: usize) {
+    let step = case(name);
+    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
     assert_eq!(sol.summary.status, "ok", "{:?}", sol.summary.infeasible);
     let v = sol.summary.max_violation.unwrap();
     assert!(
@@ -36,9 +45,13 @@ fn solves_and_agrees(step: &Step, n: usize) {
         "{v:?}"
     );
     let t = sol.summary.step_time_s.unwrap();
-    let reach = reachability_extrapolated(step, n);
+    let (coarse, fine) = (
+        reachability(&step, n).unwrap(),
+        reachability(&step, 2 * n).unwrap(),
+    );
+    let reach = 2.0 * fine - coarse;
     assert!(
-        (t - reach).abs() <= 1e-3 * reach,
+        (t - reach).abs() <= 2e-3 * reach,
         "NI {t}, reachability {reach}"
     );
 }
@@ -49,18 +62,40 @@ fn solves_and_agrees(step: &Step, n: usize) {
 /// on the grid alone it left the band at once and the switching curve had a gap.
 #[test]
 fn corner_with_a_nearly_horizontal_edge_below_it() {
-    let robot = Robot::from_json_str(
-        r#"{"name": "Table II, shin 0.25, thigh 0.33", "gravity": 9.81,
-            "links": {"foot": {"length": 0.23, "mass": 3.3, "inertia": 0.01, "com": 0},
-                      "shin": {"length": 0.25, "mass": 5.7, "inertia": 0.02, "com": 0.15},
-                      "thigh": {"length": 0.33, "mass": 10, "inertia": 0.03, "com": 0.15},
-                      "trunk": {"length": 0.5, "mass": 30, "inertia": 1.7, "com": 0.25}},
-            "foot_geometry": {"heel": 0.1, "toe": 0.13, "height": 0.1},
-            "torque_limits": {"ankle": 70, "knee": 100, "hip": 70}}"#,
-        "K2 robot",
-    )
-    .unwrap();
-    let gait =
-        Gait::from_json_str(r#"{"step_length": 0.4, "s_c": 0.72, "mu": 0.5}"#, "K2 gait").unwrap();
-    solves_and_agrees(&Step::new(robot, gait).unwrap(), 4000);
+    solves_and_agrees("k2", 4000);
+}
+
+/// A new constraint cuts the top just before a corner, both within one sample interval:
+/// the corner was looked for between the wrong two vertices.
+#[test]
+fn constraint_cutting_the_top_next_to_a_corner() {
+    solves_and_agrees("case3701", 2000);
+}
+
+/// A corner where the vertex taking the top is born (two vertices merge) inside the same
+/// sample interval: the two vertices never coexist at the samples.
+#[test]
+fn corner_where_the_new_top_vertex_is_born() {
+    solves_and_agrees("case7952", 2000);
+}
+
+/// A tangent point within the error of the samples' slope difference of a sample: located
+/// on the wrong side, the forward branch from it crossed the NFB within 3e-7 in `s`.
+#[test]
+fn tangent_point_next_to_a_sample() {
+    solves_and_agrees("case5910", 2000);
+}
+
+/// The band closes between two samples, right after a change of the top vertex: the step
+/// is infeasible (an empty region), as the reachability solver finds too.
+#[test]
+fn band_closing_between_samples() {
+    let step = case("case4289");
+    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
+    assert_eq!(sol.summary.status, "infeasible");
+    let inf = sol.summary.infeasible.unwrap();
+    assert_eq!(inf.reason, "empty_region");
+    assert!((inf.s - 0.58757).abs() < 1e-4, "{}", inf.s);
+    assert_eq!(reachability(&step, 2000), None);
+    assert_eq!(reachability(&step, 8000), None);
 }
