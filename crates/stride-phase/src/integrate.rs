@@ -20,7 +20,7 @@ use stride_polygon::{Region, Source};
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
 use crate::field::RegionField;
 use crate::grid::{Difference, Probe};
-use crate::nfb::{Class, Top};
+use crate::nfb::{Class, Top, EDGE_TOL};
 use crate::root::illinois;
 
 /// Where `b` lies relative to the admissible band at one `s`.
@@ -34,6 +34,14 @@ enum Band {
 /// Tolerance, as a fraction of the step, of the location of a change of the saturated
 /// constraint (its error enters the solution only at second order).
 const SWITCH_TOL: f64 = 1.0e-7;
+
+/// Relative tolerance on the admissibility of the interpolant's acceleration at the
+/// midpoint of a step.
+const ACCEL_TOL: f64 = 1.0e-4;
+
+/// Shortest retried step, as a fraction of the grid's, for an inadmissible acceleration of
+/// the interpolant.
+const MIN_RETRY: f64 = 1.0e-6;
 
 /// The end of a step shortened to a change of the saturated constraint.
 struct Switch {
@@ -64,6 +72,113 @@ fn rhs(region: &Region, b: f64, control: Control) -> Option<(f64, Source)> {
         Control::MinAcceleration => (2.0 * slice.a_min, slice.at_min),
         _ => (2.0 * slice.a_max, slice.at_max),
     })
+}
+
+/// `2 [a_min, a_max]` at `b` (clamped into the band) where that is an interval wider than
+/// [`EDGE_TOL`]: a point on a horizontal top edge, e.g. a corner of the NFB, where the
+/// right-hand side jumps.
+fn set_valued(region: &Region, b: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = (region.b_min()?, region.b_max()?);
+    let sl = region.slice(b.clamp(lo, hi))?;
+    let wide = sl.a_max - sl.a_min > EDGE_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
+    wide.then_some((2.0 * sl.a_min, 2.0 * sl.a_max))
+}
+
+/// Where the right-hand side jumps at the start `(s, b)` of a branch (`range`, from
+/// [`set_valued`]), the slope `db/ds` at the start that the Hermite interpolant of the first
+/// step uses: not the one-sided limit the step follows but the slope of the quadratic
+/// through the step's ends with the end's slope, `2 (b_1 - b) / h - b_1'`, within `range`.
+fn start_slope((lo, hi): (f64, f64), (s, b): (f64, f64), (s1, b1, db1): (f64, f64, f64)) -> f64 {
+    let h = s1 - s;
+    if h == 0.0 {
+        return lo.max(hi.min(0.0));
+    }
+    (2.0 * (b1 - b) / h - db1).clamp(lo, hi)
+}
+
+/// Sets the start node's acceleration by [`start_slope`], once (`range` taken).
+fn set_start_slope(
+    nodes: &mut [BranchNode],
+    range: Option<(f64, f64)>,
+    start: (f64, f64),
+    end: (f64, f64, f64),
+) {
+    if let (Some(range), Some(n0)) = (range, nodes.first_mut()) {
+        n0.a = 0.5 * start_slope(range, start, end);
+    }
+}
+
+/// Whether `a` is admissible at `b` (clamped into the band) within a relative
+/// [`ACCEL_TOL`].
+fn admissible(region: &Region, b: f64, a: f64) -> bool {
+    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
+        return false;
+    };
+    let Some(sl) = region.slice(b.clamp(lo, hi)) else {
+        return false;
+    };
+    let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
+    a >= sl.a_min - tol && a <= sl.a_max + tol
+}
+
+/// `gamma = 1 - 1/sqrt(2)` of the two-stage L-stable SDIRK method.
+const SDIRK_GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+
+/// The stage value `x = base + gh F(x)` of an implicit step, with `F(x) = db/ds` at `x` in
+/// `region` (`b` clamped into the band, so `F` is bounded and piecewise linear in `x`):
+/// a root of `x - base - gh F(x)`, bracketed from the explicit Euler guess by doubling
+/// steps and located by a bracketed secant search. Returns `x` and `F(x)`.
+fn implicit_stage(region: &Region, base: f64, gh: f64, control: Control) -> Option<(f64, f64)> {
+    let f = |x: f64| rhs(region, x, control).map(|v| v.0);
+    let g = |x: f64| f(x).map(|fx| x - base - gh * fx);
+    let x0 = base + gh * f(base)?;
+    let g0 = g(x0)?;
+    if g0 == 0.0 {
+        return Some((x0, f(x0)?));
+    }
+    let scale = 1.0e-12 * (1.0 + x0.abs()) + g0.abs();
+    let dir = -g0.signum();
+    let mut step = scale;
+    let mut other = (x0, g0);
+    for _ in 0..200 {
+        let x = x0 + dir * step;
+        let gx = g(x)?;
+        other = (x, gx);
+        if gx.signum() != g0.signum() {
+            break;
+        }
+        step *= 2.0;
+    }
+    if other.1.signum() == g0.signum() {
+        return None;
+    }
+    let (neg, pos) = if g0 < 0.0 {
+        ((x0, g0), other)
+    } else {
+        (other, (x0, g0))
+    };
+    let tol = 1.0e-15 * (1.0 + x0.abs());
+    let br = illinois(g, neg, pos, tol, 100);
+    let x = 0.5 * (br.neg + br.pos);
+    Some((x, f(x)?))
+}
+
+/// One step of signed length `h` from `b` by the two-stage, second-order, L-stable SDIRK
+/// method (Alexander), `X_1 = b + gamma h F(s + gamma h, X_1)`, `X_2 = b + (1 - gamma) h
+/// F_1 + gamma h F(s + h, X_2)`, `b_1 = X_2` (stiffly accurate), with the regions at
+/// `s + gamma h` and `s + h`; returns `b`, `db/ds` and the saturated constraint at the end.
+fn sdirk2(
+    b: f64,
+    h: f64,
+    stage: &Region,
+    end: &Region,
+    control: Control,
+) -> Option<(f64, f64, Source)> {
+    let gh = SDIRK_GAMMA * h;
+    let (_, k1) = implicit_stage(stage, b, gh, control)?;
+    let (b1, _) = implicit_stage(end, b + (1.0 - SDIRK_GAMMA) * h * k1, gh, control)?;
+    let (db1, src) = rhs(end, b1, control)?;
+    Some((b1, db1, src))
 }
 
 /// One classical RK4 step of signed length `h` from `(b, db)`, with the regions at the
@@ -161,6 +276,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             return finish(nodes, t);
         };
         nodes.push(node(s, b, db, src));
+        let mut start_range = set_valued(&region, b);
         // The longest step allowed while a step that left the band is being retried with
         // shorter ones (see `numerical_exit`); infinite on the grid.
         let mut h_max = f64::INFINITY;
@@ -215,7 +331,20 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             } else {
                 Cow::Borrowed(&sg.samples[2 * j])
             };
-            let Some((b1, db1, src1)) = rk4(b, db, h, &mid, &end, control) else {
+            // Retried steps are in a stiff stretch (see `numerical_exit`), where RK4 at the
+            // lengths that keep it in the band still oscillates: an L-stable step instead.
+            let stepped = if h_max.is_finite() {
+                sdirk2(
+                    b,
+                    h,
+                    &self.probe.region(seg, s + SDIRK_GAMMA * h),
+                    &end,
+                    control,
+                )
+            } else {
+                rk4(b, db, h, &mid, &end, control)
+            };
+            let Some((b1, db1, src1)) = stepped else {
                 return finish(nodes, Termination::UpperBoundary);
             };
             // A change of the saturated constraint inside the step is a kink of the
@@ -239,8 +368,19 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 None => (s1, b1, db1, src1, mid, end),
             };
             let h = s1 - s;
-            let bm = hermite(s, b, db, s1, b1, db1, s + 0.5 * h).0;
+            let db0 = start_range.map_or(db, |range| start_slope(range, (s, b), (s1, b1, db1)));
+            let (bm, dbm) = hermite(s, b, db0, s1, b1, db1, s + 0.5 * h);
             let (mid_band, end_band) = (self.band(&mid, bm), self.band(&end, b1));
+            // The interpolant's own acceleration must be admissible at its midpoint too, or
+            // the profile's `sddot` would not be the derivative of its `sdot` there (next
+            // to the NFB, where the slice of admissible accelerations is narrow).
+            if mid_band == Band::Inside
+                && h.abs() > MIN_RETRY * sg.step()
+                && !admissible(&mid, bm, 0.5 * dbm)
+            {
+                h_max = 0.5 * h.abs();
+                continue;
+            }
             if mid_band != Band::Inside || end_band != Band::Inside {
                 let (t_hi, kind) = if mid_band != Band::Inside {
                     (0.5, mid_band)
@@ -257,6 +397,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 }
                 let (se, be, dbe, srce) =
                     self.locate_exit(seg, (s, b, db), &region, h, t_hi, kind, control);
+                set_start_slope(&mut nodes, start_range.take(), (s, b), (se, be, dbe));
                 // An earlier branch met before the exit ends the branch there instead.
                 if let Some(met) = meet(existing, (s, b, db), (se, be, dbe), forward) {
                     nodes.push(node(
@@ -275,6 +416,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 };
                 return finish(nodes, t);
             }
+            set_start_slope(&mut nodes, start_range.take(), (s, b), (s1, b1, db1));
             if let Some(met) = meet(existing, (s, b, db), (s1, b1, db1), forward) {
                 nodes.push(node(
                     met.0,

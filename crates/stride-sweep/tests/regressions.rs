@@ -99,3 +99,12 @@ fn band_closing_between_samples() {
     assert_eq!(reachability(&step, 2000), None);
     assert_eq!(reachability(&step, 8000), None);
 }
+
+/// K3 of docs/robustness.md: the forward branch from a corner started with the slope of the
+/// edge's far end, and its interpolant over the first step rose above the NFB (the exact
+/// check found the stance hip torque 5.9e-4 over its limit there); the backward branch into
+/// the corner oscillated between the accelerations of a narrow slice.
+#[test]
+fn interpolant_from_a_corner_stays_admissible() {
+    solves_and_agrees("case6827", 4000);
+}

@@ -12,7 +12,7 @@
 //!
 //! A panic (caught per case), a NaN, any other error or a disagreement is a failure,
 //! reported with the case's seed and its robot and gait as JSON. The known failures of the
-//! solvers, documented with reproductions in `docs/robustness.md` (K1-K4), are tallied and
+//! solvers, documented with reproductions in `docs/robustness.md` (K4), are tallied and
 //! printed but do not fail the test unless `STRIDE_ROBUSTNESS_STRICT=1`. The ranges are
 //! documented there and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
 //! (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default [`DEFAULT_SEED`]),
@@ -46,31 +46,14 @@ const AGREEMENT_BOUND: f64 = 2e-3;
 /// (the first with the default 2000 intervals), the finer ones only when needed.
 const REFINED_INTERVALS: [usize; 3] = [4000, 8000, 16000];
 
-/// Known failure K1 of `docs/robustness.md`: when a sample of an NFB segment has an empty
-/// region, the slope `f` of every sample of that segment is NaN in the NFB (`nfb.csv`).
-const K1_NAN_F_AFTER_EMPTY_REGION: &str =
-    "K1: NaN in the NFB column f of an infeasible step with an empty region";
-/// Known failure K2 of `docs/robustness.md`: the NI solver stops with the error "the
-/// switching curve does not cover s in [..]" (at every step size) instead of a result;
-/// mostly where the reachability solver finds a step.
-const K2_UNCOVERED_SWITCHING_CURVE: &str =
-    "K2: NI solver error \"the switching curve does not cover\" instead of a result";
-
-/// Known failure K3 of `docs/robustness.md` (one case in 10000): the NI profile breaks a
-/// torque limit by 6e-4 (relative) at a switch point, where a maximum-acceleration branch
-/// ends slightly above the arc it joins.
-const K3_VIOLATION_AT_A_SWITCH: &str =
-    "K3: the NI profile breaks a limit at a switch point (exact check 5.9e-4)";
 /// Known failure K4 of `docs/robustness.md` (one case in 10000): a certified NI step through
 /// a narrow corridor that the reachability solver misses on every grid up to 16000
 /// intervals (it finds it at 64000).
 const K4_REACHABILITY_MISSES_A_CORRIDOR: &str =
     "K4: the reachability solver misses a narrow corridor the NI solver passes";
-/// The single cases of K3 and K4, by seed: their failures are expected, any other is not.
-const KNOWN_CASES: [(u64, &str); 2] = [
-    (0x4f9c_0625_c03f_8097, K3_VIOLATION_AT_A_SWITCH),
-    (0xb65a_5792_5160_6332, K4_REACHABILITY_MISSES_A_CORRIDOR),
-];
+/// The single cases of known failures, by seed: their failures are expected, any other is
+/// not.
+const KNOWN_CASES: [(u64, &str); 1] = [(0xb65a_5792_5160_6332, K4_REACHABILITY_MISSES_A_CORRIDOR)];
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed deterministic generator.
 struct Rng(u64);
@@ -215,15 +198,6 @@ fn fail<T>(kind: &str, detail: String) -> Result<T, Failure> {
         kind: kind.to_string(),
         detail,
         known: false,
-        outcome: None,
-    })
-}
-
-fn known<T>(kind: &str, detail: String) -> Result<T, Failure> {
-    Err(Failure {
-        kind: kind.to_string(),
-        detail,
-        known: true,
         outcome: None,
     })
 }
@@ -499,20 +473,7 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     options.ni.step = env_or("STRIDE_ROBUSTNESS_NI_STEP", options.ni.step);
     let sol = match solve_step(&step, &options) {
         Ok(sol) => sol,
-        Err(e) => {
-            let text = e.to_string();
-            if text.contains("does not cover") {
-                let reach = match reachability(&step, ReachOptions::default().intervals)? {
-                    Some(r) => format!("finds a step of {r} s"),
-                    None => "finds no step".to_string(),
-                };
-                return known(
-                    K2_UNCOVERED_SWITCHING_CURVE,
-                    format!("{text} (the reachability solver {reach})"),
-                );
-            }
-            return fail("solve_step error", text);
-        }
+        Err(e) => return fail("solve_step error", e.to_string()),
     };
     let verdict = match sol.summary.status.as_str() {
         "ok" => check_solved(&step, &sol)?,
@@ -520,30 +481,12 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
         other => return fail("unknown status", other.to_string()),
     };
     // The NFB is exported as nfb.csv: no NaN there either.
-    let nfb = &sol.phase_plane.nfb;
-    if let Some(n) = nfb
-        .iter()
-        .find(|n| [n.s, n.b_max, n.b_min, n.a_star].iter().any(|v| v.is_nan()))
-    {
-        return fail("NaN in the NFB (nfb.csv)", format!("{n:?}"));
-    }
-    let nan_f = nfb.iter().filter(|n| n.f.is_nan()).count();
-    if nan_f > 0 {
-        let detail = format!("{nan_f} of {} NFB samples have f = NaN", nfb.len());
-        let empty_region = matches!(
-            (&verdict, &sol.summary.infeasible),
-            (Verdict::Infeasible { .. }, Some(inf)) if inf.reason == "empty_region"
-        );
-        return if empty_region {
-            Err(Failure {
-                kind: K1_NAN_F_AFTER_EMPTY_REGION.to_string(),
-                detail,
-                known: true,
-                outcome: Some(verdict),
-            })
-        } else {
-            fail("NaN in the NFB (nfb.csv)", detail)
-        };
+    if let Some(n) = sol.phase_plane.nfb.iter().find(|n| {
+        [n.s, n.b_max, n.b_min, n.a_star, n.f]
+            .iter()
+            .any(|v| !v.is_finite())
+    }) {
+        return fail("non-finite value in the NFB (nfb.csv)", format!("{n:?}"));
     }
     Ok(verdict)
 }
