@@ -11,10 +11,8 @@
 //! - out of reach: `Step::new` refuses the step because a leg cannot reach it.
 //!
 //! A panic (caught per case), a NaN, any other error or a disagreement is a failure,
-//! reported with the case's seed and its robot and gait as JSON. The known failures of the
-//! solvers, documented with reproductions in `docs/robustness.md` (K4), are tallied and
-//! printed but do not fail the test unless `STRIDE_ROBUSTNESS_STRICT=1`. The ranges are
-//! documented there and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
+//! reported with the case's seed and its robot and gait as JSON. The ranges are documented
+//! in `docs/robustness.md` and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
 //! (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default [`DEFAULT_SEED`]),
 //! `STRIDE_ROBUSTNESS_FIRST` (index of the first case, default 0; one case:
 //! `STRIDE_ROBUSTNESS_FIRST=417 STRIDE_ROBUSTNESS_CASES=1`), `STRIDE_ROBUSTNESS_VERBOSE=1`
@@ -43,17 +41,13 @@ const VIOLATION_BOUND: f64 = 1e-6;
 /// Largest admissible relative difference between the two solvers' step times.
 const AGREEMENT_BOUND: f64 = 2e-3;
 /// Finer grids of the reachability solver: each is extrapolated with the one before it
-/// (the first with the default 2000 intervals), the finer ones only when needed.
-const REFINED_INTERVALS: [usize; 3] = [4000, 8000, 16000];
-
-/// Known failure K4 of `docs/robustness.md` (one case in 10000): a certified NI step through
-/// a narrow corridor that the reachability solver misses on every grid up to 16000
-/// intervals (it finds it at 64000).
-const K4_REACHABILITY_MISSES_A_CORRIDOR: &str =
-    "K4: the reachability solver misses a narrow corridor the NI solver passes";
-/// The single cases of known failures, by seed: their failures are expected, any other is
-/// not.
-const KNOWN_CASES: [(u64, &str); 1] = [(0xb65a_5792_5160_6332, K4_REACHABILITY_MISSES_A_CORRIDOR)];
+/// (the first with the default 2000 intervals), the finer ones only when needed. The
+/// solver converges at first order, and slowly where the admissible band is thin (docs/
+/// robustness.md: a corridor the default grid misses altogether).
+const REFINED_INTERVALS: [usize; 7] = [4000, 8000, 16000, 32000, 64000, 128000, 256000];
+/// The grid on which the reachability solver must find no step either for an infeasible
+/// case (a coarse grid checks the constraints at its nodes only).
+const INFEASIBLE_INTERVALS: usize = 16000;
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed deterministic generator.
 struct Rng(u64);
@@ -164,8 +158,9 @@ enum Verdict {
         step_time: f64,
         eom: f64,
         inequalities: f64,
-        /// Relative step-time difference of the reachability solver on its default grid.
-        raw_disagreement: f64,
+        /// Relative step-time difference of the reachability solver on its default grid
+        /// (`None` if it finds no step there).
+        raw_disagreement: Option<f64>,
         /// The same for its extrapolation to a zero grid interval.
         disagreement: f64,
         /// The finest grid the extrapolation needed.
@@ -187,18 +182,12 @@ enum Verdict {
 struct Failure {
     kind: String,
     detail: String,
-    /// Whether the kind is one of the known failures documented in `docs/robustness.md`.
-    known: bool,
-    /// The result the case gave nevertheless (a known failure in an auxiliary output).
-    outcome: Option<Verdict>,
 }
 
 fn fail<T>(kind: &str, detail: String) -> Result<T, Failure> {
     Err(Failure {
         kind: kind.to_string(),
         detail,
-        known: false,
-        outcome: None,
     })
 }
 
@@ -385,15 +374,14 @@ fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
         step_time: t,
         eom: m.equations_of_motion,
         inequalities: m.inequalities,
-        raw_disagreement: coarse.map_or(f64::INFINITY, |r| (r - t).abs() / t),
+        raw_disagreement: coarse.map(|r| (r - t).abs() / t),
         disagreement,
         finest_grid,
     })
 }
 
 /// Checks of an infeasible step: a reason, and no step found by the reachability solver
-/// (on the default grid, or else on the finest of [`REFINED_INTERVALS`], since a coarse
-/// grid checks the constraints at its nodes only).
+/// (on the default grid, or else on [`INFEASIBLE_INTERVALS`]).
 fn check_infeasible(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
     let s = &sol.summary;
     let Some(inf) = s.infeasible.as_ref() else {
@@ -407,7 +395,7 @@ fn check_infeasible(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
     }
     finite("infeasible.s", inf.s)?;
     if let Some(r) = s.reachability_step_time_s {
-        let finest = REFINED_INTERVALS[REFINED_INTERVALS.len() - 1];
+        let finest = INFEASIBLE_INTERVALS;
         if let Some(fine) = reachability(step, finest)? {
             return fail(
                 "solvers disagree on feasibility",
@@ -491,10 +479,9 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     Ok(verdict)
 }
 
-/// [`check`] with a panic turned into a failure that carries its message, and the failure
-/// of a case of [`KNOWN_CASES`] marked as known.
+/// [`check`] with a panic turned into a failure that carries its message.
 fn run(case: &Case) -> Result<Verdict, Failure> {
-    let result = match catch_unwind(AssertUnwindSafe(|| check(case))) {
+    match catch_unwind(AssertUnwindSafe(|| check(case))) {
         Ok(result) => result,
         Err(payload) => {
             let msg = payload
@@ -504,18 +491,6 @@ fn run(case: &Case) -> Result<Verdict, Failure> {
                 .unwrap_or_else(|| "(non-string payload)".to_string());
             fail("panic", msg)
         }
-    };
-    match result {
-        Err(f) if !f.known => match KNOWN_CASES.iter().find(|(seed, _)| *seed == case.seed) {
-            Some((_, kind)) => Err(Failure {
-                kind: kind.to_string(),
-                detail: format!("{}: {}", f.kind, f.detail),
-                known: true,
-                outcome: f.outcome,
-            }),
-            None => Err(f),
-        },
-        other => other,
     }
 }
 
@@ -523,14 +498,7 @@ fn run(case: &Case) -> Result<Verdict, Failure> {
 fn describe(result: &Result<Verdict, Failure>) -> String {
     match result {
         Ok(v) => describe_verdict(v),
-        Err(f) => format!(
-            "{}: {}{}",
-            if f.known { "known failure" } else { "FAILED" },
-            f.kind,
-            f.outcome
-                .as_ref()
-                .map_or_else(String::new, |v| format!(" ({})", describe_verdict(v)))
-        ),
+        Err(f) => format!("FAILED: {}", f.kind),
     }
 }
 
@@ -552,25 +520,22 @@ fn describe_verdict(verdict: &Verdict) -> String {
 #[derive(Default)]
 struct Tally {
     solved: usize,
-    /// Cases that gave neither an accepted step nor a reason (solver error, panic, failed
-    /// check).
-    without_result: usize,
     /// Infeasible cases by reason kind, and by reason and constraints.
     infeasible_reasons: BTreeMap<String, usize>,
     infeasible: BTreeMap<String, usize>,
     out_of_reach: BTreeMap<String, usize>,
     failure_kinds: BTreeMap<String, usize>,
     failures: Vec<String>,
-    known_kinds: BTreeMap<String, usize>,
-    known_failures: Vec<String>,
     /// Largest exact-check violation (equations of motion, inequalities) and its case.
     max_eom: (f64, usize),
     max_inequalities: (f64, usize),
     /// Largest relative solver disagreement at the default grid, and after refinement.
     max_raw_disagreement: (f64, usize),
     max_disagreement: (f64, usize),
-    /// Solved cases whose extrapolation needed grids finer than the first pair.
+    /// Solved cases whose extrapolation needed grids finer than the first pair, and those
+    /// the reachability solver finds no step for on its default grid.
     refined: usize,
+    missed_on_default_grid: Vec<usize>,
     /// Shortest and longest step time.
     step_times: (f64, f64),
 }
@@ -585,19 +550,9 @@ impl Tally {
     fn add(&mut self, case: &Case, result: Result<Verdict, Failure>) {
         match result {
             Ok(verdict) => self.add_verdict(case, verdict),
-            Err(mut f) => {
-                if let Some(v) = f.outcome.take() {
-                    self.add_verdict(case, v);
-                } else {
-                    self.without_result += 1;
-                }
-                let (kinds, list) = if f.known {
-                    (&mut self.known_kinds, &mut self.known_failures)
-                } else {
-                    (&mut self.failure_kinds, &mut self.failures)
-                };
-                *kinds.entry(f.kind.clone()).or_default() += 1;
-                list.push(format!(
+            Err(f) => {
+                *self.failure_kinds.entry(f.kind.clone()).or_default() += 1;
+                self.failures.push(format!(
                     "case {} (seed {:#018x}): {}: {}\n  robot: {}\n  gait: {}",
                     case.index,
                     case.seed,
@@ -623,7 +578,10 @@ impl Tally {
                 self.solved += 1;
                 raise(&mut self.max_eom, eom, case.index);
                 raise(&mut self.max_inequalities, inequalities, case.index);
-                raise(&mut self.max_raw_disagreement, raw_disagreement, case.index);
+                match raw_disagreement {
+                    Some(d) => raise(&mut self.max_raw_disagreement, d, case.index),
+                    None => self.missed_on_default_grid.push(case.index),
+                }
                 raise(&mut self.max_disagreement, disagreement, case.index);
                 self.refined += usize::from(finest_grid > REFINED_INTERVALS[0]);
                 self.step_times.0 = self.step_times.0.min(step_time);
@@ -648,11 +606,8 @@ impl Tally {
         let out_of_reach: usize = self.out_of_reach.values().sum();
         let mut out = format!(
             "robustness: {cases} cases from {first} (seed {seed:#x}): {} solved, {infeasible} \
-             infeasible, {out_of_reach} out of reach, {} without an accepted result; {} known failures \
-             (docs/robustness.md), {} failed\n",
+             infeasible, {out_of_reach} out of reach, {} failed\n",
             self.solved,
-            self.without_result,
-            self.known_failures.len(),
             self.failures.len()
         );
         let by_count = |m: &BTreeMap<String, usize>| {
@@ -672,10 +627,6 @@ impl Tally {
         for (g, n) in by_count(&self.out_of_reach) {
             out.push_str(&format!("  {n:5}  {g}\n"));
         }
-        out.push_str("known failures, by kind:\n");
-        for (g, n) in by_count(&self.known_kinds) {
-            out.push_str(&format!("  {n:5}  {g}\n"));
-        }
         out.push_str("failed, by kind:\n");
         for (g, n) in by_count(&self.failure_kinds) {
             out.push_str(&format!("  {n:5}  {g}\n"));
@@ -687,11 +638,12 @@ impl Tally {
         ));
         out.push_str(&format!(
             "largest solver disagreement in step time: {:.4} % on the default {}-interval grid \
-             (case {}); {:.4} % extrapolated to a zero interval (case {}), {} cases needing \
-             grids finer than {}\n",
+             (case {}; it finds no step there for cases {:?}); {:.4} % extrapolated to a zero \
+             interval (case {}), {} cases needing grids finer than {}\n",
             100.0 * self.max_raw_disagreement.0,
             ReachOptions::default().intervals,
             self.max_raw_disagreement.1,
+            self.missed_on_default_grid,
             100.0 * self.max_disagreement.0,
             self.max_disagreement.1,
             self.refined,
@@ -701,9 +653,6 @@ impl Tally {
             "step times of the solved cases: {:.4} .. {:.4} s\n",
             self.step_times.0, self.step_times.1
         ));
-        for f in &self.known_failures {
-            out.push_str(&format!("KNOWN FAILURE {f}\n"));
-        }
         for f in &self.failures {
             out.push_str(&format!("FAILURE {f}\n"));
         }
@@ -745,11 +694,6 @@ fn random_robots_and_gaits_solve_cleanly_or_say_why_not() {
     let report = tally.report(cases, seed, first);
     println!("{report}");
     assert!(tally.failures.is_empty(), "{report}");
-    let strict = std::env::var("STRIDE_ROBUSTNESS_STRICT").is_ok_and(|v| v == "1");
-    assert!(
-        !strict || tally.known_failures.is_empty(),
-        "STRIDE_ROBUSTNESS_STRICT=1 and known failures remain:\n{report}"
-    );
     // A run of the suite (not the rerun of a few cases) must exercise the solved path, not
     // only rejections.
     assert!(
