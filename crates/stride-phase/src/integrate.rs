@@ -15,7 +15,7 @@
 
 use std::borrow::Cow;
 
-use stride_polygon::{Region, Source};
+use stride_polygon::{Region, Source, Vertex};
 
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
 use crate::field::RegionField;
@@ -466,10 +466,12 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
     }
 
     /// Where the step from `p` to `q` (each `(s, b, db/ds)`) passes the vertex between the
-    /// edges `from` (saturated at `p`) and `to` (at `q`): the root of the height of the
-    /// step's Hermite interpolant above that vertex, by a bracketed secant search with the
-    /// exact region, and the partial RK4 step to it. `None` if the vertex is not found at
-    /// both ends with a sign change, or the root is at an end.
+    /// edges `from` (saturated at `p`) and `to` (at `q`): the root of the height above that
+    /// vertex of a partial RK4 step from `p` (smooth up to the vertex, where only `from` is
+    /// saturated), by a bracketed secant search with exact regions. The node is put on the
+    /// vertex itself, `b` its height and `a` its acceleration (the same along both edges),
+    /// so that the branch's `a` is continuous through the switch. `None` if the vertex is
+    /// not found at both ends with a sign change, or the root is at an end.
     fn locate_switch(
         &self,
         seg: usize,
@@ -479,17 +481,25 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         control: Control,
     ) -> Option<Switch> {
         let h = q.0 - p.0;
-        let gap = |r: &Region, t: f64| -> Option<f64> {
-            let v = r.vertices().iter().find(|v| {
+        let vertex = |r: &Region| -> Option<Vertex> {
+            r.vertices().iter().copied().find(|v| {
                 (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
-            })?;
-            Some(hermite(p.0, p.1, p.2, q.0, q.1, q.2, p.0 + t * h).0 - v.b)
+            })
         };
-        let (g0, g1) = (gap(start, 0.0)?, gap(end, 1.0)?);
+        let (g0, g1) = (p.1 - vertex(start)?.b, q.1 - vertex(end)?.b);
         if g0 * g1 >= 0.0 {
             return None;
         }
-        let probe = |t: f64| gap(&self.probe.region(seg, p.0 + t * h), t);
+        let partial = |t: f64| -> Option<(Region, Region, f64)> {
+            let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
+            let end = self.probe.region(seg, p.0 + t * h);
+            let (b, _, _) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
+            Some((mid, end, b))
+        };
+        let probe = |t: f64| {
+            let (_, end, b) = partial(t)?;
+            Some(b - vertex(&end)?.b)
+        };
         let (neg, pos) = if g0 < 0.0 {
             ((0.0, g0), (1.0, g1))
         } else {
@@ -500,14 +510,13 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
             return None;
         }
-        let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
-        let end = self.probe.region(seg, p.0 + t * h);
-        let (b, db, _) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
+        let (mid, end, _) = partial(t)?;
+        let v = vertex(&end)?;
         // At the vertex both edges are saturated; the branch continues along `to`.
         Some(Switch {
             s: p.0 + t * h,
-            b,
-            db,
+            b: v.b,
+            db: 2.0 * v.a,
             source: to,
             mid,
             end,

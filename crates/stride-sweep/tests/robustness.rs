@@ -29,7 +29,11 @@ use rayon::prelude::*;
 use stride_dynamics::{FootCom, Robot};
 use stride_gait::{Gait, GaitError};
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_sweep::{solve_step, BipedField, Solution, SolveOptions, Step, StepError};
+use stride_sweep::verify::EXPORT_REFINEMENT;
+use stride_sweep::{
+    dense_trajectory, solve_step, verify, BipedField, Profile, Solution, SolveOptions, Step,
+    StepError,
+};
 
 /// Cases run by `cargo test` (about 6 s in release on 2 idle cores).
 const DEFAULT_CASES: usize = 500;
@@ -165,6 +169,10 @@ enum Verdict {
         disagreement: f64,
         /// The finest grid the extrapolation needed.
         finest_grid: usize,
+        /// The independent check of `stride verify` on the exported time series, when
+        /// asked for (`STRIDE_ROBUSTNESS_VERIFY=1`): whether it certifies the step, and the
+        /// part of its worst equations-of-motion residual not explained by the resolution.
+        independent: Option<(bool, f64)>,
     },
     Infeasible {
         /// The reason's kind (`empty_region`, ...).
@@ -370,6 +378,19 @@ fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
     }
     let coarse = s.reachability_step_time_s;
     let (disagreement, finest_grid) = agreement(step, t, coarse)?;
+    let independent = if std::env::var("STRIDE_ROBUSTNESS_VERIFY").is_ok_and(|v| v == "1") {
+        let export = dense_trajectory(step, sol, EXPORT_REFINEMENT)
+            .or_else(|e| fail("export failed", e.to_string()))?;
+        let v = verify(
+            step.robot(),
+            step.gait(),
+            &Profile::from_trajectory(&export),
+        )
+        .or_else(|e| fail("independent check failed to run", e.to_string()))?;
+        Some((v.passed, v.equations_of_motion.unexplained))
+    } else {
+        None
+    };
     Ok(Verdict::Solved {
         step_time: t,
         eom: m.equations_of_motion,
@@ -377,6 +398,7 @@ fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
         raw_disagreement: coarse.map(|r| (r - t).abs() / t),
         disagreement,
         finest_grid,
+        independent,
     })
 }
 
@@ -536,6 +558,11 @@ struct Tally {
     /// the reachability solver finds no step for on its default grid.
     refined: usize,
     missed_on_default_grid: Vec<usize>,
+    /// The independent check, when run: steps it certifies, those it does not, and the
+    /// largest unexplained equations-of-motion residual.
+    certified: usize,
+    not_certified: Vec<usize>,
+    max_unexplained: (f64, usize),
     /// Shortest and longest step time.
     step_times: (f64, f64),
 }
@@ -574,8 +601,17 @@ impl Tally {
                 raw_disagreement,
                 disagreement,
                 finest_grid,
+                independent,
             } => {
                 self.solved += 1;
+                if let Some((passed, unexplained)) = independent {
+                    if passed {
+                        self.certified += 1;
+                    } else {
+                        self.not_certified.push(case.index);
+                    }
+                    raise(&mut self.max_unexplained, unexplained, case.index);
+                }
                 raise(&mut self.max_eom, eom, case.index);
                 raise(&mut self.max_inequalities, inequalities, case.index);
                 match raw_disagreement {
@@ -649,6 +685,17 @@ impl Tally {
             self.refined,
             REFINED_INTERVALS[0],
         ));
+        if self.certified + self.not_certified.len() > 0 {
+            out.push_str(&format!(
+                "independent check (stride verify): {} certified, {} not (cases {:?}); largest \
+                 unexplained equations-of-motion residual {:.2e} (case {})\n",
+                self.certified,
+                self.not_certified.len(),
+                self.not_certified,
+                self.max_unexplained.0,
+                self.max_unexplained.1
+            ));
+        }
         out.push_str(&format!(
             "step times of the solved cases: {:.4} .. {:.4} s\n",
             self.step_times.0, self.step_times.1
