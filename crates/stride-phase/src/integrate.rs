@@ -350,10 +350,18 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             // A change of the saturated constraint inside the step is a kink of the
             // right-hand side: end the step there.
             let from = nodes.last().map_or(src1, |n| n.source);
+            let ends = ((s, b, db), (s1, b1, db1));
             let switch = (from != src1)
                 .then(|| {
-                    let ends = ((s, b, db), (s1, b1, db1));
                     self.locate_switch(seg, ends, (&region, &end), (from, src1), control)
+                        .or_else(|| {
+                            // Not a vertex of both ends' regions (the edges meet only near the
+                            // switch): by which constraint a partial step ends on. Not from a
+                            // seed, where the start lies on a vertex of two edges already.
+                            (nodes.len() > 1)
+                                .then(|| self.bisect_switch(seg, ends, from, control))
+                                .flatten()
+                        })
                 })
                 .flatten();
             let (s1, b1, db1, src1, mid, end) = match switch {
@@ -517,6 +525,55 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             s: p.0 + t * h,
             b: v.b,
             db: 2.0 * v.a,
+            source: to,
+            mid,
+            end,
+        })
+    }
+
+    /// Where the step from `p` to `q` stops saturating `from`, where [`Self::locate_switch`]
+    /// cannot tell (the vertex between the two edges is not one of both ends' regions): by
+    /// bisection on the constraint saturated at the end of a partial RK4 step, to
+    /// [`SWITCH_TOL`] of the step. The node is put on the vertex of `from` and the
+    /// constraint saturated after it, if the region there has it.
+    fn bisect_switch(
+        &self,
+        seg: usize,
+        (p, q): ((f64, f64, f64), (f64, f64, f64)),
+        from: Source,
+        control: Control,
+    ) -> Option<Switch> {
+        let h = q.0 - p.0;
+        let partial = |t: f64| -> Option<(Region, Region, f64, f64, Source)> {
+            let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
+            let end = self.probe.region(seg, p.0 + t * h);
+            let (b, db, src) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
+            Some((mid, end, b, db, src))
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut after = partial(1.0)?;
+        while hi - lo > SWITCH_TOL {
+            let t = 0.5 * (lo + hi);
+            let here = partial(t)?;
+            if here.4 == from {
+                lo = t;
+            } else {
+                hi = t;
+                after = here;
+            }
+        }
+        if !(1.0e-6..=1.0 - 1.0e-6).contains(&hi) {
+            return None;
+        }
+        let (mid, end, b, db, to) = after;
+        let vertex = end.vertices().iter().copied().find(|v| {
+            (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
+        });
+        let (b, db) = vertex.map_or((b, db), |v| (v.b, 2.0 * v.a));
+        Some(Switch {
+            s: p.0 + hi * h,
+            b,
+            db,
             source: to,
             mid,
             end,

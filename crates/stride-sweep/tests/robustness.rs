@@ -529,8 +529,15 @@ fn describe_verdict(verdict: &Verdict) -> String {
         Verdict::Solved {
             step_time,
             disagreement,
+            independent,
             ..
-        } => format!("solved, T = {step_time:.4} s, solvers within {disagreement:.2e}"),
+        } => format!(
+            "solved, T = {step_time:.4} s, solvers within {disagreement:.2e}{}",
+            independent.map_or_else(String::new, |(passed, unexplained)| format!(
+                ", independent check {} (unexplained residual {unexplained:.2e})",
+                if passed { "certified" } else { "NOT certified" }
+            ))
+        ),
         Verdict::Infeasible {
             reason,
             constraints,

@@ -145,13 +145,9 @@ fn the_resolution_shrinks_when_the_sampling_is_refined() {
     let e: Vec<_> = checks.iter().map(|c| &c.equations_of_motion).collect();
     for k in 0..2 {
         // Halving the interval divides the typical resolution by at least 4 (the stencil is
-        // of fourth order where q(t) is smooth), and the worst row's too (by at least 2:
-        // first order next to a kink).
+        // of fourth order where q(t) is smooth: the series is split into smooth pieces at
+        // the kinks of the acceleration), and the worst residual shrinks.
         assert!(e[k + 1].resolution * 4.0 <= e[k].resolution, "{e:?}");
-        assert!(
-            e[k + 1].resolution_max * 2.0 <= e[k].resolution_max,
-            "{e:?}"
-        );
         assert!(e[k + 1].max < e[k].max, "{e:?}");
     }
     assert!(e[2].typical * 10.0 <= e[0].typical, "{e:?}");

@@ -3,7 +3,7 @@
 //! times integrated along the solver's own interpolant.
 
 use stride_gait::Phase;
-use stride_phase::{Control, GAUSS_LEGENDRE_8};
+use stride_phase::{Control, ProfileSample, GAUSS_LEGENDRE_8};
 use stride_polygon::{Region, Side};
 
 use super::SolvedInputs;
@@ -141,8 +141,10 @@ fn reintegrate(
 }
 
 /// The solver's profile of a feasible `solution` as profile points (the sides as the
-/// trajectory's phases) with the control applied on each.
-fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, StepError> {
+/// trajectory's phases) with the control applied on each, and whether the point is a kink
+/// of the acceleration: a change of the saturated constraint along one branch (a vertex of
+/// the region the branch passes, where `a` is continuous but `da/ds` jumps).
+fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control, bool)>, StepError> {
     let Some(st) = solution.phase_plane.outcome.feasible() else {
         return Ok(Vec::new());
     };
@@ -152,11 +154,26 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, S
             reason: "the trajectory does not match the solver's profile".to_string(),
         });
     }
+    let kink = |k: usize| {
+        let p = &st.samples[k];
+        let differs = |q: Option<&ProfileSample>| {
+            q.is_some_and(|q| q.s != p.s && q.control == p.control && q.saturated != p.saturated)
+        };
+        // The solver puts the node on the vertex and labels it with the constraint after
+        // it in the direction of integration: forward, the first node of the new one;
+        // backward, the last (in increasing `s`).
+        match p.control {
+            Control::MaxAcceleration => differs(k.checked_sub(1).and_then(|j| st.samples.get(j))),
+            Control::MinAcceleration => differs(st.samples.get(k + 1)),
+            Control::SpeedLimit => false,
+        }
+    };
     Ok(st
         .samples
         .iter()
         .zip(&solution.trajectory.samples)
-        .map(|(p, sample)| {
+        .enumerate()
+        .map(|(k, (p, sample))| {
             let side = match sample.phase {
                 Phase::Ssp => Side::Before,
                 Phase::Dsp => Side::After,
@@ -169,6 +186,7 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, S
                     a: p.a,
                 },
                 p.control,
+                kink(k),
             )
         })
         .collect())
@@ -176,6 +194,7 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control)>, S
 
 /// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
 /// extra profile points in every interval of positive length between the solver's samples,
+/// a kink of the acceleration (see [`solver_profile`]) repeated,
 /// on the cubic Hermite interpolant of `b(s)` with slopes `2 a` (the solver's own
 /// representation of its branches), and torques and forces recovered there as at the
 /// solver's samples. Where that interpolant leaves the admissible slice by more than
@@ -201,11 +220,14 @@ pub fn dense_trajectory(
     let points = solver_profile(solution)?;
     let mut profile: Vec<ProfilePoint> = Vec::with_capacity(points.len() * refinement);
     let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
-    for (k, (p, control)) in points.iter().enumerate() {
-        profile.push(*p);
-        // The solver's own sample, with the efforts `solve_step` recovered there.
-        samples.push(solution.trajectory.samples[k].clone());
-        let Some((q, _)) = points.get(k + 1) else {
+    for (k, (p, control, kink)) in points.iter().enumerate() {
+        // The solver's own sample, with the efforts `solve_step` recovered there; twice at a
+        // kink, so that the series is smooth between repeated rows.
+        for _ in 0..if *kink { 2 } else { 1 } {
+            profile.push(*p);
+            samples.push(solution.trajectory.samples[k].clone());
+        }
+        let Some((q, _, _)) = points.get(k + 1) else {
             break;
         };
         if !(q.s > p.s && q.side == p.side) || refinement == 1 {
