@@ -162,11 +162,19 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control, boo
         // The solver puts the node on the vertex and labels it with the constraint after
         // it in the direction of integration: forward, the first node of the new one;
         // backward, the last (in increasing `s`).
-        match p.control {
-            Control::MaxAcceleration => differs(k.checked_sub(1).and_then(|j| st.samples.get(j))),
-            Control::MinAcceleration => differs(st.samples.get(k + 1)),
-            Control::SpeedLimit => false,
-        }
+        // Not where the profile is split already (a switch or a breakpoint at the same
+        // `s`), which would leave a piece of one row.
+        let (prev, next) = (
+            k.checked_sub(1).and_then(|j| st.samples.get(j)),
+            st.samples.get(k + 1),
+        );
+        let inside = prev.is_some_and(|q| q.s != p.s) && next.is_some_and(|q| q.s != p.s);
+        inside
+            && match p.control {
+                Control::MaxAcceleration => differs(prev),
+                Control::MinAcceleration => differs(next),
+                Control::SpeedLimit => false,
+            }
     };
     Ok(st
         .samples
