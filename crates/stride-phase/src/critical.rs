@@ -25,6 +25,7 @@
 //!   themselves, bounded by the tangent points of `g_lo` and `g_hi`.
 
 use serde::{Deserialize, Serialize};
+use stride_polygon::Region;
 
 use crate::branch::{Branch, BranchNode, BranchRole, Control, Termination};
 use crate::field::RegionField;
@@ -89,7 +90,7 @@ const MAX_SPLITS: usize = 8;
 
 /// The width, as a fraction of the sample interval, to which a change of the top vertex is
 /// first located by bisection (enough to decide whether the corner is critical).
-const COARSE: f64 = 1.0e-4;
+const COARSE: f64 = 1.0e-2;
 
 /// How many sample intervals a tangent point's bracket is widened by at most.
 const MAX_WIDEN: usize = 4;
@@ -353,16 +354,13 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         let mid = 0.5 * (l.s + r.s);
         let m = (splits > 0 && r.s - l.s > self.s_tol)
             .then(|| {
-                let pair = top_vertex(&self.probe.region(seg, mid))?;
-                self.top_with(
-                    seg,
-                    mid,
-                    (pair.incoming, pair.outgoing),
-                    Difference::Central,
-                )
+                let v = top_vertex(&self.probe.region(seg, mid))?;
+                let pair = (v.incoming, v.outgoing);
+                (pair != l.pair && pair != r.pair)
+                    .then(|| self.top_with(seg, mid, pair, Difference::Central))
+                    .flatten()
             })
-            .flatten()
-            .filter(|m| m.pair != l.pair && m.pair != r.pair);
+            .flatten();
         match m {
             Some(m) => {
                 let mut found = self.changes(seg, l, &m, splits - 1);
@@ -418,11 +416,14 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         let sg = &self.probe.segments[seg];
         let (p, q) = (l.pair, r.pair);
         let region = |s: f64| self.probe.region(seg, s);
-        let gap = |s: f64| -> Option<f64> {
-            let rg = region(s);
-            Some(vertex_with(&rg, q)?.b - vertex_with(&rg, p)?.b)
-        };
-        let (lo, hi, exact) = match (gap(l.s), gap(r.s)) {
+        let gap_in =
+            |rg: &Region| -> Option<f64> { Some(vertex_with(rg, q)?.b - vertex_with(rg, p)?.b) };
+        let gap = |s: f64| gap_in(&region(s));
+        let at_ends = (
+            gap_in(&self.probe.region_at(seg, l.s)),
+            gap_in(&self.probe.region_at(seg, r.s)),
+        );
+        let (lo, hi, exact) = match at_ends {
             (Some(g0), Some(g1)) if g0 <= 0.0 && g1 >= 0.0 => {
                 let g0 = g0.min(-f64::MIN_POSITIVE);
                 let br = illinois(gap, (l.s, g0), (r.s, g1), self.s_tol, 60);

@@ -4,6 +4,8 @@
 //! NFB grid of Step 1. Off-grid regions (event location, critical points) are evaluated on
 //! demand through [`Probe`].
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 use stride_polygon::{Region, Source, Vertex};
 
@@ -143,6 +145,18 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
         let sg = &self.segments[seg];
         let s = s.clamp(sg.s0, sg.s1);
         self.field.region(s, side_in_segment(s, sg.s0))
+    }
+
+    /// The region at `s` in segment `seg`: the cached sample if `s` is one.
+    pub fn region_at(&self, seg: usize, s: f64) -> Cow<'_, Region> {
+        let sg = &self.segments[seg];
+        let m = 2 * sg.n;
+        let i = ((s - sg.s0) / (sg.s1 - sg.s0) * m as f64).round();
+        if i >= 0.0 && i <= m as f64 && sg.sample_s(i as usize) == s {
+            Cow::Borrowed(&sg.samples[i as usize])
+        } else {
+            Cow::Owned(self.region(seg, s))
+        }
     }
 
     /// The slope `d b / d s` of the height of vertex `pair` at `s` in segment `seg`, where

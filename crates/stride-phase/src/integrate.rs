@@ -43,6 +43,16 @@ const ACCEL_TOL: f64 = 1.0e-4;
 /// the interpolant.
 const MIN_RETRY: f64 = 1.0e-6;
 
+/// Most retries of one step for an inadmissible acceleration of the interpolant (where
+/// shorter steps do not help, e.g. into a vertex that the slice's bound approaches fast).
+const MAX_ACCEL_RETRIES: usize = 4;
+
+/// Relative tolerance within which a vertex bounds the control's side of the slice.
+const SNAP_TOL: f64 = 1.0e-9;
+
+/// Tolerance, as a fraction of the step, of [`Integrator::bisect_switch`].
+const SWITCH_BRACKET: f64 = 1.0e-3;
+
 /// The end of a step shortened to a change of the saturated constraint.
 struct Switch {
     s: f64,
@@ -119,6 +129,20 @@ fn admissible(region: &Region, b: f64, a: f64) -> bool {
     };
     let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
     a >= sl.a_min - tol && a <= sl.a_max + tol
+}
+
+/// The node of a located switch: on the vertex `v` (its height, and `db/ds = 2 a` of the
+/// vertex, the same along both edges) where the control's acceleration at that height is
+/// the vertex's (the vertex bounds the slice on the control's side), else at `b` from the
+/// step with the control's `db/ds` there.
+fn on_vertex(region: &Region, v: Option<Vertex>, b: f64, control: Control) -> Option<(f64, f64)> {
+    if let Some(v) = v {
+        let (db, _) = rhs(region, v.b, control)?;
+        if (0.5 * db - v.a).abs() <= SNAP_TOL * (1.0 + v.a.abs()) {
+            return Some((v.b, 2.0 * v.a));
+        }
+    }
+    rhs(region, b, control).map(|(db, _)| (b, db))
 }
 
 /// `gamma = 1 - 1/sqrt(2)` of the two-stage L-stable SDIRK method.
@@ -216,18 +240,6 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         }
     }
 
-    /// The region at `s` in segment `seg`: the cached sample if `s` is one.
-    fn region_at(&self, seg: usize, s: f64) -> Cow<'p, Region> {
-        let sg = &self.probe.segments[seg];
-        let m = 2 * sg.n;
-        let i = ((s - sg.s0) / (sg.s1 - sg.s0) * m as f64).round();
-        if i >= 0.0 && i <= m as f64 && sg.sample_s(i as usize) == s {
-            Cow::Borrowed(&sg.samples[i as usize])
-        } else {
-            Cow::Owned(self.probe.region(seg, s))
-        }
-    }
-
     /// Integrates from `(s0, b0)` in segment `seg` (the segment on the side the branch goes
     /// to, for a start at a breakpoint): forward with `a_max` or backward with `a_min`, until
     /// an event; `existing` are the earlier branches it may meet.
@@ -263,7 +275,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 termination,
             }
         };
-        let mut region = self.region_at(seg, s);
+        let mut region = self.probe.region_at(seg, s);
         let start = self.band(&region, b);
         let Some((mut db, src)) = rhs(&region, b, control).filter(|_| start == Band::Inside) else {
             let (db, src) = rhs(&region, b, control).unwrap_or((0.0, Source::NonNegativeSpeed));
@@ -280,6 +292,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         // The longest step allowed while a step that left the band is being retried with
         // shorter ones (see `numerical_exit`); infinite on the grid.
         let mut h_max = f64::INFINITY;
+        // Retries of the current step for an inadmissible acceleration of the interpolant.
+        let mut retries = 0;
         loop {
             let sg = &segs[seg];
             let at_end = if forward { s >= sg.s1 } else { s <= sg.s0 };
@@ -384,8 +398,10 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             // to the NFB, where the slice of admissible accelerations is narrow).
             if mid_band == Band::Inside
                 && h.abs() > MIN_RETRY * sg.step()
+                && retries < MAX_ACCEL_RETRIES
                 && !admissible(&mid, bm, 0.5 * dbm)
             {
+                retries += 1;
                 h_max = 0.5 * h.abs();
                 continue;
             }
@@ -435,6 +451,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 return finish(nodes, Termination::MetBranch(met.3));
             }
             nodes.push(node(s1, b1, db1, src1));
+            retries = 0;
             h_max = if 2.0 * h_max < sg.step() {
                 2.0 * h_max
             } else {
@@ -495,7 +512,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             })
         };
         let (g0, g1) = (p.1 - vertex(start)?.b, q.1 - vertex(end)?.b);
-        if g0 * g1 >= 0.0 {
+        // A step that starts on the vertex (a seed at a vertex of the two edges) leaves it.
+        if g0 * g1 >= 0.0 || g0.abs() <= self.b_tol * (1.0 + p.1.abs()) {
             return None;
         }
         let partial = |t: f64| -> Option<(Region, Region, f64)> {
@@ -518,13 +536,13 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
             return None;
         }
-        let (mid, end, _) = partial(t)?;
-        let v = vertex(&end)?;
+        let (mid, end, b) = partial(t)?;
+        let (b, db) = on_vertex(&end, vertex(&end), b, control)?;
         // At the vertex both edges are saturated; the branch continues along `to`.
         Some(Switch {
             s: p.0 + t * h,
-            b: v.b,
-            db: 2.0 * v.a,
+            b,
+            db,
             source: to,
             mid,
             end,
@@ -534,8 +552,9 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
     /// Where the step from `p` to `q` stops saturating `from`, where [`Self::locate_switch`]
     /// cannot tell (the vertex between the two edges is not one of both ends' regions): by
     /// bisection on the constraint saturated at the end of a partial RK4 step, to
-    /// [`SWITCH_TOL`] of the step. The node is put on the vertex of `from` and the
-    /// constraint saturated after it, if the region there has it.
+    /// [`SWITCH_BRACKET`] of the step. The node is put on the vertex of `from` and the
+    /// constraint saturated after it where the region there has it (the error of the
+    /// location then enters at second order only).
     fn bisect_switch(
         &self,
         seg: usize,
@@ -552,7 +571,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         };
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut after = partial(1.0)?;
-        while hi - lo > SWITCH_TOL {
+        while hi - lo > SWITCH_BRACKET {
             let t = 0.5 * (lo + hi);
             let here = partial(t)?;
             if here.4 == from {
@@ -569,7 +588,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         let vertex = end.vertices().iter().copied().find(|v| {
             (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
         });
-        let (b, db) = vertex.map_or((b, db), |v| (v.b, 2.0 * v.a));
+        let (b, db) = on_vertex(&end, vertex, b, control).unwrap_or((b, db));
         Some(Switch {
             s: p.0 + hi * h,
             b,

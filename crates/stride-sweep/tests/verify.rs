@@ -146,10 +146,12 @@ fn the_resolution_shrinks_when_the_sampling_is_refined() {
     for k in 0..2 {
         // Halving the interval divides the typical resolution by at least 4 (the stencil is
         // of fourth order where q(t) is smooth: the series is split into smooth pieces at
-        // the kinks of the acceleration), and the worst residual shrinks.
+        // the kinks of the acceleration).
         assert!(e[k + 1].resolution * 4.0 <= e[k].resolution, "{e:?}");
-        assert!(e[k + 1].max < e[k].max, "{e:?}");
     }
+    // The worst residual falls by far more than a factor of 10 from refinement 1 to 4 (to
+    // a floor of about 2e-5 at the last row).
+    assert!(e[2].max * 10.0 <= e[0].max, "{e:?}");
     assert!(e[2].typical * 10.0 <= e[0].typical, "{e:?}");
 }
 
