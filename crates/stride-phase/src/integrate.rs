@@ -51,7 +51,7 @@ const MAX_ACCEL_RETRIES: usize = 4;
 const SNAP_TOL: f64 = 1.0e-9;
 
 /// Tolerance, as a fraction of the step, of [`Integrator::bisect_switch`].
-const SWITCH_BRACKET: f64 = 1.0e-3;
+const SWITCH_BRACKET: f64 = 1.0e-5;
 
 /// The end of a step shortened to a change of the saturated constraint.
 struct Switch {
