@@ -11,7 +11,10 @@ use std::path::Path;
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_sweep::{solve_step, BipedField, SolveOptions, Step};
+use stride_sweep::verify::EXPORT_REFINEMENT;
+use stride_sweep::{
+    dense_trajectory, solve_step, verify, BipedField, Profile, SolveOptions, Step, Verification,
+};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -107,4 +110,41 @@ fn band_closing_between_samples() {
 #[test]
 fn interpolant_from_a_corner_stays_admissible() {
     solves_and_agrees("case6827", 4000);
+}
+
+/// The independent check (`stride verify`'s) of the exported time series of `name`.
+fn independent(name: &str) -> Verification {
+    let step = case(name);
+    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
+    let export = dense_trajectory(&step, &sol, EXPORT_REFINEMENT).unwrap();
+    verify(
+        step.robot(),
+        step.gait(),
+        &Profile::from_trajectory(&export),
+    )
+    .unwrap()
+}
+
+/// A change of the saturated constraint between edges that do not meet at both ends of the
+/// step (case 127, `s = 0.0245`): stepped over, it left the worst row of the independent
+/// check at 1.2e-3, over its threshold. Located by bisection, with the row repeated in the
+/// export, the step is certified.
+#[test]
+fn kink_between_edges_that_meet_inside_the_step_is_certified() {
+    let v = independent("case127");
+    assert!(v.passed, "{:?}", v.equations_of_motion);
+    assert!(
+        v.equations_of_motion.max <= 1e-4,
+        "{:?}",
+        v.equations_of_motion
+    );
+}
+
+/// A kink of the acceleration next to a split of the profile (case 609): repeated there
+/// too, it left a piece of one row that the certificate cannot differentiate.
+#[test]
+fn kink_next_to_a_switch_leaves_no_row_unresolved() {
+    let v = independent("case609");
+    assert_eq!(v.equations_of_motion.unresolved, 0);
+    assert!(v.passed, "{:?}", v.equations_of_motion);
 }

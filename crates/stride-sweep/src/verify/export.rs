@@ -200,6 +200,47 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control, boo
         .collect())
 }
 
+/// Solver samples closer than this fraction of the median interval to their neighbours are
+/// left out of the export (not a switch, a breakpoint or an end: these are where the
+/// profile is split), where the solver took very short steps (a retried step next to the
+/// NFB, an event just after a node): samples much closer than their neighbours would
+/// amplify round-off in numerical derivatives. A kink left out is then within that
+/// distance of a split or another kink.
+pub const CROWDED: f64 = 1.0e-2;
+
+/// The solver's samples to export, with their indices, without the crowded ones
+/// ([`CROWDED`]); and the shortest interval worth refining.
+#[allow(clippy::type_complexity)]
+fn thinned(
+    all: &[(ProfilePoint, Control, bool)],
+) -> (Vec<(usize, &(ProfilePoint, Control, bool))>, f64) {
+    let mut lengths: Vec<f64> = all
+        .windows(2)
+        .map(|w| w[1].0.s - w[0].0.s)
+        .filter(|&d| d > 0.0)
+        .collect();
+    lengths.sort_by(f64::total_cmp);
+    let min_gap = CROWDED * lengths.get(lengths.len() / 2).copied().unwrap_or(0.0);
+    // Interior samples not at a split of the profile.
+    let movable = |k: usize| {
+        let p = &all[k].0;
+        let split = |q: &ProfilePoint| q.s == p.s || q.side != p.side;
+        k > 0 && k + 1 < all.len() && !split(&all[k - 1].0) && !split(&all[k + 1].0)
+    };
+    let mut out: Vec<(usize, &(ProfilePoint, Control, bool))> = Vec::with_capacity(all.len());
+    for (k, point) in all.iter().enumerate() {
+        if movable(k) {
+            let after_last = out.last().is_some_and(|(_, q)| point.0.s - q.0.s < min_gap);
+            let before_next = !point.2 && all[k + 1].0.s - point.0.s < min_gap;
+            if after_last || before_next {
+                continue;
+            }
+        }
+        out.push((k, point));
+    }
+    (out, min_gap)
+}
+
 /// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
 /// extra profile points in every interval of positive length between the solver's samples,
 /// a kink of the acceleration (see [`solver_profile`]) repeated,
@@ -225,20 +266,21 @@ pub fn dense_trajectory(
             reason: "must be at least 1".to_string(),
         });
     }
-    let points = solver_profile(solution)?;
+    let all = solver_profile(solution)?;
+    let (points, min_gap) = thinned(&all);
     let mut profile: Vec<ProfilePoint> = Vec::with_capacity(points.len() * refinement);
     let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
-    for (k, (p, control, kink)) in points.iter().enumerate() {
+    for (j, &(k, (p, control, kink))) in points.iter().enumerate() {
         // The solver's own sample, with the efforts `solve_step` recovered there; twice at a
         // kink, so that the series is smooth between repeated rows.
         for _ in 0..if *kink { 2 } else { 1 } {
             profile.push(*p);
             samples.push(solution.trajectory.samples[k].clone());
         }
-        let Some((q, _, _)) = points.get(k + 1) else {
+        let Some(&(_, (q, _, _))) = points.get(j + 1) else {
             break;
         };
-        if !(q.s > p.s && q.side == p.side) || refinement == 1 {
+        if !(q.s > p.s && q.side == p.side) || refinement == 1 || q.s - p.s < min_gap {
             continue;
         }
         let inserted: Vec<ProfilePoint> = (1..refinement)
