@@ -275,6 +275,19 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 termination,
             }
         };
+        // The end of a step from `p` to `q` (each `(s, b, db/ds)`), with the start slope of
+        // the branch's first step set: where it meets an earlier branch, the node there and
+        // the branch's index.
+        let met = |nodes: &mut Vec<BranchNode>,
+                   range: Option<(f64, f64)>,
+                   p: (f64, f64, f64),
+                   q: (f64, f64, f64)| {
+            set_start_slope(nodes, range, (p.0, p.1), q);
+            let (u, bu, dbu, k) = meet(existing, p, q, forward)?;
+            let src = nodes.last().map_or(Source::NonNegativeSpeed, |n| n.source);
+            nodes.push(node(u, bu, dbu, src));
+            Some(k)
+        };
         let mut region = self.probe.region_at(seg, s);
         let start = self.band(&region, b);
         let Some((mut db, src)) = rhs(&region, b, control).filter(|_| start == Band::Inside) else {
@@ -421,16 +434,9 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 }
                 let (se, be, dbe, srce) =
                     self.locate_exit(seg, (s, b, db), &region, h, t_hi, kind, control);
-                set_start_slope(&mut nodes, start_range.take(), (s, b), (se, be, dbe));
                 // An earlier branch met before the exit ends the branch there instead.
-                if let Some(met) = meet(existing, (s, b, db), (se, be, dbe), forward) {
-                    nodes.push(node(
-                        met.0,
-                        met.1,
-                        met.2,
-                        nodes.last().map_or(srce, |n| n.source),
-                    ));
-                    return finish(nodes, Termination::MetBranch(met.3));
+                if let Some(k) = met(&mut nodes, start_range.take(), (s, b, db), (se, be, dbe)) {
+                    return finish(nodes, Termination::MetBranch(k));
                 }
                 nodes.push(node(se, be, dbe, srce));
                 let t = if kind == Band::Below {
@@ -440,15 +446,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 };
                 return finish(nodes, t);
             }
-            set_start_slope(&mut nodes, start_range.take(), (s, b), (s1, b1, db1));
-            if let Some(met) = meet(existing, (s, b, db), (s1, b1, db1), forward) {
-                nodes.push(node(
-                    met.0,
-                    met.1,
-                    met.2,
-                    nodes.last().map_or(src1, |n| n.source),
-                ));
-                return finish(nodes, Termination::MetBranch(met.3));
+            if let Some(k) = met(&mut nodes, start_range.take(), (s, b, db), (s1, b1, db1)) {
+                return finish(nodes, Termination::MetBranch(k));
             }
             nodes.push(node(s1, b1, db1, src1));
             retries = 0;
