@@ -419,10 +419,21 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
         let gap_in =
             |rg: &Region| -> Option<f64> { Some(vertex_with(rg, q)?.b - vertex_with(rg, p)?.b) };
         let gap = |s: f64| gap_in(&region(s));
-        let at_ends = (
-            gap_in(&self.probe.region_at(seg, l.s)),
-            gap_in(&self.probe.region_at(seg, r.s)),
+        let (rl, rr) = (
+            self.probe.region_at(seg, l.s),
+            self.probe.region_at(seg, r.s),
         );
+        // A new constraint cutting the top: the old top vertex is gone after the change and
+        // the new one did not exist before it. The kink is concave, never critical; it is
+        // located only if a sign change of a test beside it must be resolved.
+        let cut = vertex_with(&rr, p).is_none() && vertex_with(&rl, q).is_none();
+        let may_have_tangent = [Test::Lo, Test::Hi]
+            .iter()
+            .any(|t| t.value(l) > 0.0 && t.value(r) <= 0.0);
+        if cut && !may_have_tangent {
+            return Vec::new();
+        }
+        let at_ends = (gap_in(&rl), gap_in(&rr));
         let (lo, hi, exact) = match at_ends {
             (Some(g0), Some(g1)) if g0 <= 0.0 && g1 >= 0.0 => {
                 let g0 = g0.min(-f64::MIN_POSITIVE);
