@@ -10,8 +10,9 @@
 //!   by a secant search on `b_P - b_Q` where both vertices exist at both samples, else by
 //!   bisection on which vertex is the top (a vertex joins or leaves the region next to the
 //!   change), and critical when some `a` between `a_P` and `a_Q` has `b_max'(s-) <= 2 a <=
-//!   b_max'(s+)`. Where a new constraint cuts the top instead, `b_max` has a concave kink,
-//!   which fails that test. Several changes inside one sample interval are separated by
+//!   b_max'(s+)`. Where a new constraint cuts the top instead (the old vertex is gone at the
+//!   next sample, the new one absent at the previous), `b_max` has a concave kink, which is
+//!   not located unless a tangent test changes sign beside it. Several changes inside one sample interval are separated by
 //!   halving it; a region found empty next to a change ends the solve as infeasible;
 //! - discontinuities: at a breakpoint the effective limit is the lower of `b_max(s_c-)` and
 //!   `b_max(s_c+)`; it is critical unless the NFB is a source just before it or a sink just
@@ -411,7 +412,7 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
     /// else (another vertex of the region joins or leaves next to the change) by bisection
     /// on which vertex is the top, first to [`COARSE`] of the cell and, if the corner is
     /// critical, to the `s` tolerance. Where a new constraint cuts the top the kink is
-    /// concave and the criterion below fails by itself.
+    /// concave: not located unless a tangent test changes sign beside it.
     fn corner(&mut self, seg: usize, l: &Top, r: &Top) -> Vec<Tangent> {
         let sg = &self.probe.segments[seg];
         let (p, q) = (l.pair, r.pair);
