@@ -658,21 +658,16 @@ impl Tally {
             v.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
             v
         };
-        out.push_str("infeasible, by reason:\n");
-        for (g, n) in by_count(&self.infeasible_reasons) {
-            out.push_str(&format!("  {n:5}  {g}\n"));
-        }
-        out.push_str("infeasible, by reason and constraints:\n");
-        for (g, n) in by_count(&self.infeasible) {
-            out.push_str(&format!("  {n:5}  {g}\n"));
-        }
-        out.push_str("out of reach:\n");
-        for (g, n) in by_count(&self.out_of_reach) {
-            out.push_str(&format!("  {n:5}  {g}\n"));
-        }
-        out.push_str("failed, by kind:\n");
-        for (g, n) in by_count(&self.failure_kinds) {
-            out.push_str(&format!("  {n:5}  {g}\n"));
+        for (title, counts) in [
+            ("infeasible, by reason", &self.infeasible_reasons),
+            ("infeasible, by reason and constraints", &self.infeasible),
+            ("out of reach", &self.out_of_reach),
+            ("failed, by kind", &self.failure_kinds),
+        ] {
+            out.push_str(&format!("{title}:\n"));
+            for (g, n) in by_count(counts) {
+                out.push_str(&format!("  {n:5}  {g}\n"));
+            }
         }
         out.push_str(&format!(
             "largest exact-check violation: equations of motion {:.2e} (case {}), inequalities \
