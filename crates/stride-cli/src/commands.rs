@@ -263,31 +263,16 @@ fn nfb_csv(sol: &Solution) -> Csv {
 /// `zmp_x`, then the phase, `q`, `qd`, `qdd` and the saturated constraints, one row per
 /// sample of the exported trajectory (`stride_sweep::dense_trajectory`).
 fn profile_csv(export: &Trajectory) -> Csv {
-    const COORDS: [&str; 9] = ["q1", "q2", "q3", "q4", "q5", "q6", "q7", "x", "z"];
-    let mut header: Vec<String> = [
-        "t",
-        "s",
-        "sdot",
-        "sddot",
-        "tau_stance_ankle",
-        "tau_stance_knee",
-        "tau_stance_hip",
-        "tau_swing_hip",
-        "tau_swing_knee",
-        "tau_swing_ankle",
-        "f_stance_heel_z",
-        "f_stance_toe_z",
-        "f_stance_x",
-        "f_swing_heel_z",
-        "f_swing_x",
-        "zmp_x",
-        "phase",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    // The columns `stride verify` reads by name come from its own constants.
+    let mut header: Vec<String> = ["t", "s", "sdot", "sddot"]
+        .into_iter()
+        .chain(verify::TORQUE_COLUMNS)
+        .chain(verify::FORCE_COLUMNS)
+        .chain(["zmp_x", "phase"])
+        .map(str::to_string)
+        .collect();
     for prefix in ["", "d_", "dd_"] {
-        header.extend(COORDS.iter().map(|c| format!("{prefix}{c}")));
+        header.extend(verify::COORD_COLUMNS.iter().map(|c| format!("{prefix}{c}")));
     }
     header.push("saturated".to_string());
     let mut csv = Csv::new(&header);
