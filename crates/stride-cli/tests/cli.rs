@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{root, stride};
+use common::{root, solve_example1, stride};
 use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
@@ -149,21 +149,7 @@ fn solve_writes_the_three_files_and_the_same_bytes_twice() {
     let a = scratch("solve-a");
     let b = scratch("solve-b");
     for dir in [&a, &b] {
-        let out = stride(&[
-            "solve",
-            "--robot",
-            "data/robots/table2.json",
-            "--gait",
-            "data/gaits/example1.json",
-            "--no-figures",
-            "--out",
-            dir.to_str().unwrap(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        solve_example1(dir, &[]);
     }
     for f in ["summary.json", "nfb.csv", "profile.csv"] {
         let x = std::fs::read(a.join(f)).unwrap();

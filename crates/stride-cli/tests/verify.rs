@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::stride;
+use common::{solve_example1, stride};
 use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
@@ -19,22 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 /// Solve Example 1 into a fresh folder.
 fn solved(name: &str) -> PathBuf {
     let dir = scratch(name);
-    let out = stride(&[
-        "solve",
-        "--robot",
-        "data/robots/table2.json",
-        "--gait",
-        "data/gaits/example1.json",
-        "--no-figures",
-        "--no-cross-check",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    solve_example1(&dir, &["--no-cross-check"]);
     dir
 }
 

@@ -19,3 +19,25 @@ pub fn stride(args: &[&str]) -> Output {
         .output()
         .expect("the stride binary runs")
 }
+
+/// `stride solve` of Example 1 (Table II, Table I) into `dir` without figures, with `extra`
+/// options; panics with the tool's message if it fails.
+pub fn solve_example1(dir: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "solve",
+        "--robot",
+        "data/robots/table2.json",
+        "--gait",
+        "data/gaits/example1.json",
+        "--no-figures",
+        "--out",
+        dir.to_str().expect("a UTF-8 path"),
+    ];
+    args.extend_from_slice(extra);
+    let out = stride(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
