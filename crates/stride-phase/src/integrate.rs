@@ -19,7 +19,7 @@ use stride_polygon::{Region, Source, Vertex};
 
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
 use crate::field::RegionField;
-use crate::grid::{Difference, Probe};
+use crate::grid::{vertex_with, Difference, Probe};
 use crate::nfb::{Class, Top, EDGE_TOL};
 use crate::root::illinois;
 
@@ -129,6 +129,11 @@ fn admissible(region: &Region, b: f64, a: f64) -> bool {
     };
     let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
     a >= sl.a_min - tol && a <= sl.a_max + tol
+}
+
+/// The vertex of `region` between the edges `from` and `to`, in either order.
+fn between(region: &Region, from: Source, to: Source) -> Option<Vertex> {
+    vertex_with(region, (from, to)).or_else(|| vertex_with(region, (to, from)))
 }
 
 /// The node of a located switch: on the vertex `v` (its height, and `db/ds = 2 a` of the
@@ -505,24 +510,15 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         control: Control,
     ) -> Option<Switch> {
         let h = q.0 - p.0;
-        let vertex = |r: &Region| -> Option<Vertex> {
-            r.vertices().iter().copied().find(|v| {
-                (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
-            })
-        };
+        let vertex = |r: &Region| between(r, from, to);
         let (g0, g1) = (p.1 - vertex(start)?.b, q.1 - vertex(end)?.b);
         // A step that starts on the vertex (a seed at a vertex of the two edges) leaves it.
         if g0 * g1 >= 0.0 || g0.abs() <= self.b_tol * (1.0 + p.1.abs()) {
             return None;
         }
-        let partial = |t: f64| -> Option<(Region, Region, f64)> {
-            let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
-            let end = self.probe.region(seg, p.0 + t * h);
-            let (b, _, _) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
-            Some((mid, end, b))
-        };
+        let partial = |t: f64| self.partial_step(seg, p, t * h, control);
         let probe = |t: f64| {
-            let (_, end, b) = partial(t)?;
+            let (_, end, (b, _, _)) = partial(t)?;
             Some(b - vertex(&end)?.b)
         };
         let (neg, pos) = if g0 < 0.0 {
@@ -535,7 +531,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
             return None;
         }
-        let (mid, end, b) = partial(t)?;
+        let (mid, end, (b, _, _)) = partial(t)?;
         let (b, db) = on_vertex(&end, vertex(&end), b, control)?;
         // At the vertex both edges are saturated; the branch continues along `to`.
         Some(Switch {
@@ -562,18 +558,13 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         control: Control,
     ) -> Option<Switch> {
         let h = q.0 - p.0;
-        let partial = |t: f64| -> Option<(Region, Region, f64, f64, Source)> {
-            let mid = self.probe.region(seg, p.0 + 0.5 * t * h);
-            let end = self.probe.region(seg, p.0 + t * h);
-            let (b, db, src) = rk4(p.1, p.2, t * h, &mid, &end, control)?;
-            Some((mid, end, b, db, src))
-        };
+        let partial = |t: f64| self.partial_step(seg, p, t * h, control);
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut after = partial(1.0)?;
         while hi - lo > SWITCH_BRACKET {
             let t = 0.5 * (lo + hi);
             let here = partial(t)?;
-            if here.4 == from {
+            if here.2 .2 == from {
                 lo = t;
             } else {
                 hi = t;
@@ -583,11 +574,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&hi) {
             return None;
         }
-        let (mid, end, b, db, to) = after;
-        let vertex = end.vertices().iter().copied().find(|v| {
-            (v.incoming == from && v.outgoing == to) || (v.incoming == to && v.outgoing == from)
-        });
-        let (b, db) = on_vertex(&end, vertex, b, control).unwrap_or((b, db));
+        let (mid, end, (b, db, to)) = after;
+        let (b, db) = on_vertex(&end, between(&end, from, to), b, control).unwrap_or((b, db));
         Some(Switch {
             s: p.0 + hi * h,
             b,
@@ -596,6 +584,21 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             mid,
             end,
         })
+    }
+
+    /// The RK4 step of signed length `h` from `p = (s, b, db/ds)` with exact regions: the
+    /// regions at its midpoint and end, and `b`, `db/ds` and the saturated constraint there.
+    fn partial_step(
+        &self,
+        seg: usize,
+        p: (f64, f64, f64),
+        h: f64,
+        control: Control,
+    ) -> Option<(Region, Region, (f64, f64, Source))> {
+        let mid = self.probe.region(seg, p.0 + 0.5 * h);
+        let end = self.probe.region(seg, p.0 + h);
+        let at_end = rk4(p.1, p.2, h, &mid, &end, control)?;
+        Some((mid, end, at_end))
     }
 
     /// Locates where the step of signed length `h` from `(s, b, db)` leaves the band (above or
@@ -613,10 +616,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         kind: Band,
         control: Control,
     ) -> (f64, f64, f64, Source) {
-        let step = |t: f64| -> Option<(f64, Region)> {
-            let mid = self.probe.region(seg, s + 0.5 * t * h);
-            let end = self.probe.region(seg, s + t * h);
-            let (b1, _, _) = rk4(b, db, t * h, &mid, &end, control)?;
+        let step = |t: f64| {
+            let (_, end, (b1, _, _)) = self.partial_step(seg, (s, b, db), t * h, control)?;
             Some((b1, end))
         };
         let excess = |b1: f64, r: &Region| -> f64 {
