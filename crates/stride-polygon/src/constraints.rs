@@ -52,7 +52,7 @@ impl From<ParallelRows> for Constraints {
     }
 }
 
-/// Anything a sample function may return for the NFB ([`crate::nfb`]): constraints to turn
+/// Anything a sample function may return for the NFB ([`crate::nfb()`]): constraints to turn
 /// into a region with the given method, or a region already built.
 pub trait IntoRegion {
     /// The region, built with `method` where that applies.

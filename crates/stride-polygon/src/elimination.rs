@@ -344,7 +344,7 @@ impl Elimination {
 
     /// The admissible region: the intersection of [`Elimination::half_planes`] with `b >= 0`.
     ///
-    /// Built by cutting planes ([`region_of`]): only the Fourier-Motzkin half-planes that
+    /// Built by cutting planes (`region_of`): only the Fourier-Motzkin half-planes that
     /// cut the polygon at one of its vertices are generated and clipped (about 8 of 58 for a
     /// biped in double support).
     pub fn region(&self) -> Region {

@@ -9,7 +9,7 @@
 //!   the union of the serial polygons `P_j,bound`, SPEC 6).
 //! - [`Region`]: the convex polygon, with `b_max` (the NFB), `b_min`, slices
 //!   `[a_min(b), a_max(b)]` and the constraint behind every edge.
-//! - [`nfb`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.
+//! - [`nfb()`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.
 //! - [`SerialView`] and [`FamilyView`]: the same regions from borrowed slices (e.g. a
 //!   caller's fixed-size arrays), the parallel one from a null-space family the caller
 //!   already knows, so that `Abar` is not factored.

@@ -243,7 +243,7 @@ fn thinned(
 
 /// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
 /// extra profile points in every interval of positive length between the solver's samples,
-/// a kink of the acceleration (see [`solver_profile`]) repeated,
+/// a kink of the acceleration (see `solver_profile`) repeated,
 /// on the cubic Hermite interpolant of `b(s)` with slopes `2 a` (the solver's own
 /// representation of its branches), and torques and forces recovered there as at the
 /// solver's samples. Where that interpolant leaves the admissible slice by more than
