@@ -4,6 +4,7 @@ use std::fmt;
 
 use thiserror::Error;
 
+use crate::check::{leg_name, Quantity};
 use crate::path_point::Phase;
 
 /// One of the two legs of the biped, named by its role in the step (SPEC 2): in the double
@@ -97,6 +98,11 @@ pub enum GaitError {
         /// Shortest admissible hip-ankle distance, in m.
         min: f64,
     },
+    /// The walking pattern is geometrically impossible for this robot: a contact point off
+    /// its place, a knee off the branch the model assumes, or a landmark below the ground
+    /// (see [`crate::check`]).
+    #[error("{0}")]
+    ImpossiblePattern(PatternFailure),
     /// The contact matrix `A = [B J^T]` of Eq 6 (or the stability matrix `D`) is singular
     /// at this point, so the path projection of SPEC 5 does not exist.
     #[error("the contact matrix A = [B J^T] of the {phase} phase is singular at s = {s}")]
@@ -144,5 +150,187 @@ impl GaitError {
                 | GaitError::OutOfReach { .. }
                 | GaitError::TooFolded { .. }
         )
+    }
+
+    /// Whether the error says that the walking pattern is geometrically impossible
+    /// ([`GaitError::ImpossiblePattern`]): rejected input, to be counted apart from steps out
+    /// of reach.
+    pub fn is_impossible_pattern(&self) -> bool {
+        matches!(self, GaitError::ImpossiblePattern(_))
+    }
+}
+
+/// The three geometric checks of a walking pattern ([`crate::check`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PatternCheck {
+    /// The contact points of the phase at their places on the ground.
+    Contact,
+    /// Both knees on the forward-bending branch of the two-link inverse kinematics.
+    Knee,
+    /// Every other landmark at or above the ground.
+    Ground,
+}
+
+impl fmt::Display for PatternCheck {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PatternCheck::Contact => "contact",
+            PatternCheck::Knee => "knee",
+            PatternCheck::Ground => "ground",
+        })
+    }
+}
+
+/// A key of the gait file's `pattern` object that a failed check asks to change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PatternKey {
+    /// `pattern.apex_height`, the swing ankle's apex height.
+    ApexHeight,
+    /// `pattern.theta`, the toe-off and heel-strike foot angle coefficient.
+    Theta,
+    /// `pattern.hip_margin`, how far `H_max` lies below the straight-leg hip height.
+    HipMargin,
+}
+
+impl fmt::Display for PatternKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PatternKey::ApexHeight => "pattern.apex_height",
+            PatternKey::Theta => "pattern.theta",
+            PatternKey::HipMargin => "pattern.hip_margin",
+        })
+    }
+}
+
+impl PatternKey {
+    /// The unit of the key's value as printed after it: `" m"` for lengths, `""` for the
+    /// dimensionless `theta`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            PatternKey::ApexHeight | PatternKey::HipMargin => " m",
+            PatternKey::Theta => "",
+        }
+    }
+}
+
+/// Which way a pattern key should move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Change {
+    /// Make the value larger.
+    Raise,
+    /// Make the value smaller.
+    Lower,
+}
+
+impl fmt::Display for Change {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Change::Raise => "raise",
+            Change::Lower => "lower",
+        })
+    }
+}
+
+/// A pattern key, which way to change it, and its current value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeyChange {
+    /// The key.
+    pub key: PatternKey,
+    /// Which way.
+    pub change: Change,
+    /// Its current value (m for `apex_height` and `hip_margin`, dimensionless for `theta`).
+    pub value: f64,
+}
+
+/// Where and by how much a walking pattern fails one geometric check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatternFailure {
+    /// The check that fails.
+    pub check: PatternCheck,
+    /// The margin that fails (which landmark or knee).
+    pub quantity: Quantity,
+    /// The phase where it fails.
+    pub phase: Phase,
+    /// Where the margin is smallest (the worst point, refined).
+    pub s: f64,
+    /// By how much the margin is negative there: m below the ground or off the contact's
+    /// place, rad outside the knee's range.
+    pub by: f64,
+    /// The leg length `l_a + l_sh + l_th`, m: the scale of the fractions in the message.
+    pub leg_length: f64,
+    /// The pattern key to change; `None` for a contact point off its place, which no key
+    /// moves.
+    pub key: Option<KeyChange>,
+}
+
+/// A number with four significant digits, in plain notation between `1e-3` and `1e4`.
+fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e4).contains(&x.abs()) {
+        format!("{x:.3e}")
+    } else {
+        format!("{}", (x * 1e4).round() / 1e4)
+    }
+}
+
+impl fmt::Display for PatternFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let phase = match self.phase {
+            Phase::Ssp => "single support",
+            Phase::Dsp => "double support",
+        };
+        let s = self.s;
+        let by = short(self.by);
+        let percent = 100.0 * self.by / self.leg_length;
+        let of_leg = format!(
+            "{} % of the leg length l_a + l_sh + l_th = {} m",
+            if percent >= 0.1 {
+                format!("{percent:.1}")
+            } else {
+                short(percent)
+            },
+            short(self.leg_length)
+        );
+        write!(f, "impossible walking pattern: ")?;
+        match self.quantity {
+            Quantity::Height(landmark) => write!(
+                f,
+                "the {} goes below the ground in {phase}, deepest at s = {s:.4}: {by} m \
+                 below ({of_leg})",
+                landmark.name(self.phase)
+            )?,
+            Quantity::ContactOffset(landmark) => write!(
+                f,
+                "the {} is {by} m ({of_leg}) away from its place on the ground in {phase}, \
+                 worst at s = {s:.4}",
+                landmark.name(self.phase)
+            )?,
+            Quantity::KneeFlexion(leg) | Quantity::KneeFold(leg) => write!(
+                f,
+                "the {} knee leaves the forward-bending branch of the model in {phase}, worst \
+                 at s = {s:.4}: its flexion q_shin - q_thigh is {by} rad {} (it must lie \
+                 strictly between 0 and pi; outside, the knee is straight or bent backwards, \
+                 folded past pi, or a link is turned past vertical and its angle jumps by 2 pi)",
+                leg_name(leg, self.phase),
+                if matches!(self.quantity, Quantity::KneeFlexion(_)) {
+                    "below 0"
+                } else {
+                    "above pi"
+                }
+            )?,
+        }
+        match self.key {
+            Some(k) => write!(
+                f,
+                "; {} `{}` (now {}{})",
+                k.change,
+                k.key,
+                short(k.value),
+                k.key.unit()
+            ),
+            None => write!(
+                f,
+                "; no pattern key moves this contact: the posture does not close on it"
+            ),
+        }
     }
 }

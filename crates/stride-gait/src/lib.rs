@@ -5,7 +5,9 @@
 //! Read a [`Gait`] (SPEC 9 gait file), build a [`WalkingPattern`] for a robot, evaluate
 //! [`WalkingPattern::point`] at any `s`, project the dynamics with [`projection::rows`].
 
+pub mod check;
 pub mod error;
+pub mod extremum;
 pub mod gait;
 pub mod jet;
 pub mod path_point;
@@ -14,7 +16,8 @@ pub mod projection;
 pub mod two_link;
 pub mod walking_pattern;
 
-pub use error::{GaitError, Leg};
+pub use check::{CheckOptions, Landmark, Margin, Quantity};
+pub use error::{Change, GaitError, KeyChange, Leg, PatternCheck, PatternFailure, PatternKey};
 pub use gait::{Gait, Pattern};
 pub use jet::{Jet, PointJet};
 pub use path_point::{PathPoint, Phase};

@@ -11,8 +11,10 @@
 use nalgebra::Vector2;
 use stride_dynamics::{Angles, Coords, Robot};
 
+use crate::check::{self, CheckOptions};
 use crate::error::{GaitError, Leg};
-use crate::gait::Gait;
+use crate::extremum::{self, Refinement};
+use crate::gait::{Gait, Pattern};
 use crate::jet::{Jet, PointJet};
 use crate::path_point::{PathPoint, Phase};
 use crate::polynomial::Polynomial;
@@ -22,9 +24,6 @@ use crate::two_link::{self, LegAngles};
 /// `|l_th - l_sh|`) that the hip-ankle distance must keep along the whole step, so that the
 /// knee is never exactly straight and the inverse kinematics stays differentiable.
 pub const REACH_MARGIN: f64 = 1e-6;
-
-/// Intervals per phase of the grid on which reachability is checked (plus the exact ends).
-const REACH_GRID: usize = 2000;
 
 /// The dimensional quantities of Table I for one robot and gait.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,6 +103,7 @@ pub struct WalkingPattern {
     step_length: f64,
     s_c: f64,
     mu: f64,
+    pattern: Pattern,
     geometry: Geometry,
     table: TableI,
     trajectories: Trajectories,
@@ -134,16 +134,26 @@ fn pivoting_ankle(
 }
 
 impl WalkingPattern {
-    /// Build the walking pattern of `gait` for `robot`: the Table I quantities, the
-    /// polynomial coefficients of Eqs 17-23 (the eighth condition of Eq 23 is `z_a'' = 0` at
-    /// heel strike, SPEC 4), and a reachability check of both legs over the whole step.
+    /// Build the walking pattern of `gait` for `robot` and check that it is geometrically
+    /// possible: [`WalkingPattern::unchecked`], then [`WalkingPattern::check`] with the
+    /// default [`CheckOptions`].
+    ///
+    /// Errors: those of [`WalkingPattern::unchecked`] and of [`WalkingPattern::check`].
+    pub fn new(robot: &Robot, gait: &Gait) -> Result<WalkingPattern, GaitError> {
+        let pattern = WalkingPattern::unchecked(robot, gait)?;
+        pattern.check(robot, &CheckOptions::default())?;
+        Ok(pattern)
+    }
+
+    /// Build the walking pattern of `gait` for `robot` without checking it along the step:
+    /// the Table I quantities and the polynomial coefficients of Eqs 17-23 (the eighth
+    /// condition of Eq 23 is `z_a'' = 0` at heel strike, SPEC 4). For diagnostics and for
+    /// the tests of the checks; [`WalkingPattern::new`] checks.
     ///
     /// Errors: an invalid robot or gait; [`GaitError::StepTooLong`] when `H_max`'s square
     /// root is undefined; [`GaitError::Invalid`] on `pattern.apex_x` when the apex `d` does
-    /// not lie strictly between the swing ankle's lift-off and touch-down positions;
-    /// [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] at the worst grid point when a
-    /// hip-ankle distance leaves `[|l_th - l_sh|, l_th + l_sh]` shrunk by [`REACH_MARGIN`].
-    pub fn new(robot: &Robot, gait: &Gait) -> Result<WalkingPattern, GaitError> {
+    /// not lie strictly between the swing ankle's lift-off and touch-down positions.
+    pub fn unchecked(robot: &Robot, gait: &Gait) -> Result<WalkingPattern, GaitError> {
         robot.validate()?;
         gait.validate()?;
         let geometry = Geometry {
@@ -247,6 +257,7 @@ impl WalkingPattern {
             step_length: ds,
             s_c,
             mu: gait.mu,
+            pattern: *p,
             geometry,
             table,
             trajectories,
@@ -255,8 +266,39 @@ impl WalkingPattern {
                 leg * (1.0 - REACH_MARGIN),
             ),
         };
-        pattern.check_reach()?;
         Ok(pattern)
+    }
+
+    /// Check the pattern along the whole step for `robot` (the robot it was built for):
+    /// first both legs within reach, then the contact points, the knees and the ground
+    /// clearance of [`crate::check`], each on the grid of `options` with its extremes
+    /// refined.
+    ///
+    /// Errors: [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] at the worst point when a
+    /// hip-ankle distance leaves `[|l_th - l_sh|, l_th + l_sh]` shrunk by [`REACH_MARGIN`];
+    /// [`GaitError::ImpossiblePattern`] at the worst point of the first geometric check that
+    /// fails.
+    pub fn check(&self, robot: &Robot, options: &CheckOptions) -> Result<(), GaitError> {
+        self.check_reach(&options.refinement)?;
+        let margins = self.margins(robot, options)?;
+        match check::failure(&margins, &self.pattern, check::leg_length(robot)) {
+            Some(failure) => Err(GaitError::ImpossiblePattern(failure)),
+            None => Ok(()),
+        }
+    }
+
+    /// The smallest value of every margin of [`crate::check`] on each phase, for `robot`
+    /// (the robot the pattern was built for).
+    ///
+    /// Errors: [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] where the posture does not
+    /// exist.
+    pub fn margins(
+        &self,
+        robot: &Robot,
+        options: &CheckOptions,
+    ) -> Result<Vec<check::Margin>, GaitError> {
+        let posture = |s: f64, phase: Phase| self.point(s, phase).map(|p| p.q);
+        check::margins(robot, &posture, (self.s_c, self.step_length), options)
     }
 
     /// Step length `D_s`, in m.
@@ -349,44 +391,46 @@ impl WalkingPattern {
         }
     }
 
-    fn check_reach(&self) -> Result<(), GaitError> {
-        // (distance, s, leg) of the longest and the shortest hip-ankle distance.
-        let mut longest = (f64::NEG_INFINITY, 0.0, Leg::Stance);
-        let mut shortest = (f64::INFINITY, 0.0, Leg::Stance);
-        let phases = [(Phase::Ssp, 0.0, self.s_c), (Phase::Dsp, self.s_c, 1.0)];
-        for (phase, start, end) in phases {
-            for i in 0..=REACH_GRID {
-                let s = if i == REACH_GRID {
-                    end
-                } else {
-                    start + (end - start) * i as f64 / REACH_GRID as f64
-                };
+    /// The reach check: the margins `max - L` and `L - min` of both legs' hip-ankle
+    /// distances `L` from the task-space targets (no inverse kinematics), smallest values
+    /// refined.
+    fn check_reach(&self, refinement: &Refinement) -> Result<(), GaitError> {
+        let (min, max) = self.reach;
+        let legs = [Leg::Stance, Leg::Swing];
+        // (margin, s, leg) of the worst too-long and too-short distance.
+        let mut long = (f64::INFINITY, 0.0, Leg::Stance);
+        let mut short = long;
+        let phases = [(Phase::Ssp, (0.0, self.s_c)), (Phase::Dsp, (self.s_c, 1.0))];
+        for (phase, interval) in phases {
+            let margins = |s: f64| {
                 let t = self.targets(s, phase);
-                for (leg, ankle) in [(Leg::Stance, t.stance_ankle), (Leg::Swing, t.swing_ankle)] {
-                    let distance = (ankle.value - t.hip.value).norm();
-                    if distance > longest.0 {
-                        longest = (distance, s, leg);
-                    }
-                    if distance < shortest.0 {
-                        shortest = (distance, s, leg);
-                    }
+                let [a, b] =
+                    [t.stance_ankle, t.swing_ankle].map(|ankle| (ankle.value - t.hip.value).norm());
+                Ok::<_, GaitError>([max - a, max - b, a - min, b - min])
+            };
+            let e = extremum::smallest(margins, interval, [0.0; 4], refinement)?;
+            for (k, leg) in legs.into_iter().enumerate() {
+                if e[k].value < long.0 {
+                    long = (e[k].value, e[k].s, leg);
+                }
+                if e[k + 2].value < short.0 {
+                    short = (e[k + 2].value, e[k + 2].s, leg);
                 }
             }
         }
-        let (min, max) = self.reach;
-        if longest.0 > max {
+        if long.0 < 0.0 {
             return Err(GaitError::OutOfReach {
-                s: longest.1,
-                leg: longest.2,
-                distance: longest.0,
+                s: long.1,
+                leg: long.2,
+                distance: max - long.0,
                 reach: max,
             });
         }
-        if shortest.0 < min {
+        if short.0 < 0.0 {
             return Err(GaitError::TooFolded {
-                s: shortest.1,
-                leg: shortest.2,
-                distance: shortest.0,
+                s: short.1,
+                leg: short.2,
+                distance: min + short.0,
                 min,
             });
         }
