@@ -149,9 +149,9 @@ pub struct Margin {
 }
 
 impl Margin {
-    /// Whether the margin is negative beyond its round-off tolerance.
+    /// Whether the margin is negative beyond its round-off tolerance (or not a number).
     pub fn fails(&self) -> bool {
-        !(self.value >= -self.tolerance)
+        self.value < -self.tolerance || self.value.is_nan()
     }
 }
 

@@ -8,7 +8,8 @@ pub enum StepError {
     /// The robot file or parameters are invalid.
     #[error(transparent)]
     Model(#[from] stride_dynamics::ModelError),
-    /// The gait file is invalid or the step cannot be reached by the legs.
+    /// The gait file is invalid, the step cannot be reached by the legs, or the walking
+    /// pattern is geometrically impossible.
     #[error(transparent)]
     Gait(#[from] stride_gait::GaitError),
     /// The canonical form could not be turned into a region (malformed rows).
@@ -32,5 +33,13 @@ impl StepError {
     /// `out_of_reach` and goes on).
     pub fn is_out_of_reach(&self) -> bool {
         matches!(self, StepError::Gait(g) if g.is_out_of_reach())
+    }
+
+    /// Whether the error says the walking pattern is geometrically impossible for the robot
+    /// (a contact point off its place, a knee off its branch, a landmark below the ground):
+    /// rejected input, which a sweep marks and goes on from, counted apart from
+    /// [`StepError::is_out_of_reach`].
+    pub fn is_impossible_pattern(&self) -> bool {
+        matches!(self, StepError::Gait(g) if g.is_impossible_pattern())
     }
 }

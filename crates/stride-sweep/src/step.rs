@@ -22,7 +22,10 @@ pub struct Step {
 }
 
 impl Step {
-    /// Assemble a step; fails if the gait is invalid for this robot or out of reach.
+    /// Assemble a step; fails if the gait is invalid for this robot, out of reach
+    /// ([`StepError::is_out_of_reach`]) or geometrically impossible
+    /// ([`StepError::is_impossible_pattern`]): the walking pattern is checked along the
+    /// whole step by [`WalkingPattern::new`].
     pub fn new(robot: Robot, gait: Gait) -> Result<Step, StepError> {
         robot.validate()?;
         gait.validate()?;
