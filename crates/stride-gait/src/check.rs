@@ -12,7 +12,7 @@
 //! Each is a margin, a function of `s` on each phase that must not be negative: the
 //! contact offset (minus the distance of the point from its place), the knee flexion and
 //! `pi` less it, the landmark's height. Its smallest value on each phase is found on a
-//! uniform grid and refined by golden-section search ([`crate::extremum::smallest`]).
+//! uniform grid and refined by Brent's minimisation ([`crate::extremum::smallest`]).
 //! Tolerances are for round-off only.
 
 use nalgebra::Vector2;
@@ -27,9 +27,9 @@ use crate::path_point::Phase;
 /// Sampling, refinement and round-off tolerances of the geometric check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckOptions {
-    /// Uniform grid per phase, refinement width and candidates refined. Default: 2000
-    /// intervals per phase (`h = s_c / 2000 <= 5e-4`), refined to `1e-10` in `s`, at most 8
-    /// grid minima per margin and phase.
+    /// Uniform grid per phase, refinement accuracy and candidates refined. Default: 1000
+    /// intervals per phase (`h = s_c / 1000` in SSP, `(1 - s_c) / 1000` in DSP, at most
+    /// `1e-3`), minima located to `1e-8` in `s`, at most 8 grid minima per margin and phase.
     pub refinement: Refinement,
     /// Round-off tolerance of heights and contact offsets, relative to the leg length
     /// `l_a + l_sh + l_th`. Default `1e-12` (the offsets of the paper's patterns are below
@@ -43,8 +43,8 @@ impl Default for CheckOptions {
     fn default() -> CheckOptions {
         CheckOptions {
             refinement: Refinement {
-                intervals: 2000,
-                width: 1e-10,
+                intervals: 1000,
+                width: 1e-8,
                 max_candidates: 8,
             },
             length_tolerance: 1e-12,

@@ -1,13 +1,13 @@
-//! The smallest values of several functions of `s` on an interval: a uniform grid, then a
-//! golden-section refinement of every grid minimum that could hold the smallest value or a
-//! value below the tolerance.
+//! The smallest values of several functions of `s` on an interval: a uniform grid, then
+//! Brent's minimisation on every grid minimum that could hold the smallest value or a value
+//! below the tolerance.
 
 /// Sampling and refinement of [`smallest`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refinement {
     /// Intervals of the uniform grid on the interval.
     pub intervals: usize,
-    /// Width in `s` of the bracket at which the golden-section search stops.
+    /// Absolute accuracy in `s` to which a minimum is located (plus `sqrt(eps) |s|`).
     pub width: f64,
     /// Most grid minima refined per function, those with the lowest lower bounds first.
     pub max_candidates: usize,
@@ -22,9 +22,6 @@ pub struct Extreme {
     pub value: f64,
 }
 
-/// The golden ratio's conjugate `(sqrt 5 - 1) / 2`.
-const GOLDEN: f64 = 0.618_033_988_749_894_9;
-
 /// The smallest value of each of the `M` functions `f(s)[m]` on `[a, b]`, within
 /// `tolerance[m]` of where it matters.
 ///
@@ -32,11 +29,12 @@ const GOLDEN: f64 = 0.618_033_988_749_894_9;
 /// `i` is a candidate of function `m` when its value `v_i` is no larger than its neighbours'
 /// (an end needs only its one neighbour). Its lower bound is `v_i - r_i`, `r_i` the larger
 /// rise to a neighbour: for a function that is quadratic over the two intervals around `i`,
-/// the minimum there is at least `v_i - r_i / 4`. The candidates whose lower bound is at most
-/// `max(grid minimum, -tolerance[m])` (those that may hold the smallest value, or a value
-/// below `-tolerance[m]` that the grid missed) are refined, lowest lower bound first and at
-/// most `refinement.max_candidates` of them, by golden-section search on their two
-/// intervals down to `refinement.width`.
+/// the minimum there is at least `v_i - r_i / 4`. A candidate is refined when its lower
+/// bound is at most `max(grid minimum, -tolerance[m])` (it may hold the smallest value, or a
+/// value below `-tolerance[m]` that the grid missed) and `r_i > tolerance[m]` (otherwise the
+/// function is flat there to within its tolerance and refining would lower the value by less
+/// than a quarter of it): lowest lower bound first, at most `refinement.max_candidates` of
+/// them, by Brent's minimisation on their two intervals.
 pub fn smallest<const M: usize, E>(
     f: impl Fn(f64) -> Result<[f64; M], E>,
     (a, b): (f64, f64),
@@ -76,13 +74,14 @@ pub fn smallest<const M: usize, E>(
                 let rises = [left, right].into_iter().flatten();
                 let rise = rises.clone().fold(0.0_f64, f64::max);
                 let minimum = rises.clone().all(|r| r >= 0.0);
-                (minimum && v(i) - rise <= threshold).then_some((v(i) - rise, i))
+                let refine = minimum && rise > tolerance[m] && v(i) - rise <= threshold;
+                refine.then_some((v(i) - rise, i))
             })
             .collect();
         candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
         for &(_, i) in candidates.iter().take(refinement.max_candidates) {
             let bracket = (at(i.saturating_sub(1)), at((i + 1).min(n)));
-            let refined = golden(|s| f(s).map(|values| values[m]), bracket, refinement.width)?;
+            let refined = brent(|s| f(s).map(|values| values[m]), bracket, refinement.width)?;
             if refined.value < extreme.value {
                 *extreme = refined;
             }
@@ -91,40 +90,75 @@ pub fn smallest<const M: usize, E>(
     Ok(result)
 }
 
-/// Golden-section search for the smallest value of `g` on `[lo, hi]`, stopping when the
-/// bracket is narrower than `width`; the smallest value evaluated.
-fn golden<E>(
+/// The step towards the bracket's larger part, `(3 - sqrt 5) / 2` of it (golden section).
+const GOLDEN_STEP: f64 = 0.381_966_011_250_105_1;
+
+/// Brent's minimisation (Brent 1973, *Algorithms for Minimization without Derivatives*,
+/// ch. 5, `localmin`): golden-section search on `[lo, hi]` accelerated by parabolic
+/// interpolation through the three best points, stopping when the smallest value is located
+/// to `sqrt(eps) |s| + width / 3` on either side; the smallest value evaluated.
+fn brent<E>(
     g: impl Fn(f64) -> Result<f64, E>,
-    (mut lo, mut hi): (f64, f64),
+    (mut a, mut b): (f64, f64),
     width: f64,
 ) -> Result<Extreme, E> {
-    let mut x1 = hi - GOLDEN * (hi - lo);
-    let mut x2 = lo + GOLDEN * (hi - lo);
-    let (mut g1, mut g2) = (g(x1)?, g(x2)?);
-    let mut best = if g1 <= g2 {
-        Extreme { s: x1, value: g1 }
-    } else {
-        Extreme { s: x2, value: g2 }
-    };
-    while hi - lo > width {
-        if g1 <= g2 {
-            hi = x2;
-            (x2, g2) = (x1, g1);
-            x1 = hi - GOLDEN * (hi - lo);
-            g1 = g(x1)?;
-        } else {
-            lo = x1;
-            (x1, g1) = (x2, g2);
-            x2 = lo + GOLDEN * (hi - lo);
-            g2 = g(x2)?;
+    let mut x = a + GOLDEN_STEP * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = g(x)?;
+    let (mut fw, mut fv) = (fx, fx);
+    // `d` the last step, `e` the one before.
+    let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    loop {
+        let m = 0.5 * (a + b);
+        let tol = f64::EPSILON.sqrt() * x.abs() + width / 3.0;
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            return Ok(Extreme { s: x, value: fx });
         }
-        for (s, value) in [(x1, g1), (x2, g2)] {
-            if value < best.value {
-                best = Extreme { s, value };
+        let mut parabolic = None;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let q = (x - v) * (fx - fw);
+            let (p, q) = ((x - v) * q - (x - w) * r, 2.0 * (q - r));
+            let (p, q) = if q > 0.0 { (-p, q) } else { (p, -q) };
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                parabolic = Some(p / q);
+            }
+        }
+        match parabolic {
+            Some(step) => {
+                e = d;
+                d = step;
+                if x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol {
+                    d = if x < m { tol } else { -tol };
+                }
+            }
+            None => {
+                e = if x < m { b - x } else { a - x };
+                d = GOLDEN_STEP * e;
+            }
+        }
+        let u = x + if d.abs() >= tol { d } else { tol.copysign(d) };
+        let fu = g(u)?;
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
             }
         }
     }
-    Ok(best)
 }
 
 #[cfg(test)]

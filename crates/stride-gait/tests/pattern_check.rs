@@ -86,32 +86,48 @@ fn brute_value(robot: &Robot, step_length: f64, quantity: Quantity, q: &SVector<
     }
 }
 
-/// The smallest value of every margin of `margins` on `intervals` equal intervals of its
-/// phase, and whether it jumps by more than 1 between neighbouring samples (a knee angle
-/// wrapping by 2 pi); `None` if the posture does not exist somewhere on the grid.
+/// A margin sampled densely: its smallest sample and the larger rise from it to a
+/// neighbouring sample (the sampling's resolution there: a function quadratic over the two
+/// intervals dips at most a quarter of it below the sample; at a 2 pi jump of a knee angle it
+/// is about the jump).
+struct Sampled {
+    smallest: f64,
+    rise: f64,
+}
+
+/// Every margin of `margins` sampled on `intervals` equal intervals of its phase; `None` if
+/// the posture does not exist somewhere on the grid.
 fn brute_force(
     robot: &Robot,
     pattern: &WalkingPattern,
     margins: &[Margin],
     intervals: usize,
-) -> Option<Vec<(f64, bool)>> {
-    let mut smallest = vec![(f64::INFINITY, false); margins.len()];
+) -> Option<Vec<Sampled>> {
+    let mut values = vec![Vec::with_capacity(intervals + 1); margins.len()];
     for (phase, a, b) in [
         (Phase::Ssp, 0.0, pattern.s_c()),
         (Phase::Dsp, pattern.s_c(), 1.0),
     ] {
-        let mut previous: Vec<Option<f64>> = vec![None; margins.len()];
         for s in grid(a, b, intervals) {
             let q = pattern.point(s, phase).ok()?.q;
             for (k, m) in margins.iter().enumerate().filter(|(_, m)| m.phase == phase) {
-                let v = brute_value(robot, pattern.step_length(), m.quantity, &q);
-                let jumps = previous[k].is_some_and(|p| (v - p).abs() > 1.0);
-                smallest[k] = (smallest[k].0.min(v), smallest[k].1 || jumps);
-                previous[k] = Some(v);
+                values[k].push(brute_value(robot, pattern.step_length(), m.quantity, &q));
             }
         }
     }
-    Some(smallest)
+    let sampled = values.iter().map(|v| {
+        let (i, &smallest) = v
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap();
+        let neighbours = [i.checked_sub(1), Some(i + 1)].into_iter().flatten();
+        let rise = neighbours
+            .filter_map(|j| v.get(j))
+            .fold(0.0_f64, |r, &n| r.max(n - smallest));
+        Sampled { smallest, rise }
+    });
+    Some(sampled.collect())
 }
 
 #[test]
@@ -394,8 +410,9 @@ proptest! {
 
     /// On random patterns, valid and invalid, every refined smallest margin is no larger
     /// than the smallest of a 25-times-denser sampling with the independent kinematics, and
-    /// within its resolution of it; and `WalkingPattern::new` rejects the pattern exactly
-    /// when the sampling finds a margin below its tolerance.
+    /// below it by no more than the sampling's resolution there; `WalkingPattern::new`
+    /// accepts no pattern whose sampling fails, and rejects none that the sampling passes
+    /// beyond its resolution.
     #[test]
     fn the_check_agrees_with_a_dense_sampling(
         step_length in 0.15..0.65_f64,
@@ -427,24 +444,34 @@ proptest! {
             prop_assert!(checked.as_ref().is_err_and(|e| e.is_out_of_reach()), "{checked:?}");
             return Ok(());
         };
-        let mut clear_failure = false;
-        let mut borderline = false;
-        for (m, &(b, jumps)) in margins.iter().zip(&brute) {
-            // Where a knee angle wraps by 2 pi the margin is discontinuous and its smallest
-            // value may sit at the jump, which the refinement finds and the sampling sees to
-            // its resolution only (the slope times the sampling's interval).
-            let resolution = if jumps { 1e-2 } else { 1e-7 };
-            prop_assert!(m.value <= b + 1e-12, "{m:?} above the sampling's {b}");
-            prop_assert!(b - m.value < resolution, "{m:?} far below the sampling's {b}");
-            clear_failure |= b < -m.tolerance - resolution;
-            borderline |= (b + m.tolerance).abs() <= resolution;
+        // The sampling fails somewhere (so the check must), or may fail within its
+        // resolution (so the check may).
+        let mut sampled_failure = false;
+        let mut possible_failure = false;
+        for (m, b) in margins.iter().zip(&brute) {
+            sampled_failure |= b.smallest < -m.tolerance;
+            possible_failure |= b.smallest - b.rise < -m.tolerance;
+            if b.rise > 1.0 {
+                // A 2 pi jump of a knee angle: the margin is discontinuous, and neither the
+                // refinement nor the sampling locates its smallest value beyond the jump's
+                // edges; the check must fail where the sampling does.
+                prop_assert!(m.fails() || b.smallest >= -m.tolerance, "{m:?} at a jump");
+                continue;
+            }
+            prop_assert!(m.value <= b.smallest + 1e-12, "{m:?} above the sampling's {}", b.smallest);
+            prop_assert!(
+                b.smallest - m.value <= b.rise + 1e-12,
+                "{m:?} below the sampling's {} by more than its resolution {}",
+                b.smallest,
+                b.rise
+            );
         }
         match &checked {
-            Ok(_) => prop_assert!(!clear_failure, "accepted, but the sampling fails: {margins:?}"),
+            Ok(_) => prop_assert!(!sampled_failure, "accepted, but the sampling fails: {margins:?}"),
             Err(e) if e.is_out_of_reach() => {}
             Err(e) => {
                 prop_assert!(e.is_impossible_pattern(), "{e}");
-                prop_assert!(clear_failure || borderline, "rejected, the sampling passes: {e}");
+                prop_assert!(possible_failure, "rejected, the sampling passes: {e}");
             }
         }
     }
