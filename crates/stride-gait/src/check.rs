@@ -286,10 +286,9 @@ pub fn margins(
     Ok(out)
 }
 
-/// The failure to report of `margins`: the worst margin (relative to nothing: the most
-/// negative value) of the first group that fails, the groups taken check by check
-/// (contacts, then the ground, then the knees) and, within a check, double support before
-/// single support: the feet's angles in double support depend on `pattern.theta` alone, and
+/// The failure to report of `margins`: the most negative margin of the first group that
+/// fails, the groups taken check by check (contacts, then the ground, then the knees) and,
+/// within a check, double support before single support: the feet's angles in double support depend on `pattern.theta` alone, and
 /// they are the swing foot's angles at toe-off and heel strike, so a foot tilted into the
 /// ground there is reported with the key that tilts it. `pattern` holds the current values
 /// of the keys, `leg_length` scales the message.
