@@ -26,6 +26,9 @@
 
 pub mod derivative;
 pub mod export;
+pub mod run;
+pub mod sha256;
+pub mod whole;
 
 use std::collections::HashMap;
 
@@ -42,6 +45,8 @@ use crate::trajectory::{ContactForces, Trajectory};
 
 pub use derivative::{derivatives, STENCIL};
 pub use export::{dense_trajectory, inputs_of, EXPORT_REFINEMENT};
+pub use run::{check_folder, FileProblem, FolderCheck, Manifest, RunId, MANIFEST};
+pub use whole::{check_whole_step, Defect, ExportSpacing, SummaryRecord, WholeStep};
 
 /// Largest admissible unexplained equations-of-motion residual at any row
 /// ([`EomCheck::unexplained`], relative to `|G(q)|`). At the default export the worst rows
@@ -85,7 +90,17 @@ pub enum VerifyError {
     /// The time series cannot be checked.
     #[error("profile: {0}")]
     Profile(String),
-    /// `inputs.json` is malformed.
+    /// A file of the solution folder cannot be read.
+    #[error("cannot read {path}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A JSON file of the solution folder (`inputs.json`, `summary.json`, `run.json`) is
+    /// malformed.
     #[error("{origin}: {message}")]
     Inputs {
         /// The file or source that was parsed.
@@ -125,6 +140,13 @@ impl SolvedInputs {
 pub struct ProfileRow {
     /// Time since the start of the step, s.
     pub t: f64,
+    /// Path parameter.
+    pub s: f64,
+    /// Path speed `sdot`, 1/s.
+    pub sdot: f64,
+    /// The smooth piece the row belongs to ([`pieces_of`]): 0 at the first row, one more at
+    /// each instant the export repeats.
+    pub piece: usize,
     /// Contact phase.
     pub phase: Phase,
     /// Generalised coordinates `q = [q1 .. q7, x, z]`.
@@ -136,13 +158,17 @@ pub struct ProfileRow {
 }
 
 /// The exported time series, rows in time order. An instant where the acceleration may
-/// jump (a switch of the profile, the heel strike) appears twice, with the same `t`, once
-/// with each one-sided value.
+/// jump or kink (a switch of the profile, the heel strike, a breakpoint, a change of the
+/// saturated constraint) appears twice, with the same `t`, once with each one-sided value;
+/// the second starts a new smooth piece (`piece` one more).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     /// The rows.
     pub rows: Vec<ProfileRow>,
 }
+
+/// The column of `profile.csv` with each row's smooth piece ([`ProfileRow::piece`]).
+pub const PIECE_COLUMN: &str = "piece";
 
 /// The coordinate columns of `profile.csv`, in the order of `q`.
 pub const COORD_COLUMNS: [&str; 9] = ["q1", "q2", "q3", "q4", "q5", "q6", "q7", "x", "z"];
@@ -173,8 +199,12 @@ impl Profile {
             rows: trajectory
                 .samples
                 .iter()
-                .map(|p| ProfileRow {
+                .zip(pieces_of(trajectory))
+                .map(|(p, piece)| ProfileRow {
                     t: p.t,
+                    s: p.s,
+                    sdot: p.sdot,
+                    piece,
                     phase: p.phase,
                     q: p.q,
                     tau: p.tau,
@@ -184,105 +214,148 @@ impl Profile {
         }
     }
 
-    /// Read the columns `t`, `phase`, `q1 .. q7, x, z`, the six torques and the five
-    /// contact forces of a `profile.csv` text (other columns are ignored).
+    /// Read the columns `t`, `s`, `sdot`, `phase`, `q1 .. q7, x, z`, the six torques, the
+    /// five contact forces and `piece` of a `profile.csv` text (other columns are ignored).
     pub fn from_csv_str(text: &str) -> Result<Profile, VerifyError> {
         let mut lines = text.lines().enumerate();
-        let header: HashMap<&str, usize> = match lines.next() {
-            Some((_, h)) => h
-                .split(',')
-                .enumerate()
-                .map(|(i, c)| (c.trim(), i))
-                .collect(),
-            None => {
-                return Err(VerifyError::Csv {
-                    line: 1,
-                    message: "empty file".to_string(),
-                })
-            }
+        let Some((_, header)) = lines.next() else {
+            return Err(VerifyError::Csv {
+                line: 1,
+                message: "empty file".to_string(),
+            });
         };
+        let columns = CsvColumns::of_header(header)?;
+        let mut rows = Vec::new();
+        for (i, line) in lines {
+            if !line.trim().is_empty() {
+                rows.push(columns.row(line, i + 1)?);
+            }
+        }
+        Ok(Profile { rows })
+    }
+}
+
+/// The smooth piece of every sample of `trajectory`: 0 at the first, one more at each
+/// repeated instant (a sample at the `t` and `s` of the one before), as the export writes
+/// them in the `piece` column.
+pub fn pieces_of(trajectory: &Trajectory) -> Vec<usize> {
+    let mut piece = 0;
+    let mut out = Vec::with_capacity(trajectory.samples.len());
+    for (k, p) in trajectory.samples.iter().enumerate() {
+        if k > 0 {
+            let q = &trajectory.samples[k - 1];
+            piece += usize::from(p.t == q.t && p.s == q.s);
+        }
+        out.push(piece);
+    }
+    out
+}
+
+/// The positions of the columns the check reads in a `profile.csv` header.
+struct CsvColumns {
+    t: usize,
+    s: usize,
+    sdot: usize,
+    phase: usize,
+    piece: usize,
+    q: Vec<usize>,
+    tau: Vec<usize>,
+    forces: Vec<usize>,
+}
+
+impl CsvColumns {
+    fn of_header(header: &str) -> Result<CsvColumns, VerifyError> {
+        let names: HashMap<&str, usize> = header
+            .split(',')
+            .enumerate()
+            .map(|(i, c)| (c.trim(), i))
+            .collect();
         let column = |name: &str| {
-            header
+            names
                 .get(name)
                 .copied()
                 .ok_or_else(|| VerifyError::MissingColumn(name.to_string()))
         };
-        let t_col = column("t")?;
-        let phase_col = column("phase")?;
-        let columns = |names: &[&str]| -> Result<Vec<usize>, VerifyError> {
-            names.iter().map(|n| column(n)).collect()
+        let columns = |list: &[&str]| -> Result<Vec<usize>, VerifyError> {
+            list.iter().map(|n| column(n)).collect()
         };
-        let q_cols = columns(&COORD_COLUMNS)?;
-        let tau_cols = columns(&TORQUE_COLUMNS)?;
-        let f_cols = columns(&FORCE_COLUMNS)?;
-        let mut rows = Vec::new();
-        for (i, line) in lines {
-            if line.trim().is_empty() {
-                continue;
+        Ok(CsvColumns {
+            t: column("t")?,
+            s: column("s")?,
+            sdot: column("sdot")?,
+            phase: column("phase")?,
+            piece: column(PIECE_COLUMN)?,
+            q: columns(&COORD_COLUMNS)?,
+            tau: columns(&TORQUE_COLUMNS)?,
+            forces: columns(&FORCE_COLUMNS)?,
+        })
+    }
+
+    /// The row of CSV line `n` (1-based).
+    fn row(&self, line: &str, n: usize) -> Result<ProfileRow, VerifyError> {
+        let error = |message: String| VerifyError::Csv { line: n, message };
+        let cells: Vec<&str> = line.split(',').collect();
+        let cell = |c: usize| -> Result<&str, VerifyError> {
+            cells.get(c).map(|s| s.trim()).ok_or_else(|| {
+                error(format!(
+                    "{} cells, expected at least {}",
+                    cells.len(),
+                    c + 1
+                ))
+            })
+        };
+        let number = |c: usize| -> Result<f64, VerifyError> {
+            let text = cell(c)?;
+            match text.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                Ok(_) => Err(error(format!("not a finite number: {text:?}"))),
+                Err(_) => Err(error(format!("not a number: {text:?}"))),
             }
-            let n = i + 1;
-            let cells: Vec<&str> = line.split(',').collect();
-            let cell = |c: usize| -> Result<&str, VerifyError> {
-                cells
-                    .get(c)
-                    .map(|s| s.trim())
-                    .ok_or_else(|| VerifyError::Csv {
-                        line: n,
-                        message: format!("{} cells, expected at least {}", cells.len(), c + 1),
-                    })
-            };
-            let number = |c: usize| -> Result<f64, VerifyError> {
-                let text = cell(c)?;
-                let v: f64 = text.parse().map_err(|_| VerifyError::Csv {
-                    line: n,
-                    message: format!("not a number: {text:?}"),
-                })?;
-                if v.is_finite() {
-                    Ok(v)
-                } else {
-                    Err(VerifyError::Csv {
-                        line: n,
-                        message: format!("not a finite number: {text:?}"),
-                    })
-                }
-            };
-            let phase = match cell(phase_col)? {
-                "ssp" => Phase::Ssp,
-                "dsp" => Phase::Dsp,
-                other => {
-                    return Err(VerifyError::Csv {
-                        line: n,
-                        message: format!("phase must be \"ssp\" or \"dsp\", got {other:?}"),
-                    })
-                }
-            };
-            let mut q = Coords::zeros();
-            for (k, &c) in q_cols.iter().enumerate() {
-                q[k] = number(c)?;
+        };
+        let phase = match cell(self.phase)? {
+            "ssp" => Phase::Ssp,
+            "dsp" => Phase::Dsp,
+            other => {
+                return Err(error(format!(
+                    "phase must be \"ssp\" or \"dsp\", got {other:?}"
+                )))
             }
-            let mut tau = [0.0; 6];
-            for (k, &c) in tau_cols.iter().enumerate() {
-                tau[k] = number(c)?;
-            }
-            let f: Vec<f64> = f_cols
-                .iter()
-                .map(|&c| number(c))
-                .collect::<Result<_, _>>()?;
-            rows.push(ProfileRow {
-                t: number(t_col)?,
-                phase,
-                q,
-                tau,
-                forces: ContactForces {
-                    stance_heel_z: f[0],
-                    stance_toe_z: f[1],
-                    stance_x: f[2],
-                    swing_heel_z: f[3],
-                    swing_x: f[4],
-                },
-            });
+        };
+        let piece_text = cell(self.piece)?;
+        let piece = piece_text.parse().map_err(|_| {
+            error(format!(
+                "{PIECE_COLUMN} must be a whole number, got {piece_text:?}"
+            ))
+        })?;
+        let mut q = Coords::zeros();
+        for (k, &c) in self.q.iter().enumerate() {
+            q[k] = number(c)?;
         }
-        Ok(Profile { rows })
+        let mut tau = [0.0; 6];
+        for (k, &c) in self.tau.iter().enumerate() {
+            tau[k] = number(c)?;
+        }
+        let f: Vec<f64> = self
+            .forces
+            .iter()
+            .map(|&c| number(c))
+            .collect::<Result<_, _>>()?;
+        Ok(ProfileRow {
+            t: number(self.t)?,
+            s: number(self.s)?,
+            sdot: number(self.sdot)?,
+            piece,
+            phase,
+            q,
+            tau,
+            forces: ContactForces {
+                stance_heel_z: f[0],
+                stance_toe_z: f[1],
+                stance_x: f[2],
+                swing_heel_z: f[3],
+                swing_x: f[4],
+            },
+        })
     }
 }
 
@@ -351,9 +424,29 @@ pub struct EomCheck {
     pub unresolved: usize,
 }
 
-/// The certificate of one solution: the largest violation of each kind and whether all are
-/// within their thresholds ([`EOM_THRESHOLD`], [`EOM_TYPICAL_THRESHOLD`],
-/// [`INEQUALITY_THRESHOLD`], [`CONTACT_THRESHOLD`]).
+/// A check of the certificate ([`Verification::failed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// The equations-of-motion residual ([`EomCheck`]): its unexplained or typical part
+    /// above [`EOM_THRESHOLD`] or [`EOM_TYPICAL_THRESHOLD`], or rows without derivatives.
+    EquationsOfMotion,
+    /// A torque limit broken by more than [`INEQUALITY_THRESHOLD`].
+    TorqueLimits,
+    /// A normal force below zero by more than [`INEQUALITY_THRESHOLD`].
+    NormalForces,
+    /// A friction cone broken by more than [`INEQUALITY_THRESHOLD`].
+    Friction,
+    /// A contact broken by more than [`CONTACT_THRESHOLD`].
+    Contacts,
+    /// The series is not the whole step of the summary ([`WholeStep`]).
+    WholeStep,
+}
+
+/// The certificate of one solution: the largest violation of each kind, the whole-step
+/// check when a summary was given, the checks that failed (the thresholds
+/// [`EOM_THRESHOLD`], [`EOM_TYPICAL_THRESHOLD`], [`INEQUALITY_THRESHOLD`],
+/// [`CONTACT_THRESHOLD`]; any defect of the whole step) and whether none did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verification {
     /// Rows of the time series.
@@ -371,7 +464,12 @@ pub struct Verification {
     /// Contact positions, ground penetration (relative to the leg length) and forces at
     /// points out of contact (relative to `m g`).
     pub contacts: Violation,
-    /// Every violation within its threshold.
+    /// The series against the summary ([`verify_step`]); `None` from [`verify`], which
+    /// checks the rows only.
+    pub whole_step: Option<WholeStep>,
+    /// The checks that failed, in the order above.
+    pub failed: Vec<Check>,
+    /// No check failed.
     pub passed: bool,
 }
 
@@ -606,13 +704,21 @@ pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verificat
     };
     rows.iter().for_each(|r| ineq.row(r));
     let eom = eom_check(robot, rows);
-    let passed = eom.unexplained <= EOM_THRESHOLD
-        && eom.typical <= EOM_TYPICAL_THRESHOLD
-        && eom.unresolved == 0
-        && ineq.torque.max <= INEQUALITY_THRESHOLD
-        && ineq.normal.max <= INEQUALITY_THRESHOLD
-        && ineq.friction.max <= INEQUALITY_THRESHOLD
-        && ineq.contacts.max <= CONTACT_THRESHOLD;
+    let failed: Vec<Check> = [
+        (
+            Check::EquationsOfMotion,
+            eom.unexplained <= EOM_THRESHOLD
+                && eom.typical <= EOM_TYPICAL_THRESHOLD
+                && eom.unresolved == 0,
+        ),
+        (Check::TorqueLimits, ineq.torque.max <= INEQUALITY_THRESHOLD),
+        (Check::NormalForces, ineq.normal.max <= INEQUALITY_THRESHOLD),
+        (Check::Friction, ineq.friction.max <= INEQUALITY_THRESHOLD),
+        (Check::Contacts, ineq.contacts.max <= CONTACT_THRESHOLD),
+    ]
+    .into_iter()
+    .filter_map(|(check, within)| (!within).then_some(check))
+    .collect();
     Ok(Verification {
         samples: rows.len(),
         max_interval_s: max_interval,
@@ -621,6 +727,28 @@ pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verificat
         normal_forces: ineq.normal,
         friction: ineq.friction,
         contacts: ineq.contacts,
-        passed,
+        whole_step: None,
+        passed: failed.is_empty(),
+        failed,
     })
+}
+
+/// Check the exported time series `profile` of a solution for `robot` walking `gait` as
+/// [`verify`] does, and that it is the whole step of `summary`, sampled as `spacing` says
+/// ([`check_whole_step`]): the certificate of the whole solution. Errors as [`verify`].
+pub fn verify_step(
+    robot: &Robot,
+    gait: &Gait,
+    profile: &Profile,
+    summary: &SummaryRecord,
+    spacing: &ExportSpacing,
+) -> Result<Verification, VerifyError> {
+    let mut v = verify(robot, gait, profile)?;
+    let whole = check_whole_step(profile, summary, spacing);
+    if !whole.passed() {
+        v.failed.push(Check::WholeStep);
+    }
+    v.whole_step = Some(whole);
+    v.passed = v.failed.is_empty();
+    Ok(v)
 }

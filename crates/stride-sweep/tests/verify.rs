@@ -39,6 +39,9 @@ fn exported(step: &Step, refinement: usize) -> Profile {
 fn row(t: f64, q: Coords) -> ProfileRow {
     ProfileRow {
         t,
+        s: t,
+        sdot: 1.0,
+        piece: 0,
         phase: Phase::Ssp,
         q,
         tau: [0.0; 6],
@@ -252,6 +255,9 @@ fn csv(profile: &Profile, columns: &[&str]) -> String {
             .iter()
             .map(|c| match *c {
                 "t" => r.t.to_string(),
+                "s" => r.s.to_string(),
+                "sdot" => r.sdot.to_string(),
+                "piece" => r.piece.to_string(),
                 "phase" => r.phase.to_string(),
                 "f_stance_heel_z" => f.stance_heel_z.to_string(),
                 "f_stance_toe_z" => f.stance_toe_z.to_string(),
@@ -289,6 +295,7 @@ fn profile_csv_is_read_by_column_name_exactly() {
     columns.extend(stride_sweep::verify::FORCE_COLUMNS.iter().rev());
     columns.extend(stride_sweep::verify::COORD_COLUMNS);
     columns.push("t");
+    columns.extend(["piece", "sdot", "s"]);
     columns.extend(stride_sweep::verify::TORQUE_COLUMNS);
     let text = csv(&profile, &columns);
     assert_eq!(Profile::from_csv_str(&text).unwrap(), profile);
