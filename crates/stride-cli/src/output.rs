@@ -1,12 +1,13 @@
-//! Output files, written atomically: the bytes go to a temporary file in the same folder,
-//! which is then renamed over the target, so a killed run leaves the old file or the new
-//! one, never half of one.
+//! Output files, written atomically: the bytes go to a temporary file in the same folder
+//! (its name carries the process id), which is then renamed over the target, so a killed run
+//! leaves the old file or the new one, never half of one. A run's folder is built whole and
+//! swapped into place ([`RunFolder`]).
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 
 /// Write `bytes` to `path` atomically (write a sibling temporary file, flush, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -14,11 +15,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(d) = dir {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".to_string());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temp_sibling(path, None);
     let result = (|| -> Result<()> {
         let mut f = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot create {}", tmp.display()))?;
@@ -86,4 +83,199 @@ impl Csv {
     pub fn write(&self, path: &Path) -> Result<()> {
         write_atomic(path, self.text.as_bytes())
     }
+}
+
+/// The temporary sibling of `path` for this process: `.<name>.<pid>.tmp`, with `extension`
+/// appended when given (a backend that picks the format by extension needs it last).
+pub fn temp_sibling(path: &Path, extension: Option<&str>) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".to_string());
+    let tmp = format!(".{name}.{}.tmp", std::process::id());
+    path.with_file_name(match extension {
+        Some(ext) => format!("{tmp}.{ext}"),
+        None => tmp,
+    })
+}
+
+/// Times a run tries to put its folder in place when concurrent runs keep replacing it.
+pub const SWAP_ATTEMPTS: usize = 16;
+
+/// The output folder of one run (`stride solve --out`), built whole and swapped into place.
+///
+/// The run writes every file into a fresh staging folder beside the target (same parent,
+/// `.<name>.new-<pid>`), then (1) renames the previous folder aside (`.<name>.old-<pid>-<k>`)
+/// and (2) renames the staging folder to the target, and removes the old one. Both renames
+/// are atomic, so the target is at every moment the previous complete set or the new one;
+/// a run killed before (1) leaves the previous set in place, one killed between (1) and (2)
+/// leaves no target but both complete sets beside it ([`interrupted_sets`] finds them). A
+/// concurrent run that put its own set in between (1) and (2) makes rename (2) fail (the
+/// target exists): the run then moves that set aside too and tries again, so that one
+/// complete set ends at the target. On any error before the swap the staging folder is
+/// removed (with any parent folder the run created): nothing is left.
+#[derive(Debug)]
+pub struct RunFolder {
+    target: PathBuf,
+    parent: PathBuf,
+    name: String,
+}
+
+impl RunFolder {
+    /// The output folder `target`: refused if it exists and is not a folder, or a folder
+    /// that is neither empty nor a stride result (no `marker` file in it). Creates nothing.
+    pub fn claim(target: &Path, marker: &str) -> Result<RunFolder> {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .with_context(|| format!("cannot create {}: no folder name", target.display()))?;
+        let parent = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
+        if target.exists() {
+            let mut entries = std::fs::read_dir(target)
+                .with_context(|| format!("cannot create {}: not a folder", target.display()))?;
+            if entries.next().is_some() && !target.join(marker).is_file() {
+                bail!(
+                    "--out {} exists and is not a stride result folder (it has files but no {marker}); \
+                     choose another folder or empty it",
+                    target.display()
+                );
+            }
+        }
+        Ok(RunFolder {
+            target: target.to_path_buf(),
+            parent,
+            name,
+        })
+    }
+
+    /// The staging folder of this process.
+    fn staging(&self) -> PathBuf {
+        self.parent
+            .join(format!(".{}.new-{}", self.name, std::process::id()))
+    }
+
+    /// Build the run's files with `fill` in a fresh staging folder, then swap it into place
+    /// (type documentation). On an error of `fill` nothing is left behind.
+    pub fn build<T>(&self, fill: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+        let created = create_parents(&self.parent)
+            .with_context(|| format!("cannot create {}", self.target.display()))?;
+        let staging = self.staging();
+        let result = (|| {
+            if staging.exists() {
+                // Left by a killed run of a process with the same id: never a live run's.
+                std::fs::remove_dir_all(&staging)
+                    .with_context(|| format!("cannot remove {}", staging.display()))?;
+            }
+            std::fs::create_dir(&staging)
+                .with_context(|| format!("cannot create {}", staging.display()))?;
+            let value = fill(&staging)?;
+            self.swap(&staging)?;
+            Ok(value)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_dir_all(&staging);
+            for dir in created.iter().rev() {
+                let _ = std::fs::remove_dir(dir);
+            }
+        }
+        result
+    }
+
+    /// Rename the target aside, the staging folder in, and remove what was set aside.
+    fn swap(&self, staging: &Path) -> Result<()> {
+        let pid = std::process::id();
+        let mut aside = Vec::new();
+        for attempt in 0..SWAP_ATTEMPTS {
+            let old = self.parent.join(format!(".{}.old-{pid}-{attempt}", self.name));
+            match std::fs::rename(&self.target, &old) {
+                Ok(()) => aside.push(old),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(e).with_context(|| {
+                        format!("cannot move {} aside", self.target.display())
+                    })
+                }
+            }
+            match std::fs::rename(staging, &self.target) {
+                Ok(()) => {
+                    for old in aside.iter().chain(&self.stale_sets()) {
+                        let _ = std::fs::remove_dir_all(old);
+                    }
+                    return Ok(());
+                }
+                // Not a concurrent run's set in the way: put the last set back, give up.
+                Err(e) if !self.target.exists() => {
+                    if let Some(old) = aside.last() {
+                        let _ = std::fs::rename(old, &self.target);
+                    }
+                    return Err(e).with_context(|| {
+                        format!("cannot rename {} to {}", staging.display(), self.target.display())
+                    });
+                }
+                // Another run put its set in place meanwhile: move it aside too.
+                Err(_) => {}
+            }
+        }
+        bail!(
+            "cannot put {} in place: other runs replaced it {SWAP_ATTEMPTS} times",
+            self.target.display()
+        )
+    }
+
+    /// Earlier sets moved aside by runs killed between their two renames (now obsolete:
+    /// a complete set is in place).
+    fn stale_sets(&self) -> Vec<PathBuf> {
+        let prefix = format!(".{}.old-", self.name);
+        siblings(&self.parent, &[prefix.as_str()])
+    }
+}
+
+/// The folders in `parent` whose names start with one of `prefixes`.
+fn siblings(parent: &Path, prefixes: &[&str]) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    let mut out: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            prefixes.iter().any(|p| name.starts_with(p)) && e.path().is_dir()
+        })
+        .map(|e| e.path())
+        .collect();
+    out.sort();
+    out
+}
+
+/// Complete sets (with a `marker` file) that runs interrupted between their two renames, or
+/// still running, left beside `target`: the previous set (`.<name>.old-*`) and the new one
+/// (`.<name>.new-*`).
+pub fn interrupted_sets(target: &Path, marker: &str) -> Vec<PathBuf> {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Vec::new();
+    };
+    let parent = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let (old, new) = (format!(".{name}.old-"), format!(".{name}.new-"));
+    siblings(parent, &[old.as_str(), new.as_str()])
+        .into_iter()
+        .filter(|d| d.join(marker).is_file())
+        .collect()
+}
+
+/// Create `dir` and its missing ancestors; returns those created, outermost first.
+fn create_parents(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    std::fs::create_dir_all(dir)?;
+    Ok(missing.into_iter().rev().collect())
 }

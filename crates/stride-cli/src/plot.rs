@@ -9,6 +9,8 @@ use anyhow::{anyhow, Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::output::temp_sibling;
+
 static FONT: Once = Once::new();
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
@@ -239,15 +241,16 @@ fn size(chart: &Chart) -> (u32, u32) {
     }
 }
 
-/// Write `stem.svg` and `stem.png` (written to a temporary name, then renamed). Returns the
+/// Write `stem.svg` and `stem.png` (written to temporary names that carry the process id,
+/// then renamed). Returns the
 /// two paths.
 pub fn render(chart: &Chart, stem: &Path) -> Result<(PathBuf, PathBuf)> {
     register_font();
     let (w, h) = size(chart);
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    let tmp_svg = stem.with_extension("svg.tmp");
-    let tmp_png = stem.with_extension("tmp.png");
+    let tmp_svg = temp_sibling(&svg, None);
+    let tmp_png = temp_sibling(&png, Some("png"));
     draw(SVGBackend::new(&tmp_svg, (w, h)).into_drawing_area(), chart)
         .with_context(|| format!("drawing {}", svg.display()))?;
     draw(

@@ -129,9 +129,25 @@ impl SolvedInputs {
             message,
         };
         let inputs: SolvedInputs = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
-        inputs.robot.validate().map_err(|e| err(e.to_string()))?;
-        inputs.gait.validate().map_err(|e| err(e.to_string()))?;
-        Ok(inputs)
+        inputs.validated(origin)
+    }
+
+    /// Parse and validate the `inputs.json` text of a run: its run id
+    /// ([`run::RUN_ID_KEY`]) and the inputs; `origin` names the source in errors.
+    pub fn from_run_json(text: &str, origin: &str) -> Result<(RunId, SolvedInputs), VerifyError> {
+        let (id, inputs) = run::read_stamped::<SolvedInputs>(text, origin)?;
+        Ok((id, inputs.validated(origin)?))
+    }
+
+    /// The inputs if the robot and the gait are valid.
+    fn validated(self, origin: &str) -> Result<SolvedInputs, VerifyError> {
+        let err = |message: String| VerifyError::Inputs {
+            origin: origin.to_string(),
+            message,
+        };
+        self.robot.validate().map_err(|e| err(e.to_string()))?;
+        self.gait.validate().map_err(|e| err(e.to_string()))?;
+        Ok(self)
     }
 }
 

@@ -2,18 +2,52 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use stride_gait::projection::lambda_names;
-use stride_sweep::verify;
-use stride_sweep::{dense_trajectory, Solution, Trajectory};
+use stride_phase::Boundary;
+use stride_sweep::verify::run::Stamped;
+use stride_sweep::verify::{self, ExportSpacing, Manifest, RunId, SummaryRecord, MANIFEST};
+use stride_sweep::{dense_trajectory, Simulation, Solution, SolveOptions, Step, Summary};
+use stride_sweep::{Trajectory, Verification};
 
 use super::index::write_index;
-use super::verify::{check, report};
+use super::verify::{check, report, verdict};
 use crate::figures;
-use crate::output::{write_json, Csv};
+use crate::output::{write_json, Csv, RunFolder};
 use crate::{Inputs, SolverArgs};
 
-/// `stride solve`.
+/// The program that writes a run, as its manifest names it.
+const PROGRAM: &str = concat!("stride ", env!("CARGO_PKG_VERSION"));
+
+/// What one `stride solve` was asked for, and what identifies its output.
+struct Run {
+    id: RunId,
+    spacing: ExportSpacing,
+    draw: bool,
+}
+
+impl Run {
+    /// The run of `step` with `options`, drawing figures or not: its id is that of the
+    /// program, the inputs and every option ([`RunId::of_request`]).
+    fn new(step: &Step, options: &SolveOptions, draw: bool) -> Result<Run> {
+        let inputs = serde_json::to_string(&verify::inputs_of(step))?;
+        let request = format!("{PROGRAM}\n{inputs}\n{options:?}\nfigures: {draw}");
+        Ok(Run {
+            id: RunId::of_request(&request),
+            spacing: ExportSpacing {
+                solver_step: options.ni.step,
+                refinement: verify::EXPORT_REFINEMENT,
+            },
+            draw,
+        })
+    }
+}
+
+/// The exported solution's certificate and forward simulation (none for an infeasible step).
+type Checked = Option<(Verification, Simulation)>;
+
+/// `stride solve`: the step solved and exported in memory, then every file written into a
+/// fresh folder that replaces `out` whole ([`RunFolder`]); on any error nothing is written.
 pub fn solve(
     inputs: &Inputs,
     out: &Path,
@@ -23,37 +57,95 @@ pub fn solve(
 ) -> Result<()> {
     let step = inputs.step_with(args.method())?;
     let options = args.options(cross_check)?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let folder = RunFolder::claim(out, MANIFEST)?;
     let started = std::time::Instant::now();
     let sol = stride_sweep::solve_step(&step, &options)?;
     let elapsed = started.elapsed();
-    write_json(&out.join("inputs.json"), &verify::inputs_of(&step))?;
-    nfb_csv(&sol).write(&out.join("nfb.csv"))?;
     let export = dense_trajectory(&step, &sol, verify::EXPORT_REFINEMENT)?;
-    let profile_path = out.join("profile.csv");
-    profile_csv(&export).write(&profile_path)?;
+    let run = Run::new(&step, &options, draw)?;
+    let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &export))?;
+    console(&summary, &checked);
+    eprintln!(
+        "solved in {:.1} ms; wrote {} (run {})",
+        elapsed.as_secs_f64() * 1e3,
+        out.display(),
+        run.id
+    );
+    Ok(())
+}
+
+/// Write every file of `run` into `dir`, the manifest last; returns the summary written and
+/// the certificate of the time series as written.
+fn write_run(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    export: &Trajectory,
+) -> Result<(Summary, Checked)> {
+    write_json(
+        &dir.join("inputs.json"),
+        &Stamped {
+            run_id: &run.id,
+            body: &verify::inputs_of(step),
+        },
+    )?;
+    nfb_csv(sol).write(&dir.join("nfb.csv"))?;
+    let profile_path = dir.join("profile.csv");
+    profile_csv(export).write(&profile_path)?;
     let mut summary = sol.summary.clone();
     let checked = if export.samples.is_empty() {
         None
     } else {
-        Some(check(step.robot(), step.gait(), &profile_path)?)
+        let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
+        Some(check(
+            step.robot(),
+            step.gait(),
+            &profile_path,
+            &record,
+            &run.spacing,
+        )?)
     };
     if let Some((v, sim)) = &checked {
         summary.verification = Some(v.clone());
         summary.forward_simulation = Some(sim.clone());
     }
-    write_json(&out.join("summary.json"), &summary)?;
-    if draw {
-        let figs = figures::step_figures(out, &step, &sol)?;
-        write_index(&out.join("index.html"), "stride solve", &figs)?;
+    write_json(
+        &dir.join("summary.json"),
+        &Stamped {
+            run_id: &run.id,
+            body: &summary,
+        },
+    )?;
+    if run.draw {
+        let figs = figures::step_figures(dir, step, sol)?;
+        write_index(&dir.join("index.html"), "stride solve", &figs)?;
     }
-    let s = &summary;
+    let manifest = Manifest::of_folder(dir, run.id.clone(), PROGRAM.to_string(), run.spacing)?;
+    write_json(&dir.join(MANIFEST), &manifest)?;
+    Ok((summary, checked))
+}
+
+/// The end speeds for people: one value for a periodic step, both ends otherwise.
+fn end_speeds(s: &Summary) -> String {
+    let (start, end) = (
+        s.sdot_start.unwrap_or(f64::NAN),
+        s.sdot_end.unwrap_or(f64::NAN),
+    );
+    match s.boundary {
+        Boundary::Periodic => format!("sdot(0) = sdot(1) = {start:.4}"),
+        _ => format!("sdot(0) = {start:.4}, sdot(1) = {end:.4}"),
+    }
+}
+
+/// The console report of a solved step.
+fn console(s: &Summary, checked: &Checked) {
     match (&s.infeasible, s.step_time_s, s.speed_kmh) {
         (Some(inf), _, _) => eprintln!("{}", inf.message),
         (None, Some(t), Some(v)) => {
             eprintln!(
-                "step time {t:.4} s, speed {v:.3} km/h, sdot(0) = sdot(1) = {:.4} (sdot_i_max {:.4}, sdot_f_max {:.4})",
-                s.sdot_start.unwrap_or(f64::NAN),
+                "step time {t:.4} s, speed {v:.3} km/h, {} (sdot_i_max {:.4}, sdot_f_max {:.4})",
+                end_speeds(s),
                 s.sdot_i_max.unwrap_or(f64::NAN),
                 s.sdot_f_max.unwrap_or(f64::NAN),
             );
@@ -69,18 +161,12 @@ pub fn solve(
                     m.equations_of_motion, m.inequalities
                 );
             }
-            if let Some((v, sim)) = &checked {
-                eprint!("{}", report(v, sim));
+            if let Some((v, sim)) = checked {
+                eprint!("{}{}", report(v, sim), verdict(v, None));
             }
         }
         _ => {}
     }
-    eprintln!(
-        "solved in {:.1} ms; wrote {}",
-        elapsed.as_secs_f64() * 1e3,
-        out.display()
-    );
-    Ok(())
 }
 
 fn nfb_csv(sol: &Solution) -> Csv {
@@ -100,7 +186,8 @@ fn nfb_csv(sol: &Solution) -> Csv {
 }
 
 /// `profile.csv` columns (SPEC 9): `t,s,sdot,sddot`, the six torques, contact forces,
-/// `zmp_x`, then the phase, `q`, `qd`, `qdd` and the saturated constraints, one row per
+/// `zmp_x`, then the phase, `q`, `qd`, `qdd`, the saturated constraints and the smooth
+/// piece (`verify::pieces_of`: one more at each instant the export repeats), one row per
 /// sample of the exported trajectory (`stride_sweep::dense_trajectory`).
 fn profile_csv(export: &Trajectory) -> Csv {
     // The columns `stride verify` reads by name come from its own constants.
@@ -115,8 +202,9 @@ fn profile_csv(export: &Trajectory) -> Csv {
         header.extend(verify::COORD_COLUMNS.iter().map(|c| format!("{prefix}{c}")));
     }
     header.push("saturated".to_string());
+    header.push(verify::PIECE_COLUMN.to_string());
     let mut csv = Csv::new(&header);
-    for p in &export.samples {
+    for (p, piece) in export.samples.iter().zip(verify::pieces_of(export)) {
         let f = &p.forces;
         let mut cells: Vec<String> = [p.t, p.s, p.sdot, p.sddot]
             .iter()
@@ -146,6 +234,7 @@ fn profile_csv(export: &Trajectory) -> Csv {
                 .collect::<Vec<_>>()
                 .join(";"),
         );
+        cells.push(piece.to_string());
         csv.row_text(&cells);
     }
     csv

@@ -7,34 +7,84 @@ use serde::Serialize;
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_sweep::simulate::SUBSTEPS;
-use stride_sweep::verify::{self, Profile, SolvedInputs};
+use stride_sweep::verify::run::read_stamped;
+use stride_sweep::verify::{
+    self, check_folder, ExportSpacing, FolderCheck, Manifest, Profile, RunId, SolvedInputs,
+    SummaryRecord, MANIFEST,
+};
 use stride_sweep::{simulate, Simulation, Verification};
 
-/// A solution that `stride verify` does not certify: a violation above its threshold.
+use crate::output::interrupted_sets;
+
+/// A solution that `stride verify` does not certify: a check failed.
 #[derive(Debug)]
 pub struct VerificationFailed;
 
 impl std::fmt::Display for VerificationFailed {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("verification failed: a violation exceeds its threshold (see above)")
+        f.write_str("verification failed: a check failed (see above)")
     }
 }
 
 impl std::error::Error for VerificationFailed {}
 
-/// The certificate and the forward simulation of the time series in `profile` (a
-/// `profile.csv`), as `stride verify` computes them.
+/// The certificate of the whole solution and the forward simulation of the time series in
+/// `profile` (a `profile.csv`) against its `summary`, as `stride verify` computes them.
 pub(crate) fn check(
     robot: &Robot,
     gait: &Gait,
     profile: &Path,
+    summary: &SummaryRecord,
+    spacing: &ExportSpacing,
 ) -> Result<(Verification, Simulation)> {
     let text = std::fs::read_to_string(profile)
         .with_context(|| format!("cannot read {}", profile.display()))?;
     let series = Profile::from_csv_str(&text).with_context(|| profile.display().to_string())?;
-    let v = verify::verify(robot, gait, &series)?;
+    let v = verify::verify_step(robot, gait, &series, summary, spacing)?;
     let sim = simulate(robot, gait, &series, SUBSTEPS)?;
     Ok((v, sim))
+}
+
+/// The whole-step check for people: where the series starts and ends, its largest interval,
+/// and each defect.
+fn whole_step_report(v: &Verification) -> String {
+    let Some(w) = &v.whole_step else {
+        return String::new();
+    };
+    let mut out = format!(
+        "  whole step: from s = {}, t = {} s to s = {}, t = {:.6} s (summary: T = {}), {} pieces, \
+         largest interval {:.3e} in s (export's {:.3e})\n",
+        w.first.s,
+        w.first.t,
+        w.last.s,
+        w.last.t,
+        w.step_time_s
+            .map_or_else(|| "none".to_string(), |t| format!("{t:.6} s")),
+        w.pieces,
+        w.largest_ds,
+        w.ds_limit
+    );
+    for d in &w.defects {
+        out.push_str(&format!("    {d}\n"));
+    }
+    if w.more_defects > 0 {
+        out.push_str(&format!("    and {} more\n", w.more_defects));
+    }
+    out
+}
+
+/// The folder check for people.
+fn folder_report(f: &FolderCheck) -> String {
+    let mut out = format!("  files: {} of run {} ({MANIFEST})", f.files, f.run_id);
+    if f.passed {
+        out.push_str(", every file of the folder written by it\n");
+    } else {
+        out.push('\n');
+        for p in &f.problems {
+            out.push_str(&format!("    {p}\n"));
+        }
+    }
+    out
 }
 
 /// The certificate for people: one line per kind with its threshold, then the simulation.
@@ -107,40 +157,96 @@ pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
         sim.friction_excess_n,
         sim.planned_friction_excess_n
     ));
-    out.push_str(if v.passed {
-        "  certified: every violation within its threshold\n"
-    } else {
-        "  NOT CERTIFIED: a violation exceeds its threshold\n"
-    });
+    out.push_str(&whole_step_report(v));
     out
+}
+
+/// The verdict line: certified, or the checks that failed.
+pub(crate) fn verdict(v: &Verification, folder: Option<&FolderCheck>) -> String {
+    let mut failed: Vec<String> = v
+        .failed
+        .iter()
+        .map(|c| serde_json::to_value(c).map_or_else(|_| format!("{c:?}"), |x| x.to_string()))
+        .collect();
+    if folder.is_some_and(|f| !f.passed) {
+        failed.push("\"files\"".to_string());
+    }
+    if failed.is_empty() {
+        "  certified: every check passed\n".to_string()
+    } else {
+        format!("  NOT CERTIFIED: failed {}\n", failed.join(", "))
+    }
 }
 
 /// `verify.json`-like output of `stride verify` on standard output.
 #[derive(Debug, Serialize)]
 struct VerifyOutput<'a> {
     verification: &'a Verification,
+    files: &'a FolderCheck,
     forward_simulation: &'a Simulation,
+    certified: bool,
 }
 
-/// `stride verify DIR`: the certificate of `DIR/profile.csv` for the robot and gait of
-/// `DIR/inputs.json` (or the files given instead). Prints the report on standard error and
-/// the figures as JSON on standard output; fails with [`VerificationFailed`] when a
-/// violation exceeds its threshold.
+/// `stride verify DIR`: the certificate of the solution in `DIR` — `profile.csv` for the
+/// robot and gait of `DIR/inputs.json` (or the files given instead), against `summary.json`,
+/// every file checked against `run.json`. Prints the report on standard error and the
+/// figures as JSON on standard output; fails with [`VerificationFailed`] when a check fails,
+/// with another error when a file cannot be read.
 pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<()> {
+    if !dir.is_dir() {
+        bail!("{}", missing_folder(dir));
+    }
+    let (robot, gait) = inputs(dir, robot, gait)?;
+    let manifest_path = dir.join(MANIFEST);
+    let manifest = Manifest::from_json_str(
+        &read(&manifest_path, "written by `stride solve`")?,
+        &manifest_path.display().to_string(),
+    )?;
+    let summary_path = dir.join("summary.json");
+    let (_, summary): (RunId, SummaryRecord) = read_stamped(
+        &read(&summary_path, "written by `stride solve`")?,
+        &summary_path.display().to_string(),
+    )?;
+    let folder = check_folder(dir, &manifest)?;
+    let (v, sim) = check(
+        &robot,
+        &gait,
+        &dir.join("profile.csv"),
+        &summary,
+        &manifest.export,
+    )?;
+    eprint!("{}{}", report(&v, &sim), folder_report(&folder));
+    eprint!("{}", verdict(&v, Some(&folder)));
+    let certified = v.passed && folder.passed;
+    crate::print_json(&VerifyOutput {
+        verification: &v,
+        files: &folder,
+        forward_simulation: &sim,
+        certified,
+    })?;
+    if certified {
+        Ok(())
+    } else {
+        Err(VerificationFailed.into())
+    }
+}
+
+/// The text of `path`, or an error that says what the file is.
+fn read(path: &Path, what: &str) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {} ({what})", path.display()))
+}
+
+/// The robot and gait to check against: the files given, else those of `DIR/inputs.json`.
+fn inputs(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<(Robot, Gait)> {
     let inputs_path = dir.join("inputs.json");
     let saved = if robot.is_some() && gait.is_some() {
         None
     } else {
-        let text = std::fs::read_to_string(&inputs_path).with_context(|| {
-            format!(
-                "cannot read {} (written by `stride solve`; or pass --robot and --gait)",
-                inputs_path.display()
-            )
-        })?;
-        Some(SolvedInputs::from_json_str(
-            &text,
-            &inputs_path.display().to_string(),
-        )?)
+        let text = read(
+            &inputs_path,
+            "written by `stride solve`; or pass --robot and --gait",
+        )?;
+        Some(SolvedInputs::from_run_json(&text, &inputs_path.display().to_string())?.1)
     };
     let robot = match (robot, &saved) {
         (Some(p), _) => Robot::from_path(p)?,
@@ -152,15 +258,22 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
         (None, Some(s)) => s.gait,
         (None, None) => bail!("no gait: pass --gait"),
     };
-    let (v, sim) = check(&robot, &gait, &dir.join("profile.csv"))?;
-    eprint!("{}", report(&v, &sim));
-    crate::print_json(&VerifyOutput {
-        verification: &v,
-        forward_simulation: &sim,
-    })?;
-    if v.passed {
-        Ok(())
-    } else {
-        Err(VerificationFailed.into())
+    Ok((robot, gait))
+}
+
+/// Why `dir` is not there, with the complete sets an interrupted `stride solve` left beside
+/// it.
+fn missing_folder(dir: &Path) -> String {
+    let sets = interrupted_sets(dir, MANIFEST);
+    if sets.is_empty() {
+        return format!("{} is not a folder", dir.display());
     }
+    let list: Vec<String> = sets.iter().map(|s| s.display().to_string()).collect();
+    format!(
+        "{} is not a folder; a `stride solve` into it was interrupted between its two renames \
+         (or is running) and left complete sets beside it: {} (`.old-*` the previous run, \
+         `.new-*` the new one; verify either, or solve again)",
+        dir.display(),
+        list.join(", ")
+    )
 }
