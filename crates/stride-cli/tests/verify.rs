@@ -94,15 +94,20 @@ fn a_torque_scaled_by_5_percent_fails_verification() {
 #[test]
 fn a_heavier_robot_in_the_inputs_fails_verification() {
     let dir = solved("mass");
-    let path = dir.join("inputs.json");
-    let mut inputs: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-    let trunk = &mut inputs["robot"]["links"]["trunk"]["mass"];
+    let mut robot: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("inputs.json")).unwrap()).unwrap();
+    let robot = &mut robot["robot"];
+    let trunk = &mut robot["links"]["trunk"]["mass"];
     *trunk = serde_json::json!(trunk.as_f64().unwrap() * 1.05);
-    std::fs::write(&path, serde_json::to_string_pretty(&inputs).unwrap()).unwrap();
-    let (code, json, err) = verify(&dir, &[]);
+    // Checked against a heavier robot given on the command line (the folder untouched):
+    // the physics fails, the folder itself is whole.
+    let heavier = scratch("mass-robot").join("heavier.json");
+    std::fs::write(&heavier, serde_json::to_string_pretty(robot).unwrap()).unwrap();
+    let (code, json, err) = verify(&dir, &["--robot", heavier.to_str().unwrap()]);
     assert_eq!(code, Some(2), "{err}");
     assert_eq!(json["verification"]["passed"], false);
+    assert_eq!(json["verification"]["failed"][0], "equations_of_motion");
+    assert_eq!(json["files"]["passed"], true);
     // The same check passes against the robot file the solution was solved for.
     let (code, _, err) = verify(
         &dir,
@@ -114,6 +119,17 @@ fn a_heavier_robot_in_the_inputs_fails_verification() {
         ],
     );
     assert_eq!(code, Some(0), "{err}");
+    // A heavier robot written into the folder's inputs.json: the physics fails, and the
+    // file is no longer the one the run wrote.
+    let path = dir.join("inputs.json");
+    let mut inputs: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    inputs["robot"] = robot.clone();
+    std::fs::write(&path, serde_json::to_string_pretty(&inputs).unwrap()).unwrap();
+    let (code, json, err) = verify(&dir, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(json["verification"]["passed"], false);
+    assert_eq!(json["files"]["problems"][0]["kind"], "changed", "{json}");
 }
 
 #[test]
@@ -137,5 +153,8 @@ fn missing_inputs_are_an_error_that_says_what_to_pass() {
         ],
     );
     assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains("profile.csv"), "{err}");
+    assert!(
+        err.contains("run.json") && err.contains("written by `stride solve`"),
+        "{err}"
+    );
 }
