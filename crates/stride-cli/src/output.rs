@@ -190,14 +190,15 @@ impl RunFolder {
         let pid = std::process::id();
         let mut aside = Vec::new();
         for attempt in 0..SWAP_ATTEMPTS {
-            let old = self.parent.join(format!(".{}.old-{pid}-{attempt}", self.name));
+            let old = self
+                .parent
+                .join(format!(".{}.old-{pid}-{attempt}", self.name));
             match std::fs::rename(&self.target, &old) {
                 Ok(()) => aside.push(old),
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                 Err(e) => {
-                    return Err(e).with_context(|| {
-                        format!("cannot move {} aside", self.target.display())
-                    })
+                    return Err(e)
+                        .with_context(|| format!("cannot move {} aside", self.target.display()))
                 }
             }
             match std::fs::rename(staging, &self.target) {
@@ -213,7 +214,11 @@ impl RunFolder {
                         let _ = std::fs::rename(old, &self.target);
                     }
                     return Err(e).with_context(|| {
-                        format!("cannot rename {} to {}", staging.display(), self.target.display())
+                        format!(
+                            "cannot rename {} to {}",
+                            staging.display(),
+                            self.target.display()
+                        )
                     });
                 }
                 // Another run put its set in place meanwhile: move it aside too.

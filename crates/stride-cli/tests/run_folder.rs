@@ -129,7 +129,11 @@ fn a_failed_run_leaves_nothing_and_keeps_the_previous_set() {
     let base = scratch("failed");
     let robot = base.join("feather.json");
     let table2 = std::fs::read_to_string(root().join("data/robots/table2.json")).unwrap();
-    std::fs::write(&robot, table2.replace("\"gravity\": 9.81", "\"gravity\": 1e-20")).unwrap();
+    std::fs::write(
+        &robot,
+        table2.replace("\"gravity\": 9.81", "\"gravity\": 1e-20"),
+    )
+    .unwrap();
     // A solver failure (a derivative step out of range) and an export failure (the speed
     // vanishes at gravity 1e-20) into folders that do not exist, in a parent that does not
     // exist either.
@@ -284,11 +288,10 @@ fn two_concurrent_runs_leave_one_complete_set() {
         let summary: serde_json::Value =
             serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         let figures = names(&out).iter().any(|n| n.ends_with(".png"));
-        match summary["step_length_m"].as_f64().unwrap() {
-            d if d == 0.40 => assert!(figures, "round {round}"),
-            d if d == 0.42 => assert!(!figures, "round {round}"),
-            d => panic!("round {round}: step length {d}"),
-        }
+        // The run with figures was the 0.40 m step.
+        let d = summary["step_length_m"].as_f64().unwrap();
+        assert!(d == 0.40 || d == 0.42, "round {round}: step length {d}");
+        assert_eq!(figures, d == 0.40, "round {round}");
         assert_eq!(names(&base), ["out"], "round {round}");
     }
 }

@@ -73,8 +73,14 @@ fn the_untouched_folder_is_certified() {
     assert_eq!(code, Some(0), "{err}");
     assert_eq!(json["certified"], true);
     assert_eq!(json["files"]["passed"], true);
-    assert!(json["verification"]["failed"].as_array().unwrap().is_empty());
-    assert!(err.contains("whole step: from s = 0, t = 0 s to s = 1"), "{err}");
+    assert!(json["verification"]["failed"]
+        .as_array()
+        .unwrap()
+        .is_empty());
+    assert!(
+        err.contains("whole step: from s = 0, t = 0 s to s = 1"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -33,7 +33,13 @@ fn solved(boundary: Boundary) -> (Robot, Gait, Profile, SummaryRecord, ExportSpa
         solver_step: options.ni.step,
         refinement: EXPORT_REFINEMENT,
     };
-    (robot, gait, Profile::from_trajectory(&export), record, spacing)
+    (
+        robot,
+        gait,
+        Profile::from_trajectory(&export),
+        record,
+        spacing,
+    )
 }
 
 /// The defects the whole-step check finds.
@@ -64,7 +70,9 @@ fn a_series_cut_to_its_first_half_ends_early() {
     profile.rows.truncate(profile.rows.len() / 2);
     let found = defects(&profile, &record, &spacing);
     assert!(
-        found.iter().any(|d| matches!(d, Defect::EndsOff { s, .. } if *s < 0.9)),
+        found
+            .iter()
+            .any(|d| matches!(d, Defect::EndsOff { s, .. } if *s < 0.9)),
         "{found:?}"
     );
     // Its end speed is not the summary's either.

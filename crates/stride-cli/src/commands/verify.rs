@@ -233,7 +233,8 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
 
 /// The text of `path`, or an error that says what the file is.
 fn read(path: &Path, what: &str) -> Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("cannot read {} ({what})", path.display()))
+    std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read {} ({what})", path.display()))
 }
 
 /// The robot and gait to check against: the files given, else those of `DIR/inputs.json`.

@@ -182,12 +182,17 @@ pub enum FileProblem {
 impl fmt::Display for FileProblem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            FileProblem::Missing { file } => write!(f, "{file} is listed in {MANIFEST} but missing"),
+            FileProblem::Missing { file } => {
+                write!(f, "{file} is listed in {MANIFEST} but missing")
+            }
             FileProblem::Changed { file } => {
                 write!(f, "{file} is not the file the run wrote (SHA-256 differs)")
             }
             FileProblem::Unlisted { file } => {
-                write!(f, "{file} was not written by this run ({MANIFEST} does not list it)")
+                write!(
+                    f,
+                    "{file} was not written by this run ({MANIFEST} does not list it)"
+                )
             }
             FileProblem::OtherRun { file, run_id } => match run_id {
                 Some(id) => write!(f, "{file} belongs to run {id}"),

@@ -297,7 +297,7 @@ fn ends(check: &mut WholeStep, summary: &SummaryRecord) {
         });
     }
     if (last.s - 1.0).abs() > END_TOLERANCE
-        || !((last.t - step_time).abs() <= TIME_TOLERANCE * step_time)
+        || (last.t - step_time).abs() > TIME_TOLERANCE * step_time
     {
         check.push(Defect::EndsOff {
             s: last.s,
@@ -333,7 +333,7 @@ fn order(check: &mut WholeStep, profile: &Profile) {
         if repeated {
             continue;
         }
-        if !(b.t > a.t && b.s > a.s) {
+        if b.t <= a.t || b.s <= a.s {
             check.push(Defect::NotIncreasing {
                 row: k,
                 s: b.s,
