@@ -119,7 +119,8 @@ impl SolverArgs {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Solve one minimum-time step; write summary.json (with the independent check),
-    /// inputs.json, nfb.csv, profile.csv and figures.
+    /// inputs.json, nfb.csv, profile.csv, figures and the manifest run.json into a fresh
+    /// folder that replaces OUT whole (OUT must be absent, empty or a stride result).
     Solve {
         #[command(flatten)]
         inputs: Inputs,
@@ -156,8 +157,9 @@ enum Command {
         out: PathBuf,
     },
     /// Check a solution folder written by `solve` independently (SPEC 10): the equations of
-    /// motion from the exported time series, every inequality, and a forward simulation.
-    /// Exit code 2 if a violation exceeds its threshold.
+    /// motion from the exported time series, every inequality, the whole step against
+    /// summary.json, every file against run.json, and a forward simulation.
+    /// Exit code 2 if a check fails, 1 if an input cannot be read.
     Verify {
         /// The folder with profile.csv and inputs.json.
         dir: PathBuf,

@@ -18,6 +18,9 @@
 //!   `(D_s - l_h, 0)`), the other heel and toe points not below the ground, and no force at a
 //!   point that is not in contact; relative to the leg length (positions) or `m g` (forces).
 //!
+//! [`verify_step`] also checks that the series is the whole step of its summary
+//! ([`whole`]); [`run`] checks that every file of a solution folder belongs to one run.
+//!
 //! The time series is written densely enough for this by [`export::dense_trajectory`]; the
 //! derivatives are those of [`derivative`]. They limit what the residual can resolve. Their
 //! resolution is estimated by doubling the sampling interval (every second sample) and by

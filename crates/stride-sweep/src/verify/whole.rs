@@ -19,9 +19,11 @@ use super::export::CROWDED;
 use super::Profile;
 
 /// Largest admissible difference between the last row's time and the summary's step time,
-/// relative to the step time: the export integrates `ds / sdot` along its own interpolant,
-/// the solver along its branches; the two agree to `1e-10 .. 1e-7` on the paper's examples,
-/// the solver's root-finding tolerance is `1e-6`.
+/// relative to the step time: the accuracy to which the summary states `T`. The export
+/// integrates `ds / sdot` along its own interpolant, the solver along its branches; they
+/// agree to `1e-11 .. 1e-10` on periodic steps and `1e-8 .. 1e-7` to rest, but only to
+/// `2e-7 .. 1e-6` from rest at the default `ds = 2e-3`, where the solver's time converges as
+/// `ds^1.5` and the export's is converged (`docs/verification.md`).
 pub const TIME_TOLERANCE: f64 = 1.0e-6;
 
 /// Largest admissible difference between a speed of the summary and the series' speed, or
