@@ -295,3 +295,22 @@ fn two_concurrent_runs_leave_one_complete_set() {
         assert_eq!(names(&base), ["out"], "round {round}");
     }
 }
+
+#[test]
+fn the_console_shows_the_real_end_speeds() {
+    let base = scratch("console");
+    for (boundary, line) in [
+        ("periodic", "sdot(0) = sdot(1) = 2.0659"),
+        ("to-rest", "sdot(0) = 2.0659, sdot(1) = 0.0000"),
+    ] {
+        let out = base.join(boundary);
+        let res = run(&solve_args(
+            &out,
+            "0.45",
+            &["--no-figures", "--boundary", boundary],
+        ));
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert!(res.status.success(), "{err}");
+        assert!(err.contains(line), "{boundary}: {err}");
+    }
+}
