@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use stride_dynamics::Robot;
+use stride_dynamics::{Num, Robot};
 use stride_gait::Gait;
 use stride_phase::{Boundary, ReachOptions};
 use stride_polygon::{Method, Side};
@@ -80,10 +80,16 @@ impl From<BoundaryArg> for Boundary {
     }
 }
 
+/// Accepted range of `--ds`: from ten times the solver's finite-difference step
+/// (`NiOptions::derivative_step`, which the solver requires to be at most a tenth of its
+/// integration step) to 0.1.
+const DS_RANGE: std::ops::RangeInclusive<f64> = 1.0e-4..=0.1;
+
 /// Solver options shared by `solve` and `sweep`.
 #[derive(clap::Args, Debug, Clone)]
 struct SolverArgs {
-    /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it).
+    /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it),
+    /// from 0.0001 to 0.1.
     #[arg(long, default_value_t = 2.0e-3, allow_negative_numbers = true)]
     ds: f64,
     /// End conditions.
@@ -96,8 +102,13 @@ struct SolverArgs {
 
 impl SolverArgs {
     fn options(&self, cross_check: bool) -> Result<SolveOptions> {
-        if !(self.ds.is_finite() && self.ds > 0.0 && self.ds <= 0.1) {
-            bail!("--ds must be in (0, 0.1], got {}", self.ds);
+        if !DS_RANGE.contains(&self.ds) {
+            bail!(
+                "--ds must be between {} and {}, got {}",
+                Num(*DS_RANGE.start()),
+                Num(*DS_RANGE.end()),
+                Num(self.ds)
+            );
         }
         let mut o = SolveOptions::default();
         o.ni.step = self.ds;
@@ -137,7 +148,9 @@ enum Command {
     },
     /// Sweep step length (x s_c x mu), in parallel; write sweep.json, sweep.csv and the plot.
     Sweep(commands::SweepArgs),
-    /// Merge shard folders (their points.jsonl) into one sweep.
+    /// Merge shard folders (their points.jsonl) into one sweep, refined as the unsharded
+    /// sweep is; refused unless the shards share robot, gait, solver options and grid and
+    /// every shard is complete.
     Merge {
         /// Shard folders written by `stride sweep --shard`.
         #[arg(required = true)]
@@ -145,6 +158,9 @@ enum Command {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+        /// Do not refine the best step length.
+        #[arg(long = "no-refine")]
+        no_refine: bool,
     },
     /// Write an HTML page showing every figure in the given result folders.
     Index {
@@ -210,7 +226,11 @@ fn run(cli: Cli) -> Result<()> {
         Command::Verify { dir, robot, gait } => {
             commands::verify_dir(&dir, robot.as_deref(), gait.as_deref())
         }
-        Command::Merge { shards, out } => commands::merge(&shards, &out),
+        Command::Merge {
+            shards,
+            out,
+            no_refine,
+        } => commands::merge(&shards, &out, no_refine),
         Command::Index { dirs, out } => commands::index(&dirs, &out),
     }
 }
@@ -227,5 +247,21 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_smallest_ds_is_one_the_solver_accepts() {
+        let d = stride_phase::NiOptions::default().derivative_step;
+        // The solver's own condition at the smallest step, and no smaller step would pass.
+        assert!(d <= 0.1 * DS_RANGE.start(), "derivative_step {d}");
+        assert!(
+            (10.0 * d / DS_RANGE.start() - 1.0).abs() < 1e-12,
+            "derivative_step {d}"
+        );
     }
 }

@@ -1,4 +1,7 @@
-//! Typed errors of the model crate.
+//! Typed errors of the model crate, and the helpers the loaders share: the messages of JSON
+//! errors and the short form of numbers in messages.
+
+use std::fmt;
 
 use thiserror::Error;
 
@@ -50,6 +53,33 @@ impl ModelError {
             message: json_error_message(text, error),
         }
     }
+}
+
+/// A number as messages print it: rounded to 15 significant digits (so `1 + x_s` prints
+/// `0.455`, not `0.45499999999999996`), in positional form between `1e-4` and `1e9`
+/// (`0.2`, `-70`) and in exponent form outside (`1e-308`, `2.5e300`, not 300 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = significant(self.0, 15);
+        if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+/// `v` rounded to `digits` significant decimal digits (`digits` from 1 to 17; a
+/// non-finite `v` is returned as it is).
+pub fn significant(v: f64, digits: usize) -> f64 {
+    if !v.is_finite() {
+        return v;
+    }
+    let precision = digits.clamp(1, 17) - 1;
+    format!("{v:.precision$e}").parse().unwrap_or(v)
 }
 
 /// The message of a JSON error found parsing `text`, made to name what went wrong: the
@@ -267,6 +297,29 @@ mod tests {
         for (text, at) in [("[1.5]", 2), ("[null]", 2), ("", 0), ("[", 9)] {
             assert!(!is_non_finite_token(text, at), "{text}");
         }
+    }
+
+    #[test]
+    fn numbers_print_short() {
+        let cases = [
+            (1e-308, "1e-308"),
+            (1e308, "1e308"),
+            (-2.5e300, "-2.5e300"),
+            (0.45499999999999996, "0.455"),
+            (5.7, "5.7"),
+            (-70.0, "-70"),
+            (0.0001, "0.0001"),
+            (0.00001, "1e-5"),
+            (123456789.0, "123456789"),
+            (1e9, "1e9"),
+            (0.0, "0"),
+            (f64::INFINITY, "inf"),
+        ];
+        for (v, text) in cases {
+            assert_eq!(Num(v).to_string(), text, "{v:e}");
+        }
+        assert_eq!(significant(0.1 + 0.2, 15), 0.3);
+        assert!(significant(f64::NAN, 15).is_nan());
     }
 
     #[test]

@@ -22,6 +22,6 @@ pub mod zmp;
 pub use contact::ContactSet;
 pub use coords::{Coords, MassMatrix, Segment};
 pub use eom::{EquationsOfMotion, PathDynamics};
-pub use error::ModelError;
+pub use error::{ModelError, Num};
 pub use kinematics::Angles;
 pub use params::{FootCom, FootGeometry, FootLink, Link, Links, Robot, TorqueLimits};

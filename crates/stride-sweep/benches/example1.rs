@@ -9,7 +9,10 @@ use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
 use stride_polygon::{grid, nfb, Method};
-use stride_sweep::{solve_step, sweep, BipedField, SolveOptions, Step, SweepGrid};
+use stride_sweep::{
+    solve_step, sweep, BipedField, GridPoint, SolveOptions, Step, SweepGrid, SweepInputs,
+    SweepSolver,
+};
 
 fn inputs() -> (Robot, Gait) {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
@@ -73,11 +76,15 @@ fn nfbs(c: &mut Criterion) {
 
 fn sweeps(c: &mut Criterion) {
     let (robot, gait) = inputs();
-    let points: Vec<(f64, f64, f64)> = SweepGrid::linspace(0.30, 0.55, 11)
+    let points: Vec<GridPoint> = SweepGrid::linspace(0.30, 0.55, 11)
         .into_iter()
-        .map(|d| (d, gait.s_c, gait.mu))
+        .map(|step_length| GridPoint {
+            step_length,
+            s_c: gait.s_c,
+            mu: gait.mu,
+        })
         .collect();
-    let o = SolveOptions::default();
+    let inputs = SweepInputs::new(robot, &gait, SweepSolver::default());
     let mut g = c.benchmark_group("sweep_11");
     g.sample_size(10);
     for threads in [1usize, 2] {
@@ -86,7 +93,7 @@ fn sweeps(c: &mut Criterion) {
             .build()
             .expect("pool");
         g.bench_function(format!("{threads} thread(s)"), |b| {
-            b.iter(|| pool.install(|| sweep(&robot, &gait, &points, &o, &|_| {})))
+            b.iter(|| pool.install(|| sweep(&inputs, &points, &|_| {})))
         });
     }
     g.finish();

@@ -17,6 +17,9 @@ pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
-pub use sweep::{refine, solve_point, sweep, Best, SweepGrid, SweepPoint};
+pub use sweep::{
+    difference, refine, refine_grid, solve_point, sweep, Best, Difference, GridPoint, PointStatus,
+    Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver,
+};
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
 pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};

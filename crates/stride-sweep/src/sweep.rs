@@ -1,19 +1,65 @@
 //! The step-length sweep (Fig. 19): every point of a grid over step length (x `s_c` x `mu`)
 //! solved in parallel with `rayon`, each either solved or marked with its reason, then the
 //! fastest and the longest feasible step lengths refined to 1 mm by bracketing.
+//!
+//! A sweep records what it was computed from ([`Provenance`]: the robot, the walking
+//! pattern, the solver options, the grid and the shard), so that a resumed or merged sweep
+//! can refuse points computed from other inputs ([`SweepInputs::difference`]) and a merge
+//! can refine exactly as the unsharded sweep does.
+
+use std::fmt;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use stride_dynamics::Robot;
-use stride_gait::Gait;
+use stride_dynamics::error::significant;
+use stride_dynamics::{Num, Robot};
+use stride_gait::{Gait, Pattern};
+use stride_phase::NiOptions;
+use stride_polygon::Method;
 
 use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};
 use crate::step::Step;
 
-/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"out_of_reach"`,
-/// `"solver_failed"` (a limitation of the phase-plane solver on a valid step) or `"invalid"`; `reason` says why when it is not `"ok"`.
+/// What became of one point of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PointStatus {
+    /// Solved: the point has a step time and a speed.
+    Ok,
+    /// No step exists within the limits (the reason says where and which constraints).
+    Infeasible,
+    /// The legs cannot realise the walking pattern at this step length.
+    OutOfReach,
+    /// A limitation of the phase-plane solver on a valid step.
+    SolverFailed,
+    /// The inputs of this point are invalid.
+    Invalid,
+}
+
+impl PointStatus {
+    /// The name written to `points.jsonl`, `sweep.json` and `sweep.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PointStatus::Ok => "ok",
+            PointStatus::Infeasible => "infeasible",
+            PointStatus::OutOfReach => "out_of_reach",
+            PointStatus::SolverFailed => "solver_failed",
+            PointStatus::Invalid => "invalid",
+        }
+    }
+}
+
+impl fmt::Display for PointStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One point of a sweep: its grid values, its result, and when it is not
+/// [`PointStatus::Ok`] the reason.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SweepPoint {
     /// Step length `D_s`, m.
     pub step_length_m: f64,
@@ -27,14 +73,47 @@ pub struct SweepPoint {
     pub speed_kmh: Option<f64>,
     /// Periodic speed `sdot(0) = sdot(1)` (`None` unless `ok`).
     pub sdot_start: Option<f64>,
-    /// `"ok"` or a short reason.
-    pub status: String,
+    /// What became of the point.
+    pub status: PointStatus,
     /// Where and which constraints, as `stride solve` gives it.
     pub reason: Option<String>,
 }
 
+impl SweepPoint {
+    /// The grid values of this point.
+    pub fn grid_point(&self) -> GridPoint {
+        GridPoint {
+            step_length: self.step_length_m,
+            s_c: self.s_c,
+            mu: self.mu,
+        }
+    }
+}
+
+/// One combination of the grid's axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridPoint {
+    /// Step length `D_s`, m.
+    pub step_length: f64,
+    /// End of single support.
+    pub s_c: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+}
+
+impl GridPoint {
+    /// The bits of the three values: equal keys are equal points (for hashing).
+    pub fn key(self) -> [u64; 3] {
+        [self.step_length, self.s_c, self.mu].map(f64::to_bits)
+    }
+}
+
+/// Significant decimal digits kept by [`SweepGrid::linspace`].
+pub const GRID_DIGITS: usize = 15;
+
 /// The grid of a sweep: every combination of the three axes, step length varying fastest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SweepGrid {
     /// Step lengths, m.
     pub step_lengths: Vec<f64>,
@@ -45,58 +124,273 @@ pub struct SweepGrid {
 }
 
 impl SweepGrid {
-    /// `count` evenly spaced values from `from` to `to` inclusive.
+    /// `count` evenly spaced values from `from` to `to` inclusive: `from + i (to - from) /
+    /// (count - 1)`, each rounded to [`GRID_DIGITS`] significant digits. The rounding
+    /// removes the last-bit error of the floating-point formula, so a value that has a
+    /// decimal form of at most 15 digits is exactly the number a user would type (0.45, not
+    /// 0.45000000000000007), and grids of different counts share the values where their
+    /// points coincide (0.30, 0.325 ... with 11 and with 21 points from 0.30 to 0.55).
     pub fn linspace(from: f64, to: f64, count: usize) -> Vec<f64> {
         match count {
             0 => Vec::new(),
             1 => vec![from],
             n => (0..n)
-                .map(|i| from + (to - from) * i as f64 / (n - 1) as f64)
+                .map(|i| significant(from + (to - from) * i as f64 / (n - 1) as f64, GRID_DIGITS))
                 .collect(),
         }
     }
 
-    /// The `(step_length, s_c, mu)` combinations in a fixed order.
-    pub fn points(&self) -> Vec<(f64, f64, f64)> {
-        let mut out = Vec::new();
+    /// The combinations in a fixed order: `mu` slowest, step length fastest.
+    pub fn points(&self) -> Vec<GridPoint> {
+        let mut out = Vec::with_capacity(self.len());
         for &mu in &self.mu {
             for &s_c in &self.s_c {
-                for &d in &self.step_lengths {
-                    out.push((d, s_c, mu));
+                for &step_length in &self.step_lengths {
+                    out.push(GridPoint {
+                        step_length,
+                        s_c,
+                        mu,
+                    });
                 }
             }
         }
         out
     }
+
+    /// The number of combinations.
+    pub fn len(&self) -> usize {
+        self.step_lengths.len() * self.s_c.len() * self.mu.len()
+    }
+
+    /// Whether the grid has no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
-/// Solve one point: the gait with this step length, `s_c` and `mu`.
-pub fn solve_point(
-    robot: &Robot,
-    gait: &Gait,
-    (d, s_c, mu): (f64, f64, f64),
-    options: &SolveOptions,
-) -> SweepPoint {
+/// Serde form of [`Method`] (`"exact"`, `"subsets"`).
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "Method", rename_all = "snake_case")]
+enum MethodName {
+    Exact,
+    Subsets,
+}
+
+/// The solver options every point of a sweep is solved with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSolver {
+    /// Options of the phase-plane solver (integration step `step`, `boundary`, tolerances).
+    pub ni: NiOptions,
+    /// Construction of the double-support region.
+    #[serde(with = "MethodName")]
+    pub method: Method,
+}
+
+impl Default for SweepSolver {
+    /// The defaults of [`NiOptions`] with exact elimination.
+    fn default() -> SweepSolver {
+        SweepSolver {
+            ni: NiOptions::default(),
+            method: Method::Exact,
+        }
+    }
+}
+
+/// The inputs every point of a sweep shares: the robot, the walking pattern (the gait
+/// without its step length, `s_c` and `mu`, which are the grid's) and the solver options.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepInputs {
+    /// The robot.
+    pub robot: Robot,
+    /// The Table I coefficients of the gait.
+    pub pattern: Pattern,
+    /// The solver options.
+    pub solver: SweepSolver,
+}
+
+/// A key whose value differs between two [`SweepInputs`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Difference {
+    /// Dotted path of the key, e.g. `robot.links.shin.mass` or `solver.ni.boundary`.
+    pub key: String,
+    /// Its value in the recorded inputs (`missing` if the key is absent there).
+    pub recorded: String,
+    /// Its value in the other inputs.
+    pub given: String,
+}
+
+impl SweepInputs {
+    /// The inputs of a sweep of `gait`'s pattern on `robot` with `solver`.
+    pub fn new(robot: Robot, gait: &Gait, solver: SweepSolver) -> SweepInputs {
+        SweepInputs {
+            robot,
+            pattern: gait.pattern,
+            solver,
+        }
+    }
+
+    /// The gait of the grid point `at`.
+    pub fn gait(&self, at: GridPoint) -> Gait {
+        Gait {
+            step_length: at.step_length,
+            s_c: at.s_c,
+            mu: at.mu,
+            pattern: self.pattern,
+        }
+    }
+
+    /// The options of one solve (no cross-check: a sweep point is solved by the phase-plane
+    /// solver alone).
+    pub fn solve_options(&self) -> SolveOptions {
+        SolveOptions {
+            ni: self.solver.ni,
+            ..SolveOptions::default()
+        }
+    }
+
+    /// The first key whose value differs between `self` (the recorded inputs) and
+    /// `other` (see [`difference`]).
+    pub fn difference(&self, other: &SweepInputs) -> Option<Difference> {
+        difference(self, other)
+    }
+}
+
+/// The first key, in the order of the JSON records, whose value differs between `recorded`
+/// and `given` (an array of another length differs at its own key, one of the same length
+/// at its first differing element), or `None` when they are equal.
+pub fn difference<T: Serialize>(recorded: &T, given: &T) -> Option<Difference> {
+    let recorded = serde_json::to_value(recorded).unwrap_or_default();
+    let given = serde_json::to_value(given).unwrap_or_default();
+    first_difference(&recorded, &given, "")
+}
+
+/// The first path at which the JSON values `a` and `b` differ.
+fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+) -> Option<Difference> {
+    use serde_json::Value;
+    let child = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => x
+            .iter()
+            .find_map(|(k, v)| match y.get(k) {
+                Some(w) => first_difference(v, w, &child(k)),
+                None => Some(differs(&child(k), Some(v), None)),
+            })
+            .or_else(|| {
+                y.iter()
+                    .find(|(k, _)| !x.contains_key(*k))
+                    .map(|(k, w)| differs(&child(k), None, Some(w)))
+            }),
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (v, w))| first_difference(v, w, &format!("{path}[{i}]"))),
+        (Value::Array(x), Value::Array(y)) => Some(Difference {
+            key: path.to_string(),
+            recorded: format!("{} values", x.len()),
+            given: format!("{} values", y.len()),
+        }),
+        _ if a == b => None,
+        _ => Some(differs(path, Some(a), Some(b))),
+    }
+}
+
+fn differs(key: &str, a: Option<&serde_json::Value>, b: Option<&serde_json::Value>) -> Difference {
+    let show = |v: Option<&serde_json::Value>| match v {
+        None => "missing".to_string(),
+        Some(serde_json::Value::Number(n)) => {
+            n.as_f64().map_or(n.to_string(), |x| Num(x).to_string())
+        }
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(other) => other.to_string(),
+    };
+    Difference {
+        key: key.to_string(),
+        recorded: show(a),
+        given: show(b),
+    }
+}
+
+/// Slice `index` of `count` of a sweep (1-based): the points `i` of the grid's order with
+/// `i mod count = index - 1`. The whole sweep is slice 1 of 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shard {
+    /// Which slice, from 1 to `count`.
+    pub index: usize,
+    /// Number of slices.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// The points of `grid` in this slice.
+    pub fn points(self, grid: &SweepGrid) -> Vec<GridPoint> {
+        grid.points()
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % self.count == self.index - 1)
+            .map(|(_, p)| p)
+            .collect()
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What the points of a sweep were computed from: the first record of `points.jsonl` and
+/// the `provenance` of `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The robot, pattern and solver options shared by every point.
+    pub inputs: SweepInputs,
+    /// The whole grid of the sweep (of every shard).
+    pub grid: SweepGrid,
+    /// The slice of the grid this folder holds.
+    pub shard: Shard,
+}
+
+/// Solve one point: the gait of `at` with the shared `inputs`.
+pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
     let mut point = SweepPoint {
-        step_length_m: d,
-        s_c,
-        mu,
+        step_length_m: at.step_length,
+        s_c: at.s_c,
+        mu: at.mu,
         step_time_s: None,
         speed_kmh: None,
         sdot_start: None,
-        status: "ok".to_string(),
+        status: PointStatus::Ok,
         reason: None,
     };
-    let mut g = *gait;
-    g.step_length = d;
-    g.s_c = s_c;
-    g.mu = mu;
-    let solved = Step::new(robot.clone(), g).and_then(|step| solve_step(&step, options));
+    let solved = Step::new(inputs.robot.clone(), inputs.gait(at)).and_then(|step| {
+        solve_step(
+            &step.with_method(inputs.solver.method),
+            &inputs.solve_options(),
+        )
+    });
     match solved {
         Ok(sol) => {
             let s = sol.summary;
             if let Some(inf) = s.infeasible {
-                point.status = "infeasible".to_string();
+                point.status = PointStatus::Infeasible;
                 point.reason = Some(inf.message);
             } else {
                 point.step_time_s = s.step_time_s;
@@ -106,13 +400,12 @@ pub fn solve_point(
         }
         Err(e) => {
             point.status = if e.is_out_of_reach() {
-                "out_of_reach"
+                PointStatus::OutOfReach
             } else if matches!(e, StepError::Solver(_)) {
-                "solver_failed"
+                PointStatus::SolverFailed
             } else {
-                "invalid"
-            }
-            .to_string();
+                PointStatus::Invalid
+            };
             point.reason = Some(e.to_string());
         }
     }
@@ -123,16 +416,14 @@ pub fn solve_point(
 /// whatever the number of threads: each point is solved on its own), calling `done` as
 /// each finishes.
 pub fn sweep(
-    robot: &Robot,
-    gait: &Gait,
-    points: &[(f64, f64, f64)],
-    options: &SolveOptions,
+    inputs: &SweepInputs,
+    points: &[GridPoint],
     done: &(dyn Fn(&SweepPoint) + Sync),
 ) -> Vec<SweepPoint> {
     points
         .par_iter()
         .map(|&p| {
-            let r = solve_point(robot, gait, p, options);
+            let r = solve_point(inputs, p);
             done(&r);
             r
         })
@@ -141,6 +432,7 @@ pub fn sweep(
 
 /// The refined answers of a sweep (for one `s_c`, `mu`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Best {
     /// The fastest point found by golden-section search around the best grid point
     /// (to [`REFINE_TOL`] in step length).
@@ -156,29 +448,46 @@ pub const REFINE_TOL: f64 = 1.0e-3;
 
 /// Refine the fastest step length and the longest feasible one around the grid `points`
 /// (all of one `s_c` and `mu`, in increasing step length).
-pub fn refine(
-    robot: &Robot,
-    gait: &Gait,
-    points: &[SweepPoint],
-    options: &SolveOptions,
-) -> Option<Best> {
+pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     let (k, _) = points
         .iter()
         .enumerate()
         .filter_map(|(k, p)| p.speed_kmh.map(|v| (k, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
-    let (s_c, mu) = (points[k].s_c, points[k].mu);
-    let eval = |d: f64| solve_point(robot, gait, (d, s_c, mu), options);
-    let speed = |p: &SweepPoint| p.speed_kmh.unwrap_or(f64::NEG_INFINITY);
-    // Golden-section search on the bracket of the neighbours of the best grid point.
+    let eval = |d: f64| {
+        solve_point(
+            inputs,
+            GridPoint {
+                step_length: d,
+                ..points[k].grid_point()
+            },
+        )
+    };
     let lo = points[k.saturating_sub(1)].step_length_m;
     let hi = points[(k + 1).min(points.len() - 1)].step_length_m;
+    let fastest = golden_section(&eval, (lo, hi), points[k].clone());
+    let longest = (k..points.len())
+        .find(|&j| points[j].speed_kmh.is_none())
+        .map(|j| longest_feasible(&eval, points[j - 1].step_length_m, points[j].step_length_m));
+    Some(Best {
+        fastest,
+        longest_feasible_m: longest,
+    })
+}
+
+/// The fastest point of `eval` in the bracket `(lo, hi)` by golden-section search to
+/// [`REFINE_TOL`], starting from the grid's best point `best`.
+fn golden_section(
+    eval: &dyn Fn(f64) -> SweepPoint,
+    (lo, hi): (f64, f64),
+    mut best: SweepPoint,
+) -> SweepPoint {
+    let speed = |p: &SweepPoint| p.speed_kmh.unwrap_or(f64::NEG_INFINITY);
     let (mut a, mut b) = (lo, hi);
     let g = 0.5 * (5.0_f64.sqrt() - 1.0);
     let mut x1 = b - g * (b - a);
     let mut x2 = a + g * (b - a);
     let (mut p1, mut p2) = (eval(x1), eval(x2));
-    let mut best = points[k].clone();
     while b - a > REFINE_TOL {
         if speed(&p1) >= speed(&p2) {
             b = x2;
@@ -199,22 +508,114 @@ pub fn refine(
             }
         }
     }
-    // Longest feasible: bisection between the last feasible and the first infeasible point.
-    let mut longest = None;
-    if let Some(j) = (k..points.len()).find(|&j| points[j].speed_kmh.is_none()) {
-        let (mut ok, mut bad) = (points[j - 1].step_length_m, points[j].step_length_m);
-        while bad - ok > REFINE_TOL {
-            let mid = 0.5 * (ok + bad);
-            if eval(mid).speed_kmh.is_some() {
-                ok = mid;
-            } else {
-                bad = mid;
-            }
+    best
+}
+
+/// The longest feasible step length between the feasible `ok` and the infeasible `bad`, by
+/// bisection to [`REFINE_TOL`].
+fn longest_feasible(eval: &dyn Fn(f64) -> SweepPoint, mut ok: f64, mut bad: f64) -> f64 {
+    while bad - ok > REFINE_TOL {
+        let mid = 0.5 * (ok + bad);
+        if eval(mid).speed_kmh.is_some() {
+            ok = mid;
+        } else {
+            bad = mid;
         }
-        longest = Some(ok);
     }
-    Some(Best {
-        fastest: best,
-        longest_feasible_m: longest,
-    })
+    ok
+}
+
+/// [`refine`] on every line of `grid` (each `s_c` and `mu`, in the grid's order) of the
+/// solved `points`; lines without a solved point give nothing.
+pub fn refine_grid(inputs: &SweepInputs, grid: &SweepGrid, points: &[SweepPoint]) -> Vec<Best> {
+    let mut out = Vec::new();
+    for &mu in &grid.mu {
+        for &s_c in &grid.s_c {
+            let mut line: Vec<SweepPoint> = points
+                .iter()
+                .filter(|p| p.mu == mu && p.s_c == s_c)
+                .cloned()
+                .collect();
+            line.sort_by(|a, b| a.step_length_m.total_cmp(&b.step_length_m));
+            out.extend(refine(inputs, &line));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_values_are_the_decimals_a_user_types() {
+        let eleven = SweepGrid::linspace(0.30, 0.55, 11);
+        assert_eq!(eleven[6], 0.45);
+        assert_eq!(eleven[5], 0.425);
+        assert_eq!(eleven[10], 0.55);
+        let twenty_one = SweepGrid::linspace(0.30, 0.55, 21);
+        for (i, v) in eleven.iter().enumerate() {
+            assert_eq!(twenty_one[2 * i], *v, "point {i}");
+        }
+        assert_eq!(twenty_one[1], 0.3125);
+        // A third does not terminate: the same rational gives the same value in both grids.
+        let four = SweepGrid::linspace(0.1, 0.2, 4);
+        let seven = SweepGrid::linspace(0.1, 0.2, 7);
+        assert_eq!(four[1], seven[2]);
+        assert_eq!(four[2], seven[4]);
+    }
+
+    fn inputs() -> SweepInputs {
+        let robot: Robot = serde_json::from_str(include_str!("../../../data/robots/table2.json"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        SweepInputs {
+            robot,
+            pattern: Pattern::default(),
+            solver: SweepSolver::default(),
+        }
+    }
+
+    #[test]
+    fn a_difference_names_its_key() {
+        let a = inputs();
+        assert_eq!(a.difference(&a.clone()), None);
+        let mut b = a.clone();
+        b.robot.links.shin.mass = 1e308;
+        let d = a.difference(&b).unwrap_or_else(|| panic!("no difference"));
+        assert_eq!(d.key, "robot.links.shin.mass");
+        assert_eq!((d.recorded.as_str(), d.given.as_str()), ("5.7", "1e308"));
+        let mut c = a.clone();
+        c.solver.ni.boundary = stride_phase::Boundary::ToRest;
+        let d = a.difference(&c).unwrap_or_else(|| panic!("no difference"));
+        assert_eq!(d.key, "solver.ni.boundary");
+        assert_eq!(
+            (d.recorded.as_str(), d.given.as_str()),
+            ("periodic", "to_rest")
+        );
+        let mut m = a.clone();
+        m.solver.method = Method::Subsets;
+        let d = a.difference(&m).unwrap_or_else(|| panic!("no difference"));
+        assert_eq!(
+            (d.key.as_str(), d.given.as_str()),
+            ("solver.method", "subsets")
+        );
+    }
+
+    #[test]
+    fn a_provenance_reads_back_what_it_wrote() {
+        let p = Provenance {
+            inputs: inputs(),
+            grid: SweepGrid {
+                step_lengths: SweepGrid::linspace(0.3, 0.55, 11),
+                s_c: vec![0.8],
+                mu: vec![0.2],
+            },
+            shard: Shard { index: 2, count: 3 },
+        };
+        let text = serde_json::to_string(&p).unwrap_or_default();
+        let back: Provenance = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(back, p);
+        assert_eq!(p.shard.points(&p.grid).len(), 4);
+        assert!(serde_json::from_str::<SweepPoint>(&text).is_err());
+    }
 }
