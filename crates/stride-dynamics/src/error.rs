@@ -2,6 +2,7 @@
 //! errors and the short form of numbers in messages.
 
 use std::fmt;
+use std::path::Path;
 
 use thiserror::Error;
 
@@ -82,14 +83,102 @@ pub fn significant(v: f64, digits: usize) -> f64 {
     format!("{v:.precision$e}").parse().unwrap_or(v)
 }
 
+/// Why a configuration file could not be turned into text.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TextError {
+    /// The operating system could not read the file (its message).
+    Unreadable(String),
+    /// The bytes are not UTF-8 text (what they are instead).
+    Encoding(String),
+}
+
+/// The text of the file at `path`, which must be UTF-8. A UTF-16 or UTF-32 file (recognised
+/// by its byte-order mark) and other bytes that are not UTF-8 are [`TextError::Encoding`]
+/// with a message that says so; a UTF-8 byte-order mark is kept in the text, where
+/// [`json_error_message`] names it.
+pub fn read_text(path: &Path) -> Result<String, TextError> {
+    let bytes = std::fs::read(path).map_err(|e| TextError::Unreadable(e.to_string()))?;
+    let marks: [(&[u8], &str); 4] = [
+        (&[0x00, 0x00, 0xFE, 0xFF], "UTF-32 (big-endian)"),
+        (&[0xFF, 0xFE, 0x00, 0x00], "UTF-32 (little-endian)"),
+        (&[0xFE, 0xFF], "UTF-16 (big-endian)"),
+        (&[0xFF, 0xFE], "UTF-16 (little-endian)"),
+    ];
+    if let Some((mark, name)) = marks.iter().find(|(m, _)| bytes.starts_with(m)) {
+        let hex: Vec<String> = mark.iter().map(|b| format!("{b:02X}")).collect();
+        return Err(TextError::Encoding(format!(
+            "the file is {name} text (it starts with the byte-order mark {}); save it as UTF-8 \
+             without a byte-order mark",
+            hex.join(" ")
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        TextError::Encoding(format!(
+            "the file is not UTF-8 text (byte {} is not valid UTF-8); save it as UTF-8",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// What JSON does not allow that a hand-edited file often holds: a UTF-8 byte-order mark
+/// at the start, or a comment (`//`, `/*` or `#`) outside a string. The message names it
+/// and its line and column.
+fn not_json(text: &str) -> Option<String> {
+    if text.starts_with('\u{feff}') {
+        return Some(
+            "the file starts with a byte-order mark (bytes EF BB BF), which JSON does not \
+             allow; save it as UTF-8 without a byte-order mark"
+                .to_string(),
+        );
+    }
+    let bytes = text.as_bytes();
+    let mut in_string = false;
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'\\' if in_string => i += 1,
+            b'"' => in_string = !in_string,
+            b'#' if !in_string => return Some(comment_message(text, i, "#")),
+            b'/' if !in_string && matches!(bytes.get(i + 1), Some(b'/' | b'*')) => {
+                return Some(comment_message(text, i, &text[i..i + 2]));
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+/// "a comment (`//`) at line L column C ...", for the comment starting at byte `at`.
+fn comment_message(text: &str, at: usize, mark: &str) -> String {
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |k| k + 1) + 1;
+    let path = json_path_at(text, at);
+    let place = if path.is_empty() {
+        String::new()
+    } else {
+        format!(" (in `{path}`)")
+    };
+    format!(
+        "a comment (`{mark}`) at line {line} column {column}{place}: JSON has no comments; \
+         remove it"
+    )
+}
+
 /// The message of a JSON error found parsing `text`, made to name what went wrong: the
 /// dotted path of the field where the parser stopped (`at `links.shin.mass`: invalid type:
 /// string "heavy", expected f64 at line 6 column 44`), a note when the offending token is a
-/// NaN or an infinity (which JSON does not have), and a plain message for an empty file.
+/// NaN or an infinity (which JSON does not have), a plain message for an empty file, and
+/// its own message for a byte-order mark or a comment (`//`, `/*`, `#`), which JSON does
+/// not allow either.
 /// Shared by the robot and gait loaders.
 pub fn json_error_message(text: &str, error: &serde_json::Error) -> String {
     if text.trim().is_empty() {
         return "the file is empty: expected a JSON object".to_string();
+    }
+    if let Some(message) = not_json(text) {
+        return message;
     }
     let Some(end) = byte_offset(text, error.line(), error.column()) else {
         return error.to_string();

@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::Path;
 
 use crate::coords::Segment;
-use crate::error::{named_fields, ModelError};
+use crate::error::{named_fields, read_text, ModelError, TextError};
 
 /// Centre-of-mass position of a foot, in the foot's own frame.
 ///
@@ -254,12 +254,19 @@ impl Robot {
         Ok(robot)
     }
 
-    /// Read, parse and validate a robot file.
+    /// Read, parse and validate a robot file: UTF-8 text (see
+    /// [`crate::error::read_text`]), then [`Robot::from_json_str`].
     pub fn from_path(path: &Path) -> Result<Robot, ModelError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
-            origin: origin.clone(),
-            message: e.to_string(),
+        let text = read_text(path).map_err(|e| match e {
+            TextError::Unreadable(message) => ModelError::Io {
+                origin: origin.clone(),
+                message,
+            },
+            TextError::Encoding(message) => ModelError::Parse {
+                origin: origin.clone(),
+                message,
+            },
         })?;
         Robot::from_json_str(&text, &origin)
     }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use stride_dynamics::error::{json_error_message, named_fields};
+use stride_dynamics::error::{json_error_message, named_fields, read_text, TextError};
 
 use crate::error::GaitError;
 
@@ -121,12 +121,19 @@ impl Gait {
         Ok(gait)
     }
 
-    /// Read, parse and validate a gait file.
+    /// Read, parse and validate a gait file: UTF-8 text (see
+    /// [`stride_dynamics::error::read_text`]), then [`Gait::from_json_str`].
     pub fn from_path(path: &Path) -> Result<Gait, GaitError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| GaitError::Io {
-            origin: origin.clone(),
-            message: e.to_string(),
+        let text = read_text(path).map_err(|e| match e {
+            TextError::Unreadable(message) => GaitError::Io {
+                origin: origin.clone(),
+                message,
+            },
+            TextError::Encoding(message) => GaitError::Parse {
+                origin: origin.clone(),
+                message,
+            },
         })?;
         Gait::from_json_str(&text, &origin)
     }
