@@ -57,7 +57,7 @@ impl ModelError {
 }
 
 /// A number as messages print it: rounded to 15 significant digits (so `1 + x_s` prints
-/// `0.455`, not `0.45499999999999996`), in positional form between `1e-4` and `1e9`
+/// `0.455`, not `0.45499999999999996`), in positional form from `1e-4` to below `1e6`
 /// (`0.2`, `-70`) and in exponent form outside (`1e-308`, `2.5e300`, not 300 digits).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Num(pub f64);
@@ -65,7 +65,7 @@ pub struct Num(pub f64);
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = significant(self.0, 15);
-        if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&v.abs()) {
+        if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
             write!(f, "{v}")
         } else {
             write!(f, "{v:e}")
@@ -399,7 +399,8 @@ mod tests {
             (-70.0, "-70"),
             (0.0001, "0.0001"),
             (0.00001, "1e-5"),
-            (123456789.0, "123456789"),
+            (123456.0, "123456"),
+            (1e6, "1e6"),
             (1e9, "1e9"),
             (0.0, "0"),
             (f64::INFINITY, "inf"),

@@ -24,4 +24,6 @@ pub use coords::{Coords, MassMatrix, Segment};
 pub use eom::{EquationsOfMotion, PathDynamics};
 pub use error::{ModelError, Num};
 pub use kinematics::Angles;
-pub use params::{FootCom, FootGeometry, FootLink, Link, Links, Robot, TorqueLimits};
+pub use params::{
+    FootCom, FootGeometry, FootLink, Link, Links, Range, Robot, RobotRanges, TorqueLimits,
+};

@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::Path;
 
 use crate::coords::Segment;
-use crate::error::{named_fields, read_text, ModelError, TextError};
+use crate::error::{named_fields, read_text, ModelError, Num, TextError};
 
 /// Centre-of-mass position of a foot, in the foot's own frame.
 ///
@@ -178,36 +178,111 @@ pub struct Robot {
     pub torque_limits: TorqueLimits,
 }
 
-fn check_positive(field: &str, v: f64) -> Result<(), ModelError> {
-    if !v.is_finite() {
-        return Err(ModelError::invalid(
-            field,
-            format!("must be a finite number, got {v}"),
-        ));
-    }
-    if v <= 0.0 {
-        return Err(ModelError::invalid(
-            field,
-            format!("must be positive, got {v}"),
-        ));
-    }
-    Ok(())
+/// The closed interval of values a quantity may take, with its unit for messages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// Unit of the quantity (empty when dimensionless).
+    pub unit: &'static str,
 }
 
-fn check_nonnegative(field: &str, v: f64) -> Result<(), ModelError> {
-    if !v.is_finite() {
-        return Err(ModelError::invalid(
-            field,
-            format!("must be a finite number, got {v}"),
-        ));
+impl Range {
+    /// Why `v` is rejected, or `Ok` when it lies in the range: not finite; not positive
+    /// (for a range above zero) or negative (for one from zero), which names the sign; or
+    /// outside the range, which states it (`must be between 0.01 and 1000 m/s^2, the range
+    /// of the model, got 1e-20`).
+    pub fn check(&self, v: f64) -> Result<(), String> {
+        if !v.is_finite() {
+            return Err(format!("must be a finite number, got {v}"));
+        }
+        if self.min > 0.0 && v <= 0.0 {
+            return Err(format!("must be positive, got {}", Num(v)));
+        }
+        if self.min == 0.0 && v < 0.0 {
+            return Err(format!("must not be negative, got {}", Num(v)));
+        }
+        if !(self.min..=self.max).contains(&v) {
+            return Err(format!("must be {self}, the range of the model, got {}", Num(v)));
+        }
+        Ok(())
     }
-    if v < 0.0 {
-        return Err(ModelError::invalid(
-            field,
-            format!("must not be negative, got {v}"),
-        ));
+}
+
+/// `between MIN and MAX UNIT`.
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "between {} and {}", Num(self.min), Num(self.max))?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
     }
-    Ok(())
+}
+
+/// The ranges [`Robot::validate`] accepts. They are wide (the paper's robot is well inside
+/// each) and keep every product of the model finite and its tolerances meaningful: outside
+/// them a gravity of 1e-20 stalls the profile, a mass or a length of 1e308 overflows the
+/// mass matrix, and the solver would report a box artefact as a diagnosis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotRanges {
+    /// Gravitational acceleration: 0.01 to 1000 m/s^2.
+    pub gravity: Range,
+    /// Link lengths, ankle height: 0.001 to 100 m.
+    pub length: Range,
+    /// Heel and toe distances: 0 to 100 m.
+    pub foot_offset: Range,
+    /// Link masses: 1e-6 to 1e6 kg.
+    pub mass: Range,
+    /// Moments of inertia: 0 to 1e6 kg m^2.
+    pub inertia: Range,
+    /// Torque limits: 1e-6 to 1e9 N m.
+    pub torque_limit: Range,
+}
+
+impl RobotRanges {
+    /// The ranges of the model (documented in `docs/bad_input.md`).
+    pub const MODEL: RobotRanges = RobotRanges {
+        gravity: Range {
+            min: 0.01,
+            max: 1000.0,
+            unit: "m/s^2",
+        },
+        length: Range {
+            min: 1e-3,
+            max: 100.0,
+            unit: "m",
+        },
+        foot_offset: Range {
+            min: 0.0,
+            max: 100.0,
+            unit: "m",
+        },
+        mass: Range {
+            min: 1e-6,
+            max: 1e6,
+            unit: "kg",
+        },
+        inertia: Range {
+            min: 0.0,
+            max: 1e6,
+            unit: "kg m^2",
+        },
+        torque_limit: Range {
+            min: 1e-6,
+            max: 1e9,
+            unit: "N m",
+        },
+    };
+}
+
+/// `v` in `range`, or the error naming `field`.
+fn check_range(field: &str, v: f64, range: Range) -> Result<(), ModelError> {
+    range
+        .check(v)
+        .map_err(|reason| ModelError::invalid(field, reason))
 }
 
 fn check_finite(field: &str, v: f64) -> Result<(), ModelError> {
@@ -228,7 +303,7 @@ fn check_within(field: &str, v: f64, hi: f64, what: &str) -> Result<(), ModelErr
     } else {
         Err(ModelError::invalid(
             field,
-            format!("must lie between 0 and {hi} ({what}), got {v}"),
+            format!("must lie between 0 and {} ({what}), got {}", Num(hi), Num(v)),
         ))
     }
 }
@@ -271,18 +346,19 @@ impl Robot {
         Robot::from_json_str(&text, &origin)
     }
 
-    /// Check every physical quantity: gravity, lengths, masses, the ankle height and the
-    /// torque limits positive and finite; inertias, heel and toe distances finite and
-    /// non-negative, with `heel + toe > 0`; every centre of mass on its link: `0 <= com <=
+    /// Check every physical quantity: finite and in its range of [`RobotRanges::MODEL`]
+    /// (gravity, lengths, masses, the ankle height and the torque limits positive; inertias,
+    /// heel and toe distances non-negative), with `heel + toe > 0`; every centre of mass on its link: `0 <= com <=
     /// length` for shin, thigh and trunk, and the foot's inside the foot (`-heel <= forward
     /// <= toe`, `0 <= below <= height`). A centre of mass outside its link is most often a
     /// length in the wrong unit.
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_positive("gravity", self.gravity)?;
+        let r = RobotRanges::MODEL;
+        check_range("gravity", self.gravity, r.gravity)?;
         let f = &self.links.foot;
-        check_positive("links.foot.length", f.length)?;
-        check_positive("links.foot.mass", f.mass)?;
-        check_nonnegative("links.foot.inertia", f.inertia)?;
+        check_range("links.foot.length", f.length, r.length)?;
+        check_range("links.foot.mass", f.mass, r.mass)?;
+        check_range("links.foot.inertia", f.inertia, r.inertia)?;
         let (fwd, below) = f.com.offsets();
         check_finite("links.foot.com", fwd)?;
         check_finite("links.foot.com", below)?;
@@ -291,9 +367,9 @@ impl Robot {
             ("thigh", &self.links.thigh),
             ("trunk", &self.links.trunk),
         ] {
-            check_positive(&format!("links.{name}.length"), l.length)?;
-            check_positive(&format!("links.{name}.mass"), l.mass)?;
-            check_nonnegative(&format!("links.{name}.inertia"), l.inertia)?;
+            check_range(&format!("links.{name}.length"), l.length, r.length)?;
+            check_range(&format!("links.{name}.mass"), l.mass, r.mass)?;
+            check_range(&format!("links.{name}.inertia"), l.inertia, r.inertia)?;
             check_within(
                 &format!("links.{name}.com"),
                 l.com,
@@ -302,9 +378,9 @@ impl Robot {
             )?;
         }
         let g = &self.foot_geometry;
-        check_nonnegative("foot_geometry.heel", g.heel)?;
-        check_nonnegative("foot_geometry.toe", g.toe)?;
-        check_positive("foot_geometry.height", g.height)?;
+        check_range("foot_geometry.heel", g.heel, r.foot_offset)?;
+        check_range("foot_geometry.toe", g.toe, r.foot_offset)?;
+        check_range("foot_geometry.height", g.height, r.length)?;
         if g.heel + g.toe <= 0.0 {
             return Err(ModelError::invalid(
                 "foot_geometry",
@@ -316,8 +392,10 @@ impl Robot {
                 "links.foot.com",
                 format!(
                     "the forward offset must lie between -heel = {} and toe = {} (inside the \
-                     foot), got {fwd}",
-                    -g.heel, g.toe
+                     foot), got {}",
+                    Num(-g.heel),
+                    Num(g.toe),
+                    Num(fwd)
                 ),
             ));
         }
@@ -328,9 +406,9 @@ impl Robot {
             "the depth below the ankle: between the ankle and the sole",
         )?;
         let t = &self.torque_limits;
-        check_positive("torque_limits.ankle", t.ankle)?;
-        check_positive("torque_limits.knee", t.knee)?;
-        check_positive("torque_limits.hip", t.hip)?;
+        check_range("torque_limits.ankle", t.ankle, r.torque_limit)?;
+        check_range("torque_limits.knee", t.knee, r.torque_limit)?;
+        check_range("torque_limits.hip", t.hip, r.torque_limit)?;
         Ok(())
     }
 

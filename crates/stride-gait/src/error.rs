@@ -2,6 +2,7 @@
 
 use std::fmt;
 
+use stride_dynamics::Num;
 use thiserror::Error;
 
 use crate::path_point::Phase;
@@ -58,8 +59,10 @@ pub enum GaitError {
     /// The step is longer than the straight legs can span, so the square root in Table I's
     /// `H_max = sqrt((l_sh + l_th)^2 - (0.5 D_s)^2) + l_a - hip_margin` is undefined.
     #[error(
-        "step length {step_length} m is out of reach: Table I's H_max = sqrt((l_sh + l_th)^2 - \
-         (D_s/2)^2) + l_a - hip_margin needs D_s < 2 (l_sh + l_th) = {span} m"
+        "step length {} m is out of reach: Table I's H_max = sqrt((l_sh + l_th)^2 - \
+         (D_s/2)^2) + l_a - hip_margin needs D_s < 2 (l_sh + l_th) = {} m",
+        Num(*step_length),
+        Num(*span)
     )]
     StepTooLong {
         /// The requested step length `D_s`, in m.
@@ -99,7 +102,10 @@ pub enum GaitError {
     },
     /// The contact matrix `A = [B J^T]` of Eq 6 (or the stability matrix `D`) is singular
     /// at this point, so the path projection of SPEC 5 does not exist.
-    #[error("the contact matrix A = [B J^T] of the {phase} phase is singular at s = {s}")]
+    #[error(
+        "the contact matrix A = [B J^T] of the {phase} phase is singular at s = {}",
+        Num(*s)
+    )]
     SingularContact {
         /// The path parameter.
         s: f64,
@@ -107,14 +113,18 @@ pub enum GaitError {
         phase: Phase,
     },
     /// The path parameter is outside the step `[0, 1]` (or not a number).
-    #[error("s = {s} is outside the step [0, 1]")]
+    #[error("s = {} is outside the step [0, 1]", Num(*s))]
     OutsideStep {
         /// The requested path parameter.
         s: f64,
     },
     /// The path parameter does not belong to the requested phase (SSP is `[0, s_c]`, DSP is
     /// `[s_c, 1]`; both hold `s_c`).
-    #[error("s = {s} is not in the {phase} phase (the single support ends at s_c = {s_c})")]
+    #[error(
+        "s = {} is not in the {phase} phase (the single support ends at s_c = {})",
+        Num(*s),
+        Num(*s_c)
+    )]
     WrongPhase {
         /// The requested path parameter.
         s: f64,

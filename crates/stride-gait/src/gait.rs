@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use stride_dynamics::error::{json_error_message, named_fields, read_text, TextError};
+use stride_dynamics::{Num, Range};
 
 use crate::error::GaitError;
 
@@ -66,39 +67,59 @@ pub struct Gait {
     pub pattern: Pattern,
 }
 
-fn finite(field: &str, v: f64) -> Result<(), GaitError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(GaitError::invalid(
-            field,
-            format!("must be a finite number, got {v}"),
-        ))
-    }
+/// The ranges [`Gait::validate`] accepts, beyond which the walking pattern overflows (an
+/// apex height or a hip margin of 1e308) or degenerates (a step of 1e-6 m); conditions that
+/// involve the robot's dimensions are [`crate::WalkingPattern::new`]'s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitRanges {
+    /// Step length `D_s`: 0.001 to 400 m (and shorter than the straight legs allow).
+    pub step_length: Range,
+    /// Friction coefficient `mu`: 0.001 to 10000.
+    pub mu: Range,
+    /// The dimensionless coefficients `x_s`, `theta` and `apex_x`: -10 to 10.
+    pub coefficient: Range,
+    /// Height of the swing ankle's apex: 0.001 to 100 m.
+    pub apex_height: Range,
+    /// `hip_margin` and `hip_bob`: 0 to 100 m.
+    pub hip_offset: Range,
 }
 
-fn positive(field: &str, v: f64) -> Result<(), GaitError> {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(GaitError::invalid(
-            field,
-            format!("must be positive, got {v}"),
-        ))
-    }
+impl GaitRanges {
+    /// The ranges of the model (documented in `docs/bad_input.md`).
+    pub const MODEL: GaitRanges = GaitRanges {
+        step_length: Range {
+            min: 1e-3,
+            max: 400.0,
+            unit: "m",
+        },
+        mu: Range {
+            min: 1e-3,
+            max: 1e4,
+            unit: "",
+        },
+        coefficient: Range {
+            min: -10.0,
+            max: 10.0,
+            unit: "",
+        },
+        apex_height: Range {
+            min: 1e-3,
+            max: 100.0,
+            unit: "m",
+        },
+        hip_offset: Range {
+            min: 0.0,
+            max: 100.0,
+            unit: "m",
+        },
+    };
 }
 
-fn nonnegative(field: &str, v: f64) -> Result<(), GaitError> {
-    finite(field, v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        Err(GaitError::invalid(
-            field,
-            format!("must not be negative, got {v}"),
-        ))
-    }
+/// `v` in `range`, or the error naming `field`.
+fn in_range(field: &str, v: f64, range: Range) -> Result<(), GaitError> {
+    range
+        .check(v)
+        .map_err(|reason| GaitError::invalid(field, reason))
 }
 
 impl Gait {
@@ -149,40 +170,46 @@ impl Gait {
         Ok(gait)
     }
 
-    /// Check the values that do not depend on the robot: `step_length > 0`, `0 < s_c < 1`,
-    /// `mu > 0`, all finite; the pattern finite with `apex_height > 0`, `hip_margin >= 0`,
-    /// `hip_bob >= 0` and `x_e = 1 + x_s` (the hip moves `s_c D_s` during SSP, Eq 15).
-    /// Conditions that involve the robot's dimensions are checked by
+    /// Check the values that do not depend on the robot: each finite and in its range of
+    /// [`GaitRanges::MODEL`] (`step_length`, `mu`, `apex_height` positive, `hip_margin`,
+    /// `hip_bob` non-negative), `0 < s_c < 1`, and `x_e = 1 + x_s` (the hip moves `s_c D_s`
+    /// during SSP, Eq 15). Conditions that involve the robot's dimensions are checked by
     /// [`crate::WalkingPattern::new`].
     pub fn validate(&self) -> Result<(), GaitError> {
-        positive("step_length", self.step_length)?;
-        finite("s_c", self.s_c)?;
+        let r = GaitRanges::MODEL;
+        in_range("step_length", self.step_length, r.step_length)?;
+        if !self.s_c.is_finite() {
+            return Err(GaitError::invalid(
+                "s_c",
+                format!("must be a finite number, got {}", self.s_c),
+            ));
+        }
         if !(self.s_c > 0.0 && self.s_c < 1.0) {
             return Err(GaitError::invalid(
                 "s_c",
                 format!(
                     "must lie strictly between 0 and 1 (both phases must exist), got {}",
-                    self.s_c
+                    Num(self.s_c)
                 ),
             ));
         }
-        positive("mu", self.mu)?;
+        in_range("mu", self.mu, r.mu)?;
         let p = &self.pattern;
-        finite("pattern.x_s", p.x_s)?;
-        finite("pattern.x_e", p.x_e)?;
-        finite("pattern.theta", p.theta)?;
-        finite("pattern.apex_x", p.apex_x)?;
-        positive("pattern.apex_height", p.apex_height)?;
-        nonnegative("pattern.hip_margin", p.hip_margin)?;
-        nonnegative("pattern.hip_bob", p.hip_bob)?;
+        in_range("pattern.x_s", p.x_s, r.coefficient)?;
+        in_range("pattern.x_e", p.x_e, r.coefficient)?;
+        in_range("pattern.theta", p.theta, r.coefficient)?;
+        in_range("pattern.apex_x", p.apex_x, r.coefficient)?;
+        in_range("pattern.apex_height", p.apex_height, r.apex_height)?;
+        in_range("pattern.hip_margin", p.hip_margin, r.hip_offset)?;
+        in_range("pattern.hip_bob", p.hip_bob, r.hip_offset)?;
         if (p.x_e - p.x_s - 1.0).abs() > HIP_TRAVEL_TOLERANCE {
             return Err(GaitError::invalid(
                 "pattern.x_e",
                 format!(
                     "must equal 1 + x_s = {} (the hip travels s_c D_s during single support, \
                      from x_s s_c D_s to x_e s_c D_s), got {}",
-                    1.0 + p.x_s,
-                    p.x_e
+                    Num(1.0 + p.x_s),
+                    Num(p.x_e)
                 ),
             ));
         }

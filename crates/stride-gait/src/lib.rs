@@ -15,7 +15,7 @@ pub mod two_link;
 pub mod walking_pattern;
 
 pub use error::{GaitError, Leg};
-pub use gait::{Gait, Pattern};
+pub use gait::{Gait, GaitRanges, Pattern};
 pub use jet::{Jet, PointJet};
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
