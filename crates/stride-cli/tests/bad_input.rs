@@ -229,7 +229,10 @@ fn empty_trailing_and_unreadable_files_say_so() {
         "--s",
         "0.3",
     ]);
-    assert_rejected(&out, &["cannot read", "binary.json", "UTF-8"]);
+    assert_rejected(
+        &out,
+        &["binary.json", "UTF-16", "byte-order mark FF FE", "save it as UTF-8"],
+    );
     let missing = dir.join("nope.json");
     let out = stride(&[
         "inspect",
@@ -504,9 +507,15 @@ fn sweep_rejects(extra: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_sweep_grids_and_shards_are_rejected() {
-    sweep_rejects(&["--count", "0"], &["--count must be at least 1"]);
-    sweep_rejects(&["--from", "0.5", "--to", "0.4"], &["--from and --to"]);
-    sweep_rejects(&["--from=-1"], &["--from and --to must be positive"]);
+    sweep_rejects(&["--count", "0"], &["--count must be between 1 and 10000, got 0"]);
+    sweep_rejects(
+        &["--from", "0.5", "--to", "0.4"],
+        &["--to must be at least --from, got --from 0.5 and --to 0.4"],
+    );
+    sweep_rejects(
+        &["--from=-1"],
+        &["--from is not a valid gait value", "`step_length`: must be positive, got -1"],
+    );
     for shard in ["3/2", "0/2", "1/0"] {
         sweep_rejects(
             &["--shard", shard],
@@ -521,7 +530,7 @@ fn bad_sweep_grids_and_shards_are_rejected() {
 #[test]
 fn bad_solver_steps_are_rejected() {
     for ds in ["0", "0.2", "NaN"] {
-        solve_rejects(None, None, &["--ds", ds], &["--ds must be in (0, 0.1]"]);
+        solve_rejects(None, None, &["--ds", ds], &["--ds must be between 0.0001 and 0.1"]);
     }
 }
 
@@ -594,14 +603,22 @@ fn sweep_values_out_of_range_are_rejected_up_front() {
     for (arg, needle) in [
         (
             "--s-c=1.5",
-            "--s-c values must lie in the open interval (0, 1), got 1.5",
+            "--s-c is not a valid gait value: invalid value of `s_c`: must lie strictly between 0 \
+             and 1 (both phases must exist), got 1.5",
         ),
         (
             "--s-c=0",
-            "--s-c values must lie in the open interval (0, 1), got 0",
+            "--s-c is not a valid gait value: invalid value of `s_c`: must lie strictly between 0 \
+             and 1 (both phases must exist), got 0",
         ),
-        ("--mu=-1", "--mu values must be positive, got -1"),
-        ("--mu", "--mu values must be positive, got -1"),
+        (
+            "--mu=-1",
+            "--mu is not a valid gait value: invalid value of `mu`: must be positive, got -1",
+        ),
+        (
+            "--mu",
+            "--mu is not a valid gait value: invalid value of `mu`: must be positive, got -1",
+        ),
     ] {
         let mut extra = vec!["--count", "2", arg];
         if arg == "--mu" {
