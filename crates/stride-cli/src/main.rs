@@ -28,13 +28,16 @@ struct Cli {
 /// Robot and gait inputs shared by the commands.
 #[derive(clap::Args, Debug, Clone)]
 struct Inputs {
-    /// Robot parameter file (JSON, SPEC 9), e.g. data/robots/table2.json.
+    /// Robot parameter file (JSON, UTF-8, no comments), e.g. data/robots/table2.json;
+    /// every value within the model's range (docs/bad_input.md).
     #[arg(long)]
     robot: PathBuf,
-    /// Gait file (JSON, SPEC 9), e.g. data/gaits/example1.json.
+    /// Gait file (JSON, UTF-8, no comments), e.g. data/gaits/example1.json; every value
+    /// within the model's range (docs/bad_input.md).
     #[arg(long)]
     gait: PathBuf,
-    /// Override the gait file's step length, in m.
+    /// Override the gait file's step length, in m (0.001 to 400 m, and shorter than the
+    /// straight legs allow).
     #[arg(long = "step-length", value_name = "M", allow_negative_numbers = true)]
     step_length: Option<f64>,
 }

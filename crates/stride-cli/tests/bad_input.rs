@@ -231,7 +231,12 @@ fn empty_trailing_and_unreadable_files_say_so() {
     ]);
     assert_rejected(
         &out,
-        &["binary.json", "UTF-16", "byte-order mark FF FE", "save it as UTF-8"],
+        &[
+            "binary.json",
+            "UTF-16",
+            "byte-order mark FF FE",
+            "save it as UTF-8",
+        ],
     );
     let missing = dir.join("nope.json");
     let out = stride(&[
@@ -507,14 +512,20 @@ fn sweep_rejects(extra: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_sweep_grids_and_shards_are_rejected() {
-    sweep_rejects(&["--count", "0"], &["--count must be between 1 and 10000, got 0"]);
+    sweep_rejects(
+        &["--count", "0"],
+        &["--count must be between 1 and 10000, got 0"],
+    );
     sweep_rejects(
         &["--from", "0.5", "--to", "0.4"],
         &["--to must be at least --from, got --from 0.5 and --to 0.4"],
     );
     sweep_rejects(
         &["--from=-1"],
-        &["--from is not a valid gait value", "`step_length`: must be positive, got -1"],
+        &[
+            "--from is not a valid gait value",
+            "`step_length`: must be positive, got -1",
+        ],
     );
     for shard in ["3/2", "0/2", "1/0"] {
         sweep_rejects(
@@ -530,7 +541,12 @@ fn bad_sweep_grids_and_shards_are_rejected() {
 #[test]
 fn bad_solver_steps_are_rejected() {
     for ds in ["0", "0.2", "NaN"] {
-        solve_rejects(None, None, &["--ds", ds], &["--ds must be between 0.0001 and 0.1"]);
+        solve_rejects(
+            None,
+            None,
+            &["--ds", ds],
+            &["--ds must be between 0.0001 and 0.1"],
+        );
     }
 }
 

@@ -205,7 +205,10 @@ impl Range {
             return Err(format!("must not be negative, got {}", Num(v)));
         }
         if !(self.min..=self.max).contains(&v) {
-            return Err(format!("must be {self}, the range of the model, got {}", Num(v)));
+            return Err(format!(
+                "must be {self}, the range of the model, got {}",
+                Num(v)
+            ));
         }
         Ok(())
     }
@@ -303,7 +306,11 @@ fn check_within(field: &str, v: f64, hi: f64, what: &str) -> Result<(), ModelErr
     } else {
         Err(ModelError::invalid(
             field,
-            format!("must lie between 0 and {} ({what}), got {}", Num(hi), Num(v)),
+            format!(
+                "must lie between 0 and {} ({what}), got {}",
+                Num(hi),
+                Num(v)
+            ),
         ))
     }
 }

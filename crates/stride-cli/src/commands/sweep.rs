@@ -37,22 +37,22 @@ pub const MAX_THREADS: usize = 256;
 pub struct SweepArgs {
     #[command(flatten)]
     pub inputs: Inputs,
-    /// Shortest step length, m (a valid `step_length` of the gait file).
+    /// Shortest step length, m (a valid `step_length` of the gait file: 0.001 to 400 m).
     #[arg(long, default_value_t = 0.30, allow_negative_numbers = true)]
     pub from: f64,
-    /// Longest step length, m (a valid `step_length`, at least --from).
+    /// Longest step length, m (a valid `step_length`: 0.001 to 400 m, at least --from).
     #[arg(long, default_value_t = 0.55, allow_negative_numbers = true)]
     pub to: f64,
     /// Number of step lengths, 1 to 10000; the whole grid (count x s_c values x mu values)
     /// has at most 100000 points.
     #[arg(long, default_value_t = 11)]
     pub count: usize,
-    /// Values of s_c to sweep (comma-separated, each a valid `s_c` of the gait file;
-    /// default: the gait file's).
+    /// Values of s_c to sweep (comma-separated, each strictly between 0 and 1; default: the
+    /// gait file's).
     #[arg(long = "s-c", value_delimiter = ',', allow_negative_numbers = true)]
     pub s_c: Vec<f64>,
-    /// Values of mu to sweep (comma-separated, each a valid `mu` of the gait file; default:
-    /// the gait file's).
+    /// Values of mu to sweep (comma-separated, each 0.001 to 10000; default: the gait
+    /// file's).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub mu: Vec<f64>,
     /// Worker threads, 1 to 256 (default, or 0: all cores).
