@@ -301,5 +301,17 @@ fn merge_refuses_shards_that_do_not_make_one_sweep() {
             "--resume --shard 2/2",
         ],
     );
+    // A provenance record edited to a shard that is no slice.
+    let edited = log.replacen(
+        r#""shard":{"index":2,"count":2}"#,
+        r#""shard":{"index":0,"count":0}"#,
+        1,
+    );
+    assert_ne!(edited, log);
+    std::fs::write(two.join("points.jsonl"), edited).unwrap();
+    refused(
+        merge(&out, &[&one, &two]),
+        &["the provenance record names shard 0/0, which is not a slice K/N"],
+    );
     assert!(!out.exists(), "a refused merge wrote its folder");
 }

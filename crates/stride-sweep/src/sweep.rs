@@ -338,12 +338,17 @@ impl Shard {
     /// The whole sweep.
     pub const WHOLE: Shard = Shard { index: 1, count: 1 };
 
-    /// The points of `grid` in this slice.
+    /// Whether `1 <= index <= count`.
+    pub fn is_valid(self) -> bool {
+        (1..=self.count).contains(&self.index)
+    }
+
+    /// The points of `grid` in this slice (none if the slice is not [`Shard::is_valid`]).
     pub fn points(self, grid: &SweepGrid) -> Vec<GridPoint> {
         grid.points()
             .into_iter()
             .enumerate()
-            .filter(|(i, _)| i % self.count == self.index - 1)
+            .filter(|(i, _)| self.is_valid() && i % self.count + 1 == self.index)
             .map(|(_, p)| p)
             .collect()
     }
@@ -616,6 +621,9 @@ mod tests {
         let back: Provenance = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back, p);
         assert_eq!(p.shard.points(&p.grid).len(), 4);
+        let broken = Shard { index: 0, count: 0 };
+        assert!(!broken.is_valid());
+        assert!(broken.points(&p.grid).is_empty());
         assert!(serde_json::from_str::<SweepPoint>(&text).is_err());
     }
 }

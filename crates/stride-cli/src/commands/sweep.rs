@@ -123,10 +123,11 @@ fn parse_shard(text: &str) -> Result<Shard> {
         .trim()
         .parse()
         .with_context(|| format!("--shard N: {n:?}"))?;
-    if count == 0 || index == 0 || index > count {
-        bail!("--shard K/N needs 1 <= K <= N, got {index}/{count}");
+    let shard = Shard { index, count };
+    if !shard.is_valid() {
+        bail!("--shard K/N needs 1 <= K <= N, got {shard}");
     }
-    Ok(Shard { index, count })
+    Ok(shard)
 }
 
 fn read_log(path: &Path) -> Result<Log> {
@@ -556,6 +557,14 @@ fn read_shard(dir: &Path) -> Result<ShardLog> {
             path.display()
         );
     };
+    if !provenance.shard.is_valid() {
+        bail!(
+            "{}: the provenance record names shard {}, which is not a slice K/N with 1 <= K \
+             <= N",
+            path.display(),
+            provenance.shard
+        );
+    }
     Ok(ShardLog {
         dir: dir.to_path_buf(),
         provenance,
