@@ -288,6 +288,16 @@ fn merge_refuses_shards_that_do_not_make_one_sweep() {
         ],
     );
     refused(merge(&out, &[&one]), &["shard 2/2 missing"]);
+    let thirds = base.join("thirds");
+    succeeds(sweep(&thirds, "3", &["--shard", "2/3"]));
+    refused(
+        merge(&out, &[&one, &thirds]),
+        &[
+            "the shards belong to different splits",
+            "is shard 1/2 and",
+            "is shard 2/3",
+        ],
+    );
     // A shard that lacks points (an interrupted run).
     let two = base.join("2");
     succeeds(sweep(&two, "3", &["--shard", "2/2"]));
