@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use stride_dynamics::Robot;
+use stride_dynamics::{Num, Robot};
 use stride_gait::Gait;
 use stride_phase::{Boundary, ReachOptions};
 use stride_polygon::{Method, Side};
@@ -28,13 +28,16 @@ struct Cli {
 /// Robot and gait inputs shared by the commands.
 #[derive(clap::Args, Debug, Clone)]
 struct Inputs {
-    /// Robot parameter file (JSON, SPEC 9), e.g. data/robots/table2.json.
+    /// Robot parameter file (JSON, UTF-8, no comments), e.g. data/robots/table2.json;
+    /// every value within the model's range (docs/bad_input.md).
     #[arg(long)]
     robot: PathBuf,
-    /// Gait file (JSON, SPEC 9), e.g. data/gaits/example1.json.
+    /// Gait file (JSON, UTF-8, no comments), e.g. data/gaits/example1.json; every value
+    /// within the model's range (docs/bad_input.md).
     #[arg(long)]
     gait: PathBuf,
-    /// Override the gait file's step length, in m.
+    /// Override the gait file's step length, in m (0.001 to 400 m, and shorter than the
+    /// straight legs allow).
     #[arg(long = "step-length", value_name = "M", allow_negative_numbers = true)]
     step_length: Option<f64>,
 }
@@ -80,10 +83,16 @@ impl From<BoundaryArg> for Boundary {
     }
 }
 
+/// Accepted range of `--ds`: from ten times the solver's finite-difference step
+/// (`NiOptions::derivative_step`, which the solver requires to be at most a tenth of its
+/// integration step) to 0.1.
+const DS_RANGE: std::ops::RangeInclusive<f64> = 1.0e-4..=0.1;
+
 /// Solver options shared by `solve` and `sweep`.
 #[derive(clap::Args, Debug, Clone)]
 struct SolverArgs {
-    /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it).
+    /// Integration step in s of the phase-plane solver (the NFB is sampled at half of it),
+    /// from 0.0001 to 0.1.
     #[arg(long, default_value_t = 2.0e-3, allow_negative_numbers = true)]
     ds: f64,
     /// End conditions.
@@ -96,8 +105,13 @@ struct SolverArgs {
 
 impl SolverArgs {
     fn options(&self, cross_check: bool) -> Result<SolveOptions> {
-        if !(self.ds.is_finite() && self.ds > 0.0 && self.ds <= 0.1) {
-            bail!("--ds must be in (0, 0.1], got {}", self.ds);
+        if !DS_RANGE.contains(&self.ds) {
+            bail!(
+                "--ds must be between {} and {}, got {}",
+                Num(*DS_RANGE.start()),
+                Num(*DS_RANGE.end()),
+                Num(self.ds)
+            );
         }
         let mut o = SolveOptions::default();
         o.ni.step = self.ds;
@@ -138,7 +152,9 @@ enum Command {
     },
     /// Sweep step length (x s_c x mu), in parallel; write sweep.json, sweep.csv and the plot.
     Sweep(commands::SweepArgs),
-    /// Merge shard folders (their points.jsonl) into one sweep.
+    /// Merge shard folders (their points.jsonl) into one sweep, refined as the unsharded
+    /// sweep is; refused unless the shards share robot, gait, solver options and grid and
+    /// every shard is complete.
     Merge {
         /// Shard folders written by `stride sweep --shard`.
         #[arg(required = true)]
@@ -146,6 +162,9 @@ enum Command {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+        /// Do not refine the best step length.
+        #[arg(long = "no-refine")]
+        no_refine: bool,
     },
     /// Write an HTML page showing every figure in the given result folders.
     Index {
@@ -212,7 +231,11 @@ fn run(cli: Cli) -> Result<()> {
         Command::Verify { dir, robot, gait } => {
             commands::verify_dir(&dir, robot.as_deref(), gait.as_deref())
         }
-        Command::Merge { shards, out } => commands::merge(&shards, &out),
+        Command::Merge {
+            shards,
+            out,
+            no_refine,
+        } => commands::merge(&shards, &out, no_refine),
         Command::Index { dirs, out } => commands::index(&dirs, &out),
     }
 }
@@ -229,5 +252,21 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_smallest_ds_is_one_the_solver_accepts() {
+        let d = stride_phase::NiOptions::default().derivative_step;
+        // The solver's own condition at the smallest step, and no smaller step would pass.
+        assert!(d <= 0.1 * DS_RANGE.start(), "derivative_step {d}");
+        assert!(
+            (10.0 * d / DS_RANGE.start() - 1.0).abs() < 1e-12,
+            "derivative_step {d}"
+        );
     }
 }

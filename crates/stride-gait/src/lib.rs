@@ -18,7 +18,7 @@ pub mod walking_pattern;
 
 pub use check::{CheckOptions, Landmark, Margin, Quantity};
 pub use error::{Change, GaitError, KeyChange, Leg, PatternCheck, PatternFailure, PatternKey};
-pub use gait::{Gait, Pattern};
+pub use gait::{Gait, GaitRanges, Pattern};
 pub use jet::{Jet, PointJet};
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
