@@ -554,7 +554,8 @@ fn bad_solver_steps_are_rejected() {
 fn missing_arguments_and_unknown_flags_are_usage_errors() {
     let out = stride(&["solve", "--gait", GAIT]);
     assert_rejected(&out, &["--robot <ROBOT>"]);
-    assert_eq!(out.status.code(), Some(2));
+    // Bad input is exit 1 (2 means a check failed).
+    assert_eq!(out.status.code(), Some(1));
     let out = stride(&["solve", "--robot", ROBOT, "--gait", GAIT, "--fast"]);
     assert_rejected(&out, &["unexpected argument '--fast'"]);
 }
