@@ -44,6 +44,7 @@ fn solvers(c: &mut Criterion) {
                         &field,
                         i as f64 / 1000.0,
                         stride_polygon::Side::Before,
+                        stride_polygon::RegionBounds::DEFAULT,
                     )
                 })
                 .filter(|r| !r.is_empty())
@@ -73,6 +74,7 @@ fn solvers(c: &mut Criterion) {
         let opts = ReachOptions {
             intervals,
             boundary: Boundary::Periodic,
+            ..ReachOptions::default()
         };
         g.bench_function(
             format!("reachability periodic, N = {intervals}, 1 thread"),

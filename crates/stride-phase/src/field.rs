@@ -1,6 +1,6 @@
 //! The only thing the solvers see of a problem: the admissible region at any path parameter.
 
-use stride_polygon::{Region, Side};
+use stride_polygon::{Region, RegionBounds, Side};
 
 use crate::error::SolveError;
 
@@ -10,10 +10,13 @@ use crate::error::SolveError;
 ///
 /// `region` must be exact at any `s` (the solvers integrate with it, they never interpolate
 /// between samples). At a breakpoint `side` selects the one-sided limit; elsewhere it is
-/// irrelevant. An empty region means that no `(a, b)` is admissible at `s`.
+/// irrelevant. An empty region means that no `(a, b)` is admissible at `s`. The region is
+/// clipped to `bounds` (the solver's option): its box edges are labelled
+/// [`stride_polygon::Source::BoundingBox`], and a solution that reaches them is reported as
+/// unbounded ([`crate::Unbounded`]).
 pub trait RegionField: Sync {
-    /// The admissible region at `s` (the limit from `side` at a breakpoint).
-    fn region(&self, s: f64, side: Side) -> Region;
+    /// The admissible region at `s` (the limit from `side` at a breakpoint) within `bounds`.
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region;
 
     /// Interior breakpoints, strictly increasing, each in the open interval `(0, 1)`.
     fn breakpoints(&self) -> &[f64];

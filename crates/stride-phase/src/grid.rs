@@ -7,7 +7,7 @@
 use std::borrow::Cow;
 
 use rayon::prelude::*;
-use stride_polygon::{Region, Source, Vertex};
+use stride_polygon::{Region, RegionBounds, Source, Vertex};
 
 use crate::error::SolveError;
 use crate::field::{segments, side_in_segment, RegionField};
@@ -104,14 +104,22 @@ pub(crate) struct Probe<'a, F: ?Sized> {
     pub segments: Vec<Segment>,
     /// Difference step for slopes of the NFB.
     pub delta: f64,
+    /// The bounds every region is clipped to.
+    pub bounds: RegionBounds,
 }
 
 impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
     /// Cuts the path at the field's breakpoints, puts `ceil(length / step)` steps in every
-    /// segment and evaluates the region at all nodes and midpoints in parallel.
-    pub fn build(field: &'a F, step: f64, delta: f64) -> Result<Self, SolveError> {
-        let bounds = segments(field.breakpoints())?;
-        let mut segs: Vec<Segment> = bounds
+    /// segment and evaluates the region (within `bounds`) at all nodes and midpoints in
+    /// parallel.
+    pub fn build(
+        field: &'a F,
+        step: f64,
+        delta: f64,
+        bounds: RegionBounds,
+    ) -> Result<Self, SolveError> {
+        let ends = segments(field.breakpoints())?;
+        let mut segs: Vec<Segment> = ends
             .iter()
             .map(|&(s0, s1)| Segment {
                 s0,
@@ -127,7 +135,7 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             .collect();
         let regions: Vec<Region> = jobs
             .par_iter()
-            .map(|&(k, s)| field.region(s, side_in_segment(s, bounds[k].0)))
+            .map(|&(k, s)| field.region(s, side_in_segment(s, ends[k].0), bounds))
             .collect();
         for (&(k, s), r) in jobs.iter().zip(regions) {
             check_finite(&r, s)?;
@@ -137,6 +145,7 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             field,
             segments: segs,
             delta,
+            bounds,
         })
     }
 
@@ -144,7 +153,7 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
     pub fn region(&self, seg: usize, s: f64) -> Region {
         let sg = &self.segments[seg];
         let s = s.clamp(sg.s0, sg.s1);
-        self.field.region(s, side_in_segment(s, sg.s0))
+        self.field.region(s, side_in_segment(s, sg.s0), self.bounds)
     }
 
     /// The region at `s` in segment `seg`: the cached sample if `s` is one.
@@ -230,7 +239,7 @@ mod tests {
 
     struct Flat;
     impl RegionField for Flat {
-        fn region(&self, _s: f64, _side: Side) -> Region {
+        fn region(&self, _s: f64, _side: Side, _bounds: RegionBounds) -> Region {
             Region::empty()
         }
         fn breakpoints(&self) -> &[f64] {
@@ -240,7 +249,7 @@ mod tests {
 
     #[test]
     fn nodes_and_neighbours() {
-        let p = Probe::build(&Flat, 0.1, 1e-5).unwrap();
+        let p = Probe::build(&Flat, 0.1, 1e-5, RegionBounds::DEFAULT).unwrap();
         assert_eq!(p.segments.len(), 2);
         let sg = &p.segments[0];
         assert_eq!(sg.n, 3);

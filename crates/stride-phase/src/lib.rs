@@ -3,7 +3,9 @@
 //! ([`RegionField`]), find the critical points of the NFB, the switching curve, and the
 //! fastest step for given end conditions ([`Boundary`], periodic by default), or say where
 //! and why no step exists ([`Infeasible`]). A second, independent solver ([`reach`]) does the
-//! same by reachability analysis. Knows nothing about bipeds.
+//! same by reachability analysis. Knows nothing about bipeds. A step that no constraint
+//! limits (its solution reaches the bounds of the regions) is reported as [`Unbounded`]
+//! rather than answered with numbers of the artificial box.
 //!
 //! - [`solve`]: numerical integration (NI) of `db/ds = 2 a` with the paper's Steps 1-6.
 //! - [`solve_reachability`]: TOPP-RA-style controllable sets on a grid.
@@ -22,6 +24,7 @@ pub mod profile;
 pub mod reach;
 mod root;
 pub mod solver;
+pub mod unbounded;
 
 pub use boundary::Boundary;
 pub use branch::{Branch, BranchNode, BranchRole, Control, Termination};
@@ -33,3 +36,4 @@ pub use nfb::NfbSample;
 pub use profile::{linear_b_time, ProfileSample, SwitchPoint, GAUSS_LEGENDRE_8};
 pub use reach::{solve_reachability, ReachOptions, ReachStep};
 pub use solver::{solve, NiOptions, Outcome, PhasePlane, Step};
+pub use unbounded::Unbounded;

@@ -20,10 +20,14 @@
 //! none, `v = 0` included, which matters when `b_min > 0`), and bisection between it and
 //! `max K_0` gives the largest.
 //!
+//! The clipping is the regions' own exact clipper ([`Region::extent`]). A greedy profile
+//! that reaches the bounds of the regions is [`Outcome::Unbounded`] (see
+//! [`crate::unbounded`]).
+//!
 //! The discretisation is first order in the interval length.
 
 use rayon::prelude::*;
-use stride_polygon::{Region, Side, Vertex};
+use stride_polygon::{HalfPlane, Region, RegionBounds, Side, Source};
 
 use crate::boundary::Boundary;
 use crate::error::SolveError;
@@ -31,15 +35,19 @@ use crate::field::{segments, RegionField};
 use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
 use crate::solver::Outcome;
+use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
 /// Options of the reachability solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReachOptions {
     /// Number of grid intervals (shared among the segments in proportion to their length,
     /// at least one each).
     pub intervals: usize,
     /// Conditions on the speeds at the ends.
     pub boundary: Boundary,
+    /// The box every region is clipped to; a profile that reaches it is
+    /// [`Outcome::Unbounded`].
+    pub bounds: RegionBounds,
 }
 
 impl Default for ReachOptions {
@@ -47,6 +55,7 @@ impl Default for ReachOptions {
         ReachOptions {
             intervals: 2000,
             boundary: Boundary::Periodic,
+            bounds: RegionBounds::default(),
         }
     }
 }
@@ -66,9 +75,11 @@ pub struct ReachStep {
     pub sdot_start: f64,
     /// `sdot(1)`.
     pub sdot_end: f64,
-    /// The largest `sdot(0)` from which `s = 1` can be reached.
+    /// The largest `sdot(0)` from which `s = 1` can be reached (infinite when the fastest
+    /// profile from it reaches the bounds of the regions: no constraint limits it).
     pub sdot_i_max: f64,
-    /// The largest `sdot(1)` reachable from some admissible start.
+    /// The largest `sdot(1)` reachable from some admissible start (infinite when it is on
+    /// the bounds).
     pub sdot_f_max: f64,
 }
 
@@ -84,46 +95,25 @@ struct Node {
 /// A closed interval of `b`.
 type Interval = (f64, f64);
 
-/// Tolerance of the clipping, relative to the size of the coordinates.
+/// Relative widening of the target set of a prescribed end speed (round-off of the
+/// controllable sets).
 const CLIP: f64 = 1.0e-12;
 
-/// The extent of `wa a + wb b` over the polygon `poly` clipped by
-/// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty.
+/// The extent of `wa a + wb b` over `region` clipped by the strip
+/// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty ([`Region::extent`]).
 fn extent(
-    poly: &[Vertex],
+    region: &Region,
     (ca, cb): (f64, f64),
     (lo, hi): Interval,
-    (wa, wb): (f64, f64),
+    direction: (f64, f64),
 ) -> Option<Interval> {
-    let mut pts: Vec<(f64, f64)> = poly.iter().map(|v| (v.a, v.b)).collect();
-    let mut next = Vec::with_capacity(pts.len() + 2);
-    for (sign, bound) in [(1.0, hi), (-1.0, -lo)] {
-        next.clear();
-        let res = |p: (f64, f64)| sign * (ca * p.0 + cb * p.1) - bound;
-        let n = pts.len();
-        for i in 0..n {
-            let (p, q) = (pts[i], pts[(i + 1) % n]);
-            let tol = |x: (f64, f64)| CLIP * (1.0 + x.0.abs() + x.1.abs() + bound.abs());
-            let (rp, rq) = (res(p), res(q));
-            let (pin, qin) = (rp <= tol(p), rq <= tol(q));
-            if pin {
-                next.push(p);
-            }
-            if pin != qin {
-                let t = (rp / (rp - rq)).clamp(0.0, 1.0);
-                next.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
-            }
-        }
-        std::mem::swap(&mut pts, &mut next);
-        if pts.is_empty() {
-            return None;
-        }
-    }
-    let vals = pts.iter().map(|p| wa * p.0 + wb * p.1);
-    let (mn, mx) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    Some((mn, mx))
+    let side = |sign: f64, gamma: f64| HalfPlane {
+        alpha: sign * ca,
+        beta: sign * cb,
+        gamma,
+        source: Source::NonNegativeSpeed,
+    };
+    region.extent(&[side(1.0, hi), side(-1.0, -lo)], direction)
 }
 
 fn intersect((a, b): Interval, (c, d): Interval) -> Option<Interval> {
@@ -136,10 +126,14 @@ struct Grid {
 }
 
 impl Grid {
-    fn build<F: RegionField + ?Sized>(field: &F, intervals: usize) -> Result<Self, SolveError> {
-        let bounds = segments(field.breakpoints())?;
+    fn build<F: RegionField + ?Sized>(
+        field: &F,
+        intervals: usize,
+        bounds: RegionBounds,
+    ) -> Result<Self, SolveError> {
+        let ends = segments(field.breakpoints())?;
         let mut jobs: Vec<(f64, Side, bool)> = Vec::new();
-        for (k, &(s0, s1)) in bounds.iter().enumerate() {
+        for (k, &(s0, s1)) in ends.iter().enumerate() {
             let n = ((intervals as f64) * (s1 - s0)).round().max(1.0) as usize;
             for j in 0..n {
                 let s = if j == 0 {
@@ -156,7 +150,7 @@ impl Grid {
         jobs.push((1.0, Side::Before, false));
         let regions: Vec<Region> = jobs
             .par_iter()
-            .map(|&(s, side, _)| field.region(s, side))
+            .map(|&(s, side, _)| field.region(s, side, bounds))
             .collect();
         let mut nodes = Vec::new();
         let mut pending: Option<Region> = None;
@@ -201,7 +195,7 @@ impl Grid {
         for i in (0..n - 1).rev() {
             let node = &self.nodes[i];
             let d = 2.0 * self.delta(i);
-            let e = extent(node.region.vertices(), (d, 1.0), k[i + 1], (0.0, 1.0)).ok_or(i)?;
+            let e = extent(&node.region, (d, 1.0), k[i + 1], (0.0, 1.0)).ok_or(i)?;
             k[i] = intersect(e, (node.lo, node.hi)).ok_or(i)?;
         }
         Ok(k)
@@ -213,7 +207,7 @@ impl Grid {
         let mut l = intersect(start, (self.nodes[0].lo, self.nodes[0].hi))?;
         for i in 0..n - 1 {
             let d = 2.0 * self.delta(i);
-            let e = extent(self.nodes[i].region.vertices(), (0.0, 1.0), l, (d, 1.0))?;
+            let e = extent(&self.nodes[i].region, (0.0, 1.0), l, (d, 1.0))?;
             let next = &self.nodes[i + 1];
             l = intersect(e, (next.lo, next.hi))?;
         }
@@ -251,7 +245,7 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
             expected: ">= 2",
         });
     }
-    let grid = Grid::build(field, opts.intervals)?;
+    let grid = Grid::build(field, opts.intervals, opts.bounds)?;
     let nodes = &grid.nodes;
     let n = nodes.len();
     let infeasible = |i: usize, reason| {
@@ -309,21 +303,57 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         return Ok(infeasible(0, InfeasibleReason::NotControllable));
     }
     let (b, a) = grid.greedy(b0, &k);
-    let s: Vec<f64> = nodes.iter().map(|x| x.s).collect();
-    let step_time = (0..n - 1)
-        .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
-        .sum();
-    let sdot = |x: f64| x.max(0.0).sqrt();
-    Ok(Outcome::Feasible(ReachStep {
-        sdot_start: sdot(b[0]),
-        sdot_end: sdot(b[n - 1]),
-        sdot_i_max: sdot(k0.1),
-        sdot_f_max: sdot(b_f_max),
-        step_time,
-        s,
-        b,
-        a,
-    }))
+    if let Some(u) = grid.on_bounds(&b, &a, &opts.bounds) {
+        return Ok(Outcome::Unbounded(u));
+    }
+    // The largest start speed is the box's if the fastest profile from it reaches the box.
+    let (b_top, a_top) = grid.greedy(k0.1, &free);
+    let ends = EndSpeeds {
+        sdot_i_max: end_speed(k0.1, grid.on_bounds(&b_top, &a_top, &opts.bounds).is_some()),
+        sdot_f_max: end_speed(b_f_max, opts.bounds.reached(0.0, b_f_max).is_some()),
+    };
+    Ok(Outcome::Feasible(grid.step(b, a, ends)))
+}
+
+/// The largest end speeds of a [`ReachStep`].
+struct EndSpeeds {
+    sdot_i_max: f64,
+    sdot_f_max: f64,
+}
+
+impl Grid {
+    /// Where the profile `(b, a)` on the grid (speeds at the nodes, accelerations on the
+    /// intervals) first reaches `bounds`.
+    fn on_bounds(&self, b: &[f64], a: &[f64], bounds: &RegionBounds) -> Option<Unbounded> {
+        let last = (a.len() > 0).then(|| (self.nodes[a.len()].s, a[a.len() - 1], b[a.len()]));
+        let points = self
+            .nodes
+            .iter()
+            .zip(b)
+            .zip(a)
+            .map(|((x, &bi), &ai)| (x.s, ai, bi));
+        first_on_bounds(points.chain(last), bounds)
+    }
+
+    /// The step of the profile `(b, a)`: `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))`.
+    fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachStep {
+        let n = self.nodes.len();
+        let s: Vec<f64> = self.nodes.iter().map(|x| x.s).collect();
+        let step_time = (0..n - 1)
+            .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
+            .sum();
+        let sdot = |x: f64| x.max(0.0).sqrt();
+        ReachStep {
+            sdot_start: sdot(b[0]),
+            sdot_end: sdot(b[n - 1]),
+            sdot_i_max: ends.sdot_i_max,
+            sdot_f_max: ends.sdot_f_max,
+            step_time,
+            s,
+            b,
+            a,
+        }
+    }
 }
 
 /// The largest `w = v^2` with `w` reachable from `w`, given the free-end controllable set

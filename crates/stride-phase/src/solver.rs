@@ -15,14 +15,18 @@
 //!    branch does); the prescribed ends per [`Boundary`] (periodic: `v = min(sdot_i_max,
 //!    sdot_f_max)`); integrate forward from the start and backward from the end until they
 //!    meet the switching curve; the lower envelope of all is the profile.
+//!
+//! A profile that reaches the bounds of the regions (or comes from a branch that starts on
+//! them) is not an answer of the problem: the outcome is then [`Outcome::Unbounded`]
+//! ([`crate::unbounded`]).
 
 use serde::{Deserialize, Serialize};
-use stride_polygon::{Region, Source};
+use stride_polygon::{Region, RegionBounds, Source};
 
 use crate::boundary::Boundary;
 use crate::branch::{Branch, BranchNode, BranchRole, Control, Termination};
 use crate::critical::{analyse, refine, CriticalPoint, Seed};
-use crate::envelope::{lower_envelope, lowest_at};
+use crate::envelope::{lower_envelope, lowest_at, Piece};
 use crate::error::SolveError;
 use crate::field::RegionField;
 use crate::grid::Probe;
@@ -31,6 +35,7 @@ use crate::integrate::Integrator;
 use crate::nfb::{tops, NfbSample, Top};
 use crate::profile::{build, ProfileSample, SwitchPoint};
 use crate::root::illinois;
+use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
 /// Options of the NI solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -46,6 +51,9 @@ pub struct NiOptions {
     pub s_tolerance: f64,
     /// Relative tolerance in `b` of the band checks (`b > b_max (1 + tol) + tol` is out).
     pub b_tolerance: f64,
+    /// The box every region is clipped to; a profile that reaches it is
+    /// [`Outcome::Unbounded`].
+    pub bounds: RegionBounds,
 }
 
 impl Default for NiOptions {
@@ -56,17 +64,20 @@ impl Default for NiOptions {
             derivative_step: 1.0e-5,
             s_tolerance: 1.0e-11,
             b_tolerance: 1.0e-10,
+            bounds: RegionBounds::default(),
         }
     }
 }
 
-/// A result that is either feasible or says why not.
+/// A result that is either feasible, or says why not, or that no constraint limits it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome<T> {
     /// A step exists.
     Feasible(T),
     /// No step exists.
     Infeasible(Infeasible),
+    /// No constraint limits the step: its solution reaches the bounds of the regions.
+    Unbounded(Unbounded),
 }
 
 impl<T> Outcome<T> {
@@ -74,15 +85,23 @@ impl<T> Outcome<T> {
     pub fn feasible(&self) -> Option<&T> {
         match self {
             Outcome::Feasible(t) => Some(t),
-            Outcome::Infeasible(_) => None,
+            _ => None,
         }
     }
 
     /// The reason for infeasibility, if any.
     pub fn infeasible(&self) -> Option<&Infeasible> {
         match self {
-            Outcome::Feasible(_) => None,
             Outcome::Infeasible(i) => Some(i),
+            _ => None,
+        }
+    }
+
+    /// Where and in which direction the step is unbounded, if it is.
+    pub fn unbounded(&self) -> Option<&Unbounded> {
+        match self {
+            Outcome::Unbounded(u) => Some(u),
+            _ => None,
         }
     }
 }
@@ -94,9 +113,12 @@ pub struct Step {
     pub sdot_start: f64,
     /// `sdot(1)` of the profile.
     pub sdot_end: f64,
-    /// The largest admissible `sdot(0)`: where the switching curve meets `s = 0`.
+    /// The largest admissible `sdot(0)`: where the switching curve meets `s = 0` (infinite
+    /// when that is on the bounds of the regions, or on a branch that starts there: no
+    /// constraint limits it).
     pub sdot_i_max: f64,
-    /// The largest admissible `sdot(1)`: where the switching curve meets `s = 1`.
+    /// The largest admissible `sdot(1)`: where the switching curve meets `s = 1` (infinite
+    /// as `sdot_i_max`).
     pub sdot_f_max: f64,
     /// `T = integral_0^1 ds / sdot`.
     pub step_time: f64,
@@ -162,7 +184,7 @@ pub fn solve<F: RegionField + ?Sized>(
     check("s_tolerance", st, st > 0.0 && st < 1.0e-4, "(0, 1e-4)")?;
     let bt = opts.b_tolerance;
     check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
-    let probe = Probe::build(field, opts.step, d)?;
+    let probe = Probe::build(field, opts.step, d, opts.bounds)?;
     let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
     refine(&probe, &mut all_tops);
     let mut plane = PhasePlane {
@@ -225,6 +247,9 @@ pub fn solve<F: RegionField + ?Sized>(
         }
     };
     let (u0, u1) = (curve_at(0.0), curve_at(1.0));
+    let on_bounds =
+        |s: f64, u: f64| end_on_bounds([switching.as_slice(), arcs.as_slice()], s, u, &opts.bounds);
+    let (free0, free1) = (on_bounds(0.0, u0), on_bounds(1.0, u1));
     let ends = match solver.end_speeds(opts.boundary, &switching, u0, u1) {
         Ok(ends) => ends,
         Err(inf) => {
@@ -261,22 +286,67 @@ pub fn solve<F: RegionField + ?Sized>(
     }
     let pieces = lower_envelope(&all)?;
     let (samples, switch_points, step_time) = build(&all, &pieces);
+    let unbounded = profile_on_bounds(&all, &pieces, &samples, &opts.bounds);
+    plane.branches = all;
+    if let Some(u) = unbounded {
+        plane.outcome = Outcome::Unbounded(u);
+        return Ok(plane);
+    }
     let sdot = |b: f64| b.max(0.0).sqrt();
     let (b_start, b_end) = (
         samples.first().map_or(ends.b0, |p| p.b),
         samples.last().map_or(ends.b1, |p| p.b),
     );
-    plane.branches = all;
     plane.outcome = Outcome::Feasible(Step {
         sdot_start: sdot(b_start),
         sdot_end: sdot(b_end),
-        sdot_i_max: sdot(u0),
-        sdot_f_max: sdot(u1),
+        sdot_i_max: end_speed(u0, free0),
+        sdot_f_max: end_speed(u1, free1),
         step_time,
         switch_points,
         samples,
     });
     Ok(plane)
+}
+
+/// The point where a branch starts: the first node of a forward branch, the last of a
+/// backward one (none for an arc of the NFB, whose nodes are all on the NFB).
+fn seed(br: &Branch) -> Option<&BranchNode> {
+    match br.control {
+        Control::MaxAcceleration => br.nodes.first(),
+        Control::MinAcceleration => br.nodes.last(),
+        Control::SpeedLimit => None,
+    }
+}
+
+/// Where the profile `samples` of the envelope `pieces` of `branches` first reaches
+/// `bounds`, counting the seeds of the branches of its pieces (a branch from a point of the
+/// box is the box's answer all along).
+fn profile_on_bounds(
+    branches: &[Branch],
+    pieces: &[Piece],
+    samples: &[ProfileSample],
+    bounds: &RegionBounds,
+) -> Option<Unbounded> {
+    let seeds = pieces
+        .iter()
+        .filter_map(|p| seed(&branches[p.branch]))
+        .map(|n| (n.s, n.a, n.b));
+    let points = samples.iter().map(|p| (p.s, p.a, p.b));
+    first_on_bounds(points.chain(seeds), bounds)
+}
+
+/// Whether the value `u` of the switching curve at the end `s` (of the lowest of `sets`
+/// there, or of the NFB) is the box's: on `bounds`, or on a branch whose seed is.
+fn end_on_bounds(sets: [&[Branch]; 2], s: f64, u: f64, bounds: &RegionBounds) -> bool {
+    let lowest = sets
+        .into_iter()
+        .filter_map(|brs| lowest_at(brs, s).map(|(v, k)| (v, &brs[k])))
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    let seed_on_bounds = lowest
+        .and_then(|(_, br)| seed(br))
+        .is_some_and(|n| bounds.reached(n.a, n.b).is_some());
+    seed_on_bounds || bounds.reached(0.0, u).is_some()
 }
 
 /// The lowest value at `s` of the branches of positive length (infinite if none covers it).

@@ -45,7 +45,7 @@ fn ni_time(field: &Field, boundary: Boundary, step: f64) -> f64 {
     let plane = solve(field, &opts).unwrap();
     match plane.outcome {
         Outcome::Feasible(s) => s.step_time,
-        Outcome::Infeasible(i) => panic!("NI infeasible: {i:?}"),
+        other => panic!("NI: {other:?}"),
     }
 }
 
@@ -53,10 +53,11 @@ fn reach_time(field: &Field, boundary: Boundary, intervals: usize) -> f64 {
     let opts = ReachOptions {
         intervals,
         boundary,
+        ..ReachOptions::default()
     };
     match solve_reachability(field, &opts).unwrap() {
         Outcome::Feasible(s) => s.step_time,
-        Outcome::Infeasible(i) => panic!("reachability infeasible: {i:?}"),
+        other => panic!("reachability: {other:?}"),
     }
 }
 

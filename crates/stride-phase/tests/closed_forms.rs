@@ -25,10 +25,11 @@ fn reach(field: &Field, boundary: Boundary, intervals: usize) -> ReachStep {
     let opts = ReachOptions {
         intervals,
         boundary,
+        ..ReachOptions::default()
     };
     match solve_reachability(field, &opts).unwrap() {
         stride_phase::Outcome::Feasible(step) => step,
-        stride_phase::Outcome::Infeasible(i) => panic!("reachability infeasible: {i:?}"),
+        other => panic!("reachability: {other:?}"),
     }
 }
 

@@ -25,7 +25,7 @@ fn ni(field: &Field, boundary: Boundary) -> Infeasible {
     }
     match plane.outcome {
         Outcome::Infeasible(i) => i,
-        Outcome::Feasible(s) => panic!("feasible, T = {}", s.step_time),
+        other => panic!("not infeasible: {other:?}"),
     }
 }
 
@@ -33,10 +33,11 @@ fn reach(field: &Field, boundary: Boundary) -> Infeasible {
     let opts = ReachOptions {
         intervals: 2000,
         boundary,
+        ..ReachOptions::default()
     };
     match solve_reachability(field, &opts).unwrap() {
         Outcome::Infeasible(i) => i,
-        Outcome::Feasible(s) => panic!("reachability feasible, T = {}", s.step_time),
+        other => panic!("reachability not infeasible: {other:?}"),
     }
 }
 
@@ -83,7 +84,8 @@ fn disjoint_bands_at_a_breakpoint() {
             (!common::before(s, side, s_c)).then_some((0.0, -1.0, -1.5))
         })
         .row(upper(3), |_, _| Some((0.0, 1.0, 3.0)));
-    assert!(!stride_phase::RegionField::region(&field, s_c, Side::Before).is_empty());
+    let bounds = stride_polygon::RegionBounds::DEFAULT;
+    assert!(!stride_phase::RegionField::region(&field, s_c, Side::Before, bounds).is_empty());
     let inf = ni(&field, Boundary::Periodic);
     assert_eq!(inf.reason, InfeasibleReason::DisjointAtBreakpoint);
     assert_eq!(inf.s, s_c);

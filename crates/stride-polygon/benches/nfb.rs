@@ -14,7 +14,7 @@ use std::convert::Infallible;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use stride_polygon::{grid, nfb, Constraints, Method, Side};
+use stride_polygon::{grid, nfb, Constraints, Method, RegionBounds, Side};
 use support::{biped_like_parallel, biped_like_serial, lp, Goal, Rng};
 
 /// Distinct problems cycled through by the samples (data generation is not timed).
@@ -56,7 +56,11 @@ fn single_region(c: &mut Criterion) {
     g.bench_function("serial", |b| {
         b.iter(|| {
             k = (k + 1) % POOL;
-            black_box(serial[k].region(Method::Exact).unwrap())
+            black_box(
+                serial[k]
+                    .region(Method::Exact, RegionBounds::DEFAULT)
+                    .unwrap(),
+            )
         })
     });
     for (name, method) in [
@@ -66,7 +70,7 @@ fn single_region(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 k = (k + 1) % POOL;
-                black_box(parallel[k].region(method).unwrap())
+                black_box(parallel[k].region(method, RegionBounds::DEFAULT).unwrap())
             })
         });
     }
@@ -102,7 +106,13 @@ fn nfb_grid(c: &mut Criterion) {
                     g.bench_with_input(
                         BenchmarkId::new(format!("{name}_{mode}"), n),
                         &n,
-                        |b, _| b.iter(|| black_box(nfb(&samples, &f, method, par).unwrap())),
+                        |b, _| {
+                            b.iter(|| {
+                                black_box(
+                                    nfb(&samples, &f, method, RegionBounds::DEFAULT, par).unwrap(),
+                                )
+                            })
+                        },
                     );
                 }
             }

@@ -1,6 +1,7 @@
 //! The canonical form at one path sample, serial (Eq 40) or parallel (Eq 41), and the choice
 //! of construction for the parallel region.
 
+use crate::bounds::RegionBounds;
 use crate::error::PolygonError;
 use crate::parallel::ParallelRows;
 use crate::region::Region;
@@ -28,13 +29,14 @@ pub enum Constraints {
 }
 
 impl Constraints {
-    /// The admissible region in the `(a, b)` plane, by `method` for the parallel form.
-    pub fn region(&self, method: Method) -> Result<Region, PolygonError> {
+    /// The admissible region in the `(a, b)` plane within `bounds`, by `method` for the
+    /// parallel form.
+    pub fn region(&self, method: Method, bounds: RegionBounds) -> Result<Region, PolygonError> {
         match self {
-            Constraints::Serial(rows) => rows.region(),
+            Constraints::Serial(rows) => rows.region(bounds),
             Constraints::Parallel(rows) => match method {
-                Method::Exact => rows.region_exact(),
-                Method::Subsets => rows.region_by_subsets(),
+                Method::Exact => rows.region_exact(bounds),
+                Method::Subsets => rows.region_by_subsets(bounds),
             },
         }
     }
@@ -53,38 +55,38 @@ impl From<ParallelRows> for Constraints {
 }
 
 /// Anything a sample function may return for the NFB ([`crate::nfb`]): constraints to turn
-/// into a region with the given method, or a region already built.
+/// into a region with the given method and bounds, or a region already built.
 pub trait IntoRegion {
-    /// The region, built with `method` where that applies.
-    fn into_region(self, method: Method) -> Result<Region, PolygonError>;
+    /// The region, built with `method` within `bounds` where that applies.
+    fn into_region(self, method: Method, bounds: RegionBounds) -> Result<Region, PolygonError>;
 }
 
 impl IntoRegion for Region {
-    fn into_region(self, _method: Method) -> Result<Region, PolygonError> {
+    fn into_region(self, _method: Method, _bounds: RegionBounds) -> Result<Region, PolygonError> {
         Ok(self)
     }
 }
 
 impl IntoRegion for Constraints {
-    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
-        self.region(method)
+    fn into_region(self, method: Method, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        self.region(method, bounds)
     }
 }
 
 impl IntoRegion for SerialRows {
-    fn into_region(self, _method: Method) -> Result<Region, PolygonError> {
-        self.region()
+    fn into_region(self, _method: Method, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        self.region(bounds)
     }
 }
 
 impl IntoRegion for ParallelRows {
-    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
-        Constraints::Parallel(self).region(method)
+    fn into_region(self, method: Method, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        Constraints::Parallel(self).region(method, bounds)
     }
 }
 
 impl IntoRegion for &Constraints {
-    fn into_region(self, method: Method) -> Result<Region, PolygonError> {
-        self.region(method)
+    fn into_region(self, method: Method, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        self.region(method, bounds)
     }
 }

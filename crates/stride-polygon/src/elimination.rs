@@ -8,6 +8,7 @@
 //! exists iff every lower bound is at most every upper bound (Fourier-Motzkin); each such
 //! pair is one half-plane in `(a, b)`, and the region is their intersection.
 
+use crate::bounds::RegionBounds;
 use crate::echelon::solution_family;
 use crate::error::PolygonError;
 use crate::parallel::ParallelRows;
@@ -124,12 +125,13 @@ impl FamilyView<'_> {
         Ok(Elimination::from_rows(rows))
     }
 
-    /// The admissible region ([`Elimination::region`]), allocating nothing but the region.
-    pub fn region(&self) -> Result<Region, PolygonError> {
+    /// The admissible region within `bounds` ([`Elimination::region`]), allocating nothing
+    /// but the region.
+    pub fn region(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         self.validate()?;
         Ok(with_workspace(|w| {
             family_rows(self.family(), self.lo, self.hi, &mut w.rows);
-            region_of_rows(w)
+            region_of_rows(w, bounds)
         }))
     }
 
@@ -175,14 +177,23 @@ fn family_rows(
     );
 }
 
-/// The region of the family in `w.rows` ([`region_of`]).
-fn region_of_rows(w: &mut Workspace) -> Region {
-    region_of(&w.rows, &mut w.half_planes, &mut w.bounds, &mut w.clip)
+/// The region of the family in `w.rows` within `bounds` ([`region_of`]).
+fn region_of_rows(w: &mut Workspace, bounds: RegionBounds) -> Region {
+    region_of(
+        &w.rows,
+        bounds,
+        &mut w.half_planes,
+        &mut w.bounds,
+        &mut w.clip,
+    )
 }
 
 impl ParallelRows {
     /// The exact region ([`ParallelRows::region_exact`]) with the workspace buffers.
-    pub(crate) fn region_by_elimination(&self) -> Result<Region, PolygonError> {
+    pub(crate) fn region_by_elimination(
+        &self,
+        bounds: RegionBounds,
+    ) -> Result<Region, PolygonError> {
         self.validate()?;
         with_workspace(|w| {
             solution_family(
@@ -198,7 +209,7 @@ impl ParallelRows {
                 &self.hi,
                 &mut w.rows,
             );
-            Ok(region_of_rows(w))
+            Ok(region_of_rows(w, bounds))
         })
     }
 }
@@ -342,18 +353,28 @@ impl Elimination {
         out
     }
 
-    /// The admissible region: the intersection of [`Elimination::half_planes`] with `b >= 0`.
+    /// The admissible region: the intersection of [`Elimination::half_planes`] with `b >= 0`,
+    /// within `bounds`.
     ///
     /// Built by cutting planes ([`region_of`]): only the Fourier-Motzkin half-planes that
     /// cut the polygon at one of its vertices are generated and clipped (about 8 of 58 for a
     /// biped in double support).
-    pub fn region(&self) -> Region {
-        with_workspace(|w| region_of(&self.rows, &mut w.half_planes, &mut w.bounds, &mut w.clip))
+    pub fn region(&self, bounds: RegionBounds) -> Region {
+        with_workspace(|w| {
+            region_of(
+                &self.rows,
+                bounds,
+                &mut w.half_planes,
+                &mut w.bounds,
+                &mut w.clip,
+            )
+        })
     }
 }
 
 /// The region of the family `rows`, by Fourier-Motzkin elimination with the pair half-planes
-/// generated lazily (cutting planes); `half_planes`, `bounds` and `clip` are buffers.
+/// generated lazily (cutting planes), within `region_bounds`; `half_planes`, `bounds` and
+/// `clip` are buffers.
 ///
 /// The direct rows (`|n_j| <= NULL_TINY`) are clipped first. Then, while the polygon has a
 /// vertex not yet checked, the bounds on `t` are evaluated there: if the largest lower bound
@@ -368,13 +389,14 @@ impl Elimination {
 /// the number of pairs (round-off cycling), all pairs are clipped instead.
 fn region_of(
     rows: &[RowFamily],
+    region_bounds: RegionBounds,
     half_planes: &mut Vec<HalfPlane>,
     bounds: &mut Vec<TBound>,
     clip: &mut ClipBuffers,
 ) -> Region {
     half_planes.clear();
     split_rows(rows, bounds, half_planes);
-    clip.reset();
+    clip.reset(region_bounds);
     for (index, hp) in half_planes.iter().enumerate() {
         if clip.add(hp, index) == Clip::Empty {
             return Region::empty();
@@ -390,7 +412,7 @@ fn region_of(
         };
         if cuts == pairs {
             push_pairs(bounds, half_planes);
-            return clip_box(half_planes, clip);
+            return clip_box(half_planes, region_bounds, clip);
         }
         cuts += 1;
         half_planes.push(hp);
@@ -519,7 +541,7 @@ mod tests {
 
     use super::*;
     use crate::region::Vertex;
-    use crate::test_support::Lcg;
+    use crate::test_support::{Lcg, BOUNDS};
 
     /// A 9 x 10 parallel problem with a known family: null vector `v`, particular solution
     /// `p` (rows `[Lambda_0, Lambda_a, Lambda_b]`), `Abar` random with `Abar v = 0`,
@@ -602,15 +624,15 @@ mod tests {
                 lo: &rows.lo,
                 hi: &rows.hi,
             };
-            let given = view.region().unwrap();
+            let given = view.region(BOUNDS).unwrap();
             let el = view.elimination().unwrap();
             // Against the factorisation of Abar, and against clipping every pair.
-            let factored = rows.region_exact().unwrap();
-            let all_pairs = Region::from_half_planes(&el.half_planes());
+            let factored = rows.region_exact(BOUNDS).unwrap();
+            let all_pairs = Region::from_half_planes(&el.half_planes(), BOUNDS);
             for other in [&factored, &all_pairs] {
                 assert_same_polygon(&given, other);
             }
-            assert_eq!(el.region(), given);
+            assert_eq!(el.region(BOUNDS), given);
             let max = el.null().iter().fold(0.0_f64, |m, n| m.max(n.abs()));
             assert!((max - 1.0).abs() < 1e-15);
             if !given.is_empty() {
@@ -636,13 +658,13 @@ mod tests {
             lo: &[-1.0, -1.0],
             hi: &[1.0, 1.0],
         };
-        assert!(view.region().is_ok());
+        assert!(view.region(BOUNDS).is_ok());
         assert!(matches!(
             FamilyView {
                 null: &[1.0],
                 ..view
             }
-            .region(),
+            .region(BOUNDS),
             Err(PolygonError::DimensionMismatch { what: "null", .. })
         ));
         assert!(matches!(
@@ -661,7 +683,7 @@ mod tests {
                 lo: &[2.0, -1.0],
                 ..view
             }
-            .region(),
+            .region(BOUNDS),
             Err(PolygonError::InvalidBounds { row: 0, .. })
         ));
     }

@@ -59,4 +59,16 @@ pub enum PolygonError {
         /// Its value.
         value: f64,
     },
+    /// The bounds of the box regions are clipped to ([`crate::RegionBounds`]) are not
+    /// positive or exceed [`crate::MAX_REGION_BOUND`].
+    #[error(
+        "region bounds a_bound = {a_bound}, b_bound = {b_bound}: both must be positive and at \
+         most 1e100"
+    )]
+    InvalidRegionBounds {
+        /// The bound on `|a|`.
+        a_bound: f64,
+        /// The bound on `b`.
+        b_bound: f64,
+    },
 }

@@ -177,22 +177,28 @@ fn edge_source(edges: &[Edge], u: (f64, f64), v: (f64, f64)) -> Source {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::test_support::upper as hp;
+    use crate::test_support::{upper as hp, BOUNDS};
 
     #[test]
     fn hull_of_two_boxes_keeps_edge_sources() {
         // [0, 1] x [0, 1] and [2, 3] x [0, 2]: hull has vertices (0,0), (3,0), (3,2), (2,2),
         // (0,1); the slanted edge (2,2)-(0,1) bridges the two boxes.
-        let left = Region::from_half_planes(&[
-            hp(1.0, 0.0, 1.0, 0),
-            hp(-1.0, 0.0, 0.0, 1),
-            hp(0.0, 1.0, 1.0, 2),
-        ]);
-        let right = Region::from_half_planes(&[
-            hp(1.0, 0.0, 3.0, 3),
-            hp(-1.0, 0.0, -2.0, 4),
-            hp(0.0, 1.0, 2.0, 5),
-        ]);
+        let left = Region::from_half_planes(
+            &[
+                hp(1.0, 0.0, 1.0, 0),
+                hp(-1.0, 0.0, 0.0, 1),
+                hp(0.0, 1.0, 1.0, 2),
+            ],
+            BOUNDS,
+        );
+        let right = Region::from_half_planes(
+            &[
+                hp(1.0, 0.0, 3.0, 3),
+                hp(-1.0, 0.0, -2.0, 4),
+                hp(0.0, 1.0, 2.0, 5),
+            ],
+            BOUNDS,
+        );
         let h = convex_hull(&[left, right]);
         assert_eq!(h.vertices().len(), 5);
         assert_eq!(h.b_max(), Some(2.0));
@@ -208,7 +214,7 @@ mod tests {
 
     #[test]
     fn hull_of_identical_polygons_is_the_polygon() {
-        let p = Region::from_half_planes(&[hp(1.0, 1.0, 2.0, 0), hp(-1.0, 1.0, 2.0, 1)]);
+        let p = Region::from_half_planes(&[hp(1.0, 1.0, 2.0, 0), hp(-1.0, 1.0, 2.0, 1)], BOUNDS);
         let h = convex_hull(&[p.clone(), p.clone()]);
         assert_eq!(h.vertices().len(), 3);
         assert_eq!(h.b_max(), p.b_max());

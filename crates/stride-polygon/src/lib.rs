@@ -17,6 +17,10 @@
 //! The serial and exact constructions allocate nothing but the region's vertex list: their
 //! working buffers are kept per thread and reused.
 //!
+//! Every construction clips to the box of a [`RegionBounds`] (`|a| <= a_bound`,
+//! `b <= b_bound`, defaults `1e6`); its edges are labelled [`Source::BoundingBox`], and a
+//! solution that reaches them is reported by the solvers as unbounded in a [`Direction`].
+//!
 //! Tolerances (all relative): [`CLIP_TOL`] (vertex on a line), [`DEGENERATE_NORMAL`]
 //! (row without `(a, b)` dependence), [`RANK_PIVOT_RATIO`] (rank of `Abar`),
 //! [`SUBSET_PIVOT_RATIO`] (singular subset block), [`HULL_MERGE`] (same vertex from two
@@ -24,6 +28,7 @@
 //! treated as zero), [`FEASIBILITY_TOL`] (choice of `Lambda` on the boundary). See
 //! `docs/algorithm.md`, "The admissible region".
 
+pub mod bounds;
 pub mod constraints;
 mod echelon;
 pub mod elimination;
@@ -39,6 +44,7 @@ pub mod subsets;
 mod test_support;
 mod workspace;
 
+pub use bounds::{Direction, RegionBounds, MAX_REGION_BOUND, REACH_TOL};
 pub use constraints::{Constraints, IntoRegion, Method};
 pub use elimination::{Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
 pub use error::PolygonError;
@@ -46,8 +52,7 @@ pub use hull::HULL_MERGE;
 pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};
 pub use parallel::{ParallelRows, RANK_PIVOT_RATIO};
 pub use region::{
-    Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, A_BOX, B_BOX, CLIP_TOL,
-    DEGENERATE_NORMAL,
+    Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, CLIP_TOL, DEGENERATE_NORMAL,
 };
 pub use serial::{SerialRows, SerialView};
 pub use side::Side;

@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 use thiserror::Error;
 
+use crate::bounds::RegionBounds;
 use crate::constraints::{IntoRegion, Method};
 use crate::error::PolygonError;
 use crate::region::{Region, Source, Vertex, CLIP_TOL};
@@ -132,7 +133,7 @@ pub fn band(region: &Region) -> Option<Band> {
 }
 
 /// Build the NFB at `samples`: `f(s, side)` gives the constraints (or region) there, turned
-/// into a region with `method`. With `parallel` the samples are processed by `rayon` and
+/// into a region with `method` within `bounds`. With `parallel` the samples are processed by `rayon` and
 /// collected in order; the result is bitwise identical to the sequential one, because every
 /// sample is computed by the same code independently of the others. On failure the error of
 /// the first failing sample in grid order is returned.
@@ -140,6 +141,7 @@ pub fn nfb<R, E, F>(
     samples: &[(f64, Side)],
     f: F,
     method: Method,
+    bounds: RegionBounds,
     parallel: bool,
 ) -> Result<Nfb, NfbError<E>>
 where
@@ -150,7 +152,7 @@ where
     let one = |&(s, side): &(f64, Side)| -> Result<NfbSample, NfbError<E>> {
         let region = f(s, side)
             .map_err(|source| NfbError::Sample { s, side, source })?
-            .into_region(method)
+            .into_region(method, bounds)
             .map_err(|source| NfbError::Region { s, side, source })?;
         Ok(NfbSample {
             s,
@@ -201,7 +203,7 @@ pub fn grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
 mod tests {
     use super::*;
     use crate::region::{Bound, HalfPlane, Limit};
-    use crate::test_support::Lcg;
+    use crate::test_support::{Lcg, BOUNDS};
 
     /// The fused band against the region's own methods, on random polygons, some with a
     /// horizontal top edge, some unbounded, some empty.
@@ -225,7 +227,7 @@ mod tests {
                     }
                 })
                 .collect();
-            let region = Region::from_half_planes(&half_planes);
+            let region = Region::from_half_planes(&half_planes, BOUNDS);
             let expected = (|| {
                 Some(Band {
                     b_max: region.b_max()?,

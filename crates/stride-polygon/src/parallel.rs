@@ -11,6 +11,7 @@
 use faer::linalg::solvers::FullPivLu;
 use faer::{Mat, MatRef};
 
+use crate::bounds::RegionBounds;
 use crate::elimination::Elimination;
 use crate::error::PolygonError;
 use crate::region::Region;
@@ -109,9 +110,9 @@ impl ParallelRows {
     }
 
     /// The admissible region by exact elimination of the null-space coordinate
-    /// (Fourier-Motzkin, SPEC 6).
-    pub fn region_exact(&self) -> Result<Region, PolygonError> {
-        self.region_by_elimination()
+    /// (Fourier-Motzkin, SPEC 6), within `bounds`.
+    pub fn region_exact(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        self.region_by_elimination(bounds)
     }
 
     /// The family of solutions at `(a, b)`: `(Lambda_p(a, b), n)` with every solution of

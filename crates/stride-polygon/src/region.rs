@@ -6,6 +6,7 @@
 //! which limits bound the speed at its top (the NFB), which limit saturates at `a_min(b)` and
 //! `a_max(b)` (the paper's Fig. 17), and which limits conflict where it closes.
 
+use crate::bounds::RegionBounds;
 use crate::workspace::with_workspace;
 
 /// Which side of a two-sided limit `lo <= value <= hi` a half-plane encodes.
@@ -39,8 +40,9 @@ pub enum Source {
     Pair(Limit, Limit),
     /// `b = sdot^2 >= 0`.
     NonNegativeSpeed,
-    /// The artificial bounding box `|a| <= A_BOX`, `b <= B_BOX`; an edge of this kind means
-    /// the true region is unbounded in that direction.
+    /// An edge of the artificial box of the [`RegionBounds`] (`|a| <= a_bound`,
+    /// `b <= b_bound`): no constraint bounds the true region there. A solution that reaches
+    /// it is shaped by the box ([`RegionBounds::reached`]).
     BoundingBox,
 }
 
@@ -85,11 +87,6 @@ impl HalfPlane {
         self.alpha * a + self.beta * b - self.gamma
     }
 }
-
-/// Half-width of the artificial bounding box in `a`.
-pub const A_BOX: f64 = 1.0e6;
-/// Upper edge of the artificial bounding box in `b`.
-pub const B_BOX: f64 = 1.0e6;
 
 /// Rows whose normal `(alpha, beta)` is shorter than this (relative to `1 + |gamma|`) carry no
 /// information about `(a, b)`: they are either always true or make the region empty.
@@ -146,14 +143,39 @@ impl Region {
         Region { vertices }
     }
 
-    /// Intersection of the half-planes with `b >= 0` and the bounding box
-    /// (`|a| <= A_BOX`, `b <= B_BOX`), by successive clipping (Sutherland-Hodgman) of the box.
+    /// Intersection of the half-planes with `b >= 0` and the box of `bounds`
+    /// (`|a| <= a_bound`, `b <= b_bound`), by successive clipping (Sutherland-Hodgman) of the
+    /// box.
     ///
     /// Each half-plane is normalised so that `(alpha, beta)` has unit length; rows whose
     /// normal is degenerate ([`DEGENERATE_NORMAL`]) are dropped when `gamma >= 0` and make the
     /// region empty otherwise.
-    pub fn from_half_planes(half_planes: &[HalfPlane]) -> Region {
-        with_workspace(|w| clip_box(half_planes, &mut w.clip))
+    pub fn from_half_planes(half_planes: &[HalfPlane], bounds: RegionBounds) -> Region {
+        with_workspace(|w| clip_box(half_planes, bounds, &mut w.clip))
+    }
+
+    /// The range `[min, max]` of `wa a + wb b` over this region intersected with
+    /// `half_planes`, or `None` if the intersection is empty.
+    ///
+    /// The same clipper as the construction ([`Region::from_half_planes`]), started from
+    /// this polygon: the line of every edge is recovered from its two vertices, and new
+    /// vertices are intersections of two lines, exact to round-off even on the long edges of
+    /// the box (an interpolation along an edge of length `1e6` would lose six digits of a
+    /// vertex near its end).
+    pub fn extent(&self, half_planes: &[HalfPlane], (wa, wb): (f64, f64)) -> Option<(f64, f64)> {
+        if self.is_empty() {
+            return None;
+        }
+        with_workspace(|w| {
+            let clip = &mut w.clip;
+            clip.load(self);
+            for (index, hp) in half_planes.iter().enumerate() {
+                if clip.add(hp, index) == Clip::Empty {
+                    return None;
+                }
+            }
+            clip.extent((wa, wb))
+        })
     }
 
     /// Whether no `(a, b)` is admissible.
@@ -167,7 +189,7 @@ impl Region {
     }
 
     /// Whether an edge of the artificial bounding box is part of the boundary, i.e. the true
-    /// region is unbounded (in `a`, or in `b` above [`B_BOX`]).
+    /// region is unbounded (in `a`, or in `b` above the box).
     pub fn touches_box(&self) -> bool {
         self.vertices
             .iter()
@@ -344,8 +366,12 @@ pub(crate) struct ClipBuffers {
 }
 
 /// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
-pub(crate) fn clip_box(half_planes: &[HalfPlane], buffers: &mut ClipBuffers) -> Region {
-    buffers.reset();
+pub(crate) fn clip_box(
+    half_planes: &[HalfPlane],
+    bounds: RegionBounds,
+    buffers: &mut ClipBuffers,
+) -> Region {
+    buffers.reset(bounds);
     for (index, hp) in half_planes.iter().enumerate() {
         if buffers.add(hp, index) == Clip::Empty {
             return Region::empty();
@@ -367,23 +393,54 @@ pub(crate) enum Clip {
 }
 
 impl ClipBuffers {
-    /// Start again from the bounding box (`|a| <= A_BOX`, `0 <= b <= B_BOX`).
-    pub(crate) fn reset(&mut self) {
+    /// Start again from the box of `bounds` (`|a| <= a_bound`, `0 <= b <= b_bound`).
+    pub(crate) fn reset(&mut self, bounds: RegionBounds) {
+        let (a, b) = (bounds.a_bound(), bounds.b_bound());
         // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
         self.lines.clear();
         self.lines.extend_from_slice(&[
-            Line::new([0.0, -1.0, 0.0], EDGE_SPEED),
-            Line::new([1.0, 0.0, A_BOX], EDGE_BOX),
-            Line::new([0.0, 1.0, B_BOX], EDGE_BOX),
-            Line::new([-1.0, 0.0, A_BOX], EDGE_BOX),
+            Line::new([0.0, -1.0, 0.0], Label::Speed),
+            Line::new([1.0, 0.0, a], Label::Box),
+            Line::new([0.0, 1.0, b], Label::Box),
+            Line::new([-1.0, 0.0, a], Label::Box),
         ]);
         self.poly.clear();
         self.poly.extend_from_slice(&[
-            Corner::new(-A_BOX, 0.0, 0),
-            Corner::new(A_BOX, 0.0, 1),
-            Corner::new(A_BOX, B_BOX, 2),
-            Corner::new(-A_BOX, B_BOX, 3),
+            Corner::new(-a, 0.0, 0),
+            Corner::new(a, 0.0, 1),
+            Corner::new(a, b, 2),
+            Corner::new(-a, b, 3),
         ]);
+    }
+
+    /// Start from the polygon of `region` (non-empty), the line of each edge through its two
+    /// vertices (outward unit normal; a zero-length edge gets no line and its crossings are
+    /// interpolated), labelled with the edge's source.
+    fn load(&mut self, region: &Region) {
+        self.lines.clear();
+        self.poly.clear();
+        for (k, (p, q)) in region.edges().enumerate() {
+            let (ea, eb) = (q.a - p.a, q.b - p.b);
+            let len = ea.hypot(eb);
+            let coef = if len > 0.0 {
+                let (na, nb) = (eb / len, -ea / len);
+                [na, nb, na * p.a + nb * p.b]
+            } else {
+                [0.0; 3]
+            };
+            self.lines.push(Line::new(coef, Label::Edge(p.outgoing)));
+            self.poly.push(Corner::new(p.a, p.b, k));
+        }
+    }
+
+    /// The range of `wa a + wb b` over the polygon, `None` if it is empty.
+    fn extent(&self, (wa, wb): (f64, f64)) -> Option<(f64, f64)> {
+        self.poly
+            .iter()
+            .map(|c| wa * c.a + wb * c.b)
+            .fold(None, |r, v| {
+                Some(r.map_or((v, v), |(lo, hi): (f64, f64)| (lo.min(v), hi.max(v))))
+            })
     }
 
     /// Clip the polygon by `hp`, labelled `index` (its position in the list the sources are
@@ -412,7 +469,7 @@ impl ClipBuffers {
         let inv = 1.0 / norm;
         self.lines.push(Line::new(
             [hp.alpha * inv, hp.beta * inv, hp.gamma * inv],
-            index,
+            Label::Plane(index),
         ));
         clip(&self.poly, &self.lines, &mut self.next);
         std::mem::swap(&mut self.poly, &mut self.next);
@@ -441,10 +498,11 @@ impl ClipBuffers {
     /// The polygon as a [`Region`], edge sources from `half_planes` (by the labels given to
     /// [`ClipBuffers::add`]).
     pub(crate) fn region(&self, half_planes: &[HalfPlane]) -> Region {
-        let source = |c: &Corner| match self.lines[c.line].edge {
-            EDGE_SPEED => Source::NonNegativeSpeed,
-            EDGE_BOX => Source::BoundingBox,
-            i => half_planes[i].source,
+        let source = |c: &Corner| match self.lines[c.line].label {
+            Label::Speed => Source::NonNegativeSpeed,
+            Label::Box => Source::BoundingBox,
+            Label::Plane(i) => half_planes[i].source,
+            Label::Edge(source) => source,
         };
         let Some(last) = self.poly.last() else {
             return Region::empty();
@@ -469,24 +527,31 @@ impl ClipBuffers {
     }
 }
 
-/// Edge label of the `b >= 0` edge in [`Line::edge`] (half-plane `i` is labelled `i`).
-const EDGE_SPEED: usize = usize::MAX;
-/// Edge label of a bounding-box edge.
-const EDGE_BOX: usize = usize::MAX - 1;
+/// Where the edge on a [`Line`] comes from.
+#[derive(Debug, Clone, Copy)]
+enum Label {
+    /// `b >= 0`.
+    Speed,
+    /// An edge of the box of the [`RegionBounds`].
+    Box,
+    /// The half-plane with this index (in the list given to [`ClipBuffers::region`]).
+    Plane(usize),
+    /// An edge of a region the clipping started from ([`ClipBuffers::load`]).
+    Edge(Source),
+}
 
 /// The line `alpha a + beta b = gamma` (unit normal) of an edge of the polygon being
-/// clipped, with the edge's label (the index of its half-plane, [`EDGE_SPEED`] or
-/// [`EDGE_BOX`]). New vertices are exact line intersections rather than interpolations along
-/// the huge bounding-box edges.
+/// clipped, with the edge's label. New vertices are exact line intersections rather than
+/// interpolations along the huge bounding-box edges.
 #[derive(Debug, Clone, Copy)]
 struct Line {
     coef: [f64; 3],
-    edge: usize,
+    label: Label,
 }
 
 impl Line {
-    fn new(coef: [f64; 3], edge: usize) -> Line {
-        Line { coef, edge }
+    fn new(coef: [f64; 3], label: Label) -> Line {
+        Line { coef, label }
     }
 }
 
@@ -639,12 +704,12 @@ fn same_point(p: &Corner, q: &Corner) -> bool {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::test_support::upper as row;
+    use crate::test_support::{upper as row, BOUNDS};
 
     #[test]
     fn triangle_top_and_slice() {
         // b <= 2 - a, b <= 2 + a, b >= 0: top at (0, 2); slice at b = 1 is [-1, 1].
-        let r = Region::from_half_planes(&[row(1.0, 1.0, 2.0, 0), row(-1.0, 1.0, 2.0, 1)]);
+        let r = Region::from_half_planes(&[row(1.0, 1.0, 2.0, 0), row(-1.0, 1.0, 2.0, 1)], BOUNDS);
         assert_eq!(r.vertices().len(), 3);
         assert!((r.b_max().unwrap() - 2.0).abs() < 1e-12);
         assert!(r.a_at_b_max().unwrap().abs() < 1e-12);
@@ -671,12 +736,13 @@ mod tests {
 
     #[test]
     fn infeasible_rows_give_empty() {
-        let r = Region::from_half_planes(&[row(0.0, 1.0, -1.0, 0)]);
+        let r = Region::from_half_planes(&[row(0.0, 1.0, -1.0, 0)], BOUNDS);
         assert!(r.is_empty());
         assert!(r.b_max().is_none() && r.slice(0.0).is_none());
-        let degenerate = Region::from_half_planes(&[row(0.0, 0.0, -1.0, 0)]);
+        let degenerate = Region::from_half_planes(&[row(0.0, 0.0, -1.0, 0)], BOUNDS);
         assert!(degenerate.is_empty());
-        let harmless = Region::from_half_planes(&[row(0.0, 0.0, 1.0, 0), row(0.0, 1.0, 3.0, 1)]);
+        let harmless =
+            Region::from_half_planes(&[row(0.0, 0.0, 1.0, 0), row(0.0, 1.0, 3.0, 1)], BOUNDS);
         assert!((harmless.b_max().unwrap() - 3.0).abs() < 1e-12);
         assert!(harmless.touches_box());
     }
@@ -690,9 +756,73 @@ mod tests {
             row(-1.0, 1.0, 2.0, 3),
             row(-1.0, 1.0, 5.0, 4),
         ];
-        let r = Region::from_half_planes(&hps);
+        let r = Region::from_half_planes(&hps, BOUNDS);
         assert_eq!(r.vertices().len(), 3);
         assert!((r.b_max().unwrap() - 2.0).abs() < 1e-12);
+    }
+
+    /// The range of `b` over the region `|a| <= 1` (no limit on `b`: the box's top edge at
+    /// `1e6`) cut by the strip `-e <= 2 d a + b <= e`, and of `2 d a + b` over it cut by
+    /// `b = w`: closed forms `[0, 2 d + e]` and `[w - 2 d, w + 2 d]`, to round-off although
+    /// the box edges are `1e6` long.
+    #[test]
+    fn extent_on_the_long_box_edges_is_exact() {
+        let r = Region::from_half_planes(
+            &[
+                row(1.0, 0.0, 1.0, 0),
+                HalfPlane {
+                    alpha: -1.0,
+                    beta: 0.0,
+                    gamma: 1.0,
+                    source: Source::Row(Limit {
+                        row: 0,
+                        bound: Bound::Lower,
+                    }),
+                },
+            ],
+            BOUNDS,
+        );
+        assert!(r.touches_box());
+        let strip = |d: f64, (lo, hi): (f64, f64), src| {
+            [
+                HalfPlane {
+                    alpha: d,
+                    beta: 1.0,
+                    gamma: hi,
+                    source: src,
+                },
+                HalfPlane {
+                    alpha: -d,
+                    beta: -1.0,
+                    gamma: -lo,
+                    source: src,
+                },
+            ]
+        };
+        for d in [1e-2, 1e-3, 1e-4, 1e-5] {
+            let e = 1e-12;
+            let (lo, hi) = r
+                .extent(
+                    &strip(2.0 * d, (-e, e), Source::NonNegativeSpeed),
+                    (0.0, 1.0),
+                )
+                .unwrap();
+            assert!(
+                lo.abs() <= 1e-15 && (hi - (2.0 * d + e)).abs() <= 1e-15 * hi,
+                "{lo} {hi}"
+            );
+            let w = 3.0 * d;
+            let (lo, hi) = r
+                .extent(
+                    &strip(0.0, (w, w), Source::NonNegativeSpeed),
+                    (2.0 * d, 1.0),
+                )
+                .unwrap();
+            assert!((lo - d).abs() <= 1e-15 * w && (hi - 5.0 * d).abs() <= 1e-15 * w);
+        }
+        let above = [row(0.0, -1.0, -2.0e6, 0)];
+        assert!(r.extent(&above, (0.0, 1.0)).is_none());
+        assert!(Region::empty().extent(&[], (0.0, 1.0)).is_none());
     }
 
     #[test]
@@ -707,7 +837,10 @@ mod tests {
                 bound: Bound::Lower,
             }),
         };
-        let r = Region::from_half_planes(&[row(1.0, 1.0, 3.0, 0), row(-1.0, 1.0, 3.0, 1), lower]);
+        let r = Region::from_half_planes(
+            &[row(1.0, 1.0, 3.0, 0), row(-1.0, 1.0, 3.0, 1), lower],
+            BOUNDS,
+        );
         assert!((r.b_min().unwrap() - 1.0).abs() < 1e-12);
         assert!(r.slice(0.5).is_none());
         let s = r.slice(1.0).unwrap();

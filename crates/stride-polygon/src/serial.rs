@@ -2,6 +2,7 @@
 //! `lo_i <= c_i a + d_i b + e_i <= hi_i`. Each finite bound is one half-plane, so the region
 //! is the intersection of strips (Pfeiffer and Johanni).
 
+use crate::bounds::RegionBounds;
 use crate::error::PolygonError;
 use crate::region::{clip_box, Bound, HalfPlane, Limit, Region, Source};
 use crate::workspace::with_workspace;
@@ -29,7 +30,7 @@ impl SerialRows {
         self.c.len()
     }
 
-    /// Whether there are no rows (the region is then `b >= 0`, clipped by the bounding box).
+    /// Whether there are no rows (the region is then `b >= 0`, clipped by the bounds).
     pub fn is_empty(&self) -> bool {
         self.c.is_empty()
     }
@@ -55,9 +56,10 @@ impl SerialRows {
         self.view().half_planes()
     }
 
-    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`.
-    pub fn region(&self) -> Result<Region, PolygonError> {
-        self.view().region()
+    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`, within
+    /// `bounds`.
+    pub fn region(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
+        self.view().region(bounds)
     }
 }
 
@@ -109,14 +111,14 @@ impl SerialView<'_> {
         Ok(out)
     }
 
-    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`,
-    /// allocating nothing but the region.
-    pub fn region(&self) -> Result<Region, PolygonError> {
+    /// The admissible region: the intersection of the strips of Eq 40 with `b >= 0`, within
+    /// `bounds`, allocating nothing but the region.
+    pub fn region(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         self.validate()?;
         Ok(with_workspace(|w| {
             w.half_planes.clear();
             self.push_half_planes(&mut w.half_planes);
-            clip_box(&w.half_planes, &mut w.clip)
+            clip_box(&w.half_planes, bounds, &mut w.clip)
         }))
     }
 
@@ -194,7 +196,7 @@ mod tests {
             lo: vec![0.0, f64::NEG_INFINITY, -10.0],
             hi: vec![2.0, 3.0, f64::INFINITY],
         };
-        let r = rows.region().unwrap();
+        let r = rows.region(RegionBounds::DEFAULT).unwrap();
         assert_eq!(r.vertices().len(), 4);
         assert_eq!(r.b_max(), Some(3.0));
         let s = r.slice(1.0).unwrap();
@@ -226,12 +228,12 @@ mod tests {
         };
         rows.e = vec![];
         assert!(matches!(
-            rows.region(),
+            rows.region(RegionBounds::DEFAULT),
             Err(PolygonError::DimensionMismatch { what: "e", .. })
         ));
         rows.e = vec![f64::NAN];
         assert!(matches!(
-            rows.region(),
+            rows.region(RegionBounds::DEFAULT),
             Err(PolygonError::NotFinite {
                 what: "e",
                 index: 0
@@ -240,10 +242,10 @@ mod tests {
         rows.e = vec![0.0];
         rows.lo = vec![2.0];
         assert!(matches!(
-            rows.region(),
+            rows.region(RegionBounds::DEFAULT),
             Err(PolygonError::InvalidBounds { row: 0, .. })
         ));
         rows.lo = vec![f64::NAN];
-        assert!(rows.region().is_err());
+        assert!(rows.region(RegionBounds::DEFAULT).is_err());
     }
 }

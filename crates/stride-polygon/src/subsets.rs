@@ -11,6 +11,7 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::full_pivoting::{factor, solve};
 use faer::{Mat, Par};
 
+use crate::bounds::RegionBounds;
 use crate::error::PolygonError;
 use crate::hull::convex_hull;
 use crate::parallel::{pivot_ratio, ParallelRows};
@@ -87,23 +88,27 @@ impl ParallelRows {
     }
 
     /// The serial polygons `P_j,bound` of every regular subset (up to `2 m`; 16 for a biped
-    /// in double support with 6 two-sided torques and 4 one-sided contact conditions).
-    pub fn subset_polygons(&self) -> Result<Vec<SubsetPolygon>, PolygonError> {
+    /// in double support with 6 two-sided torques and 4 one-sided contact conditions), each
+    /// within `bounds`.
+    pub fn subset_polygons(
+        &self,
+        bounds: RegionBounds,
+    ) -> Result<Vec<SubsetPolygon>, PolygonError> {
         let mut out = Vec::new();
         self.for_each_subset(|fixed, half_planes| {
             out.push(SubsetPolygon {
                 fixed,
-                region: Region::from_half_planes(half_planes),
+                region: Region::from_half_planes(half_planes, bounds),
             });
         })?;
         Ok(out)
     }
 
     /// The admissible region by the paper's subsets, corrected (SPEC 6): the convex hull of
-    /// the union of the polygons `P_j,bound`.
-    pub fn region_by_subsets(&self) -> Result<Region, PolygonError> {
+    /// the union of the polygons `P_j,bound` (each within `bounds`).
+    pub fn region_by_subsets(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         let polygons: Vec<Region> = self
-            .subset_polygons()?
+            .subset_polygons(bounds)?
             .into_iter()
             .map(|p| p.region)
             .filter(|r| !r.is_empty())
@@ -114,11 +119,11 @@ impl ParallelRows {
     /// The Appendix's reading, for comparison only: the intersection of the polygons
     /// `P_j,bound` ("the interior area of their intersection shows the area of admissible
     /// sddot, sdot"). It is contained in the true region and in general strictly smaller
-    /// (SPEC 6); do not use it to plan motion.
-    pub fn region_by_intersection(&self) -> Result<Region, PolygonError> {
+    /// (SPEC 6); do not use it to plan motion. Within `bounds`.
+    pub fn region_by_intersection(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         let mut all = Vec::new();
         self.for_each_subset(|_, half_planes| all.extend_from_slice(half_planes))?;
-        Ok(Region::from_half_planes(&all))
+        Ok(Region::from_half_planes(&all, bounds))
     }
 }
 

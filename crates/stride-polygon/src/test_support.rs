@@ -1,6 +1,10 @@
 //! Helpers shared by the unit tests of this crate.
 
+use crate::bounds::RegionBounds;
 use crate::region::{Bound, HalfPlane, Limit, Source};
+
+/// The bounds of the regions of the unit tests (the defaults).
+pub(crate) const BOUNDS: RegionBounds = RegionBounds::DEFAULT;
 
 /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
 pub(crate) struct Lcg(pub(crate) u64);

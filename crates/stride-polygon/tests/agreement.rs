@@ -8,7 +8,7 @@ mod support;
 
 use proptest::prelude::*;
 use stride_polygon::SerialRows;
-use stride_polygon::{Constraints, Method, Region};
+use stride_polygon::{Constraints, Method, Region, RegionBounds};
 use support::{
     lp, parallel_problem, parallel_problem_with_null_zeros, rel, serial_problem, Goal, Rng,
 };
@@ -60,7 +60,7 @@ proptest! {
     fn serial_region_matches_lp(seed in any::<u64>(), rows in 2usize..12, f in prop::collection::vec(0.0..1.0f64, 3)) {
         let mut rng = Rng::new(seed);
         let c = Constraints::Serial(serial_problem(&mut rng, rows));
-        let r = c.region(Method::Exact).unwrap();
+        let r = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
         let _ = agree(&c, &[("serial", r)], &f);
     }
 
@@ -69,14 +69,14 @@ proptest! {
         let mut rng = Rng::new(seed);
         let two_sided = 3 + (seed as usize % (n - 1));
         let c = Constraints::Parallel(parallel_problem(&mut rng, n, two_sided.min(n + 1)));
-        let exact = c.region(Method::Exact).unwrap();
-        let subsets = c.region(Method::Subsets).unwrap();
+        let exact = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
+        let subsets = c.region(Method::Subsets, RegionBounds::DEFAULT).unwrap();
         // Both constructions name the constraints at the top the same way.
         let (te, ts) = (exact.top_sources(), subsets.top_sources());
         prop_assert!(te.len() == ts.len() && te.iter().all(|s| ts.contains(s)), "{te:?} vs {ts:?}");
         // The Appendix's intersection lies inside the region.
         if let Constraints::Parallel(rows) = &c {
-            let inter = rows.region_by_intersection().unwrap();
+            let inter = rows.region_by_intersection(RegionBounds::DEFAULT).unwrap();
             for v in inter.vertices() {
                 prop_assert!(exact.contains(v.a, v.b, 1e-9));
             }
@@ -90,7 +90,7 @@ proptest! {
         let mut p = serial_problem(&mut rng, 6);
         degenerate_copies(&mut p, &mut rng);
         let c = Constraints::Serial(p);
-        let r = c.region(Method::Exact).unwrap();
+        let r = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
         let _ = agree(&c, &[("serial (degenerate rows)", r)], &f);
     }
 
@@ -98,8 +98,8 @@ proptest! {
     fn parallel_with_zero_null_components_matches_lp(seed in any::<u64>(), n in 3usize..10, zeros in 1usize..4, f in prop::collection::vec(0.0..1.0f64, 3)) {
         let mut rng = Rng::new(seed);
         let c = Constraints::Parallel(parallel_problem_with_null_zeros(&mut rng, n, n + 1, zeros));
-        let exact = c.region(Method::Exact).unwrap();
-        let subsets = c.region(Method::Subsets).unwrap();
+        let exact = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
+        let subsets = c.region(Method::Subsets, RegionBounds::DEFAULT).unwrap();
         let _ = agree(&c, &[("exact (zero null comps)", exact), ("subsets (zero null comps)", subsets)], &f);
     }
 }
@@ -136,11 +136,11 @@ fn biped_shapes_fixed_seeds_worst_disagreement() {
     for seed in 0..150 {
         let mut rng = Rng::new(seed);
         let c = Constraints::Serial(support::biped_like_serial(&mut rng));
-        let r = c.region(Method::Exact).unwrap();
+        let r = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
         serial = serial.max(agree(&c, &[("serial", r)], &fractions));
         let c = Constraints::Parallel(support::biped_like_parallel(&mut rng));
-        let e = c.region(Method::Exact).unwrap();
-        let s = c.region(Method::Subsets).unwrap();
+        let e = c.region(Method::Exact, RegionBounds::DEFAULT).unwrap();
+        let s = c.region(Method::Subsets, RegionBounds::DEFAULT).unwrap();
         exact = exact.max(agree(&c, &[("exact", e)], &fractions));
         subsets = subsets.max(agree(&c, &[("subsets", s)], &fractions));
     }
@@ -159,8 +159,8 @@ fn appendix_intersection_is_strictly_smaller() {
     for seed in 0..200 {
         let mut rng = Rng::new(seed);
         let rows = support::biped_like_parallel(&mut rng);
-        let truth = rows.region_exact().unwrap();
-        let inter = rows.region_by_intersection().unwrap();
+        let truth = rows.region_exact(RegionBounds::DEFAULT).unwrap();
+        let inter = rows.region_by_intersection(RegionBounds::DEFAULT).unwrap();
         let b_truth = truth.b_max().unwrap();
         match inter.b_max() {
             None => empty += 1,

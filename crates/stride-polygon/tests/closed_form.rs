@@ -4,7 +4,7 @@
 
 use faer::Mat;
 use stride_polygon::{
-    Bound, Constraints, Limit, Method, ParallelRows, PolygonError, SerialRows, Source,
+    Bound, Constraints, Limit, Method, ParallelRows, PolygonError, RegionBounds, SerialRows, Source,
 };
 
 /// Two motors on one axis, `a = Lambda_1 + Lambda_2` with `|Lambda_{1,2}| <= 1`, and a speed
@@ -27,7 +27,7 @@ fn two_motors() -> ParallelRows {
 fn two_motors_union_is_the_rectangle() {
     let rows = two_motors();
     for method in [Method::Exact, Method::Subsets] {
-        let r = Constraints::Parallel(rows.clone()).region(method).unwrap();
+        let r = Constraints::Parallel(rows.clone()).region(method, RegionBounds::DEFAULT).unwrap();
         assert_eq!(r.vertices().len(), 4, "{method:?}");
         assert!((r.b_max().unwrap() - 4.0).abs() < 1e-14);
         assert_eq!(r.b_min(), Some(0.0));
@@ -48,12 +48,17 @@ fn two_motors_union_is_the_rectangle() {
         assert_eq!(top, vec![Source::Row(up(2))], "{method:?}");
     }
     // 4 polygons: the blocks without column 3 are singular and skipped.
-    assert_eq!(rows.subset_polygons().unwrap().len(), 4);
+    assert_eq!(
+        rows.subset_polygons(RegionBounds::DEFAULT).unwrap().len(),
+        4
+    );
 }
 
 #[test]
 fn two_motors_intersection_is_a_segment() {
-    let r = two_motors().region_by_intersection().unwrap();
+    let r = two_motors()
+        .region_by_intersection(RegionBounds::DEFAULT)
+        .unwrap();
     let s = r.slice(2.0).unwrap();
     assert!(s.a_min.abs() < 1e-14 && s.a_max.abs() < 1e-14);
     assert!((r.b_max().unwrap() - 4.0).abs() < 1e-14);
@@ -113,7 +118,7 @@ fn point_mass_on_a_circle() {
         lo: vec![-ft, f64::NEG_INFINITY],
         hi: vec![ft, f_n],
     };
-    let region = rows.region().unwrap();
+    let region = rows.region(RegionBounds::DEFAULT).unwrap();
     assert!((region.b_max().unwrap() - f_n / (m * r)).abs() < 1e-12);
     let s = region.slice(10.0).unwrap();
     assert!((s.a_max - (ft - m * g) / (m * r)).abs() < 1e-12);
@@ -129,7 +134,7 @@ fn point_mass_on_a_circle() {
     };
     for method in [Method::Exact, Method::Subsets] {
         let p = Constraints::Parallel(square.clone())
-            .region(method)
+            .region(method, RegionBounds::DEFAULT)
             .unwrap();
         assert_eq!(p, region, "{method:?}");
     }
@@ -140,18 +145,18 @@ fn malformed_parallel_input_is_an_error() {
     let mut rows = two_motors();
     rows.abar = Mat::zeros(2, 3);
     assert!(matches!(
-        rows.region_exact(),
+        rows.region_exact(RegionBounds::DEFAULT),
         Err(PolygonError::RankDeficient { .. })
     ));
     assert!(matches!(
-        rows.region_by_subsets(),
+        rows.region_by_subsets(RegionBounds::DEFAULT),
         Err(PolygonError::RankDeficient { .. })
     ));
     // Equal rows: rank 1.
     let mut rows = two_motors();
     rows.abar = Mat::from_fn(2, 3, |_, j| [1.0, 2.0, 3.0][j]);
     assert!(matches!(
-        rows.region_exact(),
+        rows.region_exact(RegionBounds::DEFAULT),
         Err(PolygonError::RankDeficient { .. })
     ));
     assert!(matches!(
@@ -161,19 +166,19 @@ fn malformed_parallel_input_is_an_error() {
     let mut rows = two_motors();
     rows.abar = Mat::zeros(2, 4);
     assert!(matches!(
-        rows.region_exact(),
+        rows.region_exact(RegionBounds::DEFAULT),
         Err(PolygonError::DimensionMismatch { .. })
     ));
     rows.lo.push(0.0);
     rows.hi.push(1.0);
     assert!(matches!(
-        rows.region_exact(),
+        rows.region_exact(RegionBounds::DEFAULT),
         Err(PolygonError::UnsupportedShape { rows: 2, cols: 4 })
     ));
     let mut rows = two_motors();
     rows.abar[(1, 2)] = f64::NAN;
     assert!(matches!(
-        rows.region_exact(),
+        rows.region_exact(RegionBounds::DEFAULT),
         Err(PolygonError::NotFinite {
             what: "abar",
             index: 5
@@ -182,7 +187,7 @@ fn malformed_parallel_input_is_an_error() {
     let mut rows = two_motors();
     rows.lo[2] = 5.0;
     assert!(matches!(
-        rows.region_by_subsets(),
+        rows.region_by_subsets(RegionBounds::DEFAULT),
         Err(PolygonError::InvalidBounds { row: 2, .. })
     ));
 }

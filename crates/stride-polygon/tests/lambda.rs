@@ -6,7 +6,7 @@
 mod support;
 
 use proptest::prelude::*;
-use stride_polygon::ParallelRows;
+use stride_polygon::{ParallelRows, RegionBounds};
 use support::{parallel_problem, Rng};
 
 /// `max_i |(Abar x)_i - rhs_i|`.
@@ -43,7 +43,7 @@ proptest! {
         let mut rng = Rng::new(seed);
         let rows = parallel_problem(&mut rng, 9, 6);
         let el = rows.elimination().unwrap();
-        let region = el.region();
+        let region = el.region(RegionBounds::DEFAULT);
         // A point inside: between the mean of the vertices and the top vertex.
         let vs = region.vertices();
         let k = vs.len() as f64;

@@ -7,7 +7,9 @@ mod support;
 
 use std::convert::Infallible;
 
-use stride_polygon::{grid, nfb, Constraints, Method, Nfb, NfbError, SerialRows, Side};
+use stride_polygon::{
+    grid, nfb, Constraints, Method, Nfb, NfbError, RegionBounds, SerialRows, Side,
+};
 use support::{biped_like_parallel, biped_like_serial, Rng};
 
 /// A synthetic path: serial rows before `s_c = 0.8` (and at `0.8-`), parallel after, each
@@ -43,8 +45,8 @@ fn parallel_and_sequential_are_bitwise_identical() {
     let samples = grid(300, &[0.8]);
     for method in [Method::Exact, Method::Subsets] {
         let f = |s, side| Ok::<_, Infallible>(sample(s, side));
-        let seq = nfb(&samples, f, method, false).unwrap();
-        let par = nfb(&samples, f, method, true).unwrap();
+        let seq = nfb(&samples, f, method, RegionBounds::DEFAULT, false).unwrap();
+        let par = nfb(&samples, f, method, RegionBounds::DEFAULT, true).unwrap();
         assert_eq!(seq.samples.len(), samples.len());
         assert_eq!(bits(&seq), bits(&par), "{method:?}");
         assert_eq!(seq, par);
@@ -91,7 +93,7 @@ fn errors_name_the_first_failing_sample() {
         }
     };
     for parallel in [false, true] {
-        match nfb(&samples, f, Method::Exact, parallel) {
+        match nfb(&samples, f, Method::Exact, RegionBounds::DEFAULT, parallel) {
             Err(NfbError::Sample { s, source, .. }) => {
                 assert_eq!(s, 0.55);
                 assert_eq!(source.0, 0.55);
@@ -106,7 +108,7 @@ fn errors_name_the_first_failing_sample() {
         })
     };
     assert!(matches!(
-        nfb(&samples, bad, Method::Exact, true),
+        nfb(&samples, bad, Method::Exact, RegionBounds::DEFAULT, true),
         Err(NfbError::Region { s, .. }) if s == 0.0
     ));
 }
@@ -124,11 +126,18 @@ fn empty_regions_are_marked_not_errors() {
                 lo: vec![f64::NEG_INFINITY, -1.0],
                 hi: vec![hi, 1.0],
             }
-            .region()
+            .region(RegionBounds::DEFAULT)
             .unwrap(),
         )
     };
-    let out = nfb(&grid(10, &[]), f, Method::Subsets, true).unwrap();
+    let out = nfb(
+        &grid(10, &[]),
+        f,
+        Method::Subsets,
+        RegionBounds::DEFAULT,
+        true,
+    )
+    .unwrap();
     assert_eq!(out.first_empty().map(|p| p.s), Some(0.5));
     let b = out.samples[3].band.as_ref().unwrap();
     assert!((b.b_max - 0.7).abs() < 1e-15 && b.b_min == 0.0);

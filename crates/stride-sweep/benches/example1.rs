@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
-use stride_polygon::{grid, nfb, Method};
+use stride_polygon::{grid, nfb, Method, RegionBounds};
 use stride_sweep::{solve_step, sweep, BipedField, SolveOptions, Step, SweepGrid};
 
 fn inputs() -> (Robot, Gait) {
@@ -61,6 +61,7 @@ fn nfbs(c: &mut Criterion) {
                             samples,
                             |s, side| step.constraints(s, side),
                             method,
+                            RegionBounds::default(),
                             parallel,
                         )
                     })

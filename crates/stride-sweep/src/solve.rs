@@ -7,9 +7,9 @@ use stride_gait::projection::{lambda_names, ConstraintRows};
 use stride_gait::Phase;
 use stride_phase::{
     solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane,
-    ReachOptions, RegionField, SwitchPoint,
+    ReachOptions, RegionField, SwitchPoint, Unbounded,
 };
-use stride_polygon::{Bound, Region, Side, Source};
+use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
 use crate::error::StepError;
 use crate::simulate::Simulation;
@@ -63,12 +63,12 @@ fn apex_s(step: &Step) -> Option<f64> {
 }
 
 impl RegionField for BipedField<'_> {
-    /// The region of [`Step::region`]. A sample that cannot be evaluated (which a validated
-    /// step never produces inside `[0, 1]`) is reported as an empty region, i.e. not
-    /// walkable there.
-    fn region(&self, s: f64, side: Side) -> Region {
+    /// The region of [`Step::region_within`]. A sample that cannot be evaluated (which a
+    /// validated step never produces inside `[0, 1]`) is reported as an empty region, i.e.
+    /// not walkable there.
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region {
         self.step
-            .region(s, side)
+            .region_within(s, side, bounds)
             .unwrap_or_else(|_| Region::empty())
     }
 
@@ -112,6 +112,19 @@ pub struct InfeasibleSummary {
     pub message: String,
 }
 
+/// A step that no constraint limits (its solution reaches the bounds of the regions), for
+/// people.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UnboundedSummary {
+    /// The least `s` where the solution reaches the bounds.
+    pub s: f64,
+    /// Which quantity no constraint bounds there (`speed_above`, `acceleration_above`,
+    /// `acceleration_below`).
+    pub direction: Direction,
+    /// One sentence for people.
+    pub message: String,
+}
+
 /// Largest violations of the exact check (SPEC 10) over the trajectory's samples.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MaxViolation {
@@ -125,7 +138,7 @@ pub struct MaxViolation {
 /// `summary.json` (SPEC 9): results only, no timings, so the same input gives the same bytes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// `"ok"` or `"infeasible"`.
+    /// `"ok"`, `"infeasible"` or `"unbounded"`.
     pub status: String,
     /// Step length `D_s`, m.
     pub step_length_m: f64,
@@ -143,9 +156,11 @@ pub struct Summary {
     pub sdot_start: Option<f64>,
     /// `sdot(1)` of the optimal step.
     pub sdot_end: Option<f64>,
-    /// Largest admissible `sdot(0)` (switching curve at `s = 0`).
+    /// Largest admissible `sdot(0)` (switching curve at `s = 0`; `None` when no constraint
+    /// limits it).
     pub sdot_i_max: Option<f64>,
-    /// Largest admissible `sdot(1)` (switching curve at `s = 1`).
+    /// Largest admissible `sdot(1)` (switching curve at `s = 1`; `None` when no constraint
+    /// limits it).
     pub sdot_f_max: Option<f64>,
     /// Critical points of the NFB with their kind.
     pub critical_points: Vec<CriticalPoint>,
@@ -159,6 +174,8 @@ pub struct Summary {
     pub reachability_step_time_s: Option<f64>,
     /// Why no step exists, when it does not.
     pub infeasible: Option<InfeasibleSummary>,
+    /// Where and in which direction no constraint limits the step, when none does.
+    pub unbounded: Option<UnboundedSummary>,
     /// The independent certificate of the exported time series (SPEC 10,
     /// [`mod@crate::verify`]), filled by whoever exports it (`stride solve`); `None` here.
     pub verification: Option<Verification>,
@@ -244,6 +261,26 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
     }
 }
 
+fn unbounded_summary(step: &Step, u: &Unbounded, bounds: &RegionBounds) -> UnboundedSummary {
+    let phase = match step.phase(u.s, Side::Before) {
+        Phase::Ssp => "single support",
+        Phase::Dsp => "double support",
+    };
+    let message = format!(
+        "no constraint limits the step: at s = {:.4} ({phase}) the solution reaches the bounds \
+         of the regions (|sddot| <= {:e}, sdot^2 <= {:e}) in {}",
+        u.s,
+        bounds.a_bound(),
+        bounds.b_bound(),
+        u.direction.describe(),
+    );
+    UnboundedSummary {
+        s: u.s,
+        direction: u.direction,
+        message,
+    }
+}
+
 /// In single support the efforts at rest (`sdot = sddot = 0`) are unique (`Lambda = ebar`):
 /// the limits they break explain an empty region ("stance knee torque 141.2 N m at rest,
 /// limit 100 N m"). `None` in double support, where they are not unique.
@@ -277,7 +314,8 @@ fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
-/// the summary. Infeasibility is a normal result (status `"infeasible"` with a reason).
+/// the summary. Infeasibility is a normal result (status `"infeasible"` with a reason), and
+/// so is a step that no constraint limits (status `"unbounded"`, with where and which way).
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);
     // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
@@ -302,6 +340,7 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
         max_violation: None,
         reachability_step_time_s: None,
         infeasible: None,
+        unbounded: None,
         verification: None,
         forward_simulation: None,
     };
@@ -318,13 +357,20 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
                 samples: Vec::new(),
             }
         }
+        Outcome::Unbounded(u) => {
+            summary.status = "unbounded".to_string();
+            summary.unbounded = Some(unbounded_summary(step, u, &options.ni.bounds));
+            Trajectory {
+                samples: Vec::new(),
+            }
+        }
         Outcome::Feasible(st) => {
             summary.step_time_s = Some(st.step_time);
             summary.speed_kmh = Some(3.6 * gait.step_length / st.step_time);
             summary.sdot_start = Some(st.sdot_start);
             summary.sdot_end = Some(st.sdot_end);
-            summary.sdot_i_max = Some(st.sdot_i_max);
-            summary.sdot_f_max = Some(st.sdot_f_max);
+            summary.sdot_i_max = Some(st.sdot_i_max).filter(|v| v.is_finite());
+            summary.sdot_f_max = Some(st.sdot_f_max).filter(|v| v.is_finite());
             summary.switch_points = st.switch_points.clone();
             let s_c = step.pattern().s_c();
             let mut profile: Vec<ProfilePoint> = Vec::with_capacity(st.samples.len());

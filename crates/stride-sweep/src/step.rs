@@ -6,7 +6,8 @@ use stride_dynamics::Robot;
 use stride_gait::projection::{self, ConstraintRows, DspRows, SspRows};
 use stride_gait::{Gait, PathPoint, Phase, WalkingPattern};
 use stride_polygon::{
-    Constraints, FamilyView, Method, ParallelRows, Region, SerialRows, SerialView, Side,
+    Constraints, FamilyView, Method, ParallelRows, Region, RegionBounds, SerialRows, SerialView,
+    Side,
 };
 
 use crate::error::StepError;
@@ -90,7 +91,13 @@ impl Step {
         Ok(canonical(&rows))
     }
 
-    /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`.
+    /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`, within the
+    /// default [`RegionBounds`] ([`Step::region_within`]).
+    pub fn region(&self, s: f64, side: Side) -> Result<Region, StepError> {
+        self.region_within(s, side, RegionBounds::default())
+    }
+
+    /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`, within `bounds`.
     ///
     /// The same region as [`Step::constraints`] followed by [`Constraints::region`], built
     /// from the fixed-size rows without copying them into the run-time-sized canonical form:
@@ -98,7 +105,12 @@ impl Step {
     /// [`DspRows::family`] (from the structure of `Abar`) as a [`FamilyView`], so that
     /// `Abar` is never factored. A DSP sample without a well-conditioned family, and the
     /// subset construction, go through the canonical form.
-    pub fn region(&self, s: f64, side: Side) -> Result<Region, StepError> {
+    pub fn region_within(
+        &self,
+        s: f64,
+        side: Side,
+        bounds: RegionBounds,
+    ) -> Result<Region, StepError> {
         let (_, rows) = self.rows(s, side)?;
         let region = match (&rows, self.method) {
             (ConstraintRows::Ssp(r), _) => SerialView {
@@ -108,7 +120,7 @@ impl Step {
                 lo: &r.lo,
                 hi: &r.hi,
             }
-            .region()?,
+            .region(bounds)?,
             (ConstraintRows::Dsp(r), Method::Exact) => match r.family() {
                 Some(f) => {
                     let particular: [[f64; 3]; 10] =
@@ -119,11 +131,13 @@ impl Step {
                         lo: &r.lo,
                         hi: &r.hi,
                     }
-                    .region()?
+                    .region(bounds)?
                 }
-                None => canonical(&rows).region(self.method)?,
+                None => canonical(&rows).region(self.method, bounds)?,
             },
-            (ConstraintRows::Dsp(_), Method::Subsets) => canonical(&rows).region(self.method)?,
+            (ConstraintRows::Dsp(_), Method::Subsets) => {
+                canonical(&rows).region(self.method, bounds)?
+            }
         };
         Ok(region)
     }
@@ -191,7 +205,7 @@ mod tests {
                 let canonical = st
                     .constraints(s, side)
                     .unwrap()
-                    .region(Method::Exact)
+                    .region(Method::Exact, RegionBounds::default())
                     .unwrap();
                 let (xs, ys) = (direct.vertices(), canonical.vertices());
                 assert_eq!(xs.len(), ys.len(), "s = {s}");

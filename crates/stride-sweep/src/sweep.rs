@@ -11,8 +11,9 @@ use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};
 use crate::step::Step;
 
-/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"out_of_reach"`,
-/// `"solver_failed"` (a limitation of the phase-plane solver on a valid step) or `"invalid"`; `reason` says why when it is not `"ok"`.
+/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"unbounded"` (no constraint
+/// limits the step), `"out_of_reach"`, `"solver_failed"` (a limitation of the phase-plane
+/// solver on a valid step) or `"invalid"`; `reason` says why when it is not `"ok"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Step length `D_s`, m.
@@ -98,6 +99,9 @@ pub fn solve_point(
             if let Some(inf) = s.infeasible {
                 point.status = "infeasible".to_string();
                 point.reason = Some(inf.message);
+            } else if let Some(u) = s.unbounded {
+                point.status = "unbounded".to_string();
+                point.reason = Some(u.message);
             } else {
                 point.step_time_s = s.step_time_s;
                 point.speed_kmh = s.speed_kmh;

@@ -9,7 +9,7 @@ use std::path::Path;
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_polygon::{Method, Side};
+use stride_polygon::{Method, RegionBounds, Side};
 use stride_sweep::{solve_point, solve_step, sweep, BipedField, SolveOptions, Step, Summary};
 
 fn root() -> &'static Path {
@@ -220,9 +220,13 @@ fn the_appendix_intersection_is_strictly_smaller_than_the_true_dsp_region() {
         else {
             panic!("DSP rows are parallel");
         };
-        let truth = rows.region_exact().unwrap().b_max().unwrap();
+        let truth = rows
+            .region_exact(RegionBounds::default())
+            .unwrap()
+            .b_max()
+            .unwrap();
         let inter = rows
-            .region_by_intersection()
+            .region_by_intersection(RegionBounds::default())
             .unwrap()
             .b_max()
             .unwrap_or(0.0);

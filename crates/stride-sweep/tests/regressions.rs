@@ -32,7 +32,7 @@ fn reachability(step: &Step, intervals: usize) -> Option<f64> {
     };
     match solve_reachability(&field, &opts).unwrap() {
         Outcome::Feasible(r) => Some(r.step_time),
-        Outcome::Infeasible(_) => None,
+        Outcome::Infeasible(_) | Outcome::Unbounded(_) => None,
     }
 }
 

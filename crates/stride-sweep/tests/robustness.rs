@@ -239,6 +239,7 @@ fn reachability(step: &Step, intervals: usize) -> Result<Option<f64>, Failure> {
     match solve_reachability(&BipedField::new(step), &options) {
         Ok(Outcome::Feasible(r)) => Ok(Some(r.step_time)),
         Ok(Outcome::Infeasible(_)) => Ok(None),
+        Ok(Outcome::Unbounded(u)) => fail("reachability solver: unbounded", format!("{u:?}")),
         Err(e) => fail("reachability solver error", e.to_string()),
     }
 }

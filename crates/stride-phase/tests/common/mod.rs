@@ -9,7 +9,7 @@ pub mod synthetic;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use stride_phase::RegionField;
-use stride_polygon::{Bound, HalfPlane, Limit, Region, Side, Source};
+use stride_polygon::{Bound, HalfPlane, Limit, Region, RegionBounds, Side, Source};
 
 /// Coefficients `(alpha, beta, gamma)` of one half-plane at `(s, side)`; `None` when the row
 /// does not apply there (e.g. only on one side of a breakpoint).
@@ -83,7 +83,7 @@ impl Field {
 }
 
 impl RegionField for Field {
-    fn region(&self, s: f64, side: Side) -> Region {
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let hps: Vec<HalfPlane> = self
             .rows
@@ -97,7 +97,7 @@ impl RegionField for Field {
                 })
             })
             .collect();
-        Region::from_half_planes(&hps)
+        Region::from_half_planes(&hps, bounds)
     }
 
     fn breakpoints(&self) -> &[f64] {

@@ -5,7 +5,7 @@
 
 use faer::Mat;
 use microlp::{ComparisonOp, OptimizationDirection, Problem, SolveOptions};
-use stride_polygon::{Constraints, ParallelRows, SerialRows, A_BOX, B_BOX};
+use stride_polygon::{Constraints, ParallelRows, RegionBounds, SerialRows};
 
 /// SplitMix64: small, deterministic, good enough for test data.
 pub struct Rng(u64);
@@ -177,17 +177,21 @@ pub enum Goal {
 }
 
 /// Solve the LP over the admissible set in `(a, b)` (serial) or `(a, b, Lambda)` (parallel),
-/// with `b >= 0` and the same artificial box as the regions (`|a| <= A_BOX`, `b <= B_BOX`).
+/// with `b >= 0` and the same artificial box as the regions (the default [`RegionBounds`]).
 /// `None` when infeasible.
 pub fn lp(constraints: &Constraints, goal: Goal) -> Option<f64> {
+    let (a_box, b_box) = (
+        RegionBounds::DEFAULT.a_bound(),
+        RegionBounds::DEFAULT.b_bound(),
+    );
     let (dir, ca, cb, b_range) = match goal {
-        Goal::MaxB => (OptimizationDirection::Maximize, 0.0, 1.0, (0.0, B_BOX)),
-        Goal::MinB => (OptimizationDirection::Minimize, 0.0, 1.0, (0.0, B_BOX)),
+        Goal::MaxB => (OptimizationDirection::Maximize, 0.0, 1.0, (0.0, b_box)),
+        Goal::MinB => (OptimizationDirection::Minimize, 0.0, 1.0, (0.0, b_box)),
         Goal::MinA(b) => (OptimizationDirection::Minimize, 1.0, 0.0, (b, b)),
         Goal::MaxA(b) => (OptimizationDirection::Maximize, 1.0, 0.0, (b, b)),
     };
     let mut p = Problem::new(dir);
-    let a = p.add_var(ca, (-A_BOX, A_BOX));
+    let a = p.add_var(ca, (-a_box, a_box));
     let b = p.add_var(cb, b_range);
     match constraints {
         Constraints::Serial(rows) => {
