@@ -294,10 +294,16 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         let e = CLIP * (1.0 + hi.abs());
         (lo - e, hi + e)
     };
-    let k = match grid.controllable(widen(target)) {
+    let mut k = match grid.controllable(widen(target)) {
         Ok(k) => k,
         Err(i) => return Ok(infeasible(i, InfeasibleReason::NotControllable)),
     };
+    // The greedy pass ends exactly on a prescribed speed (at rest, a widening `e` of the
+    // target would add `sqrt(e) / |a|` to the step time); its last acceleration may then
+    // exceed its limit by `e / (2 Delta)`, the round-off the widening stands for.
+    if let Some(exact) = intersect(target, k[n - 1]) {
+        k[n - 1] = exact;
+    }
     let b0 = b0.min(k[0].1);
     if b0 < k[0].0 - CLIP * (1.0 + b0.abs()) {
         return Ok(infeasible(0, InfeasibleReason::NotControllable));

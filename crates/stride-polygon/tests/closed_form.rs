@@ -27,7 +27,9 @@ fn two_motors() -> ParallelRows {
 fn two_motors_union_is_the_rectangle() {
     let rows = two_motors();
     for method in [Method::Exact, Method::Subsets] {
-        let r = Constraints::Parallel(rows.clone()).region(method, RegionBounds::DEFAULT).unwrap();
+        let r = Constraints::Parallel(rows.clone())
+            .region(method, RegionBounds::DEFAULT)
+            .unwrap();
         assert_eq!(r.vertices().len(), 4, "{method:?}");
         assert!((r.b_max().unwrap() - 4.0).abs() < 1e-14);
         assert_eq!(r.b_min(), Some(0.0));
