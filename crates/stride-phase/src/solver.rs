@@ -286,7 +286,7 @@ pub fn solve<F: RegionField + ?Sized>(
     }
     let pieces = lower_envelope(&all)?;
     let (samples, switch_points, step_time) = build(&all, &pieces);
-    let unbounded = profile_on_bounds(&all, &pieces, &samples, &opts.bounds);
+    let unbounded = profile_on_bounds(&all, &pieces, &opts.bounds, st);
     plane.branches = all;
     if let Some(u) = unbounded {
         plane.outcome = Outcome::Unbounded(u);
@@ -319,25 +319,32 @@ fn seed(br: &Branch) -> Option<&BranchNode> {
     }
 }
 
-/// Where the profile `samples` of the envelope `pieces` of `branches` first reaches
-/// `bounds`, counting the seeds of the branches of its pieces (a branch from a point of the
-/// box is the box's answer all along).
+/// Where the profile, the envelope `pieces` of `branches`, first reaches `bounds`: a node or
+/// an end of a piece longer than `s_tol` (pieces shorter than that, such as a branch that leaves the
+/// NFB at once, are no part of the motion), or the speed at the seed of its branch (a
+/// branch from the top of the box is the box's answer all along; the seed's acceleration is
+/// the slope the branch leaves with, tested through its nodes).
 fn profile_on_bounds(
     branches: &[Branch],
     pieces: &[Piece],
-    samples: &[ProfileSample],
     bounds: &RegionBounds,
+    s_tol: f64,
 ) -> Option<Unbounded> {
-    let seeds = pieces
-        .iter()
-        .filter_map(|p| seed(&branches[p.branch]))
-        .map(|n| (n.s, n.a, n.b));
-    let points = samples.iter().map(|p| (p.s, p.a, p.b));
-    first_on_bounds(points.chain(seeds), bounds)
+    let points = pieces.iter().filter(|p| p.s1 - p.s0 > s_tol).flat_map(|p| {
+        let br = &branches[p.branch];
+        let ends = [p.s0, p.s1]
+            .into_iter()
+            .filter_map(|s| br.value_at(s).map(|(b, db)| (s, 0.5 * db, b)));
+        let nodes = br.nodes.iter().filter(move |n| n.s >= p.s0 && n.s <= p.s1);
+        let seed = seed(br).map(|n| (n.s, 0.0, n.b));
+        nodes.map(|n| (n.s, n.a, n.b)).chain(ends).chain(seed)
+    });
+    first_on_bounds(points, bounds)
 }
 
 /// Whether the value `u` of the switching curve at the end `s` (of the lowest of `sets`
-/// there, or of the NFB) is the box's: on `bounds`, or on a branch whose seed is.
+/// there, or of the NFB) is the box's: on `bounds`, or on a branch seeded at the top of the
+/// box.
 fn end_on_bounds(sets: [&[Branch]; 2], s: f64, u: f64, bounds: &RegionBounds) -> bool {
     let lowest = sets
         .into_iter()
@@ -345,7 +352,7 @@ fn end_on_bounds(sets: [&[Branch]; 2], s: f64, u: f64, bounds: &RegionBounds) ->
         .min_by(|x, y| x.0.total_cmp(&y.0));
     let seed_on_bounds = lowest
         .and_then(|(_, br)| seed(br))
-        .is_some_and(|n| bounds.reached(n.a, n.b).is_some());
+        .is_some_and(|n| bounds.reached(0.0, n.b).is_some());
     seed_on_bounds || bounds.reached(0.0, u).is_some()
 }
 

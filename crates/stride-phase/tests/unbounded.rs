@@ -1,0 +1,168 @@
+//! Steps that no constraint limits: both solvers report where and in which direction the
+//! solution reaches the bounds of the regions, instead of a step time of the box; a region
+//! unbounded above whose bound the profile never reaches keeps its true answer.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{rel, Field};
+use stride_phase::{
+    solve, solve_reachability, Boundary, NiOptions, Outcome, ReachOptions, Unbounded,
+};
+use stride_polygon::{Direction, RegionBounds};
+
+fn ni(field: &Field, boundary: Boundary, bounds: RegionBounds) -> Outcome<stride_phase::Step> {
+    let opts = NiOptions {
+        boundary,
+        bounds,
+        ..NiOptions::default()
+    };
+    solve(field, &opts).unwrap().outcome
+}
+
+fn reach(
+    field: &Field,
+    boundary: Boundary,
+    bounds: RegionBounds,
+) -> Outcome<stride_phase::ReachStep> {
+    let opts = ReachOptions {
+        boundary,
+        bounds,
+        ..ReachOptions::default()
+    };
+    solve_reachability(field, &opts).unwrap()
+}
+
+fn point_mass(force: f64) -> Field {
+    Field::new(&[])
+        .a_max(0, move |_| force)
+        .a_min(0, move |_| -force)
+}
+
+/// Both solvers say `expected` (`s` to `1e-9`).
+fn both_unbounded(field: &Field, boundary: Boundary, bounds: RegionBounds, expected: Unbounded) {
+    let got = [
+        ni(field, boundary, bounds).unbounded().copied(),
+        reach(field, boundary, bounds).unbounded().copied(),
+    ];
+    for u in got {
+        let u = u.unwrap_or_else(|| panic!("not unbounded, expected {expected:?}"));
+        assert_eq!(u.direction, expected.direction);
+        assert!((u.s - expected.s).abs() < 1e-9, "{u:?}");
+    }
+}
+
+#[test]
+fn a_periodic_step_with_no_speed_limit_is_unbounded_above() {
+    // Without the check the box gave T = 1e-3 at sdot = 1e3.
+    let unbounded = Unbounded {
+        s: 0.0,
+        direction: Direction::SpeedAbove,
+    };
+    both_unbounded(
+        &Field::new(&[]),
+        Boundary::Periodic,
+        RegionBounds::default(),
+        unbounded,
+    );
+    both_unbounded(
+        &point_mass(1.0),
+        Boundary::Periodic,
+        RegionBounds::default(),
+        unbounded,
+    );
+}
+
+#[test]
+fn an_acceleration_beyond_the_bounds_is_unbounded_unless_they_are_raised() {
+    // |sddot| <= 3e6 from rest to rest: the default box (1e6) gave T = 2.0e-3.
+    let field = point_mass(3.0e6);
+    let expected = Unbounded {
+        s: 0.0,
+        direction: Direction::AccelerationAbove,
+    };
+    both_unbounded(
+        &field,
+        Boundary::RestToRest,
+        RegionBounds::default(),
+        expected,
+    );
+    let wide = RegionBounds::new(1.0e7, 1.0e7).unwrap();
+    let exact = 2.0 / 3.0e6f64.sqrt();
+    let t_ni = ni(&field, Boundary::RestToRest, wide)
+        .feasible()
+        .unwrap()
+        .step_time;
+    let t_r = reach(&field, Boundary::RestToRest, wide)
+        .feasible()
+        .unwrap()
+        .step_time;
+    assert!(
+        rel(t_ni, exact) < 1e-9 && rel(t_r, exact) < 1e-9,
+        "{t_ni} {t_r}"
+    );
+}
+
+#[test]
+fn an_unbounded_region_whose_bound_is_never_reached_keeps_its_answer() {
+    // Rest to rest under |sddot| <= 1: T = 2 whatever the box; the largest end speeds are
+    // the box's, hence infinite.
+    let field = point_mass(1.0);
+    for bounds in [
+        RegionBounds::default(),
+        RegionBounds::new(10.0, 3.0).unwrap(),
+    ] {
+        let step = ni(&field, Boundary::RestToRest, bounds);
+        let step = step.feasible().unwrap();
+        assert!(rel(step.step_time, 2.0) < 1e-12);
+        assert_eq!(
+            (step.sdot_i_max, step.sdot_f_max),
+            (f64::INFINITY, f64::INFINITY)
+        );
+        let r = reach(&field, Boundary::RestToRest, bounds);
+        let r = r.feasible().unwrap();
+        assert!(rel(r.step_time, 2.0) < 1e-9);
+        assert_eq!((r.sdot_i_max, r.sdot_f_max), (f64::INFINITY, f64::INFINITY));
+    }
+    // A peak speed b = 1 above the bound b <= 0.9: the profile reaches it.
+    let low = RegionBounds::new(10.0, 0.9).unwrap();
+    let expected = Unbounded {
+        s: 0.45,
+        direction: Direction::SpeedAbove,
+    };
+    let got = ni(&field, Boundary::RestToRest, low);
+    let got = got.unbounded().unwrap();
+    assert_eq!(got.direction, expected.direction);
+    assert!((got.s - expected.s).abs() < 1e-9, "{got:?}");
+    let got = reach(&field, Boundary::RestToRest, low);
+    let got = got.unbounded().unwrap();
+    assert_eq!(got.direction, expected.direction);
+    assert!((got.s - expected.s).abs() <= 1.0 / 2000.0, "{got:?}");
+}
+
+#[test]
+fn a_speed_limit_with_no_acceleration_limit() {
+    // Periodic: cruising at the cap is a true answer (T = 1 / sqrt(c)).
+    let c: f64 = 0.5;
+    let field = Field::new(&[]).cap(0, move |_| c);
+    let bounds = RegionBounds::default();
+    let t = ni(&field, Boundary::Periodic, bounds)
+        .feasible()
+        .unwrap()
+        .step_time;
+    assert!(rel(t, 1.0 / c.sqrt()) < 1e-12);
+    let t = reach(&field, Boundary::Periodic, bounds)
+        .feasible()
+        .unwrap()
+        .step_time;
+    assert!(rel(t, 1.0 / c.sqrt()) < 1e-9);
+    // From rest the start needs an unbounded acceleration (the NI profile rides a = 1e6).
+    let got = ni(&field, Boundary::RestToRest, bounds);
+    assert_eq!(
+        got.unbounded(),
+        Some(&Unbounded {
+            s: 0.0,
+            direction: Direction::AccelerationAbove
+        })
+    );
+}
