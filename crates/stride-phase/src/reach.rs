@@ -331,7 +331,7 @@ impl Grid {
     /// Where the profile `(b, a)` on the grid (speeds at the nodes, accelerations on the
     /// intervals) first reaches `bounds`.
     fn on_bounds(&self, b: &[f64], a: &[f64], bounds: &RegionBounds) -> Option<Unbounded> {
-        let last = (a.len() > 0).then(|| (self.nodes[a.len()].s, a[a.len() - 1], b[a.len()]));
+        let last = (!a.is_empty()).then(|| (self.nodes[a.len()].s, a[a.len() - 1], b[a.len()]));
         let points = self
             .nodes
             .iter()
