@@ -27,7 +27,7 @@
 //! The discretisation is first order in the interval length.
 
 use rayon::prelude::*;
-use stride_polygon::{HalfPlane, Region, RegionBounds, Side, Source};
+use stride_polygon::{Direction, HalfPlane, Region, RegionBounds, Side, Source};
 
 use crate::boundary::Boundary;
 use crate::error::SolveError;
@@ -309,7 +309,12 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         return Ok(infeasible(0, InfeasibleReason::NotControllable));
     }
     let (b, a) = grid.greedy(b0, &k);
-    if let Some(u) = grid.on_bounds(&b, &a, &opts.bounds) {
+    let unbounded = [grid.on_bounds(&b, &a, &opts.bounds), grid.unlimited(&b, &k)];
+    if let Some(u) = unbounded
+        .into_iter()
+        .flatten()
+        .min_by(|x, y| x.s.total_cmp(&y.s))
+    {
         return Ok(Outcome::Unbounded(u));
     }
     // The largest start speed is the box's if the fastest profile from it reaches the box.
@@ -328,6 +333,37 @@ struct EndSpeeds {
 }
 
 impl Grid {
+    /// Where the greedy profile `b` (in the controllable sets `k`) uses an acceleration that
+    /// no constraint limits, although it stays inside the box: a jump over one interval,
+    /// whose limit as the grid is refined is an infinite acceleration (the NI solver's
+    /// profile rides the box there). Below the top of the band at node `i`, the greedy pass
+    /// takes `a_max(b_i)`: if that is an edge of the box, the acceleration above is
+    /// unlimited. Where the pass is held below the top of the band at node `i + 1` by the
+    /// controllable set (braking for what follows) and `a_min(b_i)` is an edge of the box,
+    /// the deceleration is.
+    fn unlimited(&self, b: &[f64], k: &[Interval]) -> Option<Unbounded> {
+        let tol = |x: f64| 1.0e-9 * (1.0 + x.abs());
+        (0..self.nodes.len() - 1).find_map(|i| {
+            let node = &self.nodes[i];
+            let slice = node.region.slice(b[i].clamp(node.lo, node.hi))?;
+            let below_top = b[i] < node.hi - tol(node.hi);
+            let next = &self.nodes[i + 1];
+            let braking =
+                k[i + 1].1 < next.hi - tol(next.hi) && b[i + 1] >= k[i + 1].1 - tol(b[i + 1]);
+            let direction = if below_top && slice.at_max == Source::BoundingBox {
+                Direction::AccelerationAbove
+            } else if braking && slice.at_min == Source::BoundingBox {
+                Direction::AccelerationBelow
+            } else {
+                return None;
+            };
+            Some(Unbounded {
+                s: node.s,
+                direction,
+            })
+        })
+    }
+
     /// Where the profile `(b, a)` on the grid (speeds at the nodes, accelerations on the
     /// intervals) first reaches `bounds`.
     fn on_bounds(&self, b: &[f64], a: &[f64], bounds: &RegionBounds) -> Option<Unbounded> {

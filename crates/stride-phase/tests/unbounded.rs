@@ -156,13 +156,22 @@ fn a_speed_limit_with_no_acceleration_limit() {
         .unwrap()
         .step_time;
     assert!(rel(t, 1.0 / c.sqrt()) < 1e-9);
-    // From rest the start needs an unbounded acceleration (the NI profile rides a = 1e6).
+    // From rest the start needs an unbounded acceleration: the NI profile rides a = 1e6, the
+    // reachability profile jumps to the cap over the first interval (without the check its
+    // step time, 1.4284 at N = 200 and 1.4144 at 20000, only tends to the infimum 1.4142).
+    let expected = Unbounded {
+        s: 0.0,
+        direction: Direction::AccelerationAbove,
+    };
+    both_unbounded(&field, Boundary::RestToRest, bounds, expected);
+    // With a <= 1 but no limit on braking: the stop at s = 1 is a jump.
+    let field = Field::new(&[]).cap(0, move |_| c).a_max(1, |_| 1.0);
     let got = ni(&field, Boundary::RestToRest, bounds);
-    assert_eq!(
-        got.unbounded(),
-        Some(&Unbounded {
-            s: 0.0,
-            direction: Direction::AccelerationAbove
-        })
-    );
+    let got = got.unbounded().unwrap();
+    assert_eq!(got.direction, Direction::AccelerationBelow);
+    assert!(got.s > 1.0 - 1e-6, "{got:?}");
+    let got = reach(&field, Boundary::RestToRest, bounds);
+    let got = got.unbounded().unwrap();
+    assert_eq!(got.direction, Direction::AccelerationBelow);
+    assert_eq!(got.s, 1.0 - 1.0 / 2000.0);
 }
