@@ -403,3 +403,39 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
         summary,
     })
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::path::Path;
+
+    use stride_dynamics::Robot;
+    use stride_gait::Gait;
+
+    use super::*;
+    use crate::sweep::solve_point;
+
+    /// Example 1 inside bounds below its own speeds (`sdot^2 <= 4`, where its periodic
+    /// speed is `sdot^2 = 4.27`): the profile rides the top of the box, so the step is
+    /// unbounded, with no step time, for a solve and for a point of a sweep.
+    #[test]
+    fn bounds_below_the_step_make_it_unbounded() {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+        let robot = Robot::from_path(&root.join("data/robots/table2.json")).unwrap();
+        let gait = Gait::from_path(&root.join("data/gaits/example1.json")).unwrap();
+        let step = Step::new(robot.clone(), gait).unwrap();
+        let mut options = SolveOptions::default();
+        options.ni.bounds = RegionBounds::new(1.0e3, 4.0).unwrap();
+        let sol = solve_step(&step, &options).unwrap();
+        assert_eq!(sol.summary.status, "unbounded");
+        let u = sol.summary.unbounded.unwrap();
+        assert_eq!(u.direction, Direction::SpeedAbove);
+        assert!(u.message.contains("sdot^2 <= 4e0"), "{}", u.message);
+        assert!(sol.summary.step_time_s.is_none() && sol.trajectory.samples.is_empty());
+        let point = (gait.step_length, gait.s_c, gait.mu);
+        let p = solve_point(&robot, &gait, point, &options);
+        assert_eq!(p.status, "unbounded");
+        assert!(p.reason.unwrap().contains("no constraint limits the step"));
+        assert!(p.step_time_s.is_none());
+    }
+}
