@@ -29,8 +29,14 @@ pub enum PointStatus {
     Ok,
     /// No step exists within the limits (the reason says where and which constraints).
     Infeasible,
+    /// No constraint limits the speed or the time of the step somewhere (the reason says
+    /// where and in which direction).
+    Unbounded,
     /// The legs cannot realise the walking pattern at this step length.
     OutOfReach,
+    /// The walking pattern is geometrically impossible at this point (a foot below the
+    /// ground, a contact point off its place, a knee bent backward).
+    ImpossiblePattern,
     /// A limitation of the phase-plane solver on a valid step.
     SolverFailed,
     /// The inputs of this point are invalid.
@@ -43,7 +49,9 @@ impl PointStatus {
         match self {
             PointStatus::Ok => "ok",
             PointStatus::Infeasible => "infeasible",
+            PointStatus::Unbounded => "unbounded",
             PointStatus::OutOfReach => "out_of_reach",
+            PointStatus::ImpossiblePattern => "impossible_pattern",
             PointStatus::SolverFailed => "solver_failed",
             PointStatus::Invalid => "invalid",
         }
@@ -397,6 +405,9 @@ pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
             if let Some(inf) = s.infeasible {
                 point.status = PointStatus::Infeasible;
                 point.reason = Some(inf.message);
+            } else if let Some(u) = s.unbounded {
+                point.status = PointStatus::Unbounded;
+                point.reason = Some(u.message);
             } else {
                 point.step_time_s = s.step_time_s;
                 point.speed_kmh = s.speed_kmh;
@@ -406,6 +417,8 @@ pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
         Err(e) => {
             point.status = if e.is_out_of_reach() {
                 PointStatus::OutOfReach
+            } else if e.is_impossible_pattern() {
+                PointStatus::ImpossiblePattern
             } else if matches!(e, StepError::Solver(_)) {
                 PointStatus::SolverFailed
             } else {
