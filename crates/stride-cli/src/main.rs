@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_phase::{Boundary, ReachOptions};
+use stride_phase::Boundary;
 use stride_polygon::{Method, Side};
 use stride_sweep::{SolveOptions, Step};
 
@@ -101,8 +101,8 @@ impl SolverArgs {
         }
         let mut o = SolveOptions::default();
         o.ni.step = self.ds;
-        if cross_check {
-            o.cross_check = Some(ReachOptions::default());
+        if !cross_check {
+            o.certify.cross_check = None;
         }
         Ok(o.with_boundary(self.boundary.into()))
     }

@@ -3,6 +3,8 @@
 //! This crate joins the biped (`stride-dynamics`, `stride-gait`) to the generic solvers
 //! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any `s`.
 
+pub mod certify;
+pub mod cross_check;
 pub mod error;
 pub mod inspect;
 pub mod simulate;
@@ -12,11 +14,13 @@ pub mod sweep;
 pub mod trajectory;
 pub mod verify;
 
+pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
+pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions};
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
-pub use sweep::{refine, solve_point, sweep, Best, SweepGrid, SweepPoint};
+pub use sweep::{refine, solve_point, sweep, Best, PointStatus, SweepGrid, SweepPoint};
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
 pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};

@@ -1,16 +1,19 @@
-//! One biped step solved: the biped as a [`RegionField`], the NI solver (and, on request,
-//! the reachability solver as a cross-check), the trajectory with its exact check, and the
-//! `summary.json` record of SPEC 9.
+//! One biped step solved: the biped as a [`RegionField`], the NI solver, the trajectory with
+//! its exact check, the certification ([`mod@crate::certify`]: the exported time series with
+//! its independent check, and the cross-check by the reachability solver), and the
+//! `summary.json` record.
 
 use serde::Serialize;
 use stride_gait::projection::{lambda_names, ConstraintRows};
 use stride_gait::Phase;
 use stride_phase::{
-    solve, solve_reachability, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane,
-    ReachOptions, RegionField, SwitchPoint,
+    solve, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane, RegionField,
+    SwitchPoint,
 };
 use stride_polygon::{Bound, Region, Side, Source};
 
+use crate::certify::{certify, CertifyOptions, Status};
+use crate::cross_check::CrossCheck;
 use crate::error::StepError;
 use crate::simulate::Simulation;
 use crate::step::Step;
@@ -80,19 +83,17 @@ impl RegionField for BipedField<'_> {
 /// Options of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveOptions {
-    /// Options of the NI solver (integration step, boundary conditions, tolerances).
+    /// Options of the NI solver (integration step, boundary conditions, tolerances); the
+    /// cross-check solves for the same boundary conditions.
     pub ni: NiOptions,
-    /// Also run the reachability solver with these options and report its step time.
-    pub cross_check: Option<ReachOptions>,
+    /// Options of the certification (default: every check).
+    pub certify: CertifyOptions,
 }
 
 impl SolveOptions {
     /// Options with `boundary` for both solvers.
     pub fn with_boundary(mut self, boundary: Boundary) -> SolveOptions {
         self.ni.boundary = boundary;
-        if let Some(r) = self.cross_check.as_mut() {
-            r.boundary = boundary;
-        }
         self
     }
 }
@@ -122,11 +123,11 @@ pub struct MaxViolation {
     pub inequalities: f64,
 }
 
-/// `summary.json` (SPEC 9): results only, no timings, so the same input gives the same bytes.
+/// `summary.json`: results only, no timings, so the same input gives the same bytes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// `"ok"` or `"infeasible"`.
-    pub status: String,
+    /// Certified, infeasible, or which check failed ([`Status`]).
+    pub status: Status,
     /// Step length `D_s`, m.
     pub step_length_m: f64,
     /// End of single support.
@@ -155,25 +156,33 @@ pub struct Summary {
     pub samples: usize,
     /// Exact check of the solution (SPEC 10).
     pub max_violation: Option<MaxViolation>,
-    /// Step time found by the reachability solver, when asked for.
+    /// Step time found by the reachability solver on the cross-check's first grid (`None`
+    /// if it finds no step there or the cross-check was not run).
     pub reachability_step_time_s: Option<f64>,
+    /// The cross-check with the reachability solver, refined (`None` when not run).
+    pub cross_check: Option<CrossCheck>,
     /// Why no step exists, when it does not.
     pub infeasible: Option<InfeasibleSummary>,
-    /// The independent certificate of the exported time series (SPEC 10,
-    /// [`mod@crate::verify`]), filled by whoever exports it (`stride solve`); `None` here.
+    /// The independent certificate of the exported time series ([`mod@crate::verify`]);
+    /// `None` when there is none (infeasible, or the export failed).
     pub verification: Option<Verification>,
     /// The forward simulation of the exported time series ([`mod@crate::simulate`]), filled by
     /// whoever exports it (`stride solve`); `None` here.
     pub forward_simulation: Option<Simulation>,
 }
 
-/// A solved step: the phase plane, the trajectory and the summary.
+/// A solved step: the phase plane, the trajectory, its export and the summary.
 #[derive(Debug, Clone)]
 pub struct Solution {
     /// Everything the NI solver found (NFB, critical points, branches, outcome).
     pub phase_plane: PhasePlane,
-    /// The optimal step sampled along the path (empty when infeasible).
+    /// The optimal step at the solver's samples (empty when infeasible).
     pub trajectory: Trajectory,
+    /// The exported time series the independent check certified or not
+    /// ([`crate::dense_trajectory`]; empty when infeasible or the export failed).
+    pub export: Trajectory,
+    /// Why the export failed, when it did.
+    pub export_error: Option<String>,
     /// The summary record.
     pub summary: Summary,
 }
@@ -277,19 +286,30 @@ fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
-/// the summary. Infeasibility is a normal result (status `"infeasible"` with a reason).
+/// the summary, then certify it ([`certify`]): the status is [`Status::Ok`] only when every
+/// check passes. Infeasibility is a normal result ([`Status::Infeasible`] with a reason).
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
-    let field = BipedField::new(step);
-    // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
-    // curve it cannot close, docs/robustness.md K2), not the user's input.
-    let phase_plane = solve(&field, &options.ni).map_err(|e| StepError::Solver(e.to_string()))?;
+    let mut solution = solve_uncertified(step, &options.ni)?;
+    let c = certify(step, &solution, &options.certify)?;
+    let summary = &mut solution.summary;
+    summary.status = c.status;
+    summary.reachability_step_time_s = c.reachability_step_time_s;
+    summary.cross_check = c.cross_check;
+    summary.verification = c.verification;
+    solution.export = c.export;
+    solution.export_error = c.export_error;
+    Ok(solution)
+}
+
+/// The summary of `phase_plane` before certification and before its outcome is filled in.
+fn blank_summary(step: &Step, phase_plane: &PhasePlane, boundary: Boundary) -> Summary {
     let gait = step.gait();
-    let mut summary = Summary {
-        status: "ok".to_string(),
+    Summary {
+        status: Status::Infeasible,
         step_length_m: gait.step_length,
         s_c: gait.s_c,
         mu: gait.mu,
-        boundary: options.ni.boundary,
+        boundary,
         step_time_s: None,
         speed_kmh: None,
         sdot_start: None,
@@ -301,48 +321,56 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
         samples: phase_plane.nfb.len(),
         max_violation: None,
         reachability_step_time_s: None,
+        cross_check: None,
         infeasible: None,
         verification: None,
         forward_simulation: None,
-    };
-    if let Some(reach) = &options.cross_check {
-        if let Ok(Outcome::Feasible(r)) = solve_reachability(&field, reach) {
-            summary.reachability_step_time_s = Some(r.step_time);
-        }
     }
+}
+
+/// The NI solver's profile of a feasible step as profile points, with the side at `s_c`
+/// taken from the order of the samples (the first sample at `s_c` is the single-support end).
+fn profile_points(step: &Step, samples: &[stride_phase::ProfileSample]) -> Vec<ProfilePoint> {
+    let s_c = step.pattern().s_c();
+    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(samples.len());
+    for p in samples {
+        let side = if p.s < s_c || (p.s == s_c && profile.last().is_none_or(|q| q.s < s_c)) {
+            Side::Before
+        } else {
+            Side::After
+        };
+        profile.push(ProfilePoint {
+            s: p.s,
+            side,
+            b: p.b,
+            a: p.a,
+        });
+    }
+    profile
+}
+
+/// The NI solver's step of `step` with its trajectory and exact check, not yet certified:
+/// its status is set by [`certify`].
+fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
+    let field = BipedField::new(step);
+    // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
+    // curve it cannot close, docs/robustness.md K2), not the user's input.
+    let phase_plane = solve(&field, options).map_err(|e| StepError::Solver(e.to_string()))?;
+    let mut summary = blank_summary(step, &phase_plane, options.boundary);
     let trajectory = match &phase_plane.outcome {
         Outcome::Infeasible(inf) => {
-            summary.status = "infeasible".to_string();
             summary.infeasible = Some(infeasible_summary(step, inf));
-            Trajectory {
-                samples: Vec::new(),
-            }
+            Trajectory::empty()
         }
         Outcome::Feasible(st) => {
             summary.step_time_s = Some(st.step_time);
-            summary.speed_kmh = Some(3.6 * gait.step_length / st.step_time);
+            summary.speed_kmh = Some(3.6 * summary.step_length_m / st.step_time);
             summary.sdot_start = Some(st.sdot_start);
             summary.sdot_end = Some(st.sdot_end);
             summary.sdot_i_max = Some(st.sdot_i_max);
             summary.sdot_f_max = Some(st.sdot_f_max);
             summary.switch_points = st.switch_points.clone();
-            let s_c = step.pattern().s_c();
-            let mut profile: Vec<ProfilePoint> = Vec::with_capacity(st.samples.len());
-            for p in &st.samples {
-                let side = if p.s < s_c || (p.s == s_c && profile.last().is_none_or(|q| q.s < s_c))
-                {
-                    Side::Before
-                } else {
-                    Side::After
-                };
-                profile.push(ProfilePoint {
-                    s: p.s,
-                    side,
-                    b: p.b,
-                    a: p.a,
-                });
-            }
-            let traj = trajectory(step, &profile)?;
+            let traj = trajectory(step, &profile_points(step, &st.samples))?;
             let (eom, ineq) = traj.max_violation();
             summary.max_violation = Some(MaxViolation {
                 equations_of_motion: eom,
@@ -354,6 +382,8 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
     Ok(Solution {
         phase_plane,
         trajectory,
+        export: Trajectory::empty(),
+        export_error: None,
         summary,
     })
 }

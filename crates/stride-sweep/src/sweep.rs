@@ -7,12 +7,69 @@ use serde::{Deserialize, Serialize};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 
+use std::fmt;
+
+use crate::certify::{Check, Status};
 use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};
 use crate::step::Step;
 
-/// One point of a sweep. `status` is `"ok"`, `"infeasible"`, `"out_of_reach"`,
-/// `"solver_failed"` (a limitation of the phase-plane solver on a valid step) or `"invalid"`; `reason` says why when it is not `"ok"`.
+/// The status of one point of a sweep. In JSON: `"ok"`, `"infeasible"`, `"out_of_reach"`,
+/// `"solver_failed"`, `"invalid"`, and `{"check_failed": {"which": ...}}` or
+/// `{"not_certified": {"skipped": ...}}` as in [`Status`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PointStatus {
+    /// Solved and certified.
+    Ok,
+    /// Solved, but a check does not certify it.
+    CheckFailed {
+        /// The check that failed.
+        which: Check,
+    },
+    /// Solved, but a check was not run on request.
+    NotCertified {
+        /// The check that was not run.
+        skipped: Check,
+    },
+    /// No step exists.
+    Infeasible,
+    /// A leg cannot reach the step.
+    OutOfReach,
+    /// The phase-plane solver failed on a valid step (its limitation, not the input's).
+    SolverFailed,
+    /// The input is rejected.
+    Invalid,
+}
+
+impl From<Status> for PointStatus {
+    fn from(status: Status) -> PointStatus {
+        match status {
+            Status::Ok => PointStatus::Ok,
+            Status::CheckFailed { which } => PointStatus::CheckFailed { which },
+            Status::NotCertified { skipped } => PointStatus::NotCertified { skipped },
+            Status::Infeasible => PointStatus::Infeasible,
+        }
+    }
+}
+
+impl fmt::Display for PointStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PointStatus::Ok => f.write_str("ok"),
+            PointStatus::CheckFailed { which } => write!(f, "check failed: {which}"),
+            PointStatus::NotCertified { skipped } => {
+                write!(f, "not certified ({skipped} not run)")
+            }
+            PointStatus::Infeasible => f.write_str("infeasible"),
+            PointStatus::OutOfReach => f.write_str("out_of_reach"),
+            PointStatus::SolverFailed => f.write_str("solver_failed"),
+            PointStatus::Invalid => f.write_str("invalid"),
+        }
+    }
+}
+
+/// One point of a sweep; `reason` says why when its status is not [`PointStatus::Ok`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Step length `D_s`, m.
@@ -21,16 +78,23 @@ pub struct SweepPoint {
     pub s_c: f64,
     /// Friction coefficient.
     pub mu: f64,
-    /// Minimum step time, s (`None` unless `ok`).
+    /// Minimum step time, s (`None` unless a step was found).
     pub step_time_s: Option<f64>,
-    /// Walking speed, km/h (`None` unless `ok`).
+    /// Walking speed, km/h (`None` unless a step was found).
     pub speed_kmh: Option<f64>,
-    /// Periodic speed `sdot(0) = sdot(1)` (`None` unless `ok`).
+    /// Periodic speed `sdot(0) = sdot(1)` (`None` unless a step was found).
     pub sdot_start: Option<f64>,
-    /// `"ok"` or a short reason.
-    pub status: String,
+    /// Certified, or why not.
+    pub status: PointStatus,
     /// Where and which constraints, as `stride solve` gives it.
     pub reason: Option<String>,
+}
+
+impl SweepPoint {
+    /// The walking speed of a certified point (`None` for any other status).
+    pub fn certified_speed(&self) -> Option<f64> {
+        self.speed_kmh.filter(|_| self.status == PointStatus::Ok)
+    }
 }
 
 /// The grid of a sweep: every combination of the three axes, step length varying fastest.
@@ -84,7 +148,7 @@ pub fn solve_point(
         step_time_s: None,
         speed_kmh: None,
         sdot_start: None,
-        status: "ok".to_string(),
+        status: PointStatus::Ok,
         reason: None,
     };
     let mut g = *gait;
@@ -95,10 +159,13 @@ pub fn solve_point(
     match solved {
         Ok(sol) => {
             let s = sol.summary;
+            point.status = s.status.into();
             if let Some(inf) = s.infeasible {
-                point.status = "infeasible".to_string();
                 point.reason = Some(inf.message);
             } else {
+                if !s.status.is_ok() {
+                    point.reason = Some(s.status.to_string());
+                }
                 point.step_time_s = s.step_time_s;
                 point.speed_kmh = s.speed_kmh;
                 point.sdot_start = s.sdot_start;
@@ -106,13 +173,12 @@ pub fn solve_point(
         }
         Err(e) => {
             point.status = if e.is_out_of_reach() {
-                "out_of_reach"
+                PointStatus::OutOfReach
             } else if matches!(e, StepError::Solver(_)) {
-                "solver_failed"
+                PointStatus::SolverFailed
             } else {
-                "invalid"
-            }
-            .to_string();
+                PointStatus::Invalid
+            };
             point.reason = Some(e.to_string());
         }
     }
@@ -139,15 +205,15 @@ pub fn sweep(
         .collect()
 }
 
-/// The refined answers of a sweep (for one `s_c`, `mu`).
+/// The refined answers of a sweep (for one `s_c`, `mu`), among certified points only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Best {
     /// The fastest point found by golden-section search around the best grid point
     /// (to [`REFINE_TOL`] in step length).
     pub fastest: SweepPoint,
-    /// The longest feasible step length, by bisection between the last feasible and the
-    /// first infeasible grid point above the fastest (`None` if every grid point above is
-    /// feasible).
+    /// The longest feasible step length, by bisection between the last certified and the
+    /// first other grid point above the fastest (`None` if every grid point above is
+    /// certified).
     pub longest_feasible_m: Option<f64>,
 }
 
@@ -165,11 +231,11 @@ pub fn refine(
     let (k, _) = points
         .iter()
         .enumerate()
-        .filter_map(|(k, p)| p.speed_kmh.map(|v| (k, v)))
+        .filter_map(|(k, p)| p.certified_speed().map(|v| (k, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
     let (s_c, mu) = (points[k].s_c, points[k].mu);
     let eval = |d: f64| solve_point(robot, gait, (d, s_c, mu), options);
-    let speed = |p: &SweepPoint| p.speed_kmh.unwrap_or(f64::NEG_INFINITY);
+    let speed = |p: &SweepPoint| p.certified_speed().unwrap_or(f64::NEG_INFINITY);
     // Golden-section search on the bracket of the neighbours of the best grid point.
     let lo = points[k.saturating_sub(1)].step_length_m;
     let hi = points[(k + 1).min(points.len() - 1)].step_length_m;
@@ -201,11 +267,11 @@ pub fn refine(
     }
     // Longest feasible: bisection between the last feasible and the first infeasible point.
     let mut longest = None;
-    if let Some(j) = (k..points.len()).find(|&j| points[j].speed_kmh.is_none()) {
+    if let Some(j) = (k..points.len()).find(|&j| points[j].certified_speed().is_none()) {
         let (mut ok, mut bad) = (points[j - 1].step_length_m, points[j].step_length_m);
         while bad - ok > REFINE_TOL {
             let mid = 0.5 * (ok + bad);
-            if eval(mid).speed_kmh.is_some() {
+            if eval(mid).certified_speed().is_some() {
                 ok = mid;
             } else {
                 bad = mid;

@@ -99,6 +99,13 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// No samples (an infeasible step).
+    pub fn empty() -> Trajectory {
+        Trajectory {
+            samples: Vec::new(),
+        }
+    }
+
     /// Largest relative equations-of-motion residual and bound violation over the samples.
     pub fn max_violation(&self) -> (f64, f64) {
         self.samples.iter().fold((0.0_f64, 0.0_f64), |(r, v), p| {

@@ -10,7 +10,9 @@ use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_polygon::{Method, Side};
-use stride_sweep::{solve_point, solve_step, sweep, BipedField, SolveOptions, Step, Summary};
+use stride_sweep::{
+    solve_point, solve_step, sweep, BipedField, PointStatus, SolveOptions, Status, Step, Summary,
+};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
@@ -24,7 +26,12 @@ fn step(robot: &str, gait: &str) -> Step {
 
 fn summary(step: &Step) -> Summary {
     let sol = solve_step(step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "ok", "{:?}", sol.summary.infeasible);
+    assert_eq!(
+        sol.summary.status,
+        Status::Ok,
+        "{:?}",
+        sol.summary.infeasible
+    );
     sol.summary
 }
 
@@ -174,11 +181,11 @@ fn a_step_too_long_for_the_knee_is_infeasible_with_a_reason() {
     let robot = Robot::from_path(&root().join("data/robots/table2.json")).unwrap();
     let gait = Gait::from_path(&root().join("data/gaits/example1.json")).unwrap();
     let p = solve_point(&robot, &gait, (0.5, 0.8, 0.2), &SolveOptions::default());
-    assert_eq!(p.status, "infeasible");
+    assert_eq!(p.status, PointStatus::Infeasible);
     let reason = p.reason.unwrap();
     assert!(reason.contains("stance knee torque"), "{reason}");
     let far = solve_point(&robot, &gait, (1.3, 0.8, 0.2), &SolveOptions::default());
-    assert_eq!(far.status, "out_of_reach", "{:?}", far.reason);
+    assert_eq!(far.status, PointStatus::OutOfReach, "{:?}", far.reason);
 }
 
 #[test]

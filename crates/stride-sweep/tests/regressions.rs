@@ -1,7 +1,8 @@
 //! Steps the robustness suite (`tests/robustness.rs`, docs/robustness.md) once found the NI
-//! solver failing on, each solved end to end and held to the exact check and to the
-//! reachability solver extrapolated to a zero grid interval (`2 T(2N) - T(N)`, first order
-//! in the interval), or, if infeasible, to the reachability solver finding no step either.
+//! solver or the export failing on, each solved end to end and certified (`Status::Ok`: the
+//! exact check, the independent check of the export, and the reachability solver
+//! extrapolated to a zero grid interval, `2 T(2N) - T(N)`, within 0.2 %), or, if infeasible,
+//! with the reachability solver finding no step either.
 //! The robots and gaits are in `tests/cases/` (`caseN` is case `N` of the default seed).
 
 #![allow(clippy::unwrap_used)]
@@ -10,11 +11,7 @@ use std::path::Path;
 
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_sweep::verify::EXPORT_REFINEMENT;
-use stride_sweep::{
-    dense_trajectory, solve_step, verify, BipedField, Profile, SolveOptions, Step, Verification,
-};
+use stride_sweep::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -23,40 +20,34 @@ fn case(name: &str) -> Step {
     Step::new(robot, gait).unwrap()
 }
 
-/// The reachability solver's step time on `intervals`, `None` if it finds no step.
-fn reachability(step: &Step, intervals: usize) -> Option<f64> {
-    let field = BipedField::new(step);
-    let opts = ReachOptions {
-        intervals,
-        ..ReachOptions::default()
-    };
-    match solve_reachability(&field, &opts).unwrap() {
-        Outcome::Feasible(r) => Some(r.step_time),
-        Outcome::Infeasible(_) => None,
-    }
+/// `name` solved with the default options (every check of the certification).
+fn solved(name: &str) -> Solution {
+    solve_step(&case(name), &SolveOptions::default()).unwrap()
 }
 
-/// Solves `name` and checks it against the exact check and the reachability solver,
-/// extrapolated from `n` and `2 n` intervals.
-fn solves_and_agrees(name: &str, n: usize) {
-    let step = case(name);
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "ok", "{:?}", sol.summary.infeasible);
-    let v = sol.summary.max_violation.unwrap();
-    assert!(
-        v.equations_of_motion <= 1e-6 && v.inequalities <= 1e-6,
-        "{v:?}"
+/// Solves `name` and requires it certified: the exact check within `1e-6`, the independent
+/// check, and the reachability solver extrapolated to a zero grid interval within 0.2 %.
+fn certified(name: &str) -> Solution {
+    let sol = solved(name);
+    let s = &sol.summary;
+    assert_eq!(
+        s.status,
+        Status::Ok,
+        "{:?} {:?} {:?} {:?}",
+        s.max_violation,
+        s.verification.as_ref().map(|v| &v.equations_of_motion),
+        s.cross_check,
+        s.infeasible
     );
-    let t = sol.summary.step_time_s.unwrap();
-    let (coarse, fine) = (
-        reachability(&step, n).unwrap(),
-        reachability(&step, 2 * n).unwrap(),
-    );
-    let reach = 2.0 * fine - coarse;
-    assert!(
-        (t - reach).abs() <= 2e-3 * reach,
-        "NI {t}, reachability {reach}"
-    );
+    sol
+}
+
+/// [`certified`], with the cross-check's agreement returned.
+fn solves_and_agrees(name: &str) -> f64 {
+    match certified(name).summary.cross_check {
+        Some(CrossCheck::Agree { relative, .. }) => relative,
+        other => panic!("{other:?}"),
+    }
 }
 
 /// K2 of docs/robustness.md: Table II with shorter legs. The top vertex of the region
@@ -65,42 +56,43 @@ fn solves_and_agrees(name: &str, n: usize) {
 /// on the grid alone it left the band at once and the switching curve had a gap.
 #[test]
 fn corner_with_a_nearly_horizontal_edge_below_it() {
-    solves_and_agrees("k2", 4000);
+    solves_and_agrees("k2");
 }
 
 /// A new constraint cuts the top just before a corner, both within one sample interval:
 /// the corner was looked for between the wrong two vertices.
 #[test]
 fn constraint_cutting_the_top_next_to_a_corner() {
-    solves_and_agrees("case3701", 2000);
+    solves_and_agrees("case3701");
 }
 
 /// A corner where the vertex taking the top is born (two vertices merge) inside the same
 /// sample interval: the two vertices never coexist at the samples.
 #[test]
 fn corner_where_the_new_top_vertex_is_born() {
-    solves_and_agrees("case7952", 2000);
+    solves_and_agrees("case7952");
 }
 
 /// A tangent point within the error of the samples' slope difference of a sample: located
 /// on the wrong side, the forward branch from it crossed the NFB within 3e-7 in `s`.
 #[test]
 fn tangent_point_next_to_a_sample() {
-    solves_and_agrees("case5910", 2000);
+    solves_and_agrees("case5910");
 }
 
 /// The band closes between two samples, right after a change of the top vertex: the step
 /// is infeasible (an empty region), as the reachability solver finds too.
 #[test]
 fn band_closing_between_samples() {
-    let step = case("case4289");
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "infeasible");
+    let sol = solved("case4289");
+    assert_eq!(sol.summary.status, Status::Infeasible);
+    assert_eq!(
+        sol.summary.cross_check,
+        Some(CrossCheck::BothInfeasible { grid: 2000 })
+    );
     let inf = sol.summary.infeasible.unwrap();
     assert_eq!(inf.reason, "empty_region");
     assert!((inf.s - 0.58757).abs() < 1e-4, "{}", inf.s);
-    assert_eq!(reachability(&step, 2000), None);
-    assert_eq!(reachability(&step, 8000), None);
 }
 
 /// K3 of docs/robustness.md: the forward branch from a corner started with the slope of the
@@ -109,20 +101,12 @@ fn band_closing_between_samples() {
 /// the corner oscillated between the accelerations of a narrow slice.
 #[test]
 fn interpolant_from_a_corner_stays_admissible() {
-    solves_and_agrees("case6827", 4000);
+    solves_and_agrees("case6827");
 }
 
 /// The independent check (`stride verify`'s) of the exported time series of `name`.
 fn independent(name: &str) -> Verification {
-    let step = case(name);
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    let export = dense_trajectory(&step, &sol, EXPORT_REFINEMENT).unwrap();
-    verify(
-        step.robot(),
-        step.gait(),
-        &Profile::from_trajectory(&export),
-    )
-    .unwrap()
+    solved(name).summary.verification.unwrap()
 }
 
 /// A change of the saturated constraint between edges that do not meet at both ends of the

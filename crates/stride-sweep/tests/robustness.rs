@@ -1,17 +1,20 @@
-//! Robustness suite (issue 6, part 3): seeded random perturbations of the paper's robots and
-//! walking pattern, each solved end to end with the reachability solver as a cross-check.
+//! Robustness suite: seeded random robots and walking patterns, from small perturbations of
+//! the paper's to inputs far outside them, each solved end to end and certified.
 //!
-//! Every case must end in one of three ways:
-//! - solved: status `"ok"`, every number finite (step time, speeds, the whole profile), the
-//!   exact check of SPEC 10 below [`VIOLATION_BOUND`] (relative), and the reachability
-//!   solver's step time, extrapolated to a zero grid interval, within [`AGREEMENT_BOUND`] of
-//!   the NI solver's;
-//! - infeasible: status `"infeasible"` with a non-empty reason and message, and the
+//! Every case must end in one of these ways:
+//! - certified: status `ok` (the exact check within `1e-6`, the independent check of the
+//!   exported time series, and the cross-check: the reachability solver, extrapolated to a
+//!   zero grid interval, within 0.2 % of the NI solver), with every number finite;
+//! - infeasible: status `infeasible` with a non-empty reason and message, confirmed by the
 //!   reachability solver finding no step either;
-//! - out of reach: `Step::new` refuses the step because a leg cannot reach it.
+//! - rejected input: `Step::new` refuses the robot or gait (a leg cannot reach the step, or
+//!   a value the loader rejects by name).
 //!
-//! A panic (caught per case), a NaN, any other error or a disagreement is a failure,
-//! reported with the case's seed and its robot and gait as JSON. The ranges are documented
+//! A panic (caught per case), a NaN, a solver error, or any other status (a check that does
+//! not certify a step) is a failure, reported with the case's seed and its robot and gait as
+//! JSON. A pattern that puts the swing foot below the ground in single support, which the
+//! loader accepts today although no robot can walk it, is tallied apart from the failures
+//! (it is rejected once the loader checks the pattern's geometry). The ranges are documented
 //! in `docs/robustness.md` and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
 //! (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default [`DEFAULT_SEED`]),
 //! `STRIDE_ROBUSTNESS_FIRST` (index of the first case, default 0; one case:
@@ -26,32 +29,21 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
 use rayon::prelude::*;
-use stride_dynamics::{FootCom, Robot};
+use stride_dynamics::{kinematics, FootCom, Robot};
 use stride_gait::{Gait, GaitError};
-use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_sweep::verify::EXPORT_REFINEMENT;
+use stride_polygon::Side;
 use stride_sweep::{
-    dense_trajectory, solve_step, verify, BipedField, Profile, Solution, SolveOptions, Step,
-    StepError,
+    Check, CrossCheck, CrossCheckOptions, Solution, SolveOptions, Status, Step, StepError,
+    Verification,
 };
 
-/// Cases run by `cargo test` (about 6 s in release on 2 idle cores).
+/// Cases run by `cargo test`.
 const DEFAULT_CASES: usize = 500;
 /// Base seed of the suite; case `k` uses the stream seeded by `splitmix(seed + k)`.
 const DEFAULT_SEED: u64 = 0x5354_5249_4445; // "STRIDE"
-/// Largest admissible relative violation of the exact check (equations of motion and
-/// inequalities, SPEC 10).
-const VIOLATION_BOUND: f64 = 1e-6;
-/// Largest admissible relative difference between the two solvers' step times.
-const AGREEMENT_BOUND: f64 = 2e-3;
-/// Finer grids of the reachability solver: each is extrapolated with the one before it
-/// (the first with the default 2000 intervals), the finer ones only when needed. The
-/// solver converges at first order, and slowly where the admissible band is thin (docs/
-/// robustness.md: a corridor the default grid misses altogether).
-const REFINED_INTERVALS: [usize; 7] = [4000, 8000, 16000, 32000, 64000, 128000, 256000];
-/// The grid on which the reachability solver must find no step either for an infeasible
-/// case (a coarse grid checks the constraints at its nodes only).
-const INFEASIBLE_INTERVALS: usize = 16000;
+/// Probability that a quantity is drawn from its wide range rather than near the paper's
+/// value ([`perturbed_case`]).
+const WIDE: f64 = 0.25;
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed deterministic generator.
 struct Rng(u64);
@@ -74,6 +66,32 @@ impl Rng {
     /// `v` scaled by a factor uniform in `[1 - rel, 1 + rel)`.
     fn scale(&mut self, v: f64, rel: f64) -> f64 {
         v * self.uniform(1.0 - rel, 1.0 + rel)
+    }
+
+    /// Log-uniform in `[lo, hi)`.
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (self.uniform(lo.ln(), hi.ln())).exp()
+    }
+
+    /// Whether this draw takes the wide range (probability [`WIDE`]).
+    fn wide(&mut self) -> bool {
+        self.uniform(0.0, 1.0) < WIDE
+    }
+
+    /// `narrow` or, with probability [`WIDE`], `wide`: two ranges of one quantity.
+    fn either(&mut self, narrow: (f64, f64), wide: (f64, f64)) -> f64 {
+        let (lo, hi) = if self.wide() { wide } else { narrow };
+        self.uniform(lo, hi)
+    }
+
+    /// A factor uniform in `[1 - rel, 1 + rel)` or, with probability [`WIDE`], log-uniform
+    /// in `wide`.
+    fn factor(&mut self, rel: f64, wide: (f64, f64)) -> f64 {
+        if self.wide() {
+            self.log_uniform(wide.0, wide.1)
+        } else {
+            self.uniform(1.0 - rel, 1.0 + rel)
+        }
     }
 }
 
@@ -98,29 +116,38 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     }
 }
 
-/// Case `index` of the suite with base seed `base`. Ranges (each draw independent):
+/// Case `index` of the suite with base seed `base`. Each quantity is drawn independently,
+/// near the paper's value or, with probability [`WIDE`], from its wide range (log-uniform
+/// for the factors and `mu`, uniform otherwise):
 /// - the base robot is Table II or Table III with equal probability;
-/// - every link's length, mass, inertia and (shin, thigh, trunk) centre-of-mass distance,
-///   the foot geometry (heel, toe, height) and the three torque limits: +-20 %;
+/// - every link's length, inertia and (shin, thigh, trunk) centre-of-mass distance, and the
+///   foot geometry (heel, toe, height): +-20 %;
+/// - every link's mass: +-20 %, or x [0.01, 100] (its inertia scaled with it);
 /// - the foot's centre of mass: `[forward, below]` with forward in [-0.02, 0.02] m and below
-///   in [0, l_a] (both readings of SPEC 3 and everything between);
-/// - gravity stays 9.81;
-/// - step length `D_s` in [0.2, 0.6] m, `s_c` in [0.6, 0.9], `mu` in [0.15, 1];
-/// - Table I: `theta`, `apex_height`, `hip_margin`, `hip_bob` +-20 %, `x_s` and `apex_x`
-///   +-10 % (with `x_e = 1 + x_s`).
+///   in [0, l_a];
+/// - gravity: 9.81, or x [0.01, 100];
+/// - the three torque limits: +-20 %, or x [0.5, 1e4] each;
+/// - step length `D_s`: [0.2, 0.6] m, or [0.02, 1.2] m; `s_c`: [0.6, 0.9], or [0.02, 0.98];
+///   `mu`: [0.15, 1], or [1e-3, 1e4];
+/// - Table I: `theta` +-20 % or [-1, 1.5]; `apex_height` +-20 % or [0.005, 0.6] m;
+///   `hip_margin` +-20 % or [0, 0.3] m; `hip_bob` +-20 % or [0, 0.15] m; `x_s` +-10 % or
+///   [-1.2, 0.2] (with `x_e = 1 + x_s`); `apex_x` +-10 % or [-1.5, 1].
 fn perturbed_case(bases: &[Robot; 2], gait: &Gait, base: u64, index: usize) -> Case {
     let seed = Rng(base.wrapping_add(index as u64)).next_u64();
     let mut rng = Rng(seed);
     let mut robot = bases[(rng.next_u64() & 1) as usize].clone();
     robot.name = format!("robustness case {index} (seed {seed:#018x})");
+    let mass_range = (0.01, 100.0);
     let l = &mut robot.links;
     l.foot.length = rng.scale(l.foot.length, 0.2);
-    l.foot.mass = rng.scale(l.foot.mass, 0.2);
-    l.foot.inertia = rng.scale(l.foot.inertia, 0.2);
+    let m = rng.factor(0.2, mass_range);
+    l.foot.mass *= m;
+    l.foot.inertia = rng.scale(l.foot.inertia * m, 0.2);
     for link in [&mut l.shin, &mut l.thigh, &mut l.trunk] {
         link.length = rng.scale(link.length, 0.2);
-        link.mass = rng.scale(link.mass, 0.2);
-        link.inertia = rng.scale(link.inertia, 0.2);
+        let m = rng.factor(0.2, mass_range);
+        link.mass *= m;
+        link.inertia = rng.scale(link.inertia * m, 0.2);
         link.com = rng.scale(link.com, 0.2);
     }
     let g = &mut robot.foot_geometry;
@@ -131,23 +158,34 @@ fn perturbed_case(bases: &[Robot; 2], gait: &Gait, base: u64, index: usize) -> C
         rng.uniform(-0.02, 0.02),
         rng.uniform(0.0, robot.foot_geometry.height),
     ]);
+    if rng.wide() {
+        robot.gravity *= rng.log_uniform(0.01, 100.0);
+    }
     let t = &mut robot.torque_limits;
-    t.ankle = rng.scale(t.ankle, 0.2);
-    t.knee = rng.scale(t.knee, 0.2);
-    t.hip = rng.scale(t.hip, 0.2);
+    for limit in [&mut t.ankle, &mut t.knee, &mut t.hip] {
+        *limit *= rng.factor(0.2, (0.5, 1.0e4));
+    }
 
     let mut gait = *gait;
-    gait.step_length = rng.uniform(0.2, 0.6);
-    gait.s_c = rng.uniform(0.6, 0.9);
-    gait.mu = rng.uniform(0.15, 1.0);
+    gait.step_length = rng.either((0.2, 0.6), (0.02, 1.2));
+    gait.s_c = rng.either((0.6, 0.9), (0.02, 0.98));
+    gait.mu = if rng.wide() {
+        rng.log_uniform(1.0e-3, 1.0e4)
+    } else {
+        rng.uniform(0.15, 1.0)
+    };
     let p = &mut gait.pattern;
-    p.theta = rng.scale(p.theta, 0.2);
-    p.apex_height = rng.scale(p.apex_height, 0.2);
-    p.hip_margin = rng.scale(p.hip_margin, 0.2);
-    p.hip_bob = rng.scale(p.hip_bob, 0.2);
-    p.x_s = rng.scale(p.x_s, 0.1);
+    p.theta = rng.either((0.8 * p.theta, 1.2 * p.theta), (-1.0, 1.5));
+    p.apex_height = if rng.wide() {
+        rng.log_uniform(0.005, 0.6)
+    } else {
+        rng.scale(p.apex_height, 0.2)
+    };
+    p.hip_margin = rng.either((0.8 * p.hip_margin, 1.2 * p.hip_margin), (0.0, 0.3));
+    p.hip_bob = rng.either((0.8 * p.hip_bob, 1.2 * p.hip_bob), (0.0, 0.15));
+    p.x_s = rng.either((1.1 * p.x_s, 0.9 * p.x_s), (-1.2, 0.2));
     p.x_e = 1.0 + p.x_s;
-    p.apex_x = rng.scale(p.apex_x, 0.1);
+    p.apex_x = rng.either((1.1 * p.apex_x, 0.9 * p.apex_x), (-1.5, 1.0));
     Case {
         index,
         seed,
@@ -158,21 +196,20 @@ fn perturbed_case(bases: &[Robot; 2], gait: &Gait, base: u64, index: usize) -> C
 
 /// What one case gave.
 enum Verdict {
-    Solved {
+    Certified {
         step_time: f64,
         eom: f64,
         inequalities: f64,
-        /// Relative step-time difference of the reachability solver on its default grid
+        /// Relative step-time difference of the reachability solver on its first grid
         /// (`None` if it finds no step there).
         raw_disagreement: Option<f64>,
         /// The same for its extrapolation to a zero grid interval.
         disagreement: f64,
         /// The finest grid the extrapolation needed.
         finest_grid: usize,
-        /// The independent check of `stride verify` on the exported time series, when
-        /// asked for (`STRIDE_ROBUSTNESS_VERIFY=1`): whether it certifies the step, and the
-        /// part of its worst equations-of-motion residual not explained by the resolution.
-        independent: Option<(bool, f64)>,
+        /// The independent check's worst equations-of-motion residual not explained by the
+        /// resolution.
+        unexplained: f64,
     },
     Infeasible {
         /// The reason's kind (`empty_region`, ...).
@@ -180,9 +217,17 @@ enum Verdict {
         /// The limits broken at rest there, or the constraints bounding the speed.
         constraints: String,
     },
-    OutOfReach {
-        /// The kind of reach error and the leg.
+    Rejected {
+        /// The kind of rejection (a leg out of reach, or the field rejected).
         group: String,
+    },
+    /// The swing foot goes below the ground in single support ([`ground_fault`]) and the
+    /// step is not certified.
+    ImpossiblePattern {
+        /// Where and how deep.
+        fault: String,
+        /// The status it got.
+        status: String,
     },
 }
 
@@ -221,80 +266,136 @@ fn present<T>(what: &str, v: Option<T>) -> Result<T, Failure> {
     }
 }
 
-fn reach_group(e: &StepError) -> String {
+/// The kind of a rejected input: the leg out of reach, or the field the loader names.
+fn rejection_group(e: &StepError) -> String {
     match e {
         StepError::Gait(GaitError::StepTooLong { .. }) => "step too long for H_max".to_string(),
         StepError::Gait(GaitError::OutOfReach { leg, .. }) => format!("{leg} leg out of reach"),
         StepError::Gait(GaitError::TooFolded { leg, .. }) => format!("{leg} leg too folded"),
-        other => format!("{other}"),
+        StepError::Gait(GaitError::Invalid { field, .. }) => format!("invalid {field}"),
+        StepError::Gait(GaitError::Robot(stride_dynamics::ModelError::Invalid {
+            field, ..
+        }))
+        | StepError::Model(stride_dynamics::ModelError::Invalid { field, .. }) => {
+            format!("invalid {field}")
+        }
+        other => format!("other: {other}"),
     }
 }
 
-/// The reachability solver's step time on a grid of `intervals` (`None`: no step).
-fn reachability(step: &Step, intervals: usize) -> Result<Option<f64>, Failure> {
-    let options = ReachOptions {
-        intervals,
-        ..ReachOptions::default()
-    };
-    match solve_reachability(&BipedField::new(step), &options) {
-        Ok(Outcome::Feasible(r)) => Ok(Some(r.step_time)),
-        Ok(Outcome::Infeasible(_)) => Ok(None),
-        Err(e) => fail("reachability solver error", e.to_string()),
-    }
-}
-
-/// Agreement of the NI step time `t` with the reachability solver, whose step time on the
-/// default grid is `coarse` (`None`: it found no step there). The reachability solver's grid
-/// error is first order (it halves as the intervals double, see `docs/robustness.md`), so
-/// its step time is compared after Richardson extrapolation `2 T(2N) - T(N)` of two grids:
-/// the default and [`REFINED_INTERVALS`]`[0]`, and, when that is not within
-/// [`AGREEMENT_BOUND`], the next finer pairs. Returns the relative difference of the
-/// extrapolation and the finest grid it needed.
-fn agreement(step: &Step, t: f64, coarse: Option<f64>) -> Result<(f64, usize), Failure> {
-    let rel = |r: f64| (r - t).abs() / t;
-    if let Some(r) = coarse {
-        finite("reachability_step_time_s", r)?;
-    }
-    let mut previous = coarse;
-    let mut best = f64::INFINITY;
-    for intervals in REFINED_INTERVALS {
-        let current = reachability(step, intervals)?;
-        if let (Some(p), Some(c)) = (previous, current) {
-            let d = rel(2.0 * c - p);
-            best = best.min(d);
-            if d <= AGREEMENT_BOUND {
-                return Ok((d, intervals));
+/// Where the swing heel or toe goes deepest below the ground in single support (more than
+/// `1e-9` of the leg length), on 1000 points of `[0, s_c]`: a walking pattern no robot can
+/// walk, which the loader does not check yet.
+fn ground_fault(step: &Step) -> Option<String> {
+    let robot = step.robot();
+    let l = &robot.links;
+    let leg = robot.foot_geometry.height + l.shin.length + l.thigh.length;
+    let s_c = step.pattern().s_c();
+    let mut worst: Option<(f64, f64, &str)> = None;
+    for k in 0..=1000 {
+        let s = s_c * k as f64 / 1000.0;
+        let Ok(point) = step.path_point(s, Side::Before) else {
+            continue;
+        };
+        let p = kinematics::points(robot, &point.q);
+        for (name, y) in [("swing heel", p.swing_heel.y), ("swing toe", p.swing_toe.y)] {
+            if y < -1e-9 * leg && worst.is_none_or(|w| y < w.1) {
+                worst = Some((s, y, name));
             }
         }
-        previous = current;
     }
-    match coarse {
-        Some(r) => fail(
-            "solvers disagree on the step time",
-            format!(
-                "NI {t} s, reachability {r} s at {} intervals ({:.3} %), extrapolated from \
-                 grids up to {:?} intervals at best {:.3} %",
-                ReachOptions::default().intervals,
-                100.0 * rel(r),
-                REFINED_INTERVALS,
-                100.0 * best
-            ),
-        ),
-        None => fail(
-            "solvers disagree on feasibility",
-            format!(
-                "the NI solver finds a step of {t} s, the reachability solver none at {} \
-                 intervals (extrapolated from grids up to {:?} intervals at best {:.3} %)",
-                ReachOptions::default().intervals,
-                REFINED_INTERVALS,
-                100.0 * best
-            ),
-        ),
-    }
+    worst.map(|(s, y, name)| {
+        format!(
+            "{name} {:.3} % of the leg below the ground at s = {s:.4}",
+            -100.0 * y / leg
+        )
+    })
 }
 
-/// Checks of a solved step: finite numbers everywhere, the exact check, the cross-check.
-fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
+/// The parts of the independent check that fail their thresholds.
+fn verification_fault(v: &Verification) -> String {
+    use stride_sweep::verify::{
+        CONTACT_THRESHOLD, EOM_THRESHOLD, EOM_TYPICAL_THRESHOLD, INEQUALITY_THRESHOLD,
+    };
+    let e = &v.equations_of_motion;
+    let mut parts = Vec::new();
+    if e.unexplained > EOM_THRESHOLD {
+        parts.push("equations of motion (worst row)".to_string());
+    }
+    if e.typical > EOM_TYPICAL_THRESHOLD {
+        parts.push("equations of motion (typical)".to_string());
+    }
+    if e.unresolved > 0 {
+        parts.push("unresolved rows".to_string());
+    }
+    for (name, x, limit) in [
+        ("torque limits", &v.torque_limits, INEQUALITY_THRESHOLD),
+        ("normal forces", &v.normal_forces, INEQUALITY_THRESHOLD),
+        ("friction", &v.friction, INEQUALITY_THRESHOLD),
+        ("contacts", &v.contacts, CONTACT_THRESHOLD),
+    ] {
+        if x.max > limit {
+            parts.push(format!("{name} ({})", x.at));
+        }
+    }
+    parts.join(", ")
+}
+
+/// The failure of a step a check does not certify: the kind names the check and, for the
+/// independent check and the cross-check, what failed in it.
+fn uncertified(sol: &Solution) -> Failure {
+    let s = &sol.summary;
+    let (kind, detail) = match s.status {
+        Status::CheckFailed {
+            which: Check::IndependentCheck,
+        } => match &s.verification {
+            Some(v) => (
+                format!(
+                    "not certified: independent check: {}",
+                    verification_fault(v)
+                ),
+                format!("{:?}", v.equations_of_motion),
+            ),
+            None => (
+                "not certified: independent check did not run".to_string(),
+                String::new(),
+            ),
+        },
+        Status::CheckFailed {
+            which: Check::CrossCheck,
+        } => {
+            let kind = match s.cross_check {
+                Some(CrossCheck::Disagree { .. }) => "solvers disagree on the step time",
+                Some(CrossCheck::NoReachabilityStep { .. }) => {
+                    "solvers disagree on feasibility (reachability: no step)"
+                }
+                Some(CrossCheck::ReachabilityStep { .. }) => {
+                    "solvers disagree on feasibility (NI: no step)"
+                }
+                _ => "cross-check",
+            };
+            (
+                format!("not certified: cross-check: {kind}"),
+                format!(
+                    "NI {:?} s, reachability {:?} s on its first grid: {:?}",
+                    s.step_time_s, s.reachability_step_time_s, s.cross_check
+                ),
+            )
+        }
+        other => (
+            format!("not certified: {other}"),
+            format!(
+                "{:?}; export: {:?}; T = {:?} s",
+                s.max_violation, sol.export_error, s.step_time_s
+            ),
+        ),
+    };
+    Failure { kind, detail }
+}
+
+/// Checks of a certified step: finite numbers everywhere, time increasing along the profile,
+/// and the numbers of the certificate.
+fn check_solved(sol: &Solution) -> Result<Verdict, Failure> {
     let s = &sol.summary;
     let t = present("step_time_s", s.step_time_s)?;
     finite("step_time_s", t)?;
@@ -323,7 +424,35 @@ fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
     for c in &s.switch_points {
         finite_all("switch point (s, sdot)", &[c.s, c.sdot])?;
     }
-    let samples = &sol.trajectory.samples;
+    check_samples(&sol.trajectory.samples)?;
+    check_samples(&sol.export.samples)?;
+    let m = present("max_violation", s.max_violation)?;
+    if !(m.equations_of_motion <= 1e-6 && m.inequalities <= 1e-6) {
+        return fail("certified above the exact bound", format!("{m:?}"));
+    }
+    let v = present("verification", s.verification.as_ref())?;
+    let Some(CrossCheck::Agree { relative, grid, .. }) = s.cross_check else {
+        return fail(
+            "certified without agreement",
+            format!("{:?}", s.cross_check),
+        );
+    };
+    if !(v.passed && relative <= CrossCheckOptions::default().bound) {
+        return fail("certified without a passed check", format!("{relative}"));
+    }
+    Ok(Verdict::Certified {
+        step_time: t,
+        eom: m.equations_of_motion,
+        inequalities: m.inequalities,
+        raw_disagreement: s.reachability_step_time_s.map(|r| (r - t).abs() / t),
+        disagreement: relative,
+        finest_grid: grid,
+        unexplained: v.equations_of_motion.unexplained,
+    })
+}
+
+/// Every number of every sample finite, time non-decreasing, `sdot >= 0`, `s` in `[0, 1]`.
+fn check_samples(samples: &[stride_sweep::Sample]) -> Result<(), Failure> {
     if samples.is_empty() {
         return fail(
             "missing result",
@@ -367,44 +496,11 @@ fn check_solved(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
         }
         last_t = p.t;
     }
-    let m = present("max_violation", s.max_violation)?;
-    finite("max_violation.equations_of_motion", m.equations_of_motion)?;
-    finite("max_violation.inequalities", m.inequalities)?;
-    if m.equations_of_motion > VIOLATION_BOUND || m.inequalities > VIOLATION_BOUND {
-        return fail(
-            "exact check violated",
-            format!("above {VIOLATION_BOUND:e}: {m:?}"),
-        );
-    }
-    let coarse = s.reachability_step_time_s;
-    let (disagreement, finest_grid) = agreement(step, t, coarse)?;
-    let independent = if std::env::var("STRIDE_ROBUSTNESS_VERIFY").is_ok_and(|v| v == "1") {
-        let export = dense_trajectory(step, sol, EXPORT_REFINEMENT)
-            .or_else(|e| fail("export failed", e.to_string()))?;
-        let v = verify(
-            step.robot(),
-            step.gait(),
-            &Profile::from_trajectory(&export),
-        )
-        .or_else(|e| fail("independent check failed to run", e.to_string()))?;
-        Some((v.passed, v.equations_of_motion.unexplained))
-    } else {
-        None
-    };
-    Ok(Verdict::Solved {
-        step_time: t,
-        eom: m.equations_of_motion,
-        inequalities: m.inequalities,
-        raw_disagreement: coarse.map(|r| (r - t).abs() / t),
-        disagreement,
-        finest_grid,
-        independent,
-    })
+    Ok(())
 }
 
-/// Checks of an infeasible step: a reason, and no step found by the reachability solver
-/// (on the default grid, or else on [`INFEASIBLE_INTERVALS`]).
-fn check_infeasible(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
+/// Checks of an infeasible step: a reason, confirmed by the cross-check.
+fn check_infeasible(sol: &Solution) -> Result<Verdict, Failure> {
     let s = &sol.summary;
     let Some(inf) = s.infeasible.as_ref() else {
         return fail(
@@ -416,18 +512,11 @@ fn check_infeasible(step: &Step, sol: &Solution) -> Result<Verdict, Failure> {
         return fail("empty reason", format!("{inf:?}"));
     }
     finite("infeasible.s", inf.s)?;
-    if let Some(r) = s.reachability_step_time_s {
-        let finest = INFEASIBLE_INTERVALS;
-        if let Some(fine) = reachability(step, finest)? {
-            return fail(
-                "solvers disagree on feasibility",
-                format!(
-                    "the NI solver finds no step ({}), the reachability solver one of {r} s \
-                     ({fine} s at {finest} intervals)",
-                    inf.message
-                ),
-            );
-        }
+    if !matches!(s.cross_check, Some(CrossCheck::BothInfeasible { .. })) {
+        return fail(
+            "infeasible without the cross-check's confirmation",
+            format!("{:?}", s.cross_check),
+        );
     }
     let join = |v: &[String]| {
         if v.is_empty() {
@@ -466,29 +555,20 @@ fn rest_names(rest: &str) -> String {
 fn check(case: &Case) -> Result<Verdict, Failure> {
     let step = match Step::new(case.robot.clone(), case.gait) {
         Ok(step) => step,
-        Err(e) if e.is_out_of_reach() => {
+        Err(e) => {
             if e.to_string().trim().is_empty() {
-                return fail("empty reason", "out-of-reach error".to_string());
+                return fail("empty reason", "rejected input".to_string());
             }
-            return Ok(Verdict::OutOfReach {
-                group: reach_group(&e),
+            return Ok(Verdict::Rejected {
+                group: rejection_group(&e),
             });
         }
-        Err(e) => return fail("input in range rejected", e.to_string()),
     };
-    let mut options = SolveOptions {
-        cross_check: Some(ReachOptions::default()),
-        ..SolveOptions::default()
-    };
+    let mut options = SolveOptions::default();
     options.ni.step = env_or("STRIDE_ROBUSTNESS_NI_STEP", options.ni.step);
-    let sol = match solve_step(&step, &options) {
+    let sol = match stride_sweep::solve_step(&step, &options) {
         Ok(sol) => sol,
         Err(e) => return fail("solve_step error", e.to_string()),
-    };
-    let verdict = match sol.summary.status.as_str() {
-        "ok" => check_solved(&step, &sol)?,
-        "infeasible" => check_infeasible(&step, &sol)?,
-        other => return fail("unknown status", other.to_string()),
     };
     // The NFB is exported as nfb.csv: no NaN there either.
     if let Some(n) = sol.phase_plane.nfb.iter().find(|n| {
@@ -498,7 +578,17 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     }) {
         return fail("non-finite value in the NFB (nfb.csv)", format!("{n:?}"));
     }
-    Ok(verdict)
+    let fault = ground_fault(&step);
+    match (sol.summary.status, fault) {
+        (Status::Ok, None) => check_solved(&sol),
+        (Status::Ok, Some(fault)) => fail("certified below the ground", fault),
+        (_, Some(fault)) => Ok(Verdict::ImpossiblePattern {
+            fault,
+            status: sol.summary.status.to_string(),
+        }),
+        (Status::Infeasible, None) => check_infeasible(&sol),
+        (_, None) => Err(uncertified(&sol)),
+    }
 }
 
 /// [`check`] with a panic turned into a failure that carries its message.
@@ -526,49 +616,48 @@ fn describe(result: &Result<Verdict, Failure>) -> String {
 
 fn describe_verdict(verdict: &Verdict) -> String {
     match verdict {
-        Verdict::Solved {
+        Verdict::Certified {
             step_time,
             disagreement,
-            independent,
+            unexplained,
             ..
         } => format!(
-            "solved, T = {step_time:.4} s, solvers within {disagreement:.2e}{}",
-            independent.map_or_else(String::new, |(passed, unexplained)| format!(
-                ", independent check {} (unexplained residual {unexplained:.2e})",
-                if passed { "certified" } else { "NOT certified" }
-            ))
+            "certified, T = {step_time:.4} s, solvers within {disagreement:.2e}, unexplained \
+             residual {unexplained:.2e}"
         ),
         Verdict::Infeasible {
             reason,
             constraints,
         } => format!("infeasible, {reason}: {constraints}"),
-        Verdict::OutOfReach { group } => format!("out of reach, {group}"),
+        Verdict::Rejected { group } => format!("rejected input, {group}"),
+        Verdict::ImpossiblePattern { fault, status } => {
+            format!("impossible pattern ({fault}), {status}")
+        }
     }
 }
 
 #[derive(Default)]
 struct Tally {
-    solved: usize,
+    certified: usize,
     /// Infeasible cases by reason kind, and by reason and constraints.
     infeasible_reasons: BTreeMap<String, usize>,
     infeasible: BTreeMap<String, usize>,
-    out_of_reach: BTreeMap<String, usize>,
+    rejected: BTreeMap<String, usize>,
+    /// Impossible patterns by the status they got.
+    impossible: BTreeMap<String, usize>,
     failure_kinds: BTreeMap<String, usize>,
     failures: Vec<String>,
     /// Largest exact-check violation (equations of motion, inequalities) and its case.
     max_eom: (f64, usize),
     max_inequalities: (f64, usize),
-    /// Largest relative solver disagreement at the default grid, and after refinement.
+    /// Largest relative solver disagreement on the first grid, and after refinement.
     max_raw_disagreement: (f64, usize),
     max_disagreement: (f64, usize),
-    /// Solved cases whose extrapolation needed grids finer than the first pair, and those
-    /// the reachability solver finds no step for on its default grid.
+    /// Certified cases whose extrapolation needed grids finer than the first pair, and
+    /// those the reachability solver finds no step for on its first grid.
     refined: usize,
-    missed_on_default_grid: Vec<usize>,
-    /// The independent check, when run: steps it certifies, those it does not, and the
-    /// largest unexplained equations-of-motion residual.
-    certified: usize,
-    not_certified: Vec<usize>,
+    missed_on_first_grid: Vec<usize>,
+    /// The largest unexplained equations-of-motion residual of the independent check.
     max_unexplained: (f64, usize),
     /// Shortest and longest step time.
     step_times: (f64, f64),
@@ -601,32 +690,26 @@ impl Tally {
 
     fn add_verdict(&mut self, case: &Case, verdict: Verdict) {
         match verdict {
-            Verdict::Solved {
+            Verdict::Certified {
                 step_time,
                 eom,
                 inequalities,
                 raw_disagreement,
                 disagreement,
                 finest_grid,
-                independent,
+                unexplained,
             } => {
-                self.solved += 1;
-                if let Some((passed, unexplained)) = independent {
-                    if passed {
-                        self.certified += 1;
-                    } else {
-                        self.not_certified.push(case.index);
-                    }
-                    raise(&mut self.max_unexplained, unexplained, case.index);
-                }
+                self.certified += 1;
+                raise(&mut self.max_unexplained, unexplained, case.index);
                 raise(&mut self.max_eom, eom, case.index);
                 raise(&mut self.max_inequalities, inequalities, case.index);
                 match raw_disagreement {
                     Some(d) => raise(&mut self.max_raw_disagreement, d, case.index),
-                    None => self.missed_on_default_grid.push(case.index),
+                    None => self.missed_on_first_grid.push(case.index),
                 }
                 raise(&mut self.max_disagreement, disagreement, case.index);
-                self.refined += usize::from(finest_grid > REFINED_INTERVALS[0]);
+                let first = CrossCheckOptions::default().first_grid;
+                self.refined += usize::from(finest_grid > 2 * first);
                 self.step_times.0 = self.step_times.0.min(step_time);
                 self.step_times.1 = self.step_times.1.max(step_time);
             }
@@ -640,17 +723,22 @@ impl Tally {
                     .entry(format!("{reason}: {constraints}"))
                     .or_default() += 1;
             }
-            Verdict::OutOfReach { group } => *self.out_of_reach.entry(group).or_default() += 1,
+            Verdict::Rejected { group } => *self.rejected.entry(group).or_default() += 1,
+            Verdict::ImpossiblePattern { status, .. } => {
+                *self.impossible.entry(status).or_default() += 1
+            }
         }
     }
 
     fn report(&self, cases: usize, seed: u64, first: usize) -> String {
         let infeasible: usize = self.infeasible.values().sum();
-        let out_of_reach: usize = self.out_of_reach.values().sum();
+        let rejected: usize = self.rejected.values().sum();
+        let impossible: usize = self.impossible.values().sum();
         let mut out = format!(
-            "robustness: {cases} cases from {first} (seed {seed:#x}): {} solved, {infeasible} \
-             infeasible, {out_of_reach} out of reach, {} failed\n",
-            self.solved,
+            "robustness: {cases} cases from {first} (seed {seed:#x}): {} certified, {infeasible} \
+             infeasible, {rejected} rejected input, {impossible} impossible patterns (swing \
+             foot below the ground), {} failed\n",
+            self.certified,
             self.failures.len()
         );
         let by_count = |m: &BTreeMap<String, usize>| {
@@ -661,7 +749,8 @@ impl Tally {
         for (title, counts) in [
             ("infeasible, by reason", &self.infeasible_reasons),
             ("infeasible, by reason and constraints", &self.infeasible),
-            ("out of reach", &self.out_of_reach),
+            ("rejected input, by kind", &self.rejected),
+            ("impossible patterns, by status", &self.impossible),
             ("failed, by kind", &self.failure_kinds),
         ] {
             out.push_str(&format!("{title}:\n"));
@@ -675,31 +764,25 @@ impl Tally {
             self.max_eom.0, self.max_eom.1, self.max_inequalities.0, self.max_inequalities.1
         ));
         out.push_str(&format!(
-            "largest solver disagreement in step time: {:.4} % on the default {}-interval grid \
+            "largest solver disagreement in step time: {:.4} % on the first {}-interval grid \
              (case {}; it finds no step there for cases {:?}); {:.4} % extrapolated to a zero \
              interval (case {}), {} cases needing grids finer than {}\n",
             100.0 * self.max_raw_disagreement.0,
-            ReachOptions::default().intervals,
+            CrossCheckOptions::default().first_grid,
             self.max_raw_disagreement.1,
-            self.missed_on_default_grid,
+            self.missed_on_first_grid,
             100.0 * self.max_disagreement.0,
             self.max_disagreement.1,
             self.refined,
-            REFINED_INTERVALS[0],
+            2 * CrossCheckOptions::default().first_grid,
         ));
-        if self.certified + self.not_certified.len() > 0 {
-            out.push_str(&format!(
-                "independent check (stride verify): {} certified, {} not (cases {:?}); largest \
-                 unexplained equations-of-motion residual {:.2e} (case {})\n",
-                self.certified,
-                self.not_certified.len(),
-                self.not_certified,
-                self.max_unexplained.0,
-                self.max_unexplained.1
-            ));
-        }
         out.push_str(&format!(
-            "step times of the solved cases: {:.4} .. {:.4} s\n",
+            "independent check: largest unexplained equations-of-motion residual {:.2e} (case \
+             {})\n",
+            self.max_unexplained.0, self.max_unexplained.1
+        ));
+        out.push_str(&format!(
+            "step times of the certified cases: {:.4} .. {:.4} s\n",
             self.step_times.0, self.step_times.1
         ));
         for f in &self.failures {
@@ -710,7 +793,7 @@ impl Tally {
 }
 
 #[test]
-fn random_robots_and_gaits_solve_cleanly_or_say_why_not() {
+fn random_robots_and_gaits_are_certified_or_say_why_not() {
     let cases: usize = env_or("STRIDE_ROBUSTNESS_CASES", DEFAULT_CASES);
     let seed: u64 = env_or("STRIDE_ROBUSTNESS_SEED", DEFAULT_SEED);
     let first: usize = env_or("STRIDE_ROBUSTNESS_FIRST", 0);
@@ -743,10 +826,10 @@ fn random_robots_and_gaits_solve_cleanly_or_say_why_not() {
     let report = tally.report(cases, seed, first);
     println!("{report}");
     assert!(tally.failures.is_empty(), "{report}");
-    // A run of the suite (not the rerun of a few cases) must exercise the solved path, not
-    // only rejections.
+    // A run of the suite (not the rerun of a few cases) must exercise the certified path,
+    // not only rejections.
     assert!(
-        cases < 50 || tally.solved > 0,
-        "no case was solved:\n{report}"
+        cases < 50 || tally.certified > 0,
+        "no case was certified:\n{report}"
     );
 }

@@ -15,7 +15,8 @@ use stride_sweep::verify::{
     EXPORT_REFINEMENT, INEQUALITY_THRESHOLD,
 };
 use stride_sweep::{
-    dense_trajectory, solve_step, verify, Profile, SolveOptions, Step, Verification, VerifyError,
+    dense_trajectory, solve_step, verify, Profile, SolveOptions, Status, Step, Verification,
+    VerifyError,
 };
 
 fn root() -> &'static Path {
@@ -32,7 +33,7 @@ fn example1() -> (Robot, Gait, Step) {
 /// Example 1's time series exported with `refinement` samples per solver interval.
 fn exported(step: &Step, refinement: usize) -> Profile {
     let sol = solve_step(step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "ok");
+    assert_eq!(sol.summary.status, Status::Ok);
     Profile::from_trajectory(&dense_trajectory(step, &sol, refinement).unwrap())
 }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use stride_gait::projection::lambda_names;
 use stride_sweep::verify;
-use stride_sweep::{dense_trajectory, Solution, Trajectory};
+use stride_sweep::{Solution, Trajectory};
 
 use super::index::write_index;
 use super::verify::{check, report};
@@ -29,9 +29,9 @@ pub fn solve(
     let elapsed = started.elapsed();
     write_json(&out.join("inputs.json"), &verify::inputs_of(&step))?;
     nfb_csv(&sol).write(&out.join("nfb.csv"))?;
-    let export = dense_trajectory(&step, &sol, verify::EXPORT_REFINEMENT)?;
+    let export = &sol.export;
     let profile_path = out.join("profile.csv");
-    profile_csv(&export).write(&profile_path)?;
+    profile_csv(export).write(&profile_path)?;
     let mut summary = sol.summary.clone();
     let checked = if export.samples.is_empty() {
         None

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use stride_sweep::{refine, sweep as run_sweep, Best, SweepGrid, SweepPoint};
+use stride_sweep::{refine, sweep as run_sweep, Best, PointStatus, SweepGrid, SweepPoint};
 
 use crate::figures;
 use crate::output::{write_atomic, write_json, Csv};
@@ -144,7 +144,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             args.mu.clone()
         },
     };
-    let options = args.solver.options(false)?;
+    let options = args.solver.options(true)?;
     let all = grid.points();
     let (k, n) = match &args.shard {
         Some(s) => parse_shard(s)?,
@@ -270,7 +270,7 @@ fn finish(out: &Path, grid: SweepGrid, points: Vec<SweepPoint>, refined: Vec<Bes
         .iter()
         .map(|b| b.fastest.clone())
         .chain(points.iter().cloned())
-        .filter(|p| p.speed_kmh.is_some())
+        .filter(|p| p.certified_speed().is_some())
         .max_by(|a, b| {
             a.speed_kmh
                 .unwrap_or(0.0)
@@ -302,7 +302,7 @@ fn finish(out: &Path, grid: SweepGrid, points: Vec<SweepPoint>, refined: Vec<Bes
             opt(p.step_time_s),
             opt(p.speed_kmh),
             opt(p.sdot_start),
-            p.status.clone(),
+            p.status.to_string(),
             format!("\"{reason}\""),
         ]);
         table.push_str(&format!(
@@ -312,7 +312,7 @@ fn finish(out: &Path, grid: SweepGrid, points: Vec<SweepPoint>, refined: Vec<Bes
             p.mu,
             p.step_time_s.map_or("-".to_string(), |t| format!("{t:.4}")),
             p.speed_kmh.map_or("-".to_string(), |v| format!("{v:.3}")),
-            if p.status == "ok" {
+            if p.status == PointStatus::Ok {
                 "ok".to_string()
             } else {
                 format!("{}: {}", p.status, p.reason.clone().unwrap_or_default())

@@ -1,0 +1,241 @@
+//! The certification of a solved step: an `ok` is true only when every check passes.
+//!
+//! Three checks, each independent of the solver's own bookkeeping:
+//! - the exact check: the equations of motion and every inequality at the solver's samples
+//!   with the recovered efforts ([`crate::trajectory`]), within [`CertifyOptions::exact_bound`];
+//! - the independent check: the exported time series ([`dense_trajectory`]) checked from its
+//!   rows alone by [`verify`], the certificate `stride verify` gives;
+//! - the cross-check: the reachability solver refined until its grid error is below the
+//!   agreement bound, within it of the NI solver ([`mod@crate::cross_check`]).
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::cross_check::{coarse_step_time, cross_check, CrossCheck, CrossCheckOptions};
+use crate::error::StepError;
+use crate::solve::{BipedField, MaxViolation, Solution};
+use crate::step::Step;
+use crate::trajectory::Trajectory;
+use crate::verify::{dense_trajectory, verify, Profile, Verification, EXPORT_REFINEMENT};
+
+/// One of the checks a solved step must pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// The exact check at the solver's samples.
+    ExactCheck,
+    /// The export of the time series (it could not be written).
+    Export,
+    /// The independent check of the exported time series (`stride verify`'s).
+    IndependentCheck,
+    /// The cross-check with the reachability solver.
+    CrossCheck,
+}
+
+impl fmt::Display for Check {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Check::ExactCheck => "exact check",
+            Check::Export => "export",
+            Check::IndependentCheck => "independent check",
+            Check::CrossCheck => "cross-check",
+        })
+    }
+}
+
+/// The status of a solved step. In JSON: `"ok"`, `"infeasible"`, `{"check_failed":
+/// {"which": "exact_check"}}`, `{"not_certified": {"skipped": "cross_check"}}`.
+///
+/// A step whose speed or time no constraint bounds is not a status of its own yet: the
+/// phase-plane solvers do not report it; an `unbounded` status joins this enum when they do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// A step exists and every check certifies it.
+    Ok,
+    /// A step was found but a check does not certify it (the first that fails, in the
+    /// order exact check, export, independent check, cross-check).
+    CheckFailed {
+        /// The check that failed.
+        which: Check,
+    },
+    /// A step was found and passed the checks that ran, but one was not run on request.
+    NotCertified {
+        /// The check that was not run.
+        skipped: Check,
+    },
+    /// No step exists (the reason is in the summary); confirmed by the cross-check.
+    Infeasible,
+}
+
+impl Status {
+    /// Whether the step is certified.
+    pub fn is_ok(&self) -> bool {
+        matches!(self, Status::Ok)
+    }
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Status::Ok => f.write_str("ok"),
+            Status::CheckFailed { which } => write!(f, "check failed: {which}"),
+            Status::NotCertified { skipped } => write!(f, "not certified ({skipped} not run)"),
+            Status::Infeasible => f.write_str("infeasible"),
+        }
+    }
+}
+
+/// Options of the certification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifyOptions {
+    /// Largest admissible relative violation of the exact check, equations of motion and
+    /// inequalities (default `1e-6`, the solver's root-finding tolerance).
+    pub exact_bound: f64,
+    /// Profile points per solver interval in the exported time series (default
+    /// [`EXPORT_REFINEMENT`]).
+    pub export_refinement: usize,
+    /// The cross-check's options; `None` skips it, and the step is then not certified.
+    pub cross_check: Option<CrossCheckOptions>,
+}
+
+impl Default for CertifyOptions {
+    fn default() -> Self {
+        CertifyOptions {
+            exact_bound: 1.0e-6,
+            export_refinement: EXPORT_REFINEMENT,
+            cross_check: Some(CrossCheckOptions::default()),
+        }
+    }
+}
+
+/// What the certification found.
+#[derive(Debug, Clone)]
+pub struct Certificate {
+    /// The verdict.
+    pub status: Status,
+    /// The exported time series (empty when the step is infeasible or the export failed).
+    pub export: Trajectory,
+    /// Why the export failed, when it did.
+    pub export_error: Option<String>,
+    /// The independent check of the export (`None` without an export).
+    pub verification: Option<Verification>,
+    /// The reachability solver's step time on the cross-check's first grid.
+    pub reachability_step_time_s: Option<f64>,
+    /// The cross-check (`None` when skipped).
+    pub cross_check: Option<CrossCheck>,
+}
+
+/// Whether the exact check's largest violations are within `bound`.
+fn exact_passes(m: Option<&MaxViolation>, bound: f64) -> bool {
+    m.is_some_and(|m| m.equations_of_motion <= bound && m.inequalities <= bound)
+}
+
+/// Which checks a solution passed.
+struct Checks {
+    /// The NI solver found a step.
+    feasible: bool,
+    /// The exact check is within its bound.
+    exact: bool,
+    /// The export succeeded.
+    export: bool,
+    /// The independent check certifies the export.
+    independent: bool,
+    /// The cross-check agrees (`None`: not run).
+    cross: Option<bool>,
+}
+
+impl Checks {
+    /// The status: an infeasible step needs the cross-check's agreement only; a feasible one
+    /// fails at the first failed check in the order exact, export, independent, cross.
+    fn status(&self) -> Status {
+        let failed = |which| Status::CheckFailed { which };
+        if !self.feasible {
+            return match self.cross {
+                Some(false) => failed(Check::CrossCheck),
+                _ => Status::Infeasible,
+            };
+        }
+        if !self.exact {
+            failed(Check::ExactCheck)
+        } else if !self.export {
+            failed(Check::Export)
+        } else if !self.independent {
+            failed(Check::IndependentCheck)
+        } else {
+            match self.cross {
+                Some(true) => Status::Ok,
+                Some(false) => failed(Check::CrossCheck),
+                None => Status::NotCertified {
+                    skipped: Check::CrossCheck,
+                },
+            }
+        }
+    }
+}
+
+/// The export of `solution` and its independent check: the series (empty on failure), the
+/// export's error, and the check (`None` without a series of at least 3 rows).
+fn export_and_verify(
+    step: &Step,
+    solution: &Solution,
+    refinement: usize,
+) -> (Trajectory, Option<String>, Option<Verification>) {
+    match dense_trajectory(step, solution, refinement) {
+        Ok(export) => {
+            let v = verify(
+                step.robot(),
+                step.gait(),
+                &Profile::from_trajectory(&export),
+            )
+            .ok();
+            (export, None, v)
+        }
+        Err(e) => (Trajectory::empty(), Some(e.to_string()), None),
+    }
+}
+
+/// Certify `solution` of `step` with `options`: the exact check, the export with its
+/// independent check, and the cross-check, and the status they give. An infeasible
+/// solution is checked by the cross-check alone (the reachability solver must find no step
+/// either). Errors only if the reachability solver fails on the field.
+pub fn certify(
+    step: &Step,
+    solution: &Solution,
+    options: &CertifyOptions,
+) -> Result<Certificate, StepError> {
+    let feasible = solution.phase_plane.outcome.feasible();
+    let field = BipedField::new(step);
+    let boundary = solution.summary.boundary;
+    let (coarse, cross) = match &options.cross_check {
+        Some(o) => {
+            let solver = |e: stride_phase::SolveError| StepError::Solver(e.to_string());
+            let coarse = coarse_step_time(&field, boundary, o).map_err(solver)?;
+            let ni = feasible.map(|st| st.step_time);
+            let cc = cross_check(&field, boundary, ni, coarse, o).map_err(solver)?;
+            (coarse, Some(cc))
+        }
+        None => (None, None),
+    };
+    let (export, export_error, verification) = match feasible {
+        Some(_) => export_and_verify(step, solution, options.export_refinement),
+        None => (Trajectory::empty(), None, None),
+    };
+    let status = Checks {
+        feasible: feasible.is_some(),
+        exact: exact_passes(solution.summary.max_violation.as_ref(), options.exact_bound),
+        export: export_error.is_none(),
+        independent: verification.as_ref().is_some_and(|v| v.passed),
+        cross: cross.map(|c| c.agrees()),
+    }
+    .status();
+    Ok(Certificate {
+        status,
+        export,
+        export_error,
+        verification,
+        reachability_step_time_s: coarse,
+        cross_check: cross,
+    })
+}

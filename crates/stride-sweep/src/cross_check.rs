@@ -1,0 +1,195 @@
+//! The cross-check of the NI solver by the reachability solver, refined until its own grid
+//! error is below the agreement bound.
+//!
+//! The reachability solver keeps `sddot` constant on each grid interval and checks the
+//! constraints at the nodes: its step time converges to the exact one at first order in the
+//! interval `h`, `T(h) = T + c h + O(h^2)`. Its step time on one grid is therefore compared
+//! after Richardson extrapolation of two grids, `T_0 = 2 T(N) - T(N / 2)` for `N` intervals;
+//! where that is not within the bound the next finer pair is tried, up to
+//! [`CrossCheckOptions::finest_grid`] (docs/robustness.md shows the convergence).
+
+use serde::{Deserialize, Serialize};
+use stride_phase::{solve_reachability, Boundary, Outcome, ReachOptions, RegionField, SolveError};
+
+/// Options of the cross-check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrossCheckOptions {
+    /// Largest admissible relative difference of the two solvers' step times (default
+    /// `2e-3`, 0.2 %).
+    pub bound: f64,
+    /// The first, coarsest grid of the reachability solver (default 2000 intervals, its own
+    /// default); the pairs of the extrapolation are this and twice this, then twice and
+    /// four times this, and so on.
+    pub first_grid: usize,
+    /// The finest grid the refinement may use (default 256000 intervals: a corridor of the
+    /// band a few per cent of `b` wide needs 128000 and 256000, docs/robustness.md).
+    pub finest_grid: usize,
+    /// The grid on which the reachability solver must find no step either when the NI
+    /// solver finds none, if it finds one on [`CrossCheckOptions::first_grid`] (default
+    /// 16000 intervals: a coarse grid checks the constraints at its nodes only, so it can
+    /// step over a closure of the band).
+    pub infeasible_grid: usize,
+}
+
+impl Default for CrossCheckOptions {
+    fn default() -> Self {
+        CrossCheckOptions {
+            bound: 2.0e-3,
+            first_grid: ReachOptions::default().intervals,
+            finest_grid: 256_000,
+            infeasible_grid: 16_000,
+        }
+    }
+}
+
+/// The outcome of the cross-check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum CrossCheck {
+    /// Both solvers find a step, and the extrapolated reachability step time is within the
+    /// bound of the NI solver's.
+    Agree {
+        /// Relative difference `|T_0 - T_NI| / T_NI` of the extrapolation.
+        relative: f64,
+        /// The reachability step time extrapolated to a zero interval, s.
+        extrapolated_s: f64,
+        /// The finer grid of the pair that agreed.
+        grid: usize,
+    },
+    /// Both solvers find a step, and no extrapolation up to the finest grid is within the
+    /// bound.
+    Disagree {
+        /// The smallest relative difference of any extrapolation.
+        relative: f64,
+        /// The finest grid tried.
+        grid: usize,
+    },
+    /// The NI solver finds a step, the reachability solver none on any pair of grids up to
+    /// the finest.
+    NoReachabilityStep {
+        /// The finest grid tried.
+        grid: usize,
+    },
+    /// Neither solver finds a step.
+    BothInfeasible {
+        /// The finest grid on which the reachability solver found none.
+        grid: usize,
+    },
+    /// The NI solver finds no step, the reachability solver one (on the first grid and on
+    /// [`CrossCheckOptions::infeasible_grid`]).
+    ReachabilityStep {
+        /// The reachability solver's step time on the infeasible grid, s.
+        step_time_s: f64,
+        /// That grid.
+        grid: usize,
+    },
+}
+
+impl CrossCheck {
+    /// Whether the two solvers agree (on the step time, or on there being none).
+    pub fn agrees(&self) -> bool {
+        matches!(
+            self,
+            CrossCheck::Agree { .. } | CrossCheck::BothInfeasible { .. }
+        )
+    }
+}
+
+/// The reachability solver's step time on `intervals` (`None`: no step on that grid).
+fn reachability<F: RegionField + ?Sized>(
+    field: &F,
+    boundary: Boundary,
+    intervals: usize,
+) -> Result<Option<f64>, SolveError> {
+    let options = ReachOptions {
+        intervals,
+        boundary,
+    };
+    Ok(match solve_reachability(field, &options)? {
+        Outcome::Feasible(r) => Some(r.step_time),
+        Outcome::Infeasible(_) => None,
+    })
+}
+
+/// The reachability solver's step time on the first grid of `options` (`None`: no step
+/// there): the raw value `stride solve` prints beside the cross-check.
+pub fn coarse_step_time<F: RegionField + ?Sized>(
+    field: &F,
+    boundary: Boundary,
+    options: &CrossCheckOptions,
+) -> Result<Option<f64>, SolveError> {
+    reachability(field, boundary, options.first_grid)
+}
+
+/// Cross-check the NI solver's step time `ni_step_time` (`None`: it finds no step) on
+/// `field` with `boundary`, given the reachability solver's step time `coarse` on the first
+/// grid ([`coarse_step_time`]): the extrapolations `2 T(2N) - T(N)` of the grids `N =
+/// first_grid, 2 first_grid, ...` up to `finest_grid`, until one is within `bound`
+/// relative; or, for an infeasible step, no reachability step on the first grid or on the
+/// infeasible grid.
+pub fn cross_check<F: RegionField + ?Sized>(
+    field: &F,
+    boundary: Boundary,
+    ni_step_time: Option<f64>,
+    coarse: Option<f64>,
+    options: &CrossCheckOptions,
+) -> Result<CrossCheck, SolveError> {
+    match ni_step_time {
+        Some(t) => refine(field, boundary, t, coarse, options),
+        None => confirm_infeasible(field, boundary, coarse, options),
+    }
+}
+
+/// [`cross_check`] of a step the NI solver finds, of time `t`.
+fn refine<F: RegionField + ?Sized>(
+    field: &F,
+    boundary: Boundary,
+    t: f64,
+    coarse: Option<f64>,
+    options: &CrossCheckOptions,
+) -> Result<CrossCheck, SolveError> {
+    let rel = |r: f64| (r - t).abs() / t;
+    let mut previous = coarse;
+    let mut best: Option<f64> = None;
+    let mut grid = options.first_grid;
+    while grid < options.finest_grid {
+        grid = (2 * grid).min(options.finest_grid);
+        let current = reachability(field, boundary, grid)?;
+        if let (Some(p), Some(c)) = (previous, current) {
+            let extrapolated = 2.0 * c - p;
+            let d = rel(extrapolated);
+            if d <= options.bound {
+                return Ok(CrossCheck::Agree {
+                    relative: d,
+                    extrapolated_s: extrapolated,
+                    grid,
+                });
+            }
+            best = Some(best.map_or(d, |b: f64| b.min(d)));
+        }
+        previous = current;
+    }
+    Ok(match best {
+        Some(relative) => CrossCheck::Disagree { relative, grid },
+        None => CrossCheck::NoReachabilityStep { grid },
+    })
+}
+
+/// [`cross_check`] of a step the NI solver finds none for.
+fn confirm_infeasible<F: RegionField + ?Sized>(
+    field: &F,
+    boundary: Boundary,
+    coarse: Option<f64>,
+    options: &CrossCheckOptions,
+) -> Result<CrossCheck, SolveError> {
+    if coarse.is_none() {
+        return Ok(CrossCheck::BothInfeasible {
+            grid: options.first_grid,
+        });
+    }
+    let grid = options.infeasible_grid;
+    Ok(match reachability(field, boundary, grid)? {
+        Some(step_time_s) => CrossCheck::ReachabilityStep { step_time_s, grid },
+        None => CrossCheck::BothInfeasible { grid },
+    })
+}
