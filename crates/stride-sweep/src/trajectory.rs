@@ -6,7 +6,7 @@ use nalgebra::SVector;
 use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords};
-use stride_gait::projection::{lambda_names, ConstraintRows};
+use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
 use stride_gait::Phase;
 use stride_polygon::{ParallelRows, Side};
 
@@ -183,7 +183,7 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
                 (r.lambda(p.a, b), tau, forces, f.iter().copied().collect())
             }
             ConstraintRows::Dsp(r) => {
-                let lambda = choose(&parallel_rows(r), p.a, b)?;
+                let lambda = choose(r, p.a, b, robot.total_mass() * robot.gravity)?;
                 let (tau, f) = r.actuation(&lambda);
                 let forces = ContactForces {
                     stance_toe_z: f[1],
@@ -259,10 +259,115 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     })
 }
 
-/// `Lambda` in the DSP family at `(a, b)` by the [`DSP_WEIGHTS`] rule; a point outside the
-/// region (beyond round-off) takes the nearest admissible `t` of the relaxed interval, and
-/// the bound violation then shows in the check.
-fn choose(rows: &ParallelRows, a: f64, b: f64) -> Result<[f64; 10], StepError> {
+/// `Lambda` in the DSP family at `(a, b)` by the [`DSP_WEIGHTS`] rule, on the family the
+/// region is built from ([`DspRows::family`]: the minimum-norm particular solution and the
+/// unit null vector, well conditioned however large `mu` makes the friction entries of
+/// `E`); without one, on the echelon elimination of the canonical form. `weight` is the
+/// scale of the bounds that are infinite above (the robot's weight).
+fn choose(rows: &DspRows, a: f64, b: f64, weight: f64) -> Result<[f64; 10], StepError> {
+    let Some(f) = rows.family() else {
+        return choose_by_elimination(&parallel_rows(rows), a, b);
+    };
+    let line = FamilyLine {
+        p: std::array::from_fn(|j| f.lambda_e[j] + a * f.lambda_c[j] + b * f.lambda_d[j]),
+        n: f.null,
+        lo: rows.lo,
+        hi: rows.hi,
+        scale: std::array::from_fn(|j| {
+            if rows.hi[j].is_finite() {
+                rows.hi[j].abs().max(rows.lo[j].abs())
+            } else {
+                weight
+            }
+        }),
+    };
+    let t = line.choose(&DSP_WEIGHTS);
+    Ok(std::array::from_fn(|j| line.p[j] + t * line.n[j]))
+}
+
+/// The line `Lambda(t) = p + t n` of DSP solutions at one `(a, b)`, with the bounds
+/// `lo <= Lambda <= hi` and the scale of each bound.
+struct FamilyLine {
+    p: [f64; 10],
+    n: [f64; 10],
+    lo: [f64; 10],
+    hi: [f64; 10],
+    scale: [f64; 10],
+}
+
+/// Golden-section iterations of [`FamilyLine::least_violation`]: the bracket shrinks by
+/// `0.618^200`, far below round-off of any bracket.
+const LEAST_VIOLATION_ITERATIONS: usize = 200;
+
+impl FamilyLine {
+    /// The `t` minimising `sum_j w_j Lambda_j(t)^2` (unbounded minimiser `t* = -sum w p n /
+    /// sum w n^2`, or 0 when no weighted entry depends on `t`) clamped to the admissible
+    /// interval of `t`; where round-off leaves that interval empty (a point on the region's
+    /// boundary), the `t` of the least largest scaled violation.
+    fn choose(&self, weights: &[f64; 10]) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 0..10 {
+            num += weights[j] * self.p[j] * self.n[j];
+            den += weights[j] * self.n[j] * self.n[j];
+        }
+        let t_free = if den > 0.0 { -num / den } else { 0.0 };
+        let (t_lo, t_hi) = self.interval();
+        if t_lo <= t_hi {
+            t_free.clamp(t_lo, t_hi)
+        } else {
+            self.least_violation(t_hi, t_lo)
+        }
+    }
+
+    /// The interval of `t` on which every bound holds (`t_lo > t_hi` when it is empty).
+    fn interval(&self) -> (f64, f64) {
+        let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for j in 0..10 {
+            let nj = self.n[j];
+            if nj == 0.0 {
+                continue;
+            }
+            let (from_lo, from_hi) = ((self.lo[j] - self.p[j]) / nj, (self.hi[j] - self.p[j]) / nj);
+            let (l, h) = if nj > 0.0 {
+                (from_lo, from_hi)
+            } else {
+                (from_hi, from_lo)
+            };
+            t_lo = t_lo.max(l);
+            t_hi = t_hi.min(h);
+        }
+        (t_lo, t_hi)
+    }
+
+    /// The largest violation of a bound at `t`, relative to the bound's scale.
+    fn violation(&self, t: f64) -> f64 {
+        (0..10).fold(0.0_f64, |v, j| {
+            let l = self.p[j] + t * self.n[j];
+            v.max((self.lo[j] - l).max(l - self.hi[j]) / self.scale[j])
+        })
+    }
+
+    /// The minimiser of the convex [`FamilyLine::violation`] on `[from, to]` by golden
+    /// section.
+    fn least_violation(&self, from: f64, to: f64) -> f64 {
+        let g = 0.5 * (5.0_f64.sqrt() - 1.0);
+        let (mut a, mut b) = (from, to);
+        for _ in 0..LEAST_VIOLATION_ITERATIONS {
+            let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+            if self.violation(x1) <= self.violation(x2) {
+                b = x2;
+            } else {
+                a = x1;
+            }
+        }
+        0.5 * (a + b)
+    }
+}
+
+/// `Lambda` in the DSP family at `(a, b)` by the [`DSP_WEIGHTS`] rule from the echelon
+/// elimination of the canonical form; a point outside the region (beyond round-off) takes
+/// the particular solution, and the bound violation then shows in the check.
+fn choose_by_elimination(rows: &ParallelRows, a: f64, b: f64) -> Result<[f64; 10], StepError> {
     let elim = rows.elimination()?;
     let lambda = match elim.choose_lambda(a, b, &DSP_WEIGHTS)? {
         Some(l) => l,

@@ -132,3 +132,43 @@ fn kink_next_to_a_switch_leaves_no_row_unresolved() {
     assert_eq!(v.equations_of_motion.unresolved, 0);
     assert!(v.passed, "{:?}", v.equations_of_motion);
 }
+
+/// Example 1 with `mu` = 1e9: in double support the torques were recovered on the echelon
+/// elimination of the canonical form, whose particular solution carries the friction
+/// entries of `E` (`mu F_z`, 1e11 N) into the torques; at a point on the region's boundary
+/// round-off emptied the admissible interval of the null-space coordinate and the
+/// particular solution was exported (a swing hip torque of 4.4e11 N m, the exact check
+/// 6.2e9). On the region's own well-conditioned family the step is certified, with the
+/// step time of the frictionless limit (friction never binds).
+#[test]
+fn huge_friction_coefficient_keeps_the_torques_within_their_limits() {
+    let sol = certified("mu1e9");
+    let m = sol.summary.max_violation.unwrap();
+    assert!(m.inequalities <= 1e-6, "{m:?}");
+    let limits = case("mu1e9").robot().torque_limits.as_array();
+    for p in &sol.export.samples {
+        for (tau, limit) in p.tau.iter().zip(limits) {
+            assert!(tau.abs() <= limit * (1.0 + 1e-6), "{tau} at s = {}", p.s);
+        }
+    }
+}
+
+/// Example 1 with every torque limit 1e9: the same recovery broke a friction cone by
+/// 0.56 m g in double support. Certified now, and the friction cones hold in the export.
+#[test]
+fn huge_torque_limits_keep_the_friction_cones() {
+    let sol = certified("limits1e9");
+    let step = case("limits1e9");
+    let (mu, weight) = (
+        step.gait().mu,
+        step.robot().total_mass() * step.robot().gravity,
+    );
+    for p in &sol.export.samples {
+        let f = &p.forces;
+        for (x, z) in [(f.stance_x, f.stance_toe_z), (f.swing_x, f.swing_heel_z)] {
+            if p.phase == stride_gait::Phase::Dsp {
+                assert!(x.abs() <= mu * z + 1e-6 * weight, "{x} {z} at s = {}", p.s);
+            }
+        }
+    }
+}
