@@ -172,3 +172,49 @@ fn huge_torque_limits_keep_the_friction_cones() {
         }
     }
 }
+
+/// Case 95 of the widened suite: the backward branch into a corner hugs the NFB. The export
+/// re-integrated the solver's interval under minimum acceleration forward from its left
+/// node, the unstable direction there: the acceleration fell from 10.0 to 5.4 and the
+/// independent check's worst row was 6.4e-3 over its threshold. Re-integrated backward from
+/// the corner, as the solver integrates it, the step is certified.
+#[test]
+fn a_branch_into_a_corner_is_reintegrated_in_its_own_direction() {
+    solves_and_agrees("wide95");
+}
+
+/// Case 450 of the widened suite: the profile switches 1.5e-10 before `s = 1`, leaving a
+/// last piece of two rows that the certificate cannot differentiate. The negligible piece
+/// is dropped and the one before extended to the end.
+#[test]
+fn a_switch_just_before_the_end_leaves_no_row_unresolved() {
+    let sol = certified("wide450");
+    let v = sol.summary.verification.unwrap();
+    assert_eq!(v.equations_of_motion.unresolved, 0);
+    let last = sol.export.samples.last().unwrap();
+    assert_eq!(last.s, 1.0);
+}
+
+/// Case 89 of the widened suite: the profile switches at `s = 0` itself (a first piece of
+/// zero length).
+#[test]
+fn a_switch_at_the_start_leaves_no_row_unresolved() {
+    let sol = certified("wide89");
+    assert_eq!(sol.export.samples[0].s, 0.0);
+    assert_eq!(sol.export.samples[0].t, 0.0);
+}
+
+/// Case 284 of the widened suite: a switch 1.6e-5 before `s_c` leaves a piece shorter than
+/// the crowding gap, with two rows; it is refined like any other interval.
+#[test]
+fn a_short_piece_before_the_breakpoint_is_refined() {
+    let sol = certified("wide284");
+    assert_eq!(
+        sol.summary
+            .verification
+            .unwrap()
+            .equations_of_motion
+            .unresolved,
+        0
+    );
+}

@@ -80,12 +80,14 @@ fn control_acceleration(region: &Region, b: f64, control: Control) -> Option<f64
     })
 }
 
-/// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control`:
-/// classical RK4 on `db/ds = 2 a(s, b)` with `intervals` equal steps from `p`, and the
-/// mismatch with `q.b` at the end (the solver's own step error) spread linearly over the
-/// interval (`b` corrected by the fraction `(s - p.s) / (q.s - p.s)` of it, `a` by half its
-/// slope), so that the points join `p` and `q` exactly. Returns the points strictly inside;
-/// `None` if the region empties on the way.
+/// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control` in the
+/// direction the solver integrates it (maximum acceleration forward from `p`, minimum
+/// acceleration backward from `q`: the stable direction next to the NFB, where the other
+/// one leaves the band at once): classical RK4 on `db/ds = 2 a(s, b)` with `intervals`
+/// equal steps, and the mismatch with the far end's `b` (the solver's own step error)
+/// spread linearly over the interval (`b` corrected in proportion to the distance from the
+/// start, `a` by half its slope), so that the points join `p` and `q` exactly. Returns the
+/// points strictly inside, in increasing `s`; `None` if the region empties on the way.
 fn reintegrate(
     step: &Step,
     p: &ProfilePoint,
@@ -93,20 +95,58 @@ fn reintegrate(
     control: Control,
     intervals: usize,
 ) -> Result<Option<Vec<ProfilePoint>>, StepError> {
-    let length = q.s - p.s;
-    let h = length / intervals as f64;
+    let (from, to) = match control {
+        Control::MinAcceleration => (q, p),
+        _ => (p, q),
+    };
+    let Some(mut nodes) = rk4_nodes(step, from, to.s, control, intervals)? else {
+        return Ok(None);
+    };
+    let Some(&(_, b_end, _)) = nodes.last() else {
+        return Ok(None);
+    };
+    let mismatch = to.b - b_end;
+    let length = to.s - from.s;
+    nodes.pop();
+    if control == Control::MinAcceleration {
+        nodes.reverse();
+    }
+    Ok(Some(
+        nodes
+            .into_iter()
+            .map(|(s, b, a)| ProfilePoint {
+                s,
+                side: p.side,
+                b: b + mismatch * (s - from.s) / length,
+                a: a + 0.5 * mismatch / length,
+            })
+            .collect(),
+    ))
+}
+
+/// Classical RK4 on `db/ds = 2 a(s, b)` under `control` from `from` to `s_end` (either
+/// direction) in `intervals` equal steps: the nodes `(s, b, a)` after each step, the last
+/// at `s_end`; `None` if the region empties on the way.
+fn rk4_nodes(
+    step: &Step,
+    from: &ProfilePoint,
+    s_end: f64,
+    control: Control,
+    intervals: usize,
+) -> Result<Option<Vec<(f64, f64, f64)>>, StepError> {
+    let h = (s_end - from.s) / intervals as f64;
     let mut nodes = Vec::with_capacity(intervals);
-    let (mut s, mut b) = (p.s, p.b);
-    let mut db = 2.0 * p.a;
+    let (mut s, mut b) = (from.s, from.b);
+    let mut db = 2.0 * from.a;
     for k in 1..=intervals {
         let s1 = if k == intervals {
-            q.s
+            s_end
         } else {
-            p.s + h * k as f64
+            from.s + h * k as f64
         };
         let hk = s1 - s;
-        let mid = step.region(s + 0.5 * hk, p.side)?;
-        let end = step.region(s1, p.side)?;
+        let mid = step.region(s + 0.5 * hk, from.side)?;
+        let end = step.region(s1, from.side)?;
         let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
             return Ok(None);
         };
@@ -125,19 +165,7 @@ fn reintegrate(
         s = s1;
         nodes.push((s, b, a1));
     }
-    let mismatch = q.b - b;
-    nodes.pop();
-    Ok(Some(
-        nodes
-            .into_iter()
-            .map(|(s, b, a)| ProfilePoint {
-                s,
-                side: p.side,
-                b: b + mismatch * (s - p.s) / length,
-                a: a + 0.5 * mismatch / length,
-            })
-            .collect(),
-    ))
+    Ok(Some(nodes))
 }
 
 /// The solver's profile of a feasible `solution` as profile points (the sides as the
@@ -241,6 +269,95 @@ fn thinned(
     (out, min_gap)
 }
 
+/// A solver sample to export: its profile point, the control applied after it, whether it
+/// is a kink of the acceleration, and its efforts.
+struct Node {
+    point: ProfilePoint,
+    control: Control,
+    kink: bool,
+    sample: Sample,
+}
+
+/// Largest change of `b` over a piece of the profile, relative to `1 + b`, for which the
+/// piece is negligible: a switch that close to an end of the step ([`trim_negligible_ends`]).
+pub const NEGLIGIBLE_PIECE: f64 = 1.0e-9;
+
+/// Whether the nodes `from ..= to` (one piece) move `b` by no more than
+/// [`NEGLIGIBLE_PIECE`].
+fn negligible(nodes: &[Node], from: usize, to: usize) -> bool {
+    let (p, q) = (&nodes[from].point, &nodes[to].point);
+    let a = nodes[from..=to]
+        .iter()
+        .fold(0.0_f64, |m, n| m.max(n.point.a.abs()));
+    2.0 * a * (q.s - p.s).abs() <= NEGLIGIBLE_PIECE * (1.0 + p.b.abs().max(q.b.abs()))
+}
+
+/// Whether nodes `k` and `k + 1` are the two sides of a split of the profile (a switch or
+/// the breakpoint: the same `s`, or another side).
+fn split_at(nodes: &[Node], k: usize) -> bool {
+    let (p, q) = (&nodes[k].point, &nodes[k + 1].point);
+    q.s == p.s || q.side != p.side
+}
+
+/// A switch within a negligible piece of an end of the step (the solver switches 1e-10
+/// before `s = 1`, or at `s = 0` itself): that end piece cannot be differentiated (fewer
+/// than 3 rows) and does not move the step, so it is dropped and the next piece extended to
+/// the end (its first node moved there, with its efforts recovered at the end).
+fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepError> {
+    let n = nodes.len();
+    if n < 4 {
+        return Ok(());
+    }
+    if let Some(j) = (0..n - 2).find(|&k| split_at(nodes, k)) {
+        if negligible(nodes, 0, j) {
+            let start = nodes[0].point.s;
+            nodes.drain(..=j);
+            move_node(step, &mut nodes[0], start)?;
+        }
+    }
+    let n = nodes.len();
+    if let Some(j) = (1..n - 1).rev().find(|&k| split_at(nodes, k)) {
+        if negligible(nodes, j + 1, n - 1) {
+            let end = nodes[n - 1].point.s;
+            nodes.truncate(j + 1);
+            move_node(step, &mut nodes[j], end)?;
+        }
+    }
+    Ok(())
+}
+
+/// `node` moved to `s` (a negligible distance) with its `b`, its control's acceleration there
+/// and its efforts recovered.
+fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
+    let region = step.region(s, node.point.side)?;
+    let a = control_acceleration(&region, node.point.b, node.control).unwrap_or(node.point.a);
+    node.point = ProfilePoint { s, a, ..node.point };
+    node.kink = false;
+    let t = node.sample.t;
+    node.sample = trajectory(step, &[node.point])?
+        .samples
+        .pop()
+        .unwrap_or_else(|| node.sample.clone());
+    node.sample.t = t;
+    Ok(())
+}
+
+/// For every node, whether its piece of the profile (between splits) has fewer than 3
+/// nodes.
+fn in_short_pieces(nodes: &[Node]) -> Vec<bool> {
+    let mut out = vec![false; nodes.len()];
+    let mut start = 0;
+    for k in 0..nodes.len() {
+        if k + 1 == nodes.len() || split_at(nodes, k) {
+            if k + 1 - start < 3 {
+                out[start..=k].iter_mut().for_each(|o| *o = true);
+            }
+            start = k + 1;
+        }
+    }
+    out
+}
+
 /// The solved trajectory of a `solution` of `step` resampled for export: `refinement - 1`
 /// extra profile points in every interval of positive length between the solver's samples,
 /// a kink of the acceleration (see [`solver_profile`]) repeated,
@@ -268,19 +385,34 @@ pub fn dense_trajectory(
     }
     let all = solver_profile(solution)?;
     let (points, min_gap) = thinned(&all);
-    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(points.len() * refinement);
-    let mut samples: Vec<Sample> = Vec::with_capacity(points.len() * refinement);
-    for (j, &(k, (p, control, kink))) in points.iter().enumerate() {
+    let mut nodes: Vec<Node> = points
+        .iter()
+        .map(|&(k, &(point, control, kink))| Node {
+            point,
+            control,
+            kink,
+            sample: solution.trajectory.samples[k].clone(),
+        })
+        .collect();
+    trim_negligible_ends(step, &mut nodes)?;
+    let lone = in_short_pieces(&nodes);
+    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(nodes.len() * refinement);
+    let mut samples: Vec<Sample> = Vec::with_capacity(nodes.len() * refinement);
+    for (j, node) in nodes.iter().enumerate() {
+        let (p, control) = (&node.point, &node.control);
         // The solver's own sample, with the efforts `solve_step` recovered there; twice at a
         // kink, so that the series is smooth between repeated rows.
-        for _ in 0..if *kink { 2 } else { 1 } {
+        for _ in 0..if node.kink { 2 } else { 1 } {
             profile.push(*p);
-            samples.push(solution.trajectory.samples[k].clone());
+            samples.push(node.sample.clone());
         }
-        let Some(&(_, (q, _, _))) = points.get(j + 1) else {
+        let Some(q) = nodes.get(j + 1).map(|n| &n.point) else {
             break;
         };
-        if !(q.s > p.s && q.side == p.side) || refinement == 1 || q.s - p.s < min_gap {
+        // A crowded interval is not refined, unless its piece has too few rows to
+        // differentiate without it.
+        let crowded = q.s - p.s < min_gap && !lone[j];
+        if !(q.s > p.s && q.side == p.side) || refinement == 1 || crowded {
             continue;
         }
         let inserted: Vec<ProfilePoint> = (1..refinement)
