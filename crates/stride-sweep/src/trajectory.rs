@@ -306,9 +306,9 @@ impl FamilyLine {
     /// boundary), the `t` of the least largest scaled violation.
     fn choose(&self, weights: &[f64; 10]) -> f64 {
         let (mut num, mut den) = (0.0, 0.0);
-        for j in 0..10 {
-            num += weights[j] * self.p[j] * self.n[j];
-            den += weights[j] * self.n[j] * self.n[j];
+        for ((w, p), n) in weights.iter().zip(&self.p).zip(&self.n) {
+            num += w * p * n;
+            den += w * n * n;
         }
         let t_free = if den > 0.0 { -num / den } else { 0.0 };
         let (t_lo, t_hi) = self.interval();

@@ -102,7 +102,7 @@ fn reintegrate(
     let Some(mut nodes) = rk4_nodes(step, from, to.s, control, intervals)? else {
         return Ok(None);
     };
-    let Some(&(_, b_end, _)) = nodes.last() else {
+    let Some(b_end) = nodes.last().map(|n| n.b) else {
         return Ok(None);
     };
     let mismatch = to.b - b_end;
@@ -114,26 +114,34 @@ fn reintegrate(
     Ok(Some(
         nodes
             .into_iter()
-            .map(|(s, b, a)| ProfilePoint {
-                s,
+            .map(|n| ProfilePoint {
+                s: n.s,
                 side: p.side,
-                b: b + mismatch * (s - from.s) / length,
-                a: a + 0.5 * mismatch / length,
+                b: n.b + mismatch * (n.s - from.s) / length,
+                a: n.a + 0.5 * mismatch / length,
             })
             .collect(),
     ))
 }
 
+/// A node of a re-integration: `s`, `b = sdot^2` and the control's acceleration there.
+#[derive(Debug, Clone, Copy)]
+struct RkNode {
+    s: f64,
+    b: f64,
+    a: f64,
+}
+
 /// Classical RK4 on `db/ds = 2 a(s, b)` under `control` from `from` to `s_end` (either
-/// direction) in `intervals` equal steps: the nodes `(s, b, a)` after each step, the last
-/// at `s_end`; `None` if the region empties on the way.
+/// direction) in `intervals` equal steps: the nodes after each step, the last at `s_end`;
+/// `None` if the region empties on the way.
 fn rk4_nodes(
     step: &Step,
     from: &ProfilePoint,
     s_end: f64,
     control: Control,
     intervals: usize,
-) -> Result<Option<Vec<(f64, f64, f64)>>, StepError> {
+) -> Result<Option<Vec<RkNode>>, StepError> {
     let h = (s_end - from.s) / intervals as f64;
     let mut nodes = Vec::with_capacity(intervals);
     let (mut s, mut b) = (from.s, from.b);
@@ -163,7 +171,7 @@ fn rk4_nodes(
         };
         db = 2.0 * a1;
         s = s1;
-        nodes.push((s, b, a1));
+        nodes.push(RkNode { s, b, a: a1 });
     }
     Ok(Some(nodes))
 }
