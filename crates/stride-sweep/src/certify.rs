@@ -239,3 +239,82 @@ pub fn certify(
         cross_check: cross,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    fn checks(exact: bool, export: bool, independent: bool, cross: Option<bool>) -> Checks {
+        Checks {
+            feasible: true,
+            exact,
+            export,
+            independent,
+            cross,
+        }
+    }
+
+    #[test]
+    fn the_json_spelling_of_ok_and_infeasible_is_kept() {
+        let json = |s: Status| serde_json::to_string(&s).unwrap();
+        assert_eq!(json(Status::Ok), "\"ok\"");
+        assert_eq!(json(Status::Infeasible), "\"infeasible\"");
+        let failed = Status::CheckFailed {
+            which: Check::IndependentCheck,
+        };
+        assert_eq!(
+            json(failed),
+            r#"{"check_failed":{"which":"independent_check"}}"#
+        );
+        let back: Status = serde_json::from_str(&json(failed)).unwrap();
+        assert_eq!(back, failed);
+    }
+
+    #[test]
+    fn ok_only_when_every_check_passes() {
+        assert_eq!(checks(true, true, true, Some(true)).status(), Status::Ok);
+        let failed = |which| Status::CheckFailed { which };
+        assert_eq!(
+            checks(false, false, false, Some(false)).status(),
+            failed(Check::ExactCheck)
+        );
+        assert_eq!(
+            checks(true, false, false, Some(true)).status(),
+            failed(Check::Export)
+        );
+        assert_eq!(
+            checks(true, true, false, Some(true)).status(),
+            failed(Check::IndependentCheck)
+        );
+        assert_eq!(
+            checks(true, true, true, Some(false)).status(),
+            failed(Check::CrossCheck)
+        );
+        assert_eq!(
+            checks(true, true, true, None).status(),
+            Status::NotCertified {
+                skipped: Check::CrossCheck
+            }
+        );
+    }
+
+    #[test]
+    fn an_infeasible_step_needs_the_cross_check_to_agree() {
+        let infeasible = |cross| Checks {
+            feasible: false,
+            exact: false,
+            export: false,
+            independent: false,
+            cross,
+        };
+        assert_eq!(infeasible(Some(true)).status(), Status::Infeasible);
+        assert_eq!(
+            infeasible(Some(false)).status(),
+            Status::CheckFailed {
+                which: Check::CrossCheck
+            }
+        );
+    }
+}
