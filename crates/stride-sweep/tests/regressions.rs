@@ -218,3 +218,34 @@ fn a_short_piece_before_the_breakpoint_is_refined() {
         0
     );
 }
+
+/// Case 156 of the widened suite (`apex_height` 0.55 m): the swing shin turns past `+-pi`
+/// and the pattern's angle jumped by `2 pi` between two exported samples, which the
+/// independent check's derivatives read as a residual of 7.9e3. The export keeps the angles
+/// continuous. (The step is not certified yet: its worst row, next to a tangent point, is
+/// over the threshold, the near-corner class of docs/robustness.md.)
+#[test]
+fn exported_angles_are_continuous_past_pi() {
+    let sol = solved("wide156");
+    let samples = &sol.export.samples;
+    let crossed = samples
+        .iter()
+        .any(|p| p.q.iter().take(7).any(|a| a.abs() > std::f64::consts::PI));
+    assert!(crossed, "the case no longer turns a link past pi");
+    for w in samples.windows(2) {
+        for j in 0..7 {
+            assert!(
+                (w[1].q[j] - w[0].q[j]).abs() < 0.1,
+                "q{} jumps at s = {}",
+                j + 1,
+                w[1].s
+            );
+        }
+    }
+    let v = sol.summary.verification.unwrap();
+    assert!(
+        v.equations_of_motion.max < 1e-2,
+        "{:?}",
+        v.equations_of_motion
+    );
+}

@@ -457,6 +457,7 @@ pub fn dense_trajectory(
             }
         }
     }
+    unwrap_angles(&mut samples);
     let mut t = 0.0;
     for k in 0..samples.len() {
         if k > 0 && profile[k].s > profile[k - 1].s {
@@ -474,6 +475,24 @@ pub fn dense_trajectory(
         samples[k].t = t;
     }
     Ok(Trajectory { samples })
+}
+
+/// The joint angles `q1 .. q7` of consecutive samples made continuous: the walking pattern
+/// gives each angle in `(-pi, pi]`, so a link turning past `+-pi` (a swing shin folded
+/// above the knee under a high apex) jumps by `2 pi` between two samples, which a
+/// numerical derivative of the series reads as an enormous velocity. Adding the multiple of
+/// `2 pi` that keeps each angle within `pi` of the sample before leaves every position and
+/// effort unchanged.
+fn unwrap_angles(samples: &mut [Sample]) {
+    use std::f64::consts::{PI, TAU};
+    for k in 1..samples.len() {
+        let previous = samples[k - 1].q;
+        let q = &mut samples[k].q;
+        for j in 0..7 {
+            q[j] += TAU * ((previous[j] - q[j]) / TAU).round();
+            debug_assert!((q[j] - previous[j]).abs() <= PI + 1e-9);
+        }
+    }
 }
 
 /// The robot and gait of `step`, for `inputs.json`.
