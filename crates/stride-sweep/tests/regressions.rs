@@ -249,3 +249,19 @@ fn exported_angles_are_continuous_past_pi() {
         v.equations_of_motion
     );
 }
+
+/// Case 4056 of the widened suite: two kinks of the acceleration 5e-6 apart in `s`, each
+/// repeated in the export, left a piece of two rows between them; a piece of fewer than 3
+/// rows between kinks is refined too.
+#[test]
+fn two_kinks_within_one_crowded_interval_leave_no_row_unresolved() {
+    let sol = certified("wide4056");
+    assert_eq!(
+        sol.summary
+            .verification
+            .unwrap()
+            .equations_of_motion
+            .unresolved,
+        0
+    );
+}

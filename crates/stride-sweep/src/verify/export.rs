@@ -350,17 +350,21 @@ fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
     Ok(())
 }
 
-/// For every node, whether its piece of the profile (between splits) has fewer than 3
-/// nodes.
+/// For every node, whether its piece of the exported series has fewer than 3 nodes: the
+/// pieces end at a split of the profile and at a kink (a repeated row, which ends one piece
+/// and starts the next).
 fn in_short_pieces(nodes: &[Node]) -> Vec<bool> {
     let mut out = vec![false; nodes.len()];
     let mut start = 0;
     for k in 0..nodes.len() {
-        if k + 1 == nodes.len() || split_at(nodes, k) {
+        let last = k + 1 == nodes.len();
+        let split = !last && split_at(nodes, k);
+        let kink = nodes[k].kink && k > start;
+        if last || split || kink {
             if k + 1 - start < 3 {
                 out[start..=k].iter_mut().for_each(|o| *o = true);
             }
-            start = k + 1;
+            start = if kink && !split { k } else { k + 1 };
         }
     }
     out
