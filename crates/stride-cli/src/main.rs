@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use stride_dynamics::{Num, Robot};
 use stride_gait::Gait;
-use stride_phase::{Boundary, ReachOptions};
+use stride_phase::Boundary;
 use stride_polygon::{Method, Side};
 use stride_sweep::{SolveOptions, Step};
 
@@ -115,8 +115,8 @@ impl SolverArgs {
         }
         let mut o = SolveOptions::default();
         o.ni.step = self.ds;
-        if cross_check {
-            o.cross_check = Some(ReachOptions::default());
+        if !cross_check {
+            o.certify.cross_check = None;
         }
         Ok(o.with_boundary(self.boundary.into()))
     }
@@ -253,6 +253,11 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<commands::StatusExit>().is_some() => {
+            let code = e.downcast_ref::<commands::StatusExit>().map_or(1, |s| s.code());
+            eprintln!("{e}");
+            ExitCode::from(code)
+        }
         Err(e) if e.downcast_ref::<commands::VerificationFailed>().is_some() => {
             eprintln!("{e}");
             ExitCode::from(2)

@@ -3,6 +3,8 @@
 //! This crate joins the biped (`stride-dynamics`, `stride-gait`) to the generic solvers
 //! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any `s`.
 
+pub mod certify;
+pub mod cross_check;
 pub mod error;
 pub mod inspect;
 pub mod simulate;
@@ -12,6 +14,8 @@ pub mod sweep;
 pub mod trajectory;
 pub mod verify;
 
+pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
+pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions};
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};

@@ -17,55 +17,77 @@ use stride_gait::{Gait, Pattern};
 use stride_phase::NiOptions;
 use stride_polygon::Method;
 
+
+use crate::certify::{Check, Status};
 use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};
 use crate::step::Step;
 
-/// What became of one point of a sweep.
+/// The status of one point of a sweep. In JSON: `"ok"`, `"infeasible"`, `"out_of_reach"`,
+/// `"solver_failed"`, `"invalid"`, and `{"check_failed": {"which": ...}}` or
+/// `{"not_certified": {"skipped": ...}}` as in [`Status`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PointStatus {
-    /// Solved: the point has a step time and a speed.
+    /// Solved and certified.
     Ok,
+    /// Solved, but a check does not certify it.
+    CheckFailed {
+        /// The check that failed.
+        which: Check,
+    },
+    /// Solved, but a check was not run on request.
+    NotCertified {
+        /// The check that was not run.
+        skipped: Check,
+    },
     /// No step exists within the limits (the reason says where and which constraints).
     Infeasible,
     /// No constraint limits the speed or the time of the step somewhere (the reason says
     /// where and in which direction).
     Unbounded,
-    /// The legs cannot realise the walking pattern at this step length.
+    /// A leg cannot reach the step.
     OutOfReach,
     /// The walking pattern is geometrically impossible at this point (a foot below the
     /// ground, a contact point off its place, a knee bent backward).
     ImpossiblePattern,
-    /// A limitation of the phase-plane solver on a valid step.
+    /// The phase-plane solver failed on a valid step (its limitation, not the input's).
     SolverFailed,
-    /// The inputs of this point are invalid.
+    /// The input is rejected.
     Invalid,
 }
 
-impl PointStatus {
-    /// The name written to `points.jsonl`, `sweep.json` and `sweep.csv`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            PointStatus::Ok => "ok",
-            PointStatus::Infeasible => "infeasible",
-            PointStatus::Unbounded => "unbounded",
-            PointStatus::OutOfReach => "out_of_reach",
-            PointStatus::ImpossiblePattern => "impossible_pattern",
-            PointStatus::SolverFailed => "solver_failed",
-            PointStatus::Invalid => "invalid",
+impl From<Status> for PointStatus {
+    fn from(status: Status) -> PointStatus {
+        match status {
+            Status::Ok => PointStatus::Ok,
+            Status::CheckFailed { which } => PointStatus::CheckFailed { which },
+            Status::NotCertified { skipped } => PointStatus::NotCertified { skipped },
+            Status::Infeasible => PointStatus::Infeasible,
+            Status::Unbounded => PointStatus::Unbounded,
         }
     }
 }
 
 impl fmt::Display for PointStatus {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
+        match self {
+            PointStatus::Ok => f.write_str("ok"),
+            PointStatus::CheckFailed { which } => write!(f, "check failed: {which}"),
+            PointStatus::NotCertified { skipped } => {
+                write!(f, "not certified ({skipped} not run)")
+            }
+            PointStatus::Infeasible => f.write_str("infeasible"),
+            PointStatus::Unbounded => f.write_str("unbounded"),
+            PointStatus::OutOfReach => f.write_str("out_of_reach"),
+            PointStatus::ImpossiblePattern => f.write_str("impossible_pattern"),
+            PointStatus::SolverFailed => f.write_str("solver_failed"),
+            PointStatus::Invalid => f.write_str("invalid"),
+        }
     }
 }
 
-/// One point of a sweep: its grid values, its result, and when it is not
-/// [`PointStatus::Ok`] the reason.
+/// One point of a sweep; `reason` says why when its status is not [`PointStatus::Ok`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepPoint {
@@ -75,19 +97,24 @@ pub struct SweepPoint {
     pub s_c: f64,
     /// Friction coefficient.
     pub mu: f64,
-    /// Minimum step time, s (`None` unless `ok`).
+    /// Minimum step time, s (`None` unless a step was found).
     pub step_time_s: Option<f64>,
-    /// Walking speed, km/h (`None` unless `ok`).
+    /// Walking speed, km/h (`None` unless a step was found).
     pub speed_kmh: Option<f64>,
-    /// Periodic speed `sdot(0) = sdot(1)` (`None` unless `ok`).
+    /// Periodic speed `sdot(0) = sdot(1)` (`None` unless a step was found).
     pub sdot_start: Option<f64>,
-    /// What became of the point.
+    /// Certified, or why not.
     pub status: PointStatus,
     /// Where and which constraints, as `stride solve` gives it.
     pub reason: Option<String>,
 }
 
 impl SweepPoint {
+    /// The walking speed of a certified point (`None` for any other status).
+    pub fn certified_speed(&self) -> Option<f64> {
+        self.speed_kmh.filter(|_| self.status == PointStatus::Ok)
+    }
+
     /// The grid values of this point.
     pub fn grid_point(&self) -> GridPoint {
         GridPoint {
@@ -402,13 +429,15 @@ pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
     match solved {
         Ok(sol) => {
             let s = sol.summary;
+            point.status = s.status.into();
             if let Some(inf) = s.infeasible {
-                point.status = PointStatus::Infeasible;
                 point.reason = Some(inf.message);
             } else if let Some(u) = s.unbounded {
-                point.status = PointStatus::Unbounded;
                 point.reason = Some(u.message);
             } else {
+                if !s.status.is_ok() {
+                    point.reason = Some(s.status.to_string());
+                }
                 point.step_time_s = s.step_time_s;
                 point.speed_kmh = s.speed_kmh;
                 point.sdot_start = s.sdot_start;
@@ -448,16 +477,16 @@ pub fn sweep(
         .collect()
 }
 
-/// The refined answers of a sweep (for one `s_c`, `mu`).
+/// The refined answers of a sweep (for one `s_c`, `mu`), among certified points only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Best {
     /// The fastest point found by golden-section search around the best grid point
     /// (to [`REFINE_TOL`] in step length).
     pub fastest: SweepPoint,
-    /// The longest feasible step length, by bisection between the last feasible and the
-    /// first infeasible grid point above the fastest (`None` if every grid point above is
-    /// feasible).
+    /// The longest feasible step length, by bisection between the last certified and the
+    /// first other grid point above the fastest (`None` if every grid point above is
+    /// certified).
     pub longest_feasible_m: Option<f64>,
 }
 
@@ -470,7 +499,7 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     let (k, _) = points
         .iter()
         .enumerate()
-        .filter_map(|(k, p)| p.speed_kmh.map(|v| (k, v)))
+        .filter_map(|(k, p)| p.certified_speed().map(|v| (k, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
     let eval = |d: f64| {
         solve_point(
@@ -485,7 +514,7 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     let hi = points[(k + 1).min(points.len() - 1)].step_length_m;
     let fastest = golden_section(&eval, (lo, hi), points[k].clone());
     let longest = (k..points.len())
-        .find(|&j| points[j].speed_kmh.is_none())
+        .find(|&j| points[j].certified_speed().is_none())
         .map(|j| longest_feasible(&eval, points[j - 1].step_length_m, points[j].step_length_m));
     Some(Best {
         fastest,
@@ -500,7 +529,7 @@ fn golden_section(
     (lo, hi): (f64, f64),
     mut best: SweepPoint,
 ) -> SweepPoint {
-    let speed = |p: &SweepPoint| p.speed_kmh.unwrap_or(f64::NEG_INFINITY);
+    let speed = |p: &SweepPoint| p.certified_speed().unwrap_or(f64::NEG_INFINITY);
     let (mut a, mut b) = (lo, hi);
     let g = 0.5 * (5.0_f64.sqrt() - 1.0);
     let mut x1 = b - g * (b - a);
@@ -534,7 +563,7 @@ fn golden_section(
 fn longest_feasible(eval: &dyn Fn(f64) -> SweepPoint, mut ok: f64, mut bad: f64) -> f64 {
     while bad - ok > REFINE_TOL {
         let mid = 0.5 * (ok + bad);
-        if eval(mid).speed_kmh.is_some() {
+        if eval(mid).certified_speed().is_some() {
             ok = mid;
         } else {
             bad = mid;

@@ -11,8 +11,8 @@ use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_polygon::{Method, RegionBounds, Side};
 use stride_sweep::{
-    solve_point, solve_step, sweep, BipedField, GridPoint, PointStatus, SolveOptions, Step,
-    Summary, SweepInputs, SweepSolver,
+    solve_point, solve_step, sweep, BipedField, GridPoint, PointStatus, SolveOptions, Status,
+    Step, Summary, SweepInputs, SweepSolver,
 };
 
 fn root() -> &'static Path {
@@ -27,7 +27,12 @@ fn step(robot: &str, gait: &str) -> Step {
 
 fn summary(step: &Step) -> Summary {
     let sol = solve_step(step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "ok", "{:?}", sol.summary.infeasible);
+    assert_eq!(
+        sol.summary.status,
+        Status::Ok,
+        "{:?}",
+        sol.summary.infeasible
+    );
     sol.summary
 }
 

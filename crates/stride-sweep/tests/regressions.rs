@@ -1,7 +1,8 @@
 //! Steps the robustness suite (`tests/robustness.rs`, docs/robustness.md) once found the NI
-//! solver failing on, each solved end to end and held to the exact check and to the
-//! reachability solver extrapolated to a zero grid interval (`2 T(2N) - T(N)`, first order
-//! in the interval), or, if infeasible, to the reachability solver finding no step either.
+//! solver or the export failing on, each solved end to end and certified (`Status::Ok`: the
+//! exact check, the independent check of the export, and the reachability solver
+//! extrapolated to a zero grid interval, `2 T(2N) - T(N)`, within 0.2 %), or, if infeasible,
+//! with the reachability solver finding no step either.
 //! The robots and gaits are in `tests/cases/` (`caseN` is case `N` of the default seed).
 
 #![allow(clippy::unwrap_used)]
@@ -10,11 +11,7 @@ use std::path::Path;
 
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_phase::{solve_reachability, Outcome, ReachOptions};
-use stride_sweep::verify::EXPORT_REFINEMENT;
-use stride_sweep::{
-    dense_trajectory, solve_step, verify, BipedField, Profile, SolveOptions, Step, Verification,
-};
+use stride_sweep::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -23,40 +20,34 @@ fn case(name: &str) -> Step {
     Step::new(robot, gait).unwrap()
 }
 
-/// The reachability solver's step time on `intervals`, `None` if it finds no step.
-fn reachability(step: &Step, intervals: usize) -> Option<f64> {
-    let field = BipedField::new(step);
-    let opts = ReachOptions {
-        intervals,
-        ..ReachOptions::default()
-    };
-    match solve_reachability(&field, &opts).unwrap() {
-        Outcome::Feasible(r) => Some(r.step_time),
-        Outcome::Infeasible(_) | Outcome::Unbounded(_) => None,
-    }
+/// `name` solved with the default options (every check of the certification).
+fn solved(name: &str) -> Solution {
+    solve_step(&case(name), &SolveOptions::default()).unwrap()
 }
 
-/// Solves `name` and checks it against the exact check and the reachability solver,
-/// extrapolated from `n` and `2 n` intervals.
-fn solves_and_agrees(name: &str, n: usize) {
-    let step = case(name);
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "ok", "{:?}", sol.summary.infeasible);
-    let v = sol.summary.max_violation.unwrap();
-    assert!(
-        v.equations_of_motion <= 1e-6 && v.inequalities <= 1e-6,
-        "{v:?}"
+/// Solves `name` and requires it certified: the exact check within `1e-6`, the independent
+/// check, and the reachability solver extrapolated to a zero grid interval within 0.2 %.
+fn certified(name: &str) -> Solution {
+    let sol = solved(name);
+    let s = &sol.summary;
+    assert_eq!(
+        s.status,
+        Status::Ok,
+        "{:?} {:?} {:?} {:?}",
+        s.max_violation,
+        s.verification.as_ref().map(|v| &v.equations_of_motion),
+        s.cross_check,
+        s.infeasible
     );
-    let t = sol.summary.step_time_s.unwrap();
-    let (coarse, fine) = (
-        reachability(&step, n).unwrap(),
-        reachability(&step, 2 * n).unwrap(),
-    );
-    let reach = 2.0 * fine - coarse;
-    assert!(
-        (t - reach).abs() <= 2e-3 * reach,
-        "NI {t}, reachability {reach}"
-    );
+    sol
+}
+
+/// [`certified`], with the cross-check's agreement returned.
+fn solves_and_agrees(name: &str) -> f64 {
+    match certified(name).summary.cross_check {
+        Some(CrossCheck::Agree { relative, .. }) => relative,
+        other => panic!("{other:?}"),
+    }
 }
 
 /// K2 of docs/robustness.md: Table II with shorter legs. The top vertex of the region
@@ -65,42 +56,43 @@ fn solves_and_agrees(name: &str, n: usize) {
 /// on the grid alone it left the band at once and the switching curve had a gap.
 #[test]
 fn corner_with_a_nearly_horizontal_edge_below_it() {
-    solves_and_agrees("k2", 4000);
+    solves_and_agrees("k2");
 }
 
 /// A new constraint cuts the top just before a corner, both within one sample interval:
 /// the corner was looked for between the wrong two vertices.
 #[test]
 fn constraint_cutting_the_top_next_to_a_corner() {
-    solves_and_agrees("case3701", 2000);
+    solves_and_agrees("case3701");
 }
 
 /// A corner where the vertex taking the top is born (two vertices merge) inside the same
 /// sample interval: the two vertices never coexist at the samples.
 #[test]
 fn corner_where_the_new_top_vertex_is_born() {
-    solves_and_agrees("case7952", 2000);
+    solves_and_agrees("case7952");
 }
 
 /// A tangent point within the error of the samples' slope difference of a sample: located
 /// on the wrong side, the forward branch from it crossed the NFB within 3e-7 in `s`.
 #[test]
 fn tangent_point_next_to_a_sample() {
-    solves_and_agrees("case5910", 2000);
+    solves_and_agrees("case5910");
 }
 
 /// The band closes between two samples, right after a change of the top vertex: the step
 /// is infeasible (an empty region), as the reachability solver finds too.
 #[test]
 fn band_closing_between_samples() {
-    let step = case("case4289");
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    assert_eq!(sol.summary.status, "infeasible");
+    let sol = solved("case4289");
+    assert_eq!(sol.summary.status, Status::Infeasible);
+    assert_eq!(
+        sol.summary.cross_check,
+        Some(CrossCheck::BothInfeasible { grid: 2000 })
+    );
     let inf = sol.summary.infeasible.unwrap();
     assert_eq!(inf.reason, "empty_region");
     assert!((inf.s - 0.58757).abs() < 1e-4, "{}", inf.s);
-    assert_eq!(reachability(&step, 2000), None);
-    assert_eq!(reachability(&step, 8000), None);
 }
 
 /// K3 of docs/robustness.md: the forward branch from a corner started with the slope of the
@@ -109,20 +101,12 @@ fn band_closing_between_samples() {
 /// the corner oscillated between the accelerations of a narrow slice.
 #[test]
 fn interpolant_from_a_corner_stays_admissible() {
-    solves_and_agrees("case6827", 4000);
+    solves_and_agrees("case6827");
 }
 
 /// The independent check (`stride verify`'s) of the exported time series of `name`.
 fn independent(name: &str) -> Verification {
-    let step = case(name);
-    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
-    let export = dense_trajectory(&step, &sol, EXPORT_REFINEMENT).unwrap();
-    verify(
-        step.robot(),
-        step.gait(),
-        &Profile::from_trajectory(&export),
-    )
-    .unwrap()
+    solved(name).summary.verification.unwrap()
 }
 
 /// A change of the saturated constraint between edges that do not meet at both ends of the
@@ -147,4 +131,137 @@ fn kink_next_to_a_switch_leaves_no_row_unresolved() {
     let v = independent("case609");
     assert_eq!(v.equations_of_motion.unresolved, 0);
     assert!(v.passed, "{:?}", v.equations_of_motion);
+}
+
+/// Example 1 with `mu` = 1e9: in double support the torques were recovered on the echelon
+/// elimination of the canonical form, whose particular solution carries the friction
+/// entries of `E` (`mu F_z`, 1e11 N) into the torques; at a point on the region's boundary
+/// round-off emptied the admissible interval of the null-space coordinate and the
+/// particular solution was exported (a swing hip torque of 4.4e11 N m, the exact check
+/// 6.2e9). On the region's own well-conditioned family the step is certified, with the
+/// step time of the frictionless limit (friction never binds).
+#[test]
+fn huge_friction_coefficient_keeps_the_torques_within_their_limits() {
+    let sol = certified("mu1e9");
+    let m = sol.summary.max_violation.unwrap();
+    assert!(m.inequalities <= 1e-6, "{m:?}");
+    let limits = case("mu1e9").robot().torque_limits.as_array();
+    for p in &sol.export.samples {
+        for (tau, limit) in p.tau.iter().zip(limits) {
+            assert!(tau.abs() <= limit * (1.0 + 1e-6), "{tau} at s = {}", p.s);
+        }
+    }
+}
+
+/// Example 1 with every torque limit 1e9: the same recovery broke a friction cone by
+/// 0.56 m g in double support. Certified now, and the friction cones hold in the export.
+#[test]
+fn huge_torque_limits_keep_the_friction_cones() {
+    let sol = certified("limits1e9");
+    let step = case("limits1e9");
+    let (mu, weight) = (
+        step.gait().mu,
+        step.robot().total_mass() * step.robot().gravity,
+    );
+    for p in &sol.export.samples {
+        let f = &p.forces;
+        for (x, z) in [(f.stance_x, f.stance_toe_z), (f.swing_x, f.swing_heel_z)] {
+            if p.phase == stride_gait::Phase::Dsp {
+                assert!(x.abs() <= mu * z + 1e-6 * weight, "{x} {z} at s = {}", p.s);
+            }
+        }
+    }
+}
+
+/// Case 95 of the widened suite: the backward branch into a corner hugs the NFB. The export
+/// re-integrated the solver's interval under minimum acceleration forward from its left
+/// node, the unstable direction there: the acceleration fell from 10.0 to 5.4 and the
+/// independent check's worst row was 6.4e-3 over its threshold. Re-integrated backward from
+/// the corner, as the solver integrates it, the step is certified.
+#[test]
+fn a_branch_into_a_corner_is_reintegrated_in_its_own_direction() {
+    solves_and_agrees("wide95");
+}
+
+/// Case 450 of the widened suite: the profile switches 1.5e-10 before `s = 1`, leaving a
+/// last piece of two rows that the certificate cannot differentiate. The negligible piece
+/// is dropped and the one before extended to the end.
+#[test]
+fn a_switch_just_before_the_end_leaves_no_row_unresolved() {
+    let sol = certified("wide450");
+    let v = sol.summary.verification.unwrap();
+    assert_eq!(v.equations_of_motion.unresolved, 0);
+    let last = sol.export.samples.last().unwrap();
+    assert_eq!(last.s, 1.0);
+}
+
+/// Case 89 of the widened suite: the profile switches at `s = 0` itself (a first piece of
+/// zero length).
+#[test]
+fn a_switch_at_the_start_leaves_no_row_unresolved() {
+    let sol = certified("wide89");
+    assert_eq!(sol.export.samples[0].s, 0.0);
+    assert_eq!(sol.export.samples[0].t, 0.0);
+}
+
+/// Case 284 of the widened suite: a switch 1.6e-5 before `s_c` leaves a piece shorter than
+/// the crowding gap, with two rows; it is refined like any other interval.
+#[test]
+fn a_short_piece_before_the_breakpoint_is_refined() {
+    let sol = certified("wide284");
+    assert_eq!(
+        sol.summary
+            .verification
+            .unwrap()
+            .equations_of_motion
+            .unresolved,
+        0
+    );
+}
+
+/// Case 156 of the widened suite (`apex_height` 0.55 m): the swing shin turns past `+-pi`
+/// and the pattern's angle jumped by `2 pi` between two exported samples, which the
+/// independent check's derivatives read as a residual of 7.9e3. The export keeps the angles
+/// continuous. (The step is not certified yet: its worst row, next to a tangent point, is
+/// over the threshold, the near-corner class of docs/robustness.md.)
+#[test]
+fn exported_angles_are_continuous_past_pi() {
+    let sol = solved("wide156");
+    let samples = &sol.export.samples;
+    let crossed = samples
+        .iter()
+        .any(|p| p.q.iter().take(7).any(|a| a.abs() > std::f64::consts::PI));
+    assert!(crossed, "the case no longer turns a link past pi");
+    for w in samples.windows(2) {
+        for j in 0..7 {
+            assert!(
+                (w[1].q[j] - w[0].q[j]).abs() < 0.1,
+                "q{} jumps at s = {}",
+                j + 1,
+                w[1].s
+            );
+        }
+    }
+    let v = sol.summary.verification.unwrap();
+    assert!(
+        v.equations_of_motion.max < 1e-2,
+        "{:?}",
+        v.equations_of_motion
+    );
+}
+
+/// Case 4056 of the widened suite: two kinks of the acceleration 5e-6 apart in `s`, each
+/// repeated in the export, left a piece of two rows between them; a piece of fewer than 3
+/// rows between kinks is refined too.
+#[test]
+fn two_kinks_within_one_crowded_interval_leave_no_row_unresolved() {
+    let sol = certified("wide4056");
+    assert_eq!(
+        sol.summary
+            .verification
+            .unwrap()
+            .equations_of_motion
+            .unresolved,
+        0
+    );
 }

@@ -10,3 +10,37 @@ pub use index::index;
 pub use solve::solve;
 pub use sweep::{merge, sweep, SweepArgs};
 pub use verify::{verify_dir, VerificationFailed};
+
+/// The exit code of a step that was solved but is not certified ok: the files are written,
+/// the status says why (`summary.json`), and the process ends with this code.
+#[derive(Debug)]
+pub struct StatusExit {
+    /// The status of the step.
+    pub status: stride_sweep::Status,
+}
+
+impl StatusExit {
+    /// The exit for `status`, `None` for a certified step (exit 0).
+    pub fn of(status: stride_sweep::Status) -> Option<StatusExit> {
+        (!status.is_ok()).then_some(StatusExit { status })
+    }
+
+    /// The documented exit code: 2 a check failed or was not run, 3 infeasible, 4 unbounded.
+    pub fn code(&self) -> u8 {
+        use stride_sweep::Status;
+        match self.status {
+            Status::Ok => 0,
+            Status::CheckFailed { .. } | Status::NotCertified { .. } => 2,
+            Status::Infeasible => 3,
+            Status::Unbounded => 4,
+        }
+    }
+}
+
+impl std::fmt::Display for StatusExit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "not certified ok: {} (see summary.json)", self.status)
+    }
+}
+
+impl std::error::Error for StatusExit {}

@@ -7,11 +7,12 @@ use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
 use stride_sweep::verify::run::Stamped;
 use stride_sweep::verify::{self, ExportSpacing, Manifest, RunId, SummaryRecord, MANIFEST};
-use stride_sweep::{dense_trajectory, Simulation, Solution, SolveOptions, Step, Summary};
+use stride_sweep::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
 use stride_sweep::{Trajectory, Verification};
 
 use super::index::write_index;
 use super::verify::{check, report, verdict};
+use super::StatusExit;
 use crate::figures;
 use crate::output::{write_json, Csv, RunFolder};
 use crate::{Inputs, SolverArgs};
@@ -46,8 +47,10 @@ impl Run {
 /// The exported solution's certificate and forward simulation (none for an infeasible step).
 type Checked = Option<(Verification, Simulation)>;
 
-/// `stride solve`: the step solved and exported in memory, then every file written into a
-/// fresh folder that replaces `out` whole ([`RunFolder`]); on any error nothing is written.
+/// `stride solve`: the step solved, certified and exported in memory, then every file
+/// written into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error
+/// nothing is written. A step that is not certified ok ends in a [`StatusExit`] after its
+/// files are written.
 pub fn solve(
     inputs: &Inputs,
     out: &Path,
@@ -61,9 +64,8 @@ pub fn solve(
     let started = std::time::Instant::now();
     let sol = stride_sweep::solve_step(&step, &options)?;
     let elapsed = started.elapsed();
-    let export = dense_trajectory(&step, &sol, verify::EXPORT_REFINEMENT)?;
     let run = Run::new(&step, &options, draw)?;
-    let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &export))?;
+    let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &sol.export))?;
     console(&summary, &checked);
     eprintln!(
         "solved in {:.1} ms; wrote {} (run {})",
@@ -71,7 +73,8 @@ pub fn solve(
         out.display(),
         run.id
     );
-    Ok(())
+    println!("status: {}", summary.status);
+    StatusExit::of(summary.status).map_or(Ok(()), |e| Err(e.into()))
 }
 
 /// Write every file of `run` into `dir`, the manifest last; returns the summary written and
@@ -107,6 +110,12 @@ fn write_run(
         )?)
     };
     if let Some((v, sim)) = &checked {
+        // The files as written must pass `stride verify` too (the whole step, the folder).
+        if !v.passed && summary.status.is_ok() {
+            summary.status = Status::CheckFailed {
+                which: Check::IndependentCheck,
+            };
+        }
         summary.verification = Some(v.clone());
         summary.forward_simulation = Some(sim.clone());
     }
@@ -142,6 +151,11 @@ fn end_speeds(s: &Summary) -> String {
 fn console(s: &Summary, checked: &Checked) {
     match (&s.infeasible, s.step_time_s, s.speed_kmh) {
         (Some(inf), _, _) => eprintln!("{}", inf.message),
+        (None, None, _) if s.unbounded.is_some() => {
+            if let Some(u) = &s.unbounded {
+                eprintln!("{}", u.message);
+            }
+        }
         (None, Some(t), Some(v)) => {
             eprintln!(
                 "step time {t:.4} s, speed {v:.3} km/h, {} (sdot_i_max {:.4}, sdot_f_max {:.4})",
