@@ -254,7 +254,9 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<commands::StatusExit>().is_some() => {
-            let code = e.downcast_ref::<commands::StatusExit>().map_or(1, |s| s.code());
+            let code = e
+                .downcast_ref::<commands::StatusExit>()
+                .map_or(1, |s| s.code());
             eprintln!("{e}");
             ExitCode::from(code)
         }

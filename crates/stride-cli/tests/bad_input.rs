@@ -424,7 +424,8 @@ fn limits_too_low_to_stand_give_an_infeasible_step_with_the_reason() {
         out_dir.to_str().unwrap(),
     ]);
     let err = stderr(&out);
-    assert!(out.status.success(), "{err}");
+    // Exit 3: infeasible, with the diagnosis in summary.json.
+    assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(
         err.contains("no step") && err.contains("stance knee torque"),
         "{err}"

@@ -31,7 +31,6 @@ fn solve_args(out: &Path, step_length: &str, extra: &[&str]) -> Vec<String> {
         "data/robots/table2.json",
         "--gait",
         "data/gaits/example1.json",
-        "--no-cross-check",
         "--step-length",
         step_length,
         "--out",

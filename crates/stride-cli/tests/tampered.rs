@@ -19,9 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 /// Example 1 solved into a fresh folder, with `extra` options.
 fn solved(name: &str, extra: &[&str]) -> PathBuf {
     let dir = scratch(name);
-    let mut args = vec!["--no-cross-check"];
-    args.extend_from_slice(extra);
-    solve_example1(&dir, &args);
+    solve_example1(&dir, extra);
     dir
 }
 

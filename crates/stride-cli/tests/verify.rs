@@ -19,7 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 /// Solve Example 1 into a fresh folder.
 fn solved(name: &str) -> PathBuf {
     let dir = scratch(name);
-    solve_example1(&dir, &["--no-cross-check"]);
+    solve_example1(&dir, &[]);
     dir
 }
 

@@ -10,6 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 use stride_phase::{solve_reachability, Boundary, Outcome, ReachOptions, RegionField, SolveError};
+use stride_polygon::RegionBounds;
 
 /// Options of the cross-check.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,6 +30,10 @@ pub struct CrossCheckOptions {
     /// 16000 intervals: a coarse grid checks the constraints at its nodes only, so it can
     /// step over a closure of the band).
     pub infeasible_grid: usize,
+    /// The bounds of the reachability solver's regions (default
+    /// [`RegionBounds::DEFAULT`]; [`crate::solve_step`] sets the NI solver's own, so both
+    /// solvers answer the same problem).
+    pub bounds: RegionBounds,
 }
 
 impl Default for CrossCheckOptions {
@@ -38,6 +43,7 @@ impl Default for CrossCheckOptions {
             first_grid: ReachOptions::default().intervals,
             finest_grid: 256_000,
             infeasible_grid: 16_000,
+            bounds: RegionBounds::DEFAULT,
         }
     }
 }
@@ -145,11 +151,12 @@ fn reachability<F: RegionField + ?Sized>(
     field: &F,
     boundary: Boundary,
     intervals: usize,
+    bounds: RegionBounds,
 ) -> Result<Reach, SolveError> {
     let options = ReachOptions {
         intervals,
         boundary,
-        ..ReachOptions::default()
+        bounds,
     };
     Ok(match solve_reachability(field, &options)? {
         Outcome::Feasible(r) => Reach::Step(r.step_time),
@@ -165,7 +172,7 @@ pub fn coarse_step_time<F: RegionField + ?Sized>(
     boundary: Boundary,
     options: &CrossCheckOptions,
 ) -> Result<Option<f64>, SolveError> {
-    Ok(reachability(field, boundary, options.first_grid)?.step_time())
+    Ok(reachability(field, boundary, options.first_grid, options.bounds)?.step_time())
 }
 
 /// Cross-check the NI solver's answer `ni` on `field` with `boundary`, given the
@@ -186,7 +193,7 @@ pub fn cross_check<F: RegionField + ?Sized>(
         NiAnswer::NoStep => confirm_infeasible(field, boundary, coarse, options),
         NiAnswer::Unbounded => {
             let grid = options.first_grid;
-            Ok(match reachability(field, boundary, grid)? {
+            Ok(match reachability(field, boundary, grid, options.bounds)? {
                 Reach::Unbounded => CrossCheck::BothUnbounded { grid },
                 Reach::Step(_) | Reach::NoStep => CrossCheck::ReachabilityBounded { grid },
             })
@@ -208,7 +215,7 @@ fn refine<F: RegionField + ?Sized>(
     let mut grid = options.first_grid;
     while grid < options.finest_grid {
         grid = (2 * grid).min(options.finest_grid);
-        let current = reachability(field, boundary, grid)?.step_time();
+        let current = reachability(field, boundary, grid, options.bounds)?.step_time();
         if let (Some(p), Some(c)) = (previous, current) {
             let extrapolated = 2.0 * c - p;
             let d = rel(extrapolated);
@@ -242,7 +249,7 @@ fn confirm_infeasible<F: RegionField + ?Sized>(
         });
     }
     let grid = options.infeasible_grid;
-    Ok(match reachability(field, boundary, grid)?.step_time() {
+    Ok(match reachability(field, boundary, grid, options.bounds)?.step_time() {
         Some(step_time_s) => CrossCheck::ReachabilityStep { step_time_s, grid },
         None => CrossCheck::BothInfeasible { grid },
     })

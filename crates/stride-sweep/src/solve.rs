@@ -328,7 +328,11 @@ fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
 /// so is a step that no constraint limits ([`Status::Unbounded`], with where and which way).
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
     let mut solution = solve_uncertified(step, &options.ni)?;
-    let c = certify(step, &solution, &options.certify)?;
+    let mut certify_options = options.certify;
+    if let Some(cross) = certify_options.cross_check.as_mut() {
+        cross.bounds = options.ni.bounds;
+    }
+    let c = certify(step, &solution, &certify_options)?;
     let summary = &mut solution.summary;
     summary.status = c.status;
     summary.reachability_step_time_s = c.reachability_step_time_s;

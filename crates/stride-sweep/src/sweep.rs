@@ -17,7 +17,6 @@ use stride_gait::{Gait, Pattern};
 use stride_phase::NiOptions;
 use stride_polygon::Method;
 
-
 use crate::certify::{Check, Status};
 use crate::error::StepError;
 use crate::solve::{solve_step, SolveOptions};

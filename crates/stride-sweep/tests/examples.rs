@@ -11,8 +11,8 @@ use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_polygon::{Method, RegionBounds, Side};
 use stride_sweep::{
-    solve_point, solve_step, sweep, BipedField, GridPoint, PointStatus, SolveOptions, Status,
-    Step, Summary, SweepInputs, SweepSolver,
+    solve_point, solve_step, sweep, BipedField, GridPoint, PointStatus, SolveOptions, Status, Step,
+    Summary, SweepInputs, SweepSolver,
 };
 
 fn root() -> &'static Path {
