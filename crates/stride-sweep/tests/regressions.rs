@@ -133,19 +133,20 @@ fn kink_next_to_a_switch_leaves_no_row_unresolved() {
     assert!(v.passed, "{:?}", v.equations_of_motion);
 }
 
-/// Example 1 with `mu` = 1e9: in double support the torques were recovered on the echelon
+/// Example 1 with `mu` = 1e4, the largest the gait file accepts (the fault showed from
+/// `mu` = 1e4 on; it was found at 1e9): in double support the torques were recovered on the echelon
 /// elimination of the canonical form, whose particular solution carries the friction
 /// entries of `E` (`mu F_z`, 1e11 N) into the torques; at a point on the region's boundary
 /// round-off emptied the admissible interval of the null-space coordinate and the
-/// particular solution was exported (a swing hip torque of 4.4e11 N m, the exact check
-/// 6.2e9). On the region's own well-conditioned family the step is certified, with the
+/// particular solution was exported (at 1e9 a swing hip torque of 4.4e11 N m, the exact
+/// check 6.2e9). On the region's own well-conditioned family the step is certified, with the
 /// step time of the frictionless limit (friction never binds).
 #[test]
 fn huge_friction_coefficient_keeps_the_torques_within_their_limits() {
-    let sol = certified("mu1e9");
+    let sol = certified("mu1e4");
     let m = sol.summary.max_violation.unwrap();
     assert!(m.inequalities <= 1e-6, "{m:?}");
-    let limits = case("mu1e9").robot().torque_limits.as_array();
+    let limits = case("mu1e4").robot().torque_limits.as_array();
     for p in &sol.export.samples {
         for (tau, limit) in p.tau.iter().zip(limits) {
             assert!(tau.abs() <= limit * (1.0 + 1e-6), "{tau} at s = {}", p.s);
@@ -219,35 +220,20 @@ fn a_short_piece_before_the_breakpoint_is_refined() {
     );
 }
 
-/// Case 156 of the widened suite (`apex_height` 0.55 m): the swing shin turns past `+-pi`
-/// and the pattern's angle jumped by `2 pi` between two exported samples, which the
-/// independent check's derivatives read as a residual of 7.9e3. The export keeps the angles
-/// continuous. (The step is not certified yet: its worst row, next to a tangent point, is
-/// over the threshold, the near-corner class of docs/robustness.md.)
+/// Case 156 of the widened suite (`apex_height` 0.55 m on a 0.69 m leg): the swing shin
+/// turns past vertical, so the swing knee bends backward (its flexion leaves `(0, pi)` by
+/// 3.6 rad) and the pattern's angle jumped by `2 pi` between two exported samples, which the
+/// independent check's derivatives read as a residual of 7.9e3. No robot of the model can
+/// walk it: the pattern check rejects it when the step is built, naming `apex_height`.
 #[test]
-fn exported_angles_are_continuous_past_pi() {
-    let sol = solved("wide156");
-    let samples = &sol.export.samples;
-    let crossed = samples
-        .iter()
-        .any(|p| p.q.iter().take(7).any(|a| a.abs() > std::f64::consts::PI));
-    assert!(crossed, "the case no longer turns a link past pi");
-    for w in samples.windows(2) {
-        for j in 0..7 {
-            assert!(
-                (w[1].q[j] - w[0].q[j]).abs() < 0.1,
-                "q{} jumps at s = {}",
-                j + 1,
-                w[1].s
-            );
-        }
-    }
-    let v = sol.summary.verification.unwrap();
-    assert!(
-        v.equations_of_motion.max < 1e-2,
-        "{:?}",
-        v.equations_of_motion
-    );
+fn a_swing_knee_bent_backward_is_an_impossible_pattern() {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
+    let robot = Robot::from_path(&dir.join("wide156.robot.json")).unwrap();
+    let gait = Gait::from_path(&dir.join("wide156.gait.json")).unwrap();
+    let err = Step::new(robot, gait).unwrap_err();
+    assert!(err.is_impossible_pattern(), "{err}");
+    let text = err.to_string();
+    assert!(text.contains("knee") && text.contains("pattern.apex_height"), "{text}");
 }
 
 /// Case 4056 of the widened suite: two kinks of the acceleration 5e-6 apart in `s`, each

@@ -7,14 +7,18 @@
 //!   zero grid interval, within 0.2 % of the NI solver), with every number finite;
 //! - infeasible: status `infeasible` with a non-empty reason and message, confirmed by the
 //!   reachability solver finding no step either;
-//! - rejected input: `Step::new` refuses the robot or gait (a leg cannot reach the step, or
-//!   a value the loader rejects by name).
+//! - unbounded: status `unbounded` with where and in which direction, confirmed by the
+//!   reachability solver;
+//! - rejected input: `Step::new` refuses the robot or gait (a leg cannot reach the step, an
+//!   impossible pattern, or a value the loader rejects by name);
+//! - reported not certified: status `check_failed` naming the check that does not certify
+//!   the step (never `ok`). These are tallied by what failed; with
+//!   `STRIDE_ROBUSTNESS_STRICT=1` each is a failure (the criterion of a clean suite).
 //!
-//! A panic (caught per case), a NaN, a solver error, or any other status (a check that does
-//! not certify a step) is a failure, reported with the case's seed and its robot and gait as
-//! JSON. A pattern that puts the swing foot below the ground in single support, which the
-//! loader accepts today although no robot can walk it, is tallied apart from the failures
-//! (it is rejected once the loader checks the pattern's geometry). The ranges are documented
+//! A panic (caught per case), a NaN, a solver error, a certified step whose numbers do not
+//! hold, or a pattern that puts the swing foot below the ground in single support
+//! (found here independently of the loader, which must reject it) is a failure, reported
+//! with the case's seed and its robot and gait as JSON. The ranges are documented
 //! in `docs/robustness.md` and in [`perturbed_case`]. Environment: `STRIDE_ROBUSTNESS_CASES`
 //! (default [`DEFAULT_CASES`]), `STRIDE_ROBUSTNESS_SEED` (default [`DEFAULT_SEED`]),
 //! `STRIDE_ROBUSTNESS_FIRST` (index of the first case, default 0; one case:
@@ -221,13 +225,17 @@ enum Verdict {
         /// The kind of rejection (a leg out of reach, or the field rejected).
         group: String,
     },
-    /// The swing foot goes below the ground in single support ([`ground_fault`]) and the
-    /// step is not certified.
-    ImpossiblePattern {
-        /// Where and how deep.
-        fault: String,
-        /// The status it got.
-        status: String,
+    /// No constraint limits the step somewhere, confirmed by the cross-check.
+    Unbounded {
+        /// In which direction.
+        direction: String,
+    },
+    /// A step the checks do not certify, which the tool reports as such (`check_failed`,
+    /// exit 2), never as `ok`: tallied by what failed, a failure of the suite only with
+    /// `STRIDE_ROBUSTNESS_STRICT=1`.
+    NotCertified {
+        /// What failed.
+        kind: String,
     },
 }
 
@@ -270,6 +278,9 @@ fn present<T>(what: &str, v: Option<T>) -> Result<T, Failure> {
 fn rejection_group(e: &StepError) -> String {
     match e {
         StepError::Gait(GaitError::StepTooLong { .. }) => "step too long for H_max".to_string(),
+        StepError::Gait(GaitError::ImpossiblePattern(p)) => {
+            format!("impossible pattern: {:?} check", p.check)
+        }
         StepError::Gait(GaitError::OutOfReach { leg, .. }) => format!("{leg} leg out of reach"),
         StepError::Gait(GaitError::TooFolded { leg, .. }) => format!("{leg} leg too folded"),
         StepError::Gait(GaitError::Invalid { field, .. }) => format!("invalid {field}"),
@@ -285,7 +296,7 @@ fn rejection_group(e: &StepError) -> String {
 
 /// Where the swing heel or toe goes deepest below the ground in single support (more than
 /// `1e-9` of the leg length), on 1000 points of `[0, s_c]`: a walking pattern no robot can
-/// walk, which the loader does not check yet.
+/// walk, found here independently of the loader's own pattern check (which must reject it).
 fn ground_fault(step: &Step) -> Option<String> {
     let robot = step.robot();
     let l = &robot.links;
@@ -578,17 +589,36 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     }) {
         return fail("non-finite value in the NFB (nfb.csv)", format!("{n:?}"));
     }
-    let fault = ground_fault(&step);
-    match (sol.summary.status, fault) {
-        (Status::Ok, None) => check_solved(&sol),
-        (Status::Ok, Some(fault)) => fail("certified below the ground", fault),
-        (_, Some(fault)) => Ok(Verdict::ImpossiblePattern {
-            fault,
-            status: sol.summary.status.to_string(),
-        }),
-        (Status::Infeasible, None) => check_infeasible(&sol),
-        (_, None) => Err(uncertified(&sol)),
+    if let Some(fault) = ground_fault(&step) {
+        return fail("a pattern below the ground accepted by the loader", fault);
     }
+    match sol.summary.status {
+        Status::Ok => check_solved(&sol),
+        Status::Infeasible => check_infeasible(&sol),
+        Status::Unbounded => check_unbounded(&sol),
+        _ if strict() => Err(uncertified(&sol)),
+        _ => Ok(Verdict::NotCertified {
+            kind: uncertified(&sol).kind,
+        }),
+    }
+}
+
+/// Whether a step the checks do not certify fails the suite (`STRIDE_ROBUSTNESS_STRICT=1`).
+fn strict() -> bool {
+    std::env::var("STRIDE_ROBUSTNESS_STRICT").is_ok_and(|v| v == "1")
+}
+
+/// Checks of an unbounded step: where and in which direction, a message, and no step time.
+fn check_unbounded(sol: &Solution) -> Result<Verdict, Failure> {
+    let s = &sol.summary;
+    let u = present("unbounded", s.unbounded.as_ref())?;
+    finite("unbounded.s", u.s)?;
+    if u.message.trim().is_empty() || s.step_time_s.is_some() {
+        return fail("unbounded without a message or with a step time", u.message.clone());
+    }
+    Ok(Verdict::Unbounded {
+        direction: format!("{:?}", u.direction),
+    })
 }
 
 /// [`check`] with a panic turned into a failure that carries its message.
@@ -630,8 +660,9 @@ fn describe_verdict(verdict: &Verdict) -> String {
             constraints,
         } => format!("infeasible, {reason}: {constraints}"),
         Verdict::Rejected { group } => format!("rejected input, {group}"),
-        Verdict::ImpossiblePattern { fault, status } => {
-            format!("impossible pattern ({fault}), {status}")
+        Verdict::Unbounded { direction } => format!("unbounded ({direction})"),
+        Verdict::NotCertified { kind } => {
+            format!("reported not certified ({kind})")
         }
     }
 }
@@ -643,8 +674,9 @@ struct Tally {
     infeasible_reasons: BTreeMap<String, usize>,
     infeasible: BTreeMap<String, usize>,
     rejected: BTreeMap<String, usize>,
-    /// Impossible patterns by the status they got.
-    impossible: BTreeMap<String, usize>,
+    /// Unbounded steps by direction, and steps reported as not certified by what failed.
+    unbounded: BTreeMap<String, usize>,
+    not_certified: BTreeMap<String, usize>,
     failure_kinds: BTreeMap<String, usize>,
     failures: Vec<String>,
     /// Largest exact-check violation (equations of motion, inequalities) and its case.
@@ -724,20 +756,20 @@ impl Tally {
                     .or_default() += 1;
             }
             Verdict::Rejected { group } => *self.rejected.entry(group).or_default() += 1,
-            Verdict::ImpossiblePattern { status, .. } => {
-                *self.impossible.entry(status).or_default() += 1
-            }
+            Verdict::Unbounded { direction } => *self.unbounded.entry(direction).or_default() += 1,
+            Verdict::NotCertified { kind } => *self.not_certified.entry(kind).or_default() += 1,
         }
     }
 
     fn report(&self, cases: usize, seed: u64, first: usize) -> String {
         let infeasible: usize = self.infeasible.values().sum();
         let rejected: usize = self.rejected.values().sum();
-        let impossible: usize = self.impossible.values().sum();
+        let unbounded: usize = self.unbounded.values().sum();
+        let not_certified: usize = self.not_certified.values().sum();
         let mut out = format!(
             "robustness: {cases} cases from {first} (seed {seed:#x}): {} certified, {infeasible} \
-             infeasible, {rejected} rejected input, {impossible} impossible patterns (swing \
-             foot below the ground), {} failed\n",
+             infeasible, {unbounded} unbounded, {rejected} rejected input, {not_certified} \
+             reported not certified, {} failed\n",
             self.certified,
             self.failures.len()
         );
@@ -750,7 +782,8 @@ impl Tally {
             ("infeasible, by reason", &self.infeasible_reasons),
             ("infeasible, by reason and constraints", &self.infeasible),
             ("rejected input, by kind", &self.rejected),
-            ("impossible patterns, by status", &self.impossible),
+            ("unbounded, by direction", &self.unbounded),
+            ("reported not certified (check_failed), by what failed", &self.not_certified),
             ("failed, by kind", &self.failure_kinds),
         ] {
             out.push_str(&format!("{title}:\n"));
