@@ -19,7 +19,7 @@ use stride_sweep::{SolveOptions, Step};
 
 /// Minimum-time walking of a planar 7-link biped by the phase-plane method.
 #[derive(Parser, Debug)]
-#[command(name = "stride", version, about)]
+#[command(name = "stride", version, about, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -130,11 +130,17 @@ impl SolverArgs {
     }
 }
 
+/// The exit codes of `stride solve` and `stride verify`, as `--help` prints them.
+const EXIT_CODES: &str = "Exit codes: 0 certified ok; 1 bad input or an error; 2 a check \
+failed (not certified, or the two solvers disagree); 3 infeasible (diagnosis in \
+summary.json); 4 unbounded (no constraint limits the speed or the time somewhere).";
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Solve one minimum-time step; write summary.json (with the independent check),
     /// inputs.json, nfb.csv, profile.csv, figures and the manifest run.json into a fresh
     /// folder that replaces OUT whole (OUT must be absent, empty or a stride result).
+    #[command(after_help = EXIT_CODES)]
     Solve {
         #[command(flatten)]
         inputs: Inputs,
@@ -175,10 +181,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Check a solution folder written by `solve` independently (SPEC 10): the equations of
+    /// Check a solution folder written by `solve` independently: the equations of
     /// motion from the exported time series, every inequality, the whole step against
     /// summary.json, every file against run.json, and a forward simulation.
-    /// Exit code 2 if a check fails, 1 if an input cannot be read.
+    /// Exit code 0 if certified, 2 if a check fails, 1 if an input cannot be read.
     Verify {
         /// The folder with profile.csv and inputs.json.
         dir: PathBuf,

@@ -233,7 +233,10 @@ fn a_swing_knee_bent_backward_is_an_impossible_pattern() {
     let err = Step::new(robot, gait).unwrap_err();
     assert!(err.is_impossible_pattern(), "{err}");
     let text = err.to_string();
-    assert!(text.contains("knee") && text.contains("pattern.apex_height"), "{text}");
+    assert!(
+        text.contains("knee") && text.contains("pattern.apex_height"),
+        "{text}"
+    );
 }
 
 /// Case 4056 of the widened suite: two kinks of the acceleration 5e-6 apart in `s`, each

@@ -614,7 +614,10 @@ fn check_unbounded(sol: &Solution) -> Result<Verdict, Failure> {
     let u = present("unbounded", s.unbounded.as_ref())?;
     finite("unbounded.s", u.s)?;
     if u.message.trim().is_empty() || s.step_time_s.is_some() {
-        return fail("unbounded without a message or with a step time", u.message.clone());
+        return fail(
+            "unbounded without a message or with a step time",
+            u.message.clone(),
+        );
     }
     Ok(Verdict::Unbounded {
         direction: format!("{:?}", u.direction),
@@ -783,7 +786,10 @@ impl Tally {
             ("infeasible, by reason and constraints", &self.infeasible),
             ("rejected input, by kind", &self.rejected),
             ("unbounded, by direction", &self.unbounded),
-            ("reported not certified (check_failed), by what failed", &self.not_certified),
+            (
+                "reported not certified (check_failed), by what failed",
+                &self.not_certified,
+            ),
             ("failed, by kind", &self.failure_kinds),
         ] {
             out.push_str(&format!("{title}:\n"));

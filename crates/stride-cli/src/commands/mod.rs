@@ -44,3 +44,28 @@ impl std::fmt::Display for StatusExit {
 }
 
 impl std::error::Error for StatusExit {}
+
+#[cfg(test)]
+mod tests {
+    use stride_sweep::{Check, Status};
+
+    use super::StatusExit;
+
+    #[test]
+    fn exit_codes_follow_the_documented_table() {
+        let code = |s| StatusExit::of(s).map_or(0, |e| e.code());
+        assert_eq!(code(Status::Ok), 0);
+        for which in [
+            Check::ExactCheck,
+            Check::Export,
+            Check::IndependentCheck,
+            Check::CrossCheck,
+        ] {
+            assert_eq!(code(Status::CheckFailed { which }), 2);
+        }
+        let skipped = Check::CrossCheck;
+        assert_eq!(code(Status::NotCertified { skipped }), 2);
+        assert_eq!(code(Status::Infeasible), 3);
+        assert_eq!(code(Status::Unbounded), 4);
+    }
+}
