@@ -2,7 +2,7 @@
 //!
 //! Three checks, each independent of the solver's own bookkeeping:
 //! - the exact check: the equations of motion and every inequality at the solver's samples
-//!   with the recovered efforts ([`crate::trajectory`]), within [`CertifyOptions::exact_bound`];
+//!   with the recovered efforts ([`mod@crate::trajectory`]), within [`CertifyOptions::exact_bound`];
 //! - the independent check: the exported time series ([`dense_trajectory`]) checked from its
 //!   rows alone by [`verify`], the certificate `stride verify` gives;
 //! - the cross-check: the reachability solver refined until its grid error is below the

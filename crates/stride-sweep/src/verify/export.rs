@@ -287,7 +287,7 @@ struct Node {
 }
 
 /// Largest change of `b` over a piece of the profile, relative to `1 + b`, for which the
-/// piece is negligible: a switch that close to an end of the step ([`trim_negligible_ends`]).
+/// piece is negligible: a switch that close to an end of the step (`trim_negligible_ends`).
 pub const NEGLIGIBLE_PIECE: f64 = 1.0e-9;
 
 /// Whether the nodes `from ..= to` (one piece) move `b` by no more than
