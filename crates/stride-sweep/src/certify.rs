@@ -223,7 +223,7 @@ pub fn certify(
     let boundary = solution.summary.boundary;
     let (coarse, cross) = match &options.cross_check {
         Some(o) => {
-            let solver = |e: stride_phase::SolveError| StepError::Solver(e.to_string());
+            let solver = StepError::Solver;
             let coarse = coarse_step_time(&field, boundary, o).map_err(solver)?;
             let cc = cross_check(&field, boundary, answer, coarse, o).map_err(solver)?;
             (coarse, Some(cc))

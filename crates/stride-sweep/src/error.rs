@@ -17,7 +17,14 @@ pub enum StepError {
     Polygon(#[from] stride_polygon::PolygonError),
     /// A solver failed on a well-posed problem (a limitation of the solver, not bad input).
     #[error("solver failure (not an input error): {0}")]
-    Solver(String),
+    Solver(#[from] stride_phase::SolveError),
+    /// The time series of a solved step could not be exported (a limitation of the export,
+    /// not an input error).
+    #[error("export failure (not an input error): {reason}")]
+    Export {
+        /// What went wrong.
+        reason: String,
+    },
     /// An option is outside its meaningful range.
     #[error("invalid option `{option}`: {reason}")]
     Option {

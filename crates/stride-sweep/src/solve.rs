@@ -398,7 +398,7 @@ fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepE
     let field = BipedField::new(step);
     // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
     // curve it cannot close, docs/robustness.md K2), not the user's input.
-    let phase_plane = solve(&field, options).map_err(|e| StepError::Solver(e.to_string()))?;
+    let phase_plane = solve(&field, options)?;
     let mut summary = blank_summary(step, &phase_plane, options.boundary);
     let trajectory = match &phase_plane.outcome {
         Outcome::Infeasible(inf) => {

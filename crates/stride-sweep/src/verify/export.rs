@@ -185,8 +185,7 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control, boo
         return Ok(Vec::new());
     };
     if st.samples.len() != solution.trajectory.samples.len() {
-        return Err(StepError::Option {
-            option: "solution",
+        return Err(StepError::Export {
             reason: "the trajectory does not match the solver's profile".to_string(),
         });
     }
@@ -468,8 +467,7 @@ pub fn dense_trajectory(
             t += hermite_time(&profile[k - 1], &profile[k]);
         }
         if !t.is_finite() {
-            return Err(StepError::Option {
-                option: "profile",
+            return Err(StepError::Export {
                 reason: format!(
                     "the speed vanishes on an interval ending at s = {}",
                     profile[k].s
