@@ -9,7 +9,7 @@
 //! kinematics (module [`crate::two_link`]).
 
 use nalgebra::Vector2;
-use stride_dynamics::{Angles, Coords, Robot};
+use stride_dynamics::{Angles, Coords, Num, Robot};
 
 use crate::check::{self, CheckOptions};
 use crate::error::{GaitError, Leg};
@@ -221,8 +221,10 @@ impl WalkingPattern {
                 "pattern.apex_x",
                 format!(
                     "the swing ankle's apex d = apex_x D_s = {} m must lie strictly between its \
-                     lift-off position {xa_start} m and its touch-down position {xa_end} m",
-                    table.d
+                     lift-off position {} m and its touch-down position {} m",
+                    Num(table.d),
+                    Num(xa_start),
+                    Num(xa_end)
                 ),
             ));
         }

@@ -304,22 +304,27 @@ fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
         (0..10)
             .filter_map(|j| {
                 let unit = if j < 6 { "N m" } else { "N" };
+                let (x, name) = (effort(lambda[j]), names[j]);
                 if lambda[j] > r.hi[j] {
-                    Some(format!(
-                        "{} {:.1} {unit} > {:.1} {unit}",
-                        names[j], lambda[j], r.hi[j]
-                    ))
+                    Some(format!("{name} {x} {unit} > {} {unit}", effort(r.hi[j])))
                 } else if lambda[j] < r.lo[j] {
-                    Some(format!(
-                        "{} {:.1} {unit} < {:.1} {unit}",
-                        names[j], lambda[j], r.lo[j]
-                    ))
+                    Some(format!("{name} {x} {unit} < {} {unit}", effort(r.lo[j])))
                 } else {
                     None
                 }
             })
             .collect(),
     )
+}
+
+/// An effort for people: one decimal from 0.1 to below 1e6 (`113.3`, `0.0` for zero), four
+/// significant digits in exponent form outside (`1.000e-6`, not `0.0`).
+fn effort(x: f64) -> String {
+    if x == 0.0 || (0.1..1e6).contains(&x.abs()) {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.3e}")
+    }
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
