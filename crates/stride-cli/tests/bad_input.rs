@@ -8,22 +8,16 @@
 
 mod common;
 
-use common::{root, stride};
+use common::{root, stderr, stride};
 use std::path::PathBuf;
 use std::process::Output;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 const ROBOT: &str = "data/robots/table2.json";
 const GAIT: &str = "data/gaits/example1.json";
 
 /// A fresh scratch folder for one case.
 fn scratch() -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let k = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("stride-bad-input-{}-{k}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("bad-input")
 }
 
 /// Table II's text with `from` replaced by `to` (which must apply once).
@@ -31,10 +25,6 @@ fn robot_with(from: &str, to: &str) -> String {
     let text = std::fs::read_to_string(root().join(ROBOT)).unwrap();
     assert!(text.contains(from), "`{from}` not in {ROBOT}");
     text.replacen(from, to, 1)
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 /// A failed run: non-zero exit, no panic, every needle in the message.

@@ -7,27 +7,18 @@
 
 mod common;
 
-use common::{root, stride};
+use common::{root, stderr, stride};
 use std::path::PathBuf;
 use std::process::Output;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use stride_dynamics::{Range, RobotRanges};
 use stride_gait::GaitRanges;
 
 const ROBOT: &str = "data/robots/table2.json";
 const GAIT: &str = "data/gaits/example1.json";
 
+/// A fresh scratch folder for one case.
 fn scratch() -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let k = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("stride-bounds-{}-{k}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
+    common::scratch("bounds")
 }
 
 /// Exit 1, no panic, every needle in the message, and no number longer than 20 characters.

@@ -11,20 +11,15 @@ use common::{root, stride};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Output;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use stride_dynamics::Robot;
 use stride_gait::{Gait, Pattern};
 
 const ROBOT: &str = "data/robots/table2.json";
 const GAIT: &str = "data/gaits/example1.json";
 
+/// A fresh scratch folder for one case.
 fn scratch() -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let k = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("stride-provenance-{}-{k}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("provenance")
 }
 
 fn text(out: &Output) -> String {
