@@ -249,8 +249,10 @@ fn confirm_infeasible<F: RegionField + ?Sized>(
         });
     }
     let grid = options.infeasible_grid;
-    Ok(match reachability(field, boundary, grid, options.bounds)?.step_time() {
-        Some(step_time_s) => CrossCheck::ReachabilityStep { step_time_s, grid },
-        None => CrossCheck::BothInfeasible { grid },
-    })
+    Ok(
+        match reachability(field, boundary, grid, options.bounds)?.step_time() {
+            Some(step_time_s) => CrossCheck::ReachabilityStep { step_time_s, grid },
+            None => CrossCheck::BothInfeasible { grid },
+        },
+    )
 }

@@ -183,6 +183,32 @@ fn a_branch_into_a_corner_is_reintegrated_in_its_own_direction() {
     solves_and_agrees("wide95");
 }
 
+/// Case 178 of the widened suite: the backward branch from `s = 1` starts with the slope the
+/// solver's first Hermite step needs (25.602), not the minimum acceleration there (25.589).
+/// The export re-integrated that interval under minimum acceleration but kept the solver's
+/// value and efforts at the last row, and the independent check's unexplained residual was
+/// 1.5e-3 there. With the last row moved onto the minimum acceleration it is 4.4e-4.
+#[test]
+fn a_branch_start_takes_the_acceleration_of_its_reintegration() {
+    let sol = certified("wide178");
+    let v = sol.summary.verification.unwrap();
+    assert!(
+        v.equations_of_motion.unexplained < 5.0e-4,
+        "{:?}",
+        v.equations_of_motion
+    );
+    let last = sol.export.samples.last().unwrap();
+    let region = case("wide178")
+        .region(1.0, stride_polygon::Side::After)
+        .unwrap();
+    let a_min = region.slice(last.sdot * last.sdot).unwrap().a_min;
+    assert!(
+        (last.sddot - a_min).abs() < 1e-9 * (1.0 + a_min.abs()),
+        "{} {a_min}",
+        last.sddot
+    );
+}
+
 /// Case 450 of the widened suite: the profile switches 1.5e-10 before `s = 1`, leaving a
 /// last piece of two rows that the certificate cannot differentiate. The negligible piece
 /// is dropped and the one before extended to the end.

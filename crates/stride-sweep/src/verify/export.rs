@@ -350,6 +350,47 @@ fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
     Ok(())
 }
 
+/// The node where the branch of interval `j .. j + 1` (under `control`) starts, moved onto
+/// `control`'s acceleration, when the solver gave it another one: the solver starts a branch
+/// at a switch or at an end of the step with the slope its first step's Hermite interpolant
+/// needs (inside the slice, not the one-sided limit of the control), so where the export
+/// re-integrates that interval under the control instead, the node's acceleration and efforts
+/// must be the control's or the piece's acceleration jumps at its end row. The start is the
+/// node the re-integration begins from (the left node forward under `a_max`, the right one
+/// backward under `a_min`), at an end of its piece (an end of the step or a split of the
+/// profile; not a kink, whose row is shared with the next piece). `None` where the node's
+/// acceleration is the control's within [`INTERPOLANT_TOLERANCE`] or it is no branch start.
+fn branch_start(
+    step: &Step,
+    nodes: &[Node],
+    j: usize,
+    control: Control,
+) -> Result<Option<Node>, StepError> {
+    let (k, piece_end) = match control {
+        Control::MinAcceleration => (j + 1, j + 2 == nodes.len() || split_at(nodes, j + 1)),
+        _ => (j, j == 0 || split_at(nodes, j - 1)),
+    };
+    let node = &nodes[k];
+    if !piece_end || node.kink {
+        return Ok(None);
+    }
+    let region = step.region(node.point.s, node.point.side)?;
+    let Some(a) = control_acceleration(&region, node.point.b, control) else {
+        return Ok(None);
+    };
+    if (a - node.point.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + a.abs()) {
+        return Ok(None);
+    }
+    let mut start = Node {
+        point: node.point,
+        control,
+        kink: false,
+        sample: node.sample.clone(),
+    };
+    move_node(step, &mut start, node.point.s)?;
+    Ok(Some(start))
+}
+
 /// For every node, whether its piece of the exported series has fewer than 3 nodes: the
 /// pieces end at a split of the profile and at a kink (a repeated row, which ends one piece
 /// and starts the next).
@@ -410,17 +451,20 @@ pub fn dense_trajectory(
     let lone = in_short_pieces(&nodes);
     let mut profile: Vec<ProfilePoint> = Vec::with_capacity(nodes.len() * refinement);
     let mut samples: Vec<Sample> = Vec::with_capacity(nodes.len() * refinement);
-    for (j, node) in nodes.iter().enumerate() {
-        let (p, control) = (&node.point, &node.control);
+    for j in 0..nodes.len() {
+        let node = &nodes[j];
+        let (point, control) = (node.point, node.control);
+        let (p, control) = (&point, &control);
         // The solver's own sample, with the efforts `solve_step` recovered there; twice at a
         // kink, so that the series is smooth between repeated rows.
         for _ in 0..if node.kink { 2 } else { 1 } {
             profile.push(*p);
             samples.push(node.sample.clone());
         }
-        let Some(q) = nodes.get(j + 1).map(|n| &n.point) else {
+        let Some(q) = nodes.get(j + 1).map(|n| n.point) else {
             break;
         };
+        let q = &q;
         // A crowded interval is not refined, unless its piece has too few rows to
         // differentiate without it.
         let crowded = q.s - p.s < min_gap && !lone[j];
@@ -446,12 +490,31 @@ pub fn dense_trajectory(
             .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()));
         let redone = match control {
             Control::MaxAcceleration | Control::MinAcceleration if !admissible => {
-                reintegrate(step, p, q, *control, ROUGH_REFINEMENT * refinement)?
+                let start = branch_start(step, &nodes, j, *control)?;
+                let (p, q) = match (&start, *control) {
+                    (Some(n), Control::MinAcceleration) => (*p, n.point),
+                    (Some(n), _) => (n.point, *q),
+                    (None, _) => (*p, *q),
+                };
+                reintegrate(step, &p, &q, *control, ROUGH_REFINEMENT * refinement)?
+                    .map(|fine| (fine, start))
             }
             _ => None,
         };
         match redone {
-            Some(fine) => {
+            Some((fine, start)) => {
+                if let Some(start) = start {
+                    if *control == Control::MinAcceleration {
+                        nodes[j + 1] = start;
+                    } else {
+                        if let (Some(last), Some(sample)) = (profile.last_mut(), samples.last_mut())
+                        {
+                            *last = start.point;
+                            *sample = start.sample.clone();
+                        }
+                        nodes[j] = start;
+                    }
+                }
                 samples.extend(trajectory(step, &fine)?.samples);
                 profile.extend(fine);
             }
