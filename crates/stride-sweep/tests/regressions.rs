@@ -73,6 +73,19 @@ fn corner_where_the_new_top_vertex_is_born() {
     solves_and_agrees("case7952");
 }
 
+/// The export's re-integration of the backward branch into that corner (16 equal RK4 steps)
+/// overshot the NFB just before it, where no effort is admissible: a row with the stance knee
+/// torque 3.8e-4 over its limit. Steps that end above the band are halved, so every exported
+/// row keeps its limits (the equations of motion there are still not certified: the
+/// extremal acceleration changes by 13 % within 5e-5 of `s`, which the rows do not resolve).
+#[test]
+fn reintegration_into_a_corner_stays_below_the_nfb() {
+    let v = independent("case7952");
+    assert!(v.torque_limits.max <= 1.0e-9, "{:?}", v.torque_limits);
+    assert!(v.friction.max <= 1.0e-9, "{:?}", v.friction);
+    assert!(v.normal_forces.max <= 1.0e-9, "{:?}", v.normal_forces);
+}
+
 /// A tangent point within the error of the samples' slope difference of a sample: located
 /// on the wrong side, the forward branch from it crossed the NFB within 3e-7 in `s`.
 #[test]

@@ -133,8 +133,8 @@ struct RkNode {
 }
 
 /// Classical RK4 on `db/ds = 2 a(s, b)` under `control` from `from` to `s_end` (either
-/// direction) in `intervals` equal steps: the nodes after each step, the last at `s_end`;
-/// `None` if the region empties on the way.
+/// direction) in `intervals` equal steps, each taken by [`adaptive_rk4`]: the nodes after each
+/// step, the last at `s_end`; `None` if the region empties on the way.
 fn rk4_nodes(
     step: &Step,
     from: &ProfilePoint,
@@ -144,36 +144,91 @@ fn rk4_nodes(
 ) -> Result<Option<Vec<RkNode>>, StepError> {
     let h = (s_end - from.s) / intervals as f64;
     let mut nodes = Vec::with_capacity(intervals);
-    let (mut s, mut b) = (from.s, from.b);
-    let mut db = 2.0 * from.a;
+    let mut node = RkNode {
+        s: from.s,
+        b: from.b,
+        a: from.a,
+    };
     for k in 1..=intervals {
         let s1 = if k == intervals {
             s_end
         } else {
             from.s + h * k as f64
         };
-        let hk = s1 - s;
-        let mid = step.region(s + 0.5 * hk, from.side)?;
-        let end = step.region(s1, from.side)?;
-        let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
+        let Some(next) = adaptive_rk4(step, from.side, node, s1, control, 0)? else {
             return Ok(None);
         };
-        let Some(k3) = control_acceleration(&mid, b + hk * k2, control) else {
-            return Ok(None);
-        };
-        let Some(k4) = control_acceleration(&end, b + 2.0 * hk * k3, control) else {
-            return Ok(None);
-        };
-        // k2, k3, k4 above are accelerations a; the slopes are 2 a.
-        b += hk / 6.0 * (db + 4.0 * k2 + 4.0 * k3 + 2.0 * k4);
-        let Some(a1) = control_acceleration(&end, b, control) else {
-            return Ok(None);
-        };
-        db = 2.0 * a1;
-        s = s1;
-        nodes.push(RkNode { s, b, a: a1 });
+        node = next;
+        nodes.push(node);
     }
     Ok(Some(nodes))
+}
+
+/// Halvings of an export step [`adaptive_rk4`] may take (at most `2^12` sub-steps).
+pub const MAX_HALVINGS: u32 = 12;
+
+/// The RK4 step from `start` to `s1` under `control`, halved recursively while it ends
+/// outside the band of admissible speeds at `s1` (up to [`MAX_HALVINGS`] times): next to a
+/// corner of the NFB the extremal acceleration changes by tens of percent within a few
+/// `1e-5` of `s` (a stiff stretch), and a step of the export's spacing overshoots the NFB,
+/// where no effort is admissible. `None` if the region empties on the way.
+fn adaptive_rk4(
+    step: &Step,
+    side: Side,
+    start: RkNode,
+    s1: f64,
+    control: Control,
+    depth: u32,
+) -> Result<Option<RkNode>, StepError> {
+    let Some(full) = rk4_step(step, side, start, s1, control)? else {
+        return Ok(None);
+    };
+    let region = step.region(s1, side)?;
+    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
+        return Ok(None);
+    };
+    if depth >= MAX_HALVINGS || (lo..=hi).contains(&full.b) {
+        return Ok(Some(full));
+    }
+    let mid_s = 0.5 * (start.s + s1);
+    let Some(half) = adaptive_rk4(step, side, start, mid_s, control, depth + 1)? else {
+        return Ok(None);
+    };
+    adaptive_rk4(step, side, half, s1, control, depth + 1)
+}
+
+/// One classical RK4 step on `db/ds = 2 a(s, b)` under `control` from `start` (with its
+/// acceleration as the first stage) to `s1`; `None` if the region empties on the way.
+fn rk4_step(
+    step: &Step,
+    side: Side,
+    start: RkNode,
+    s1: f64,
+    control: Control,
+) -> Result<Option<RkNode>, StepError> {
+    let (s, b, db) = (start.s, start.b, 2.0 * start.a);
+    let hk = s1 - s;
+    let mid = step.region(s + 0.5 * hk, side)?;
+    let end = step.region(s1, side)?;
+    let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
+        return Ok(None);
+    };
+    let Some(k3) = control_acceleration(&mid, b + hk * k2, control) else {
+        return Ok(None);
+    };
+    let Some(k4) = control_acceleration(&end, b + 2.0 * hk * k3, control) else {
+        return Ok(None);
+    };
+    // k2, k3, k4 above are accelerations a; the slopes are 2 a.
+    let b1 = b + hk / 6.0 * (db + 4.0 * k2 + 4.0 * k3 + 2.0 * k4);
+    let Some(a1) = control_acceleration(&end, b1, control) else {
+        return Ok(None);
+    };
+    Ok(Some(RkNode {
+        s: s1,
+        b: b1,
+        a: a1,
+    }))
 }
 
 /// The solver's profile of a feasible `solution` as profile points (the sides as the
