@@ -73,6 +73,19 @@ fn corner_where_the_new_top_vertex_is_born() {
     solves_and_agrees("case7952");
 }
 
+/// The export's re-integration of the backward branch into that corner (16 equal RK4 steps)
+/// overshot the NFB just before it, where no effort is admissible: a row with the stance knee
+/// torque 3.8e-4 over its limit. Steps that end above the band are halved, so every exported
+/// row keeps its limits (the equations of motion there are still not certified: the
+/// extremal acceleration changes by 13 % within 5e-5 of `s`, which the rows do not resolve).
+#[test]
+fn reintegration_into_a_corner_stays_below_the_nfb() {
+    let v = independent("case7952");
+    assert!(v.torque_limits.max <= 1.0e-9, "{:?}", v.torque_limits);
+    assert!(v.friction.max <= 1.0e-9, "{:?}", v.friction);
+    assert!(v.normal_forces.max <= 1.0e-9, "{:?}", v.normal_forces);
+}
+
 /// A tangent point within the error of the samples' slope difference of a sample: located
 /// on the wrong side, the forward branch from it crossed the NFB within 3e-7 in `s`.
 #[test]
@@ -182,6 +195,32 @@ fn huge_torque_limits_keep_the_friction_cones() {
 #[test]
 fn a_branch_into_a_corner_is_reintegrated_in_its_own_direction() {
     solves_and_agrees("wide95");
+}
+
+/// Case 178 of the widened suite: the backward branch from `s = 1` starts with the slope the
+/// solver's first Hermite step needs (25.602), not the minimum acceleration there (25.589).
+/// The export re-integrated that interval under minimum acceleration but kept the solver's
+/// value and efforts at the last row, and the independent check's unexplained residual was
+/// 1.5e-3 there. With the last row moved onto the minimum acceleration it is 4.4e-4.
+#[test]
+fn a_branch_start_takes_the_acceleration_of_its_reintegration() {
+    let sol = certified("wide178");
+    let v = sol.summary.verification.unwrap();
+    assert!(
+        v.equations_of_motion.unexplained < 5.0e-4,
+        "{:?}",
+        v.equations_of_motion
+    );
+    let last = sol.export.samples.last().unwrap();
+    let region = case("wide178")
+        .region(1.0, stride_polygon::Side::After)
+        .unwrap();
+    let a_min = region.slice(last.sdot * last.sdot).unwrap().a_min;
+    assert!(
+        (last.sddot - a_min).abs() < 1e-9 * (1.0 + a_min.abs()),
+        "{} {a_min}",
+        last.sddot
+    );
 }
 
 /// Case 450 of the widened suite: the profile switches 1.5e-10 before `s = 1`, leaving a
