@@ -164,7 +164,7 @@ fn rk4_nodes(
     Ok(Some(nodes))
 }
 
-/// Halvings of an export step [`adaptive_rk4`] may take (at most `2^12` sub-steps).
+/// Halvings of an export step `adaptive_rk4` may take (at most `2^12` sub-steps).
 pub const MAX_HALVINGS: u32 = 12;
 
 /// The RK4 step from `start` to `s1` under `control`, halved recursively while it ends
