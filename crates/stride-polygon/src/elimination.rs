@@ -282,12 +282,7 @@ impl Elimination {
                 }
                 continue;
             }
-            let (from_lo, from_hi) = ((lo - p) / nj, (hi - p) / nj);
-            let (l, h) = if nj > 0.0 {
-                (from_lo, from_hi)
-            } else {
-                (from_hi, from_lo)
-            };
+            let (l, h) = row_t_interval(p, nj, lo, hi);
             t_lo = t_lo.max(l);
             t_hi = t_hi.min(h);
         }
@@ -531,6 +526,17 @@ fn pair_half_plane(l: &TBound, u: &TBound) -> HalfPlane {
         beta: u.w * l.g[2] - l.w * u.g[2],
         gamma: -(u.w * l.g[0] - l.w * u.g[0]),
         source: Source::pair(l.limit, u.limit),
+    }
+}
+
+/// The interval `[l, h]` of `t` on which one row of a family obeys its bounds,
+/// `lo <= p + t n <= hi`, for `n != 0`: `((lo - p) / n, (hi - p) / n)`, swapped when `n < 0`.
+pub fn row_t_interval(p: f64, n: f64, lo: f64, hi: f64) -> (f64, f64) {
+    let (from_lo, from_hi) = ((lo - p) / n, (hi - p) / n);
+    if n > 0.0 {
+        (from_lo, from_hi)
+    } else {
+        (from_hi, from_lo)
     }
 }
 

@@ -46,7 +46,7 @@ mod workspace;
 
 pub use bounds::{Direction, RegionBounds, MAX_REGION_BOUND, REACH_TOL};
 pub use constraints::{Constraints, IntoRegion, Method};
-pub use elimination::{Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
+pub use elimination::{row_t_interval, Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
 pub use error::PolygonError;
 pub use hull::HULL_MERGE;
 pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};

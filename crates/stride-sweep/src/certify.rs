@@ -12,7 +12,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::cross_check::{coarse_step_time, cross_check, CrossCheck, CrossCheckOptions, NiAnswer};
+use crate::cross_check::{coarse_answer, cross_check, CrossCheck, CrossCheckOptions, NiAnswer};
 use crate::error::StepError;
 use crate::solve::{BipedField, MaxViolation, Solution};
 use crate::step::Step;
@@ -224,9 +224,9 @@ pub fn certify(
     let (coarse, cross) = match &options.cross_check {
         Some(o) => {
             let solver = StepError::Solver;
-            let coarse = coarse_step_time(&field, boundary, o).map_err(solver)?;
+            let coarse = coarse_answer(&field, boundary, o).map_err(solver)?;
             let cc = cross_check(&field, boundary, answer, coarse, o).map_err(solver)?;
-            (coarse, Some(cc))
+            (coarse.step_time(), Some(cc))
         }
         None => (None, None),
     };

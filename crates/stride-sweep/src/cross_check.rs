@@ -127,7 +127,7 @@ pub enum NiAnswer {
 
 /// What the reachability solver finds on one grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Reach {
+pub enum Reach {
     /// A step of this time, s.
     Step(f64),
     /// No step.
@@ -138,7 +138,7 @@ enum Reach {
 
 impl Reach {
     /// The step time, if a step was found.
-    fn step_time(self) -> Option<f64> {
+    pub fn step_time(self) -> Option<f64> {
         match self {
             Reach::Step(t) => Some(t),
             Reach::NoStep | Reach::Unbounded => None,
@@ -165,18 +165,18 @@ fn reachability<F: RegionField + ?Sized>(
     })
 }
 
-/// The reachability solver's step time on the first grid of `options` (`None`: no step
-/// there): the raw value `stride solve` prints beside the cross-check.
-pub fn coarse_step_time<F: RegionField + ?Sized>(
+/// The reachability solver's answer on the first grid of `options`: its step time is the
+/// raw value `stride solve` prints beside the cross-check.
+pub fn coarse_answer<F: RegionField + ?Sized>(
     field: &F,
     boundary: Boundary,
     options: &CrossCheckOptions,
-) -> Result<Option<f64>, SolveError> {
-    Ok(reachability(field, boundary, options.first_grid, options.bounds)?.step_time())
+) -> Result<Reach, SolveError> {
+    reachability(field, boundary, options.first_grid, options.bounds)
 }
 
 /// Cross-check the NI solver's answer `ni` on `field` with `boundary`, given the
-/// reachability solver's step time `coarse` on the first grid ([`coarse_step_time`]): for a
+/// reachability solver's answer `coarse` on the first grid ([`coarse_answer`]): for a
 /// step, the extrapolations `2 T(2N) - T(N)` of the grids `N = first_grid, 2 first_grid,
 /// ...` up to `finest_grid`, until one is within `bound` relative; for an infeasible step,
 /// no reachability step on the first grid or on the infeasible grid; for an unbounded one,
@@ -185,19 +185,17 @@ pub fn cross_check<F: RegionField + ?Sized>(
     field: &F,
     boundary: Boundary,
     ni: NiAnswer,
-    coarse: Option<f64>,
+    coarse: Reach,
     options: &CrossCheckOptions,
 ) -> Result<CrossCheck, SolveError> {
+    let grid = options.first_grid;
     match ni {
-        NiAnswer::Step(t) => refine(field, boundary, t, coarse, options),
-        NiAnswer::NoStep => confirm_infeasible(field, boundary, coarse, options),
-        NiAnswer::Unbounded => {
-            let grid = options.first_grid;
-            Ok(match reachability(field, boundary, grid, options.bounds)? {
-                Reach::Unbounded => CrossCheck::BothUnbounded { grid },
-                Reach::Step(_) | Reach::NoStep => CrossCheck::ReachabilityBounded { grid },
-            })
-        }
+        NiAnswer::Step(t) => refine(field, boundary, t, coarse.step_time(), options),
+        NiAnswer::NoStep => confirm_infeasible(field, boundary, coarse.step_time(), options),
+        NiAnswer::Unbounded => Ok(match coarse {
+            Reach::Unbounded => CrossCheck::BothUnbounded { grid },
+            Reach::Step(_) | Reach::NoStep => CrossCheck::ReachabilityBounded { grid },
+        }),
     }
 }
 

@@ -15,7 +15,7 @@ pub mod trajectory;
 pub mod verify;
 
 pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
-pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions};
+pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reach};
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};

@@ -8,7 +8,7 @@ use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords};
 use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
 use stride_gait::Phase;
-use stride_polygon::{ParallelRows, Side};
+use stride_polygon::{row_t_interval, ParallelRows, Side};
 
 use crate::error::StepError;
 use crate::step::{parallel_rows, Step};
@@ -327,12 +327,7 @@ impl FamilyLine {
             if nj == 0.0 {
                 continue;
             }
-            let (from_lo, from_hi) = ((self.lo[j] - self.p[j]) / nj, (self.hi[j] - self.p[j]) / nj);
-            let (l, h) = if nj > 0.0 {
-                (from_lo, from_hi)
-            } else {
-                (from_hi, from_lo)
-            };
+            let (l, h) = row_t_interval(self.p[j], nj, self.lo[j], self.hi[j]);
             t_lo = t_lo.max(l);
             t_hi = t_hi.min(h);
         }
