@@ -16,7 +16,7 @@ use stride_sweep::Step;
 const TABLE2: &str = include_str!("../../data/robots/table2.json");
 const EXAMPLE1: &str = include_str!("../../data/gaits/example1.json");
 
-const SPECIAL: [f64; 11] = [
+const EDGE_VALUES: [f64; 11] = [
     0.0,
     -0.0,
     -1.0,
@@ -36,7 +36,7 @@ fn vary(u: &mut Unstructured, base: f64) -> Result<f64> {
         0 => base,
         1 => base * f64::from(u.int_in_range(0..=300u16)?) / 100.0,
         2 => f64::from_bits(u.arbitrary()?),
-        _ => SPECIAL[usize::from(u.int_in_range(0..=10u8)?)],
+        _ => EDGE_VALUES[usize::from(u.int_in_range(0..=10u8)?)],
     })
 }
 

@@ -2,7 +2,7 @@
 //! crate in release).
 //!
 //! - `sweep [ARGS]`: the main job. Builds the optimised `stride` binary and runs
-//!   `stride sweep` with the defaults of SPEC 9 (Table II robot, Example 1 pattern, 11 step
+//!   `stride sweep` with its defaults (Table II robot, Example 1 pattern, 11 step
 //!   lengths from 0.30 to 0.55 m, output `results/sweep`); every argument is passed on, so
 //!   `cargo xtask sweep --count 21 --threads 1` works (see `stride sweep --help`).
 //! - `figures`: solves both examples of the paper into `results/example1` and

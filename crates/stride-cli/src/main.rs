@@ -195,7 +195,7 @@ enum Command {
         #[arg(long)]
         gait: Option<PathBuf>,
     },
-    /// Print the model along the path at one s as JSON (SPEC 9).
+    /// Print the model along the path at one s as JSON (keys in README.md, "Inputs").
     Inspect {
         #[command(flatten)]
         inputs: Inputs,

@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector};
 
 /// The 9x6 matrix `B` mapping the joint torques `tau = [stance ankle, stance knee, stance
-/// hip, swing hip, swing knee, swing ankle]` to generalised forces (SPEC 2).
+/// hip, swing hip, swing knee, swing ankle]` to generalised forces (docs/model.md).
 ///
 /// The torque at the joint between proximal link `i` (towards the stance foot) and distal
 /// link `j` does virtual work `tau (dq_j - dq_i)`: its column has `-1` at row `i` and `+1` at

@@ -1,4 +1,4 @@
-//! Generalised coordinates `q = [q1 .. q7, x, z]` of SPEC 2 and the rigid segments they
+//! Generalised coordinates `q = [q1 .. q7, x, z]` of docs/model.md and the rigid segments they
 //! describe.
 //!
 //! `q1 .. q7` are ABSOLUTE pitch angles (zero upright, positive about `+y`: heel up, trunk

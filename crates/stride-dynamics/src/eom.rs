@@ -1,5 +1,5 @@
 //! All terms of the equations of motion (Eq 5) at one state, sharing one evaluation of the
-//! trigonometric functions, and the same equations projected on a path (SPEC 5).
+//! trigonometric functions, and the same equations projected on a path (docs/model.md).
 
 use nalgebra::Vector2;
 
@@ -40,7 +40,7 @@ impl EquationsOfMotion {
     }
 }
 
-/// The equations of motion along a path `q(s)` (SPEC 5): with `qd = q' sdot` and
+/// The equations of motion along a path `q(s)` (docs/model.md): with `qd = q' sdot` and
 /// `qdd = q' sddot + q'' sdot^2`,
 /// `M qdd + C(q, qd) qd + G = c sddot + d sdot^2 + e` with `c = M q'`,
 /// `d = M q'' + C(q, q') q'` and `e = G(q)`.

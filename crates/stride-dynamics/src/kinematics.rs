@@ -1,5 +1,5 @@
 //! Positions, Jacobians and velocity-product accelerations of the points of the biped
-//! (SPEC 2).
+//! (docs/model.md).
 //!
 //! Every point `p` of the model is the hip plus a chain of rotated body vectors,
 //! `p = (x, z) + sum_i R(q_i) r_i`, with `R(θ)(u_x, u_z) = (u_x cos θ + u_z sin θ,
@@ -42,7 +42,8 @@ pub struct Points {
 }
 
 impl Points {
-    /// The points with their SPEC 9 names (`hip`, `stance_knee`, ..., `com`), in that order.
+    /// The points with their output names (README.md "Inputs") (`hip`, `stance_knee`, ..., `com`),
+    /// in that order.
     pub fn named(&self) -> [(&'static str, Vector2<f64>); 10] {
         [
             ("hip", self.hip),

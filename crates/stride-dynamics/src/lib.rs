@@ -1,6 +1,6 @@
-//! The planar multibody model of the 7-link biped of the paper (Section 2, SPEC 2-3).
+//! The planar multibody model of the 7-link biped of the paper (Section 2, docs/model.md).
 //!
-//! Coordinates `q = [q1 .. q7, x, z]` (SPEC 2, [`coords`]): absolute pitch angles of stance
+//! Coordinates `q = [q1 .. q7, x, z]` (docs/model.md, [`coords`]): absolute pitch angles of stance
 //! foot, stance shin, stance thigh, trunk, swing thigh, swing shin and swing foot, positive
 //! about `+y` (heel up, trunk forward), then the hip position. The equations of motion are
 //! `M(q) qdd + H(q, qd) = B tau + J^T F` (Eq 5):

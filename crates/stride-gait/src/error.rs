@@ -8,7 +8,7 @@ use thiserror::Error;
 use crate::check::{leg_name, Quantity};
 use crate::path_point::Phase;
 
-/// One of the two legs of the biped, named by its role in the step (SPEC 2): in the double
+/// One of the two legs of the biped, named by its role in the step (docs/model.md): in the double
 /// support phase the stance leg is the rear leg and the swing leg the front leg.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Leg {
@@ -107,7 +107,7 @@ pub enum GaitError {
     #[error("{0}")]
     ImpossiblePattern(PatternFailure),
     /// The contact matrix `A = [B J^T]` of Eq 6 (or the stability matrix `D`) is singular
-    /// at this point, so the path projection of SPEC 5 does not exist.
+    /// at this point, so the path projection (docs/model.md) does not exist.
     #[error(
         "the contact matrix A = [B J^T] of the {phase} phase is singular at s = {}",
         Num(*s)

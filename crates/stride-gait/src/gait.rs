@@ -1,4 +1,4 @@
-//! The gait file (SPEC 9): step length, SSP ratio, friction coefficient and the Table I
+//! The gait file (README.md "Inputs"): step length, SSP ratio, friction coefficient and the Table I
 //! walking-pattern coefficients, read from JSON and validated.
 
 use serde::{Deserialize, Serialize};
@@ -52,7 +52,7 @@ impl Default for Pattern {
     }
 }
 
-/// One step's walking specification: the gait file of SPEC 9.
+/// One step's walking specification: the gait file of README.md "Inputs".
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gait {
@@ -160,7 +160,7 @@ impl Gait {
     }
 
     /// The same gait with another step length `D_s` (the `--step-length` override of
-    /// SPEC 9), validated.
+    /// `stride solve`), validated.
     pub fn with_step_length(self, step_length: f64) -> Result<Gait, GaitError> {
         let gait = Gait {
             step_length,

@@ -1,9 +1,9 @@
-//! Walking pattern of the biped (Section 3, Table I of the paper; SPEC 4): the posture
+//! Walking pattern of the biped (Section 3, Table I of the paper; docs/model.md): the posture
 //! `q(s)` along one step with its exact path derivatives `q'(s)`, `q''(s)`, and the
-//! path-projected constraint rows of SPEC 5.
+//! path-projected constraint rows (docs/model.md).
 //!
-//! Read a [`Gait`] (SPEC 9 gait file), build a [`WalkingPattern`] for a robot, evaluate
-//! [`WalkingPattern::point`] at any `s`, project the dynamics with [`projection::rows`].
+//! Read a [`Gait`] (the gait file of README.md "Inputs"), build a [`WalkingPattern`] for a robot,
+//! evaluate [`WalkingPattern::point`] at any `s`, project the dynamics with [`projection::rows`].
 
 pub mod check;
 pub mod error;

@@ -5,7 +5,7 @@ use std::fmt;
 use serde::Serialize;
 use stride_dynamics::Coords;
 
-/// The contact phase of the step (SPEC 1): single support for `s in [0, s_c]`, double
+/// The contact phase of the step (docs/model.md): single support for `s in [0, s_c]`, double
 /// support for `s in [s_c, 1]` (both are evaluable at `s_c`, as one-sided limits).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -26,7 +26,7 @@ impl fmt::Display for Phase {
 }
 
 /// The posture and its path derivatives at one `s` (Eqs 26-28): `q(s)`, `q'(s)`, `q''(s)`
-/// with `q = [q1 .. q7, x, z]` (SPEC 2), derivatives with respect to `s`.
+/// with `q = [q1 .. q7, x, z]` (docs/model.md), derivatives with respect to `s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathPoint {
     /// Path parameter `s in [0, 1]`.

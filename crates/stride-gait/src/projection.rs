@@ -1,4 +1,4 @@
-//! Path projection of the dynamics (Section 4, SPEC 5).
+//! Path projection of the dynamics (Section 4, docs/model.md).
 //!
 //! Along the path `qd = q' sdot` and `qdd = q' sddot + q'' sdot^2`, and
 //! `C(q, q' sdot) q' sdot = sdot^2 C(q, q') q'`, so the equations of motion (Eq 6)
@@ -235,7 +235,7 @@ impl ConstraintRows {
 
 /// The names of the ten entries of `Lambda = [tau; E]` in `phase`, for diagnostics.
 ///
-/// The torques are relative joint torques (SPEC 2). SSP (Eq 7): `E = [F_A^z, F_B^z,
+/// The torques are relative joint torques (docs/model.md). SSP (Eq 7): `E = [F_A^z, F_B^z,
 /// mu N + F^x, mu N - F^x]` with `N = F_A^z + F_B^z`; the third entry is zero when the
 /// ground's friction force on the foot is at its backward limit `F^x = -mu N`
 /// ("friction (backward)"), the fourth at its forward limit. DSP (Eq 9): for the rear toe B
@@ -267,7 +267,7 @@ pub fn lambda_names(phase: Phase) -> [&'static str; 10] {
     std::array::from_fn(|i| if i < 6 { TORQUES[i] } else { e[i - 6] })
 }
 
-/// The path-projected constraint rows at `point` (SPEC 5, Eqs 29-30) for `robot` walking
+/// The path-projected constraint rows at `point` (docs/model.md, Eqs 29-30) for `robot` walking
 /// `pattern` (which supplies `mu`).
 ///
 /// Errors with [`GaitError::SingularContact`] if `A = [B J^T]` (SSP) or `D` (DSP) cannot be

@@ -2,8 +2,8 @@
 //! and second derivatives along the path.
 //!
 //! A link of absolute pitch `q` points from its proximal joint along `u(q) = (-sin q, -cos q)`
-//! (SPEC 2), so the leg closes when `hip + l_th u(q_th) + l_sh u(q_sh) = ankle`. The branch is
-//! the human one: the knee lies in front of the hip-ankle line, i.e. the knee flexion
+//! (docs/model.md), so the leg closes when `hip + l_th u(q_th) + l_sh u(q_sh) = ankle`. The branch
+//! is the human one: the knee lies in front of the hip-ankle line, i.e. the knee flexion
 //! `q_sh - q_th` is positive. Differentiating the closure equation once and twice in `s` gives
 //! two 2x2 linear systems with the same matrix `[l_th u'(q_th), l_sh u'(q_sh)]`, whose
 //! determinant `l_th l_sh sin(q_th - q_sh)` vanishes only for a straight knee.

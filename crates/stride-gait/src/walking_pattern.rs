@@ -29,7 +29,7 @@ pub const REACH_MARGIN: f64 = 1e-6;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableI {
     /// Hip position at the start of SSP relative to the stance ankle, `x_s = x_s_coef s_c D_s`
-    /// (m). Also `x_i`, the hip's position at `s = 0` in the ground frame (SPEC 4).
+    /// (m). Also `x_i`, the hip's position at `s = 0` in the ground frame (docs/model.md).
     pub x_s: f64,
     /// Hip position at the end of SSP relative to the stance ankle, `x_e = x_e_coef s_c D_s`
     /// (m).
@@ -147,7 +147,7 @@ impl WalkingPattern {
 
     /// Build the walking pattern of `gait` for `robot` without checking it along the step:
     /// the Table I quantities and the polynomial coefficients of Eqs 17-23 (the eighth
-    /// condition of Eq 23 is `z_a'' = 0` at heel strike, SPEC 4). For diagnostics and for
+    /// condition of Eq 23 is `z_a'' = 0` at heel strike, docs/model.md). For diagnostics and for
     /// the tests of the checks; [`WalkingPattern::new`] checks.
     ///
     /// Errors: an invalid robot or gait; [`GaitError::StepTooLong`] when `H_max`'s square
@@ -230,7 +230,7 @@ impl WalkingPattern {
         }
         // Eq 23 in y = x_a - d: z = h + c2 y^2 + c3 y^3 on both sides gives z(d) = h and
         // z'(d) = 0 on both sides and z'' continuous at d; z(y_e) = z_e and z''(y_e) = 0 (the
-        // eighth condition, SPEC 4) give c2 and the falling c3; z(y_s) = z_s the rising c3.
+        // eighth condition, docs/model.md) give c2 and the falling c3; z(y_s) = z_s the rising c3.
         let y_start = xa_start - table.d;
         let y_end = xa_end - table.d;
         let c2 = 1.5 * (za_end - table.h) / (y_end * y_end);

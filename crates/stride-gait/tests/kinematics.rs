@@ -241,7 +241,7 @@ fn posture_and_velocity_are_continuous_at_heel_strike() {
             pattern.trajectories().x_a.jet(s_c).d1.abs() < EXACT,
             "x_a' = 0"
         );
-        // The swing ankle arrives at rest (no impact, SPEC 4).
+        // The swing ankle arrives at rest (no impact, docs/model.md).
         assert!(dsp.dq[0].abs() < EXACT && dsp.dq[6].abs() < EXACT);
         assert_eq!(pattern.phase_at(s_c), Phase::Ssp);
         assert_eq!(pattern.phase_at(s_c + 1e-12), Phase::Dsp);

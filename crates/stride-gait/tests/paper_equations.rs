@@ -6,7 +6,7 @@
 //! truncates (1687.5 -> 1687). Eq 38's coefficients were computed from rounded inputs
 //! (`d = -0.167`) and are very sensitive to them (the leading coefficient of the first cubic
 //! moves by 0.024 when `d` moves by 0.0005), so Eq 38 is compared in height over the swing,
-//! to 2 mm (SPEC 4).
+//! to 2 mm (docs/model.md).
 #![allow(clippy::unwrap_used)] // tests may unwrap (common rules)
 
 mod common;

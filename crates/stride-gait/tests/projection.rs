@@ -1,5 +1,5 @@
-//! The path projection of SPEC 5 against the unprojected equations of motion (Eq 5) built
-//! directly from the model crate.
+//! The path projection (docs/model.md) against the unprojected equations of motion (Eq 5)
+//! built directly from the model crate.
 #![allow(clippy::unwrap_used)] // tests may unwrap (common rules)
 
 mod common;

@@ -1,6 +1,6 @@
 //! Step 2: the critical points of the NFB and the other points the switching curve is built
-//! from (SPEC 7). Each is a point of the NFB from which the backward branch with `a_min`, the
-//! forward branch with `a_max`, or both stay feasible:
+//! from (docs/algorithm.md). Each is a point of the NFB from which the backward branch with
+//! `a_min`, the forward branch with `a_max`, or both stay feasible:
 //! - tangent points: where `g_lo` (backward) or `g_hi` (forward) changes sign from positive
 //!   to non-positive between two samples with the same top vertex, located by a bracketed
 //!   secant search with the exact region and a finite-difference slope of the top vertex

@@ -5,8 +5,8 @@ use stride_polygon::{Region, RegionBounds, Side};
 use crate::error::SolveError;
 
 /// A field of admissible regions over the path `s in [0, 1]`: at every `s` the convex polygon
-/// of admissible `(a, b) = (sddot, sdot^2)` (SPEC 6), and the interior points where the
-/// constraints jump (such as the end of single support `s_c`, SPEC 7).
+/// of admissible `(a, b) = (sddot, sdot^2)` (docs/algorithm.md), and the interior points where the
+/// constraints jump (such as the end of single support `s_c`, docs/algorithm.md).
 ///
 /// `region` must be exact at any `s` (the solvers integrate with it, they never interpolate
 /// between samples). At a breakpoint `side` selects the one-sided limit; elsewhere it is

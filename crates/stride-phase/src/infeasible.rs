@@ -1,5 +1,5 @@
 //! A step that cannot be walked, as a value: where the admissible band closes and which
-//! constraints conflict there (SPEC 7, "When no step exists, say where and why").
+//! constraints conflict there (docs/algorithm.md): when no step exists, say where and why.
 
 use serde::{Deserialize, Serialize};
 use stride_polygon::{Region, Source, CLIP_TOL};

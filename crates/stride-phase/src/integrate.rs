@@ -1,5 +1,5 @@
-//! Integration of `db/ds = 2 a(s, b)` in the `(s, b = sdot^2)` plane (SPEC 7): forward with
-//! `a = a_max`, backward with `a = a_min`, by classical RK4 on the nodes of the sample grid
+//! Integration of `db/ds = 2 a(s, b)` in the `(s, b = sdot^2)` plane (docs/algorithm.md): forward
+//! with `a = a_max`, backward with `a = a_min`, by classical RK4 on the nodes of the sample grid
 //! (never across a breakpoint: a branch stops exactly at `s_c` and continues with the region
 //! of the other side), with events located inside the step:
 //! - leaving the admissible band (`b > b_max` or `b < b_min`), by a bracketed secant search

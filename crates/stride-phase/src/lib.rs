@@ -1,4 +1,4 @@
-//! Generic phase-plane minimum-time solver (Section 4.1 of the paper, SPEC 7): given the
+//! Generic phase-plane minimum-time solver (Section 4.1 of the paper, docs/algorithm.md): given the
 //! admissible region in the `(a, b) = (sddot, sdot^2)` plane at any path parameter
 //! ([`RegionField`]), find the critical points of the NFB, the switching curve, and the
 //! fastest step for given end conditions ([`Boundary`], periodic by default), or say where

@@ -1,6 +1,6 @@
 //! Step 1 and the nature of the NFB: the top of the region at each sample, the slope of
 //! `b_max(s)` and whether a point of the NFB is a sink, a source or can be followed
-//! (Section 4, Fig. 8; SPEC 7).
+//! (Section 4, Fig. 8; docs/algorithm.md).
 //!
 //! At the top `b_max(s)` the admissible accelerations are `[a_lo, a_hi]` (a single `a*` when
 //! the top is a vertex, an interval when it is a horizontal edge, e.g. a pure speed limit).

@@ -1,5 +1,5 @@
 //! The numerical-integration (NI) solver: Section 4.1 Steps 1-6 of the paper on any
-//! [`RegionField`] (SPEC 7).
+//! [`RegionField`] (docs/algorithm.md).
 //!
 //! 1. The region at every node and midpoint of the integration grid (in parallel): the NFB
 //!    `b_max(s)` and the lower boundary `b_min(s)`; an empty region or disjoint one-sided

@@ -1,5 +1,5 @@
-//! NFB construction (SPEC 7 Step 1) on synthetic rows of the biped's shape: serial 10 rows
-//! (single support), parallel `n = 9`, `m = 10` with 6 two-sided and 4 one-sided limits
+//! NFB construction (Step 1, docs/algorithm.md) on synthetic rows of the biped's shape: serial 10
+//! rows (single support), parallel `n = 9`, `m = 10` with 6 two-sided and 4 one-sided limits
 //! (double support). Exact elimination vs the paper's subsets vs an LP, sequential vs rayon,
 //! on 250, 1000 and 4000 samples.
 //!

@@ -7,8 +7,8 @@ use crate::parallel::ParallelRows;
 use crate::region::Region;
 use crate::serial::SerialRows;
 
-/// How to build the region of a parallel form (SPEC 6). The serial form has one construction
-/// and ignores it.
+/// How to build the region of a parallel form (docs/algorithm.md). The serial form has one
+/// construction and ignores it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Method {
     /// Exact elimination of the null-space coordinate ([`ParallelRows::region_exact`]).

@@ -1,4 +1,4 @@
-//! Exact elimination of the null-space coordinate of the parallel form (SPEC 6).
+//! Exact elimination of the null-space coordinate of the parallel form (docs/algorithm.md).
 //!
 //! With `Abar` of full row rank and `m = n + 1`, every solution of
 //! `Abar Lambda = c a + d b + e` is `Lambda = Lambda_p(a, b) + t n`, where

@@ -1,4 +1,4 @@
-//! Convex hull of a union of convex polygons (the subset construction, SPEC 6), with the
+//! Convex hull of a union of convex polygons (the subset construction, docs/algorithm.md), with the
 //! source of every hull edge taken from the polygon edge it lies on.
 
 use crate::region::{Region, Source, Vertex};

@@ -1,12 +1,12 @@
 //! Generic admissible regions in the `(a, b) = (sddot, sdot^2)` plane from path-projected
-//! linear constraints (the paper's Appendix, SPEC 5-7). Knows nothing about the system the
+//! linear constraints (the paper's Appendix, docs/algorithm.md). Knows nothing about the system the
 //! constraints come from.
 //!
 //! - [`SerialRows`] (Eq 40): `lo <= c a + d b + e <= hi`, an intersection of strips.
 //! - [`ParallelRows`] (Eqs 41-42): `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi`, with
 //!   a one-dimensional null space of `Abar`; built exactly by eliminating the null-space
 //!   coordinate ([`Elimination`], Fourier-Motzkin) or by the paper's subsets (convex hull of
-//!   the union of the serial polygons `P_j,bound`, SPEC 6).
+//!   the union of the serial polygons `P_j,bound`, docs/algorithm.md).
 //! - [`Region`]: the convex polygon, with `b_max` (the NFB), `b_min`, slices
 //!   `[a_min(b), a_max(b)]` and the constraint behind every edge.
 //! - [`nfb()`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.

@@ -1,5 +1,5 @@
-//! Step 1 of the phase-plane method (SPEC 7): the non-feasible boundary (NFB) `b_max(s)` and
-//! the lower boundary `b_min(s)` on a grid of path samples, each sample's region built
+//! Step 1 of the phase-plane method (docs/algorithm.md): the non-feasible boundary (NFB) `b_max(s)`
+//! and the lower boundary `b_min(s)` on a grid of path samples, each sample's region built
 //! independently (in parallel with `rayon`, or sequentially, with identical results).
 
 use rayon::prelude::*;

@@ -1,4 +1,4 @@
-//! The parallel form (Eqs 41-42, SPEC 6): `c a + d b + e = Abar Lambda` with
+//! The parallel form (Eqs 41-42, docs/algorithm.md): `c a + d b + e = Abar Lambda` with
 //! `lo <= Lambda <= hi`, `Abar` an `n x m` matrix of full row rank, `m - n` in `{0, 1}`.
 //!
 //! The admissible `(a, b)` are the projection of the polytope
@@ -22,7 +22,8 @@ use crate::serial::{check_bounds, check_finite};
 /// ([`PolygonError::RankDeficient`]).
 pub const RANK_PIVOT_RATIO: f64 = 1.0e-12;
 
-/// Rows `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi` (Eq 41; SPEC 5: `Abar = A T^-1`).
+/// Rows `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi` (Eq 41;
+/// `Abar = A T^-1`, docs/model.md).
 ///
 /// `c`, `d`, `e` have length `n`, `Abar` is `n x m`, `lo` and `hi` have length `m`; `lo_j`
 /// may be `-inf` and `hi_j` may be `+inf`.
@@ -103,14 +104,14 @@ impl ParallelRows {
         }
     }
 
-    /// Factor `Abar` once and express `Lambda = Lambda_p(a, b) + t n` (SPEC 6): the object to
-    /// keep when many `(a, b)` of the same sample are examined.
+    /// Factor `Abar` once and express `Lambda = Lambda_p(a, b) + t n` (docs/algorithm.md): the
+    /// object to keep when many `(a, b)` of the same sample are examined.
     pub fn elimination(&self) -> Result<Elimination, PolygonError> {
         Elimination::new(self)
     }
 
     /// The admissible region by exact elimination of the null-space coordinate
-    /// (Fourier-Motzkin, SPEC 6), within `bounds`.
+    /// (Fourier-Motzkin, docs/algorithm.md), within `bounds`.
     pub fn region_exact(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         self.region_by_elimination(bounds)
     }

@@ -32,9 +32,10 @@ pub struct Limit {
 pub enum Source {
     /// A single row at one of its bounds (serial form, Eq 40).
     Row(Limit),
-    /// Two rows saturated together (parallel form, SPEC 6): a Fourier-Motzkin combination of
-    /// a lower and an upper bound on the eliminated null-space coordinate, or an edge of the
-    /// subset polygon `P_j,bound` (row `j` fixed at `bound`, the other row at its bound).
+    /// Two rows saturated together (parallel form, docs/algorithm.md): a Fourier-Motzkin
+    /// combination of a lower and an upper bound on the eliminated null-space coordinate, or an
+    /// edge of the subset polygon `P_j,bound` (row `j` fixed at `bound`, the other row at its
+    /// bound).
     /// Built with [`Source::pair`], which stores the two limits in increasing order so that
     /// both constructions name an edge the same way.
     Pair(Limit, Limit),
@@ -202,7 +203,8 @@ impl Region {
         self.vertices.iter().map(|v| v.b).reduce(f64::max)
     }
 
-    /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible, SPEC 7).
+    /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible,
+    /// docs/algorithm.md).
     pub fn b_min(&self) -> Option<f64> {
         self.vertices.iter().map(|v| v.b).reduce(f64::min)
     }

@@ -1,4 +1,4 @@
-//! The paper's subset construction of the parallel-form region (Eqs 41-42, SPEC 6).
+//! The paper's subset construction of the parallel-form region (Eqs 41-42, docs/algorithm.md).
 //!
 //! Fix `Lambda_j` at one of its finite bounds, solve the remaining `n x n` system for the
 //! other `Lambda` as affine functions of `(a, b)` (Eq 42), and get a serial-form polygon
@@ -104,8 +104,8 @@ impl ParallelRows {
         Ok(out)
     }
 
-    /// The admissible region by the paper's subsets, corrected (SPEC 6): the convex hull of
-    /// the union of the polygons `P_j,bound` (each within `bounds`).
+    /// The admissible region by the paper's subsets, corrected (docs/algorithm.md): the convex hull
+    /// of the union of the polygons `P_j,bound` (each within `bounds`).
     pub fn region_by_subsets(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         let polygons: Vec<Region> = self
             .subset_polygons(bounds)?
@@ -119,7 +119,7 @@ impl ParallelRows {
     /// The Appendix's reading, for comparison only: the intersection of the polygons
     /// `P_j,bound` ("the interior area of their intersection shows the area of admissible
     /// sddot, sdot"). It is contained in the true region and in general strictly smaller
-    /// (SPEC 6); do not use it to plan motion. Within `bounds`.
+    /// (docs/algorithm.md); do not use it to plan motion. Within `bounds`.
     pub fn region_by_intersection(&self, bounds: RegionBounds) -> Result<Region, PolygonError> {
         let mut all = Vec::new();
         self.for_each_subset(|_, half_planes| all.extend_from_slice(half_planes))?;

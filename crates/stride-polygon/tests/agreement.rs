@@ -1,6 +1,6 @@
 //! Exact elimination, the corrected subset construction and an exact LP agree on random
-//! well-posed problems (SPEC 6): on `b_max`, `b_min` and the slice `[a_min, a_max]` at random
-//! `b`, to 1e-9 relative.
+//! well-posed problems (docs/algorithm.md): on `b_max`, `b_min` and the slice `[a_min, a_max]` at
+//! random `b`, to 1e-9 relative.
 
 #![allow(clippy::unwrap_used)]
 

@@ -1,4 +1,4 @@
-//! `stride inspect`: the model along the path at one `s` (SPEC 9).
+//! `stride inspect`: the model along the path at one `s` (README.md "Inputs").
 
 use std::collections::BTreeMap;
 
@@ -12,7 +12,7 @@ use crate::error::StepError;
 use crate::step::Step;
 
 /// The model at one `s`: posture, path derivatives, `M`, `H(q, q')`, `G`, the named points
-/// and `b_max = sdot_max^2`. Field names are the SPEC 9 contract.
+/// and `b_max = sdot_max^2`. Field names are the output keys of README.md "Inputs".
 #[derive(Debug, Clone, Serialize)]
 pub struct Inspection {
     /// Path parameter.

@@ -126,7 +126,7 @@ pub struct UnboundedSummary {
     pub message: String,
 }
 
-/// Largest violations of the exact check (SPEC 10) over the trajectory's samples.
+/// Largest violations of the exact check (docs/verification.md) over the trajectory's samples.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MaxViolation {
     /// Relative residual of `M qdd + H = B tau + J^T F`.
@@ -169,7 +169,7 @@ pub struct Summary {
     pub switch_points: Vec<SwitchPoint>,
     /// Number of NFB samples used.
     pub samples: usize,
-    /// Exact check of the solution (SPEC 10).
+    /// Exact check of the solution (docs/verification.md).
     pub max_violation: Option<MaxViolation>,
     /// Step time found by the reachability solver on the cross-check's first grid (`None`
     /// if it finds no step there or the cross-check was not run).

@@ -1,5 +1,5 @@
 //! One step of the biped as a producer of canonical constraints: the robot, the gait and
-//! its walking pattern, and the admissible region at any `s` (SPEC 5-6).
+//! its walking pattern, and the admissible region at any `s` (docs/algorithm.md).
 
 use faer::Mat;
 use stride_dynamics::Robot;

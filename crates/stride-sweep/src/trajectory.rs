@@ -1,6 +1,6 @@
 //! The optimal step as a trajectory: from the phase-plane profile `(s, sdot^2, sddot)` to
 //! time, joint motion, torques, contact forces, ZMP and the saturated constraints, with the
-//! exact check of SPEC 10 at every sample.
+//! exact check of docs/verification.md at every sample.
 
 use nalgebra::SVector;
 use serde::Serialize;
@@ -195,7 +195,7 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
                 (lambda, tau, forces, f.iter().copied().collect())
             }
         };
-    // Exact check (SPEC 10): M qdd + H = B tau + J^T F with the recovered efforts.
+    // Exact check (docs/verification.md): M qdd + H = B tau + J^T F with the recovered efforts.
     let eom = EquationsOfMotion::new(robot, &point.q, &qd);
     let lhs = eom.mass_matrix * qdd + eom.bias();
     let bt = actuation::actuation_matrix() * tau;

@@ -1,6 +1,6 @@
-//! The independent certificate of a solution (SPEC 10, second level): from the exported time
-//! series alone — times, postures, joint torques and contact forces, as `profile.csv` holds
-//! them — recompute the equations of motion and every inequality.
+//! The independent certificate of a solution (docs/verification.md, second level): from the
+//! exported time series alone — times, postures, joint torques and contact forces, as
+//! `profile.csv` holds them — recompute the equations of motion and every inequality.
 //!
 //! Nothing of the solver is reused: the velocities and accelerations are numerical
 //! derivatives of `q(t)` in time ([`derivatives`]), not the path derivatives `q'(s)`,
@@ -13,7 +13,7 @@
 //! - normal forces `>= 0` and friction cones `|F_x| <= mu F_z` (SSP: the flat foot's one
 //!   tangential force against the sum of its heel and toe normal forces; DSP: per contact,
 //!   rear toe and front heel), relative to the weight `m g`;
-//! - contacts: the points in contact where SPEC 4 puts them (SSP: stance heel at
+//! - contacts: the points in contact where docs/model.md puts them (SSP: stance heel at
 //!   `(-l_h, 0)`, toe at `(l_f, 0)`; DSP: rear toe at `(l_f, 0)`, front heel at
 //!   `(D_s - l_h, 0)`), the other heel and toe points not below the ground, and no force at a
 //!   point that is not in contact; relative to the leg length (positions) or `m g` (forces).
@@ -118,9 +118,9 @@ pub enum VerifyError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolvedInputs {
-    /// The robot (SPEC 9 robot file).
+    /// The robot (the robot file of README.md "Inputs").
     pub robot: Robot,
-    /// The gait, with the step length actually solved (SPEC 9 gait file).
+    /// The gait, with the step length actually solved (the gait file of README.md "Inputs").
     pub gait: Gait,
 }
 
@@ -192,7 +192,7 @@ pub const PIECE_COLUMN: &str = "piece";
 /// The coordinate columns of `profile.csv`, in the order of `q`.
 pub const COORD_COLUMNS: [&str; 9] = ["q1", "q2", "q3", "q4", "q5", "q6", "q7", "x", "z"];
 
-/// The torque columns of `profile.csv` (SPEC 9), in the order of `tau`.
+/// The torque columns of `profile.csv` (README.md "Inputs"), in the order of `tau`.
 pub const TORQUE_COLUMNS: [&str; 6] = [
     "tau_stance_ankle",
     "tau_stance_knee",

@@ -1,6 +1,6 @@
-//! The paper's examples solved end to end, against the independent implementation of SPEC 8
-//! (Pinocchio dynamics, exact LP regions, a reachability solver, converged to 1e-4 s) and
-//! between this crate's two solvers.
+//! The paper's examples solved end to end, against the independent implementation in
+//! docs/validation.md (Pinocchio dynamics, exact LP regions, a reachability solver, converged to
+//! 1e-4 s) and between this crate's two solvers.
 
 #![allow(clippy::unwrap_used)]
 
@@ -53,7 +53,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-// The bar of SPEC 8 is agreement "to a fraction of a per cent" with the independent
+// The bar (docs/validation.md) is agreement "to a fraction of a per cent" with the independent
 // figures, which are themselves converged to 1e-4 s (0.02 % of T): 0.2 % on the step time
 // and 0.5 % on the boundary speeds (which sit where the switching curve meets s = 0 and 1,
 // a single point and so more sensitive than the integral).
@@ -230,7 +230,7 @@ fn sweep_results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn the_appendix_intersection_is_strictly_smaller_than_the_true_dsp_region() {
-    // SPEC 6: the admissible set is the convex hull of the union of the subset polygons;
+    // docs/algorithm.md: the admissible set is the convex hull of the union of the subset polygons;
     // the Appendix's intersection reading loses admissible speeds.
     let st = step("data/robots/table2.json", "data/gaits/example1.json");
     let mut smaller = 0;

@@ -1,5 +1,5 @@
-//! The independent certificate (SPEC 10): exact numerical derivatives on polynomials, the
-//! paper's Example 1 certified at the resolution of its own derivatives, the resolution
+//! The independent certificate (docs/verification.md): exact numerical derivatives on polynomials,
+//! the paper's Example 1 certified at the resolution of its own derivatives, the resolution
 //! shrinking with the sampling interval, and corrupted solutions flagged orders of magnitude
 //! above it.
 

@@ -199,7 +199,7 @@ fn nfb_csv(sol: &Solution) -> Csv {
     csv
 }
 
-/// `profile.csv` columns (SPEC 9): `t,s,sdot,sddot`, the six torques, contact forces,
+/// `profile.csv` columns (README.md "Inputs"): `t,s,sdot,sddot`, the six torques, contact forces,
 /// `zmp_x`, then the phase, `q`, `qd`, `qdd`, the saturated constraints and the smooth
 /// piece (`verify::pieces_of`: one more at each instant the export repeats), one row per
 /// sample of the exported trajectory (`stride_sweep::dense_trajectory`).

@@ -1,5 +1,5 @@
 //! Shared helpers of the integration tests: the paper's data files and an independent
-//! forward kinematics written from SPEC 2.
+//! forward kinematics written from docs/model.md.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -31,7 +31,7 @@ pub fn example2() -> (Robot, Gait, WalkingPattern) {
     (robot, gait, pattern)
 }
 
-/// SPEC 2's rotation of a body vector by pitch `q`.
+/// The rotation (docs/model.md) of a body vector by pitch `q`.
 pub fn rotate(q: f64, u: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(
         u.x * q.cos() + u.y * q.sin(),
@@ -47,7 +47,7 @@ pub struct LegPoints {
     pub toe: Vector2<f64>,
 }
 
-/// Forward kinematics of a leg from the hip (SPEC 2's chain).
+/// Forward kinematics of a leg from the hip (the chain of docs/model.md).
 pub fn leg(robot: &Robot, hip: Vector2<f64>, thigh: f64, shin: f64, foot: f64) -> LegPoints {
     let down = |q: f64| Vector2::new(-q.sin(), -q.cos());
     let g = &robot.foot_geometry;
