@@ -47,8 +47,6 @@ impl fmt::Display for Check {
 /// The status of a solved step. In JSON: `"ok"`, `"infeasible"`, `{"check_failed":
 /// {"which": "exact_check"}}`, `{"not_certified": {"skipped": "cross_check"}}`.
 ///
-/// A step whose speed or time no constraint bounds is not a status of its own yet: the
-/// phase-plane solvers do not report it; an `unbounded` status joins this enum when they do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
@@ -102,6 +100,12 @@ pub struct CertifyOptions {
     pub export_refinement: usize,
     /// The cross-check's options; `None` skips it, and the step is then not certified.
     pub cross_check: Option<CrossCheckOptions>,
+    /// How many times [`crate::solve_step`] halves the NI step and solves again when the
+    /// solver fails or a check does not certify its answer (default 3: down to an eighth of
+    /// the requested step). The error of the NI solver's nodes, and so of the exported
+    /// rows, shrinks with its step; the answer kept is the first one certified, or the
+    /// finest one.
+    pub refinements: usize,
 }
 
 impl Default for CertifyOptions {
@@ -110,6 +114,7 @@ impl Default for CertifyOptions {
             exact_bound: 1.0e-6,
             export_refinement: EXPORT_REFINEMENT,
             cross_check: Some(CrossCheckOptions::default()),
+            refinements: 5,
         }
     }
 }

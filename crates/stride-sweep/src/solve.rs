@@ -169,6 +169,9 @@ pub struct Summary {
     pub switch_points: Vec<SwitchPoint>,
     /// Number of NFB samples used.
     pub samples: usize,
+    /// The NI solver's integration step in `s` of this answer: the requested one, or a
+    /// finer one when a coarser solve was not certified ([`solve_step`]).
+    pub ni_step: f64,
     /// Exact check of the solution (docs/verification.md).
     pub max_violation: Option<MaxViolation>,
     /// Step time found by the reachability solver on the cross-check's first grid (`None`
@@ -331,11 +334,44 @@ fn effort(x: f64) -> String {
 /// the summary, then certify it ([`certify`]): the status is [`Status::Ok`] only when every
 /// check passes. Infeasibility is a normal result ([`Status::Infeasible`] with a reason), and
 /// so is a step that no constraint limits ([`Status::Unbounded`], with where and which way).
+///
+/// When the NI solver fails or a check does not certify its answer, the step is solved again
+/// with half the NI step (and its derivative step at most a tenth of it), at most
+/// [`CertifyOptions::refinements`] times; the first certified answer is returned, else the
+/// finest answer the solver gave (its status says which check failed), else the solver's
+/// error. [`Summary::ni_step`] records the step used.
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
-    let mut solution = solve_uncertified(step, &options.ni)?;
-    let mut certify_options = options.certify;
+    let mut ni = options.ni;
+    let mut attempt = solve_certified(step, &ni, &options.certify);
+    let mut uncertified = None;
+    for _ in 0..options.certify.refinements {
+        match attempt {
+            Ok(sol) if matches!(sol.summary.status, Status::CheckFailed { .. }) => {
+                uncertified = Some(sol);
+            }
+            Err(StepError::Solver(_)) => {}
+            done => return done,
+        }
+        ni.step *= 0.5;
+        ni.derivative_step = ni.derivative_step.min(0.1 * ni.step);
+        attempt = solve_certified(step, &ni, &options.certify);
+    }
+    match (attempt, uncertified) {
+        (Err(StepError::Solver(_)), Some(sol)) => Ok(sol),
+        (attempt, _) => attempt,
+    }
+}
+
+/// One solve of `step` with the NI options `ni`, certified with `certify`.
+fn solve_certified(
+    step: &Step,
+    ni: &NiOptions,
+    certify_options: &CertifyOptions,
+) -> Result<Solution, StepError> {
+    let mut solution = solve_uncertified(step, ni)?;
+    let mut certify_options = *certify_options;
     if let Some(cross) = certify_options.cross_check.as_mut() {
-        cross.bounds = options.ni.bounds;
+        cross.bounds = ni.bounds;
     }
     let c = certify(step, &solution, &certify_options)?;
     let summary = &mut solution.summary;
@@ -349,14 +385,14 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
 }
 
 /// The summary of `phase_plane` before certification and before its outcome is filled in.
-fn blank_summary(step: &Step, phase_plane: &PhasePlane, boundary: Boundary) -> Summary {
+fn blank_summary(step: &Step, phase_plane: &PhasePlane, options: &NiOptions) -> Summary {
     let gait = step.gait();
     Summary {
         status: Status::Infeasible,
         step_length_m: gait.step_length,
         s_c: gait.s_c,
         mu: gait.mu,
-        boundary,
+        boundary: options.boundary,
         step_time_s: None,
         speed_kmh: None,
         sdot_start: None,
@@ -366,6 +402,7 @@ fn blank_summary(step: &Step, phase_plane: &PhasePlane, boundary: Boundary) -> S
         critical_points: phase_plane.critical_points.clone(),
         switch_points: Vec::new(),
         samples: phase_plane.nfb.len(),
+        ni_step: options.step,
         max_violation: None,
         reachability_step_time_s: None,
         cross_check: None,
@@ -404,7 +441,7 @@ fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepE
     // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
     // curve it cannot close, docs/robustness.md K2), not the user's input.
     let phase_plane = solve(&field, options)?;
-    let mut summary = blank_summary(step, &phase_plane, options.boundary);
+    let mut summary = blank_summary(step, &phase_plane, options);
     let trajectory = match &phase_plane.outcome {
         Outcome::Infeasible(inf) => {
             summary.infeasible = Some(infeasible_summary(step, inf));

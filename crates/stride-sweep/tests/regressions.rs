@@ -68,33 +68,30 @@ fn constraint_cutting_the_top_next_to_a_corner() {
 
 /// A corner where the vertex taking the top is born (two vertices merge) inside the same
 /// sample interval: the two vertices never coexist at the samples. The NI solver finds the
-/// corner (the exact check passes and the cross-check agrees), but the step is reported not
-/// certified: next to the corner `a_min` rises 13 % within `5e-5` of `s`, and the exported
-/// rows, from the solver's nodes, leave an unexplained residual of about 0.06 in the
-/// independent check (the open near-corner class of docs/robustness.md). When that is
-/// fixed this test fails and becomes `solves_and_agrees`.
+/// corner (the exact check passes and the cross-check agrees), but at the default step next
+/// to the corner `a_min` rises 13 % within `5e-5` of `s`, and the exported rows, from the
+/// solver's nodes, left an unexplained residual of about 0.06 in the independent check (the
+/// near-corner class of docs/robustness.md). Solved again with a halved NI step, as
+/// `solve_step` does when a check fails, the step is certified.
 #[test]
 fn corner_where_the_new_top_vertex_is_born() {
-    let sol = solved("case7952");
-    let s = &sol.summary;
-    let m = s.max_violation.unwrap();
-    assert!(
-        m.equations_of_motion <= 1e-6 && m.inequalities <= 1e-6,
-        "{m:?}"
-    );
-    assert!(
-        s.cross_check.is_some_and(|c| c.agrees()),
-        "{:?}",
-        s.cross_check
-    );
+    let mut coarse = SolveOptions::default();
+    coarse.certify.refinements = 0;
+    let first = solve_step(&case("case7952"), &coarse).unwrap().summary;
     assert_eq!(
-        s.status,
+        first.status,
         Status::CheckFailed {
             which: stride_sweep::Check::IndependentCheck
-        },
-        "{:?}",
-        s.verification.as_ref().map(|v| &v.equations_of_motion)
+        }
     );
+    let sol = certified("case7952");
+    assert!(
+        sol.summary.ni_step < first.ni_step,
+        "{}",
+        sol.summary.ni_step
+    );
+    let (t0, t1) = (first.step_time_s.unwrap(), sol.summary.step_time_s.unwrap());
+    assert!((t1 - t0).abs() <= 1e-3 * t0, "{t0} {t1}");
 }
 
 /// The export's re-integration of the backward branch into that corner (16 equal RK4 steps)

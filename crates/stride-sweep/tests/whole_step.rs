@@ -30,7 +30,7 @@ fn solved(boundary: Boundary) -> (Robot, Gait, Profile, SummaryRecord, ExportSpa
     let record: SummaryRecord =
         serde_json::from_value(serde_json::to_value(&sol.summary).unwrap()).unwrap();
     let spacing = ExportSpacing {
-        solver_step: options.ni.step,
+        solver_step: sol.summary.ni_step,
         refinement: EXPORT_REFINEMENT,
     };
     (

@@ -28,15 +28,16 @@ struct Run {
 }
 
 impl Run {
-    /// The run of `step` with `options`, drawing figures or not: its id is that of the
-    /// program, the inputs and every option ([`RunId::of_request`]).
-    fn new(step: &Step, options: &SolveOptions, draw: bool) -> Result<Run> {
+    /// The run of `step` with `options`, solved with the NI step `ni_step` (finer than the
+    /// requested one when a coarser solve was not certified), drawing figures or not: its id
+    /// is that of the program, the inputs and every option ([`RunId::of_request`]).
+    fn new(step: &Step, options: &SolveOptions, ni_step: f64, draw: bool) -> Result<Run> {
         let inputs = serde_json::to_string(&verify::inputs_of(step))?;
         let request = format!("{PROGRAM}\n{inputs}\n{options:?}\nfigures: {draw}");
         Ok(Run {
             id: RunId::of_request(&request),
             spacing: ExportSpacing {
-                solver_step: options.ni.step,
+                solver_step: ni_step,
                 refinement: verify::EXPORT_REFINEMENT,
             },
             draw,
@@ -64,8 +65,14 @@ pub fn solve(
     let started = std::time::Instant::now();
     let sol = stride_sweep::solve_step(&step, &options)?;
     let elapsed = started.elapsed();
-    let run = Run::new(&step, &options, draw)?;
+    let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
     let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &sol.export))?;
+    if sol.summary.ni_step < options.ni.step {
+        eprintln!(
+            "refined to ds = {:e}: with ds = {:e} the step was not certified or the solver failed",
+            sol.summary.ni_step, options.ni.step
+        );
+    }
     console(&summary, &checked);
     eprintln!(
         "solved in {:.1} ms; wrote {} (run {})",
