@@ -8,7 +8,7 @@
 use libfuzzer_sys::fuzz_target;
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_sweep::Step;
+use stride_biped::Step;
 
 fuzz_target!(|data: &[u8]| {
     let (robot_bytes, gait_bytes) = match data.iter().position(|&b| b == 0) {

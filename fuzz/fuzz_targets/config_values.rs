@@ -11,7 +11,7 @@ use libfuzzer_sys::arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use stride_dynamics::{FootCom, Robot};
 use stride_gait::Gait;
-use stride_sweep::Step;
+use stride_biped::Step;
 
 const TABLE2: &str = include_str!("../../data/robots/table2.json");
 const EXAMPLE1: &str = include_str!("../../data/gaits/example1.json");

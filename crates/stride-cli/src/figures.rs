@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
+use stride_biped::{Step, Trajectory};
 use stride_dynamics::kinematics;
 use stride_gait::projection::lambda_names;
 use stride_gait::Phase;
-use stride_sweep::{Step, Trajectory};
 
 use crate::plot::{render, Chart, Series, Style};
 
@@ -29,7 +29,7 @@ fn write(dir: &Path, name: &str, caption: &str, chart: &Chart) -> Result<Figure>
     })
 }
 
-fn series_t(traj: &Trajectory, f: impl Fn(&stride_sweep::Sample) -> f64) -> Vec<(f64, f64)> {
+fn series_t(traj: &Trajectory, f: impl Fn(&stride_biped::Sample) -> f64) -> Vec<(f64, f64)> {
     traj.samples.iter().map(|p| (p.t, f(p))).collect()
 }
 
@@ -155,13 +155,13 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         &forces,
     )?);
     let mu = step.pattern().mu();
-    let stance_margin = |p: &stride_sweep::Sample| match p.phase {
+    let stance_margin = |p: &stride_biped::Sample| match p.phase {
         Phase::Ssp => {
             mu * (p.forces.stance_heel_z + p.forces.stance_toe_z) - p.forces.stance_x.abs()
         }
         Phase::Dsp => mu * p.forces.stance_toe_z - p.forces.stance_x.abs(),
     };
-    let swing_margin = |p: &stride_sweep::Sample| match p.phase {
+    let swing_margin = |p: &stride_biped::Sample| match p.phase {
         Phase::Ssp => f64::NAN,
         Phase::Dsp => mu * p.forces.swing_heel_z - p.forces.swing_x.abs(),
     };
@@ -195,7 +195,7 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         &slip,
     )?);
     let robot = step.robot();
-    let support = |p: &stride_sweep::Sample, front: bool| {
+    let support = |p: &stride_biped::Sample, front: bool| {
         let pts = kinematics::points(robot, &p.q);
         match (p.phase, front) {
             (Phase::Ssp, false) => pts.stance_heel.x,
@@ -246,7 +246,7 @@ fn saturation_figure(dir: &Path, traj: &Trajectory) -> Result<Figure> {
     for phase in [Phase::Ssp, Phase::Dsp] {
         let names = lambda_names(phase);
         for (j, name) in names.iter().enumerate() {
-            let on = |p: &stride_sweep::Sample| p.phase == phase && p.saturated.contains(&j);
+            let on = |p: &stride_biped::Sample| p.phase == phase && p.saturated.contains(&j);
             if !traj.samples.iter().any(on) {
                 continue;
             }
@@ -384,7 +384,7 @@ pub fn speed_figure(
 
 /// Fig. 9: the phase plane — NFB, lower boundary, critical points, branches, switching
 /// curve and the solution, in `(s, sdot)`.
-pub fn phase_plane_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Figure> {
+pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Figure> {
     let pp = &sol.phase_plane;
     let mut chart = Chart::new("Fig. 9: phase plane", "path parameter s", "sdot (1/s)")
         .with(Series::new(
@@ -469,7 +469,7 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Fi
 /// Fig. 10: the sink/source function along the NFB in the paper's form,
 /// `sddot/sdot - d sdot_max/ds = f / (2 sdot_max)` with `f = 2 a* - b_max'` (same sign as
 /// `f`: positive at a sink, negative at a source).
-pub fn sink_source_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Figure> {
+pub fn sink_source_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Figure> {
     let pp = &sol.phase_plane;
     let f: Vec<(f64, f64)> = pp
         .nfb
@@ -517,7 +517,7 @@ pub fn sink_source_figure(dir: &Path, sol: &stride_sweep::Solution) -> Result<Fi
 }
 
 /// Every figure of a solved step (Figs. 9-18); Figs. 11-18 only when it is feasible.
-pub fn step_figures(dir: &Path, step: &Step, sol: &stride_sweep::Solution) -> Result<Vec<Figure>> {
+pub fn step_figures(dir: &Path, step: &Step, sol: &stride_biped::Solution) -> Result<Vec<Figure>> {
     let mut out = vec![phase_plane_figure(dir, sol)?, sink_source_figure(dir, sol)?];
     if !sol.trajectory.samples.is_empty() {
         out.extend(trajectory_figures(dir, step, &sol.trajectory)?);

@@ -11,11 +11,11 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use stride_biped::{SolveOptions, Step};
 use stride_dynamics::{Num, Robot};
 use stride_gait::Gait;
 use stride_phase::Boundary;
 use stride_polygon::{Method, Side};
-use stride_sweep::{SolveOptions, Step};
 
 /// Minimum-time walking of a planar 7-link biped by the phase-plane method.
 #[derive(Parser, Debug)]
@@ -211,7 +211,7 @@ enum Command {
 fn inspect(inputs: &Inputs, s: f64, after: bool) -> Result<()> {
     let step = inputs.step()?;
     let side = if after { Side::After } else { Side::Before };
-    let report = stride_sweep::inspect(&step, s, side)?;
+    let report = stride_biped::inspect(&step, s, side)?;
     print_json(&report)
 }
 

@@ -1,29 +1,11 @@
-//! One biped step assembled from robot and gait, and the step-length sweep.
-//!
-//! This crate joins the biped (`stride-dynamics`, `stride-gait`) to the generic solvers
-//! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any `s`.
+//! Sweeps of a biped step over a grid of step length `D_s` (x `s_c` x `mu`): every point
+//! solved and certified by `stride-biped` in parallel with `rayon`, or marked with its
+//! reason; the fastest and the longest certified step refined to 1 mm; and the provenance
+//! that lets a resumed or merged sweep refuse points of other inputs.
 
-pub mod certify;
-pub mod cross_check;
-pub mod error;
-pub mod inspect;
-pub mod simulate;
-pub mod solve;
-pub mod step;
 pub mod sweep;
-pub mod trajectory;
-pub mod verify;
 
-pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
-pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reach};
-pub use error::StepError;
-pub use inspect::{inspect, Inspection};
-pub use simulate::{simulate, Simulation};
-pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
-pub use step::Step;
 pub use sweep::{
     difference, refine, refine_grid, solve_point, sweep, Best, Difference, GridPoint, PointStatus,
     Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver,
 };
-pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
-pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};

@@ -17,10 +17,7 @@ use stride_gait::{Gait, Pattern};
 use stride_phase::NiOptions;
 use stride_polygon::Method;
 
-use crate::certify::{Check, Status};
-use crate::error::StepError;
-use crate::solve::{solve_step, SolveOptions};
-use crate::step::Step;
+use stride_biped::{solve_step, Check, SolveOptions, Status, Step, StepError};
 
 /// The status of one point of a sweep. In JSON: `"ok"`, `"infeasible"`, `"out_of_reach"`,
 /// `"solver_failed"`, `"invalid"`, and `{"check_failed": {"which": ...}}` or

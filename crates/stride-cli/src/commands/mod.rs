@@ -16,18 +16,18 @@ pub use verify::{verify_dir, VerificationFailed};
 #[derive(Debug)]
 pub struct StatusExit {
     /// The status of the step.
-    pub status: stride_sweep::Status,
+    pub status: stride_biped::Status,
 }
 
 impl StatusExit {
     /// The exit for `status`, `None` for a certified step (exit 0).
-    pub fn of(status: stride_sweep::Status) -> Option<StatusExit> {
+    pub fn of(status: stride_biped::Status) -> Option<StatusExit> {
         (!status.is_ok()).then_some(StatusExit { status })
     }
 
     /// The documented exit code: 2 a check failed or was not run, 3 infeasible, 4 unbounded.
     pub fn code(&self) -> u8 {
-        use stride_sweep::Status;
+        use stride_biped::Status;
         match self.status {
             Status::Ok => 0,
             Status::CheckFailed { .. } | Status::NotCertified { .. } => 2,
@@ -47,7 +47,7 @@ impl std::error::Error for StatusExit {}
 
 #[cfg(test)]
 mod tests {
-    use stride_sweep::{Check, Status};
+    use stride_biped::{Check, Status};
 
     use super::StatusExit;
 

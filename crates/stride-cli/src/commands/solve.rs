@@ -3,12 +3,12 @@
 use std::path::Path;
 
 use anyhow::Result;
+use stride_biped::verify::run::Stamped;
+use stride_biped::verify::{self, ExportSpacing, Manifest, RunId, SummaryRecord, MANIFEST};
+use stride_biped::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
+use stride_biped::{Trajectory, Verification};
 use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
-use stride_sweep::verify::run::Stamped;
-use stride_sweep::verify::{self, ExportSpacing, Manifest, RunId, SummaryRecord, MANIFEST};
-use stride_sweep::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
-use stride_sweep::{Trajectory, Verification};
 
 use super::index::write_index;
 use super::verify::{check, report, verdict};
@@ -63,7 +63,7 @@ pub fn solve(
     let options = args.options(cross_check)?;
     let folder = RunFolder::claim(out, MANIFEST)?;
     let started = std::time::Instant::now();
-    let sol = stride_sweep::solve_step(&step, &options)?;
+    let sol = stride_biped::solve_step(&step, &options)?;
     let elapsed = started.elapsed();
     let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
     let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &sol.export))?;
@@ -209,7 +209,7 @@ fn nfb_csv(sol: &Solution) -> Csv {
 /// `profile.csv` columns (README.md "Inputs"): `t,s,sdot,sddot`, the six torques, contact forces,
 /// `zmp_x`, then the phase, `q`, `qd`, `qdd`, the saturated constraints and the smooth
 /// piece (`verify::pieces_of`: one more at each instant the export repeats), one row per
-/// sample of the exported trajectory (`stride_sweep::dense_trajectory`).
+/// sample of the exported trajectory (`stride_biped::dense_trajectory`).
 fn profile_csv(export: &Trajectory) -> Csv {
     // The columns `stride verify` reads by name come from its own constants.
     let mut header: Vec<String> = ["t", "s", "sdot", "sddot"]

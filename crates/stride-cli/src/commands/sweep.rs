@@ -588,7 +588,7 @@ fn check_shards(shards: &[ShardLog]) -> Result<()> {
                 describe(&d, &name(first), &name(s))
             );
         }
-        if let Some(d) = stride_sweep::sweep::difference(&p0.grid, &p.grid) {
+        if let Some(d) = stride_sweep::difference(&p0.grid, &p.grid) {
             bail!(
                 "the shards belong to different grids (--from, --to, --count, --s-c, --mu): \
                  `{}` is {} in {} and {} in {}",

@@ -4,15 +4,15 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
-use stride_dynamics::Robot;
-use stride_gait::Gait;
-use stride_sweep::simulate::SUBSTEPS;
-use stride_sweep::verify::run::read_stamped;
-use stride_sweep::verify::{
+use stride_biped::simulate::SUBSTEPS;
+use stride_biped::verify::run::read_stamped;
+use stride_biped::verify::{
     self, check_folder, ExportSpacing, FolderCheck, Manifest, Profile, RunId, SolvedInputs,
     SummaryRecord, MANIFEST,
 };
-use stride_sweep::{simulate, Simulation, Verification};
+use stride_biped::{simulate, Simulation, Verification};
+use stride_dynamics::Robot;
+use stride_gait::Gait;
 
 use crate::output::interrupted_sets;
 
@@ -90,7 +90,7 @@ fn folder_report(f: &FolderCheck) -> String {
 /// The certificate for people: one line per kind with its threshold, then the simulation.
 pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
     let e = &v.equations_of_motion;
-    let kind = |name: &str, x: &stride_sweep::verify::Violation, limit: f64, scale: &str| {
+    let kind = |name: &str, x: &stride_biped::verify::Violation, limit: f64, scale: &str| {
         let at = if x.max > 0.0 {
             format!(" ({} at t = {:.4} s)", x.at, x.t)
         } else {

@@ -9,9 +9,9 @@
 
 use std::path::Path;
 
+use stride_biped::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_sweep::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -81,7 +81,7 @@ fn corner_where_the_new_top_vertex_is_born() {
     assert_eq!(
         first.status,
         Status::CheckFailed {
-            which: stride_sweep::Check::IndependentCheck
+            which: stride_biped::Check::IndependentCheck
         }
     );
     let sol = certified("case7952");

@@ -6,11 +6,11 @@
 
 use std::path::Path;
 
+use stride_biped::simulate::SUBSTEPS;
+use stride_biped::verify::EXPORT_REFINEMENT;
+use stride_biped::{dense_trajectory, simulate, solve_step, Profile, SolveOptions, Step};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_sweep::simulate::SUBSTEPS;
-use stride_sweep::verify::EXPORT_REFINEMENT;
-use stride_sweep::{dense_trajectory, simulate, solve_step, Profile, SolveOptions, Step};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))

@@ -1,18 +1,15 @@
 //! Benchmarks on the paper's Example 1: the whole solve, each solver, the NFB construction
-//! (exact elimination against the subset polygons, sequential against `rayon`), and the
-//! default 11-point sweep. Run with `cargo xtask bench` (criterion without plots).
+//! (exact elimination against the subset polygons, sequential against `rayon`), and no
+//! sweep (stride-sweep's benchmark). Run with `cargo xtask bench` (criterion without plots).
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use stride_biped::{solve_step, BipedField, SolveOptions, Step};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
 use stride_polygon::{grid, nfb, Method, RegionBounds};
-use stride_sweep::{
-    solve_step, sweep, BipedField, GridPoint, SolveOptions, Step, SweepGrid, SweepInputs,
-    SweepSolver,
-};
 
 fn inputs() -> (Robot, Gait) {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
@@ -75,30 +72,5 @@ fn nfbs(c: &mut Criterion) {
     g.finish();
 }
 
-fn sweeps(c: &mut Criterion) {
-    let (robot, gait) = inputs();
-    let points: Vec<GridPoint> = SweepGrid::linspace(0.30, 0.55, 11)
-        .into_iter()
-        .map(|step_length| GridPoint {
-            step_length,
-            s_c: gait.s_c,
-            mu: gait.mu,
-        })
-        .collect();
-    let inputs = SweepInputs::new(robot, &gait, SweepSolver::default());
-    let mut g = c.benchmark_group("sweep_11");
-    g.sample_size(10);
-    for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("pool");
-        g.bench_function(format!("{threads} thread(s)"), |b| {
-            b.iter(|| pool.install(|| sweep(&inputs, &points, &|_| {})))
-        });
-    }
-    g.finish();
-}
-
-criterion_group!(benches, solves, nfbs, sweeps);
+criterion_group!(benches, solves, nfbs);
 criterion_main!(benches);

@@ -33,13 +33,13 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
 use rayon::prelude::*;
-use stride_dynamics::{kinematics, FootCom, Robot};
-use stride_gait::{Gait, GaitError};
-use stride_polygon::Side;
-use stride_sweep::{
+use stride_biped::{
     Check, CrossCheck, CrossCheckOptions, Solution, SolveOptions, Status, Step, StepError,
     Verification,
 };
+use stride_dynamics::{kinematics, FootCom, Robot};
+use stride_gait::{Gait, GaitError};
+use stride_polygon::Side;
 
 /// Cases run by `cargo test`.
 const DEFAULT_CASES: usize = 500;
@@ -325,7 +325,7 @@ fn ground_fault(step: &Step) -> Option<String> {
 
 /// The parts of the independent check that fail their thresholds.
 fn verification_fault(v: &Verification) -> String {
-    use stride_sweep::verify::{
+    use stride_biped::verify::{
         CONTACT_THRESHOLD, EOM_THRESHOLD, EOM_TYPICAL_THRESHOLD, INEQUALITY_THRESHOLD,
     };
     let e = &v.equations_of_motion;
@@ -463,7 +463,7 @@ fn check_solved(sol: &Solution) -> Result<Verdict, Failure> {
 }
 
 /// Every number of every sample finite, time non-decreasing, `sdot >= 0`, `s` in `[0, 1]`.
-fn check_samples(samples: &[stride_sweep::Sample]) -> Result<(), Failure> {
+fn check_samples(samples: &[stride_biped::Sample]) -> Result<(), Failure> {
     if samples.is_empty() {
         return fail(
             "missing result",
@@ -577,7 +577,7 @@ fn check(case: &Case) -> Result<Verdict, Failure> {
     };
     let mut options = SolveOptions::default();
     options.ni.step = env_or("STRIDE_ROBUSTNESS_NI_STEP", options.ni.step);
-    let sol = match stride_sweep::solve_step(&step, &options) {
+    let sol = match stride_biped::solve_step(&step, &options) {
         Ok(sol) => sol,
         Err(e) => return fail("solve_step error", e.to_string()),
     };

@@ -6,14 +6,11 @@
 
 use std::path::Path;
 
+use stride_biped::{solve_step, BipedField, SolveOptions, Status, Step, Summary};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve_reachability, Outcome, ReachOptions};
 use stride_polygon::{Method, RegionBounds, Side};
-use stride_sweep::{
-    solve_point, solve_step, sweep, BipedField, GridPoint, PointStatus, SolveOptions, Status, Step,
-    Summary, SweepInputs, SweepSolver,
-};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
@@ -175,57 +172,6 @@ fn subsets_and_exact_elimination_give_the_same_step() {
             "s = {s}"
         );
     }
-}
-
-#[test]
-fn a_step_too_long_for_the_knee_is_infeasible_with_a_reason() {
-    let robot = Robot::from_path(&root().join("data/robots/table2.json")).unwrap();
-    let gait = Gait::from_path(&root().join("data/gaits/example1.json")).unwrap();
-    let inputs = SweepInputs::new(robot, &gait, SweepSolver::default());
-    let at = |step_length: f64| GridPoint {
-        step_length,
-        s_c: 0.8,
-        mu: 0.2,
-    };
-    let p = solve_point(&inputs, at(0.5));
-    assert_eq!(p.status, PointStatus::Infeasible);
-    let reason = p.reason.unwrap();
-    assert!(reason.contains("stance knee torque"), "{reason}");
-    let far = solve_point(&inputs, at(1.3));
-    assert_eq!(far.status, PointStatus::OutOfReach, "{:?}", far.reason);
-}
-
-#[test]
-fn sweep_results_do_not_depend_on_the_thread_count() {
-    let robot = Robot::from_path(&root().join("data/robots/table2.json")).unwrap();
-    let gait = Gait::from_path(&root().join("data/gaits/example1.json")).unwrap();
-    let points = [
-        (0.30, 0.8, 0.2),
-        (0.40, 0.8, 0.2),
-        (0.5, 0.8, 0.2),
-        (0.45, 0.7, 0.3),
-    ]
-    .map(|(step_length, s_c, mu)| GridPoint {
-        step_length,
-        s_c,
-        mu,
-    });
-    let inputs = SweepInputs::new(robot, &gait, SweepSolver::default());
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| sweep(&inputs, &points, &|_| {}))
-    };
-    let one = run(1);
-    let two = run(2);
-    assert_eq!(one, two);
-    assert_eq!(one.len(), points.len());
-    assert_eq!(
-        serde_json::to_string(&one).unwrap(),
-        serde_json::to_string(&two).unwrap()
-    );
 }
 
 #[test]

@@ -7,17 +7,17 @@
 
 use std::path::Path;
 
-use stride_dynamics::{Coords, Robot};
-use stride_gait::{Gait, Phase};
-use stride_sweep::trajectory::ContactForces;
-use stride_sweep::verify::{
+use stride_biped::trajectory::ContactForces;
+use stride_biped::verify::{
     derivatives, ProfileRow, CONTACT_THRESHOLD, EOM_THRESHOLD, EOM_TYPICAL_THRESHOLD,
     EXPORT_REFINEMENT, INEQUALITY_THRESHOLD,
 };
-use stride_sweep::{
+use stride_biped::{
     dense_trajectory, solve_step, verify, Profile, SolveOptions, Status, Step, Verification,
     VerifyError,
 };
+use stride_dynamics::{Coords, Robot};
+use stride_gait::{Gait, Phase};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
@@ -267,13 +267,13 @@ fn csv(profile: &Profile, columns: &[&str]) -> String {
                 "f_swing_x" => f.swing_x.to_string(),
                 "note" => "anything; ignored".replace(',', ";"),
                 other => {
-                    if let Some(k) = stride_sweep::verify::COORD_COLUMNS
+                    if let Some(k) = stride_biped::verify::COORD_COLUMNS
                         .iter()
                         .position(|x| x == &other)
                     {
                         r.q[k].to_string()
                     } else {
-                        let k = stride_sweep::verify::TORQUE_COLUMNS
+                        let k = stride_biped::verify::TORQUE_COLUMNS
                             .iter()
                             .position(|x| x == &other)
                             .unwrap();
@@ -293,11 +293,11 @@ fn profile_csv_is_read_by_column_name_exactly() {
     let (_, _, step) = example1();
     let profile = exported(&step, 1);
     let mut columns: Vec<&str> = vec!["note", "phase"];
-    columns.extend(stride_sweep::verify::FORCE_COLUMNS.iter().rev());
-    columns.extend(stride_sweep::verify::COORD_COLUMNS);
+    columns.extend(stride_biped::verify::FORCE_COLUMNS.iter().rev());
+    columns.extend(stride_biped::verify::COORD_COLUMNS);
     columns.push("t");
     columns.extend(["piece", "sdot", "s"]);
-    columns.extend(stride_sweep::verify::TORQUE_COLUMNS);
+    columns.extend(stride_biped::verify::TORQUE_COLUMNS);
     let text = csv(&profile, &columns);
     assert_eq!(Profile::from_csv_str(&text).unwrap(), profile);
     // A missing column and a malformed cell are errors that name them.

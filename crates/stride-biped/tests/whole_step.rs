@@ -6,13 +6,13 @@
 
 use std::path::Path;
 
+use stride_biped::verify::{
+    check_whole_step, verify_step, Check, Defect, ExportSpacing, SummaryRecord, EXPORT_REFINEMENT,
+};
+use stride_biped::{dense_trajectory, solve_step, Profile, SolveOptions, Step};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::Boundary;
-use stride_sweep::verify::{
-    check_whole_step, verify_step, Check, Defect, ExportSpacing, SummaryRecord, EXPORT_REFINEMENT,
-};
-use stride_sweep::{dense_trajectory, solve_step, Profile, SolveOptions, Step};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
@@ -173,7 +173,7 @@ fn end_speeds_and_end_conditions_are_those_of_the_series() {
         matches!(
             found.as_slice(),
             [Defect::SpeedMismatch {
-                end: stride_sweep::verify::whole::End::Start,
+                end: stride_biped::verify::whole::End::Start,
                 ..
             }]
         ),

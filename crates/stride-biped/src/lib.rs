@@ -1,0 +1,28 @@
+//! One biped step: assembled from robot and gait, solved, certified, exported, simulated.
+//!
+//! This crate joins the biped (`stride-dynamics`, `stride-gait`) to the generic solvers
+//! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any
+//! `s`, [`solve_step`] solves it with the NI solver and certifies the answer ([`certify`]:
+//! the exact check, the independent check of the exported time series, the cross-check
+//! with the reachability solver), and [`simulate`] runs the exported efforts forward. The
+//! sweeps over step length, `s_c` and `mu` are in `stride-sweep`.
+
+pub mod certify;
+pub mod cross_check;
+pub mod error;
+pub mod inspect;
+pub mod simulate;
+pub mod solve;
+pub mod step;
+pub mod trajectory;
+pub mod verify;
+
+pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
+pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reach};
+pub use error::StepError;
+pub use inspect::{inspect, Inspection};
+pub use simulate::{simulate, Simulation};
+pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
+pub use step::Step;
+pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};
