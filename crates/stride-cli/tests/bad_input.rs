@@ -521,11 +521,17 @@ fn bad_sweep_grids_and_shards_are_rejected() {
     for shard in ["3/2", "0/2", "1/0"] {
         sweep_rejects(
             &["--shard", shard],
-            &[&format!("--shard K/N needs 1 <= K <= N, got {shard}")],
+            &[&format!("--shard: K/N needs 1 <= K <= N, got {shard}")],
         );
     }
-    sweep_rejects(&["--shard", "x"], &["--shard must be K/N, got \"x\""]);
-    sweep_rejects(&["--shard", "a/2"], &["--shard K: \"a\""]);
+    sweep_rejects(
+        &["--shard", "x"],
+        &["--shard: must be K/N with whole numbers K and N, got \"x\""],
+    );
+    sweep_rejects(
+        &["--shard", "a/2"],
+        &["--shard: must be K/N with whole numbers K and N, got \"a/2\""],
+    );
     sweep_rejects(&["--count", "-3"], &["'-3'"]);
 }
 

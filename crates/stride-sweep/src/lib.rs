@@ -1,11 +1,21 @@
 //! Sweeps of a biped step over a grid of step length `D_s` (x `s_c` x `mu`): every point
 //! solved and certified by `stride-biped` in parallel with `rayon`, or marked with its
-//! reason; the fastest and the longest certified step refined to 1 mm; and the provenance
-//! that lets a resumed or merged sweep refuse points of other inputs.
+//! reason; the fastest and the longest certified step refined to 1 mm; the records of a
+//! sweep folder with the provenance that lets a resumed or merged sweep refuse points of
+//! other inputs; and the merge of shards.
 
+pub mod error;
+pub mod log;
+pub mod merge;
 pub mod sweep;
 
+pub use error::SweepError;
+pub use log::{
+    keep_in, log_text, resumable, sort_points, SkippedLine, SweepLog, SweepResult, LOG_FILE,
+};
+pub use merge::{check_shards, merge_shards, Merged, ShardLog};
 pub use sweep::{
     difference, refine, refine_grid, solve_point, sweep, Best, Difference, GridPoint, PointStatus,
-    Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver,
+    Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver, MAX_COUNT, MAX_POINTS,
+    MAX_THREADS,
 };

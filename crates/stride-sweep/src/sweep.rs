@@ -19,6 +19,15 @@ use stride_polygon::Method;
 
 use stride_biped::{solve_step, Check, SolveOptions, Status, Step, StepError};
 
+use crate::error::SweepError;
+
+/// Most step lengths of one sweep.
+pub const MAX_COUNT: usize = 10_000;
+/// Most points of one sweep: step lengths x `s_c` values x `mu` values.
+pub const MAX_POINTS: usize = 100_000;
+/// Most worker threads.
+pub const MAX_THREADS: usize = 256;
+
 /// The status of one point of a sweep. In JSON: `"ok"`, `"infeasible"`, `"out_of_reach"`,
 /// `"solver_failed"`, `"invalid"`, and `{"check_failed": {"which": ...}}` or
 /// `{"not_certified": {"skipped": ...}}` as in [`Status`].
@@ -382,6 +391,26 @@ impl Shard {
             .filter(|(i, _)| self.is_valid() && i % self.count + 1 == self.index)
             .map(|(_, p)| p)
             .collect()
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = SweepError;
+
+    /// `K/N` with `1 <= K <= N` (spaces around the numbers allowed).
+    fn from_str(text: &str) -> Result<Shard, SweepError> {
+        let syntax = || SweepError::ShardSyntax {
+            text: text.to_string(),
+        };
+        let (k, n) = text.split_once('/').ok_or_else(syntax)?;
+        let index = k.trim().parse().map_err(|_| syntax())?;
+        let count = n.trim().parse().map_err(|_| syntax())?;
+        let shard = Shard { index, count };
+        if shard.is_valid() {
+            Ok(shard)
+        } else {
+            Err(SweepError::ShardRange { shard })
+        }
     }
 }
 

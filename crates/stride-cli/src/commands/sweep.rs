@@ -5,32 +5,24 @@
 //! line, appended as each finishes; a line cut short by an interrupted run is skipped and its
 //! point solved again. `--resume` and `merge` refuse points computed from other inputs.
 
-use std::collections::{BTreeSet, HashSet};
-use std::io::{BufRead as _, IsTerminal as _, Write as _};
+use std::collections::HashSet;
+use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
 use stride_dynamics::Num;
 use stride_gait::Gait;
 use stride_sweep::{
-    refine_grid, sweep as run_sweep, Best, Difference, GridPoint, PointStatus, Provenance, Shard,
-    SweepGrid, SweepInputs, SweepPoint, SweepSolver,
+    log_text, merge_shards, refine_grid, resumable, sweep as run_sweep, Best, GridPoint,
+    PointStatus, Provenance, Shard, ShardLog, SweepError, SweepGrid, SweepInputs, SweepLog,
+    SweepPoint, SweepResult, SweepSolver, LOG_FILE, MAX_COUNT, MAX_POINTS, MAX_THREADS,
 };
 
 use crate::figures;
 use crate::output::{write_atomic, write_json, Csv};
 use crate::{Inputs, SolverArgs};
-
-/// Most step lengths of one sweep (`--count`).
-pub const MAX_COUNT: usize = 10_000;
-/// Most points of one sweep: `--count` x the number of `--s-c` values x the number of
-/// `--mu` values.
-pub const MAX_POINTS: usize = 100_000;
-/// Most worker threads (`--threads`).
-pub const MAX_THREADS: usize = 256;
 
 /// Arguments of `stride sweep`.
 #[derive(clap::Args, Debug, Clone)]
@@ -76,33 +68,6 @@ pub struct SweepArgs {
     pub solver: SolverArgs,
 }
 
-/// `sweep.json`.
-#[derive(Debug, Serialize)]
-struct SweepFile {
-    provenance: Provenance,
-    points: Vec<SweepPoint>,
-    best: Option<SweepPoint>,
-    refined: Vec<Best>,
-}
-
-/// The first record of `points.jsonl`.
-#[derive(Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Header {
-    provenance: Provenance,
-}
-
-/// What `points.jsonl` holds.
-struct Log {
-    /// The provenance record (`None` in a log without one).
-    provenance: Option<Provenance>,
-    /// The complete point records, in the file's order.
-    points: Vec<SweepPoint>,
-}
-
-/// The name of the log in a sweep folder.
-const LOG: &str = "points.jsonl";
-
 /// The files a finished sweep writes beside its log.
 const RESULTS: [&str; 4] = [
     "sweep.json",
@@ -111,67 +76,19 @@ const RESULTS: [&str; 4] = [
     "speed_vs_step_length.png",
 ];
 
-fn parse_shard(text: &str) -> Result<Shard> {
-    let (k, n) = text
-        .split_once('/')
-        .with_context(|| format!("--shard must be K/N, got {text:?}"))?;
-    let index: usize = k
-        .trim()
-        .parse()
-        .with_context(|| format!("--shard K: {k:?}"))?;
-    let count: usize = n
-        .trim()
-        .parse()
-        .with_context(|| format!("--shard N: {n:?}"))?;
-    let shard = Shard { index, count };
-    if !shard.is_valid() {
-        bail!("--shard K/N needs 1 <= K <= N, got {shard}");
-    }
-    Ok(shard)
-}
-
-fn read_log(path: &Path) -> Result<Log> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut log = Log {
-        provenance: None,
-        points: Vec::new(),
-    };
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        if i == 0 {
-            if let Ok(h) = serde_json::from_str::<Header>(&line) {
-                log.provenance = Some(h.provenance);
-                continue;
-            }
-        }
-        // A line cut short by an interrupted run is skipped; its point is solved again.
-        match serde_json::from_str::<SweepPoint>(&line) {
-            Ok(p) => log.points.push(p),
-            Err(e) => eprintln!(
-                "{}:{}: skipping an incomplete record ({e})",
-                path.display(),
-                i + 1
-            ),
-        }
+/// The log at `path`, with a note for each line that is not a complete record (cut short
+/// by an interrupted run: its point is solved again).
+fn read_log(path: &Path) -> Result<SweepLog> {
+    let log = SweepLog::read(path)?;
+    for skipped in &log.skipped {
+        eprintln!(
+            "{}:{}: skipping an incomplete record ({})",
+            path.display(),
+            skipped.line,
+            skipped.reason
+        );
     }
     Ok(log)
-}
-
-/// The log text: the provenance record, then one line per point.
-fn log_text(provenance: &Provenance, points: &[SweepPoint]) -> Result<String> {
-    let mut text = serde_json::to_string(&Header {
-        provenance: provenance.clone(),
-    })?;
-    text.push('\n');
-    for p in points {
-        text.push_str(&serde_json::to_string(p)?);
-        text.push('\n');
-    }
-    Ok(text)
 }
 
 /// The command-line option or file a key of [`SweepInputs`] comes from.
@@ -186,15 +103,15 @@ fn origin_of(key: &str) -> &'static str {
     }
 }
 
-/// "`key` is A in FIRST and B in SECOND (from ORIGIN)".
-fn describe(d: &Difference, first: &str, second: &str) -> String {
-    format!(
-        "`{}` is {} in {first} and {} in {second} (from {})",
-        d.key,
-        d.recorded,
-        d.given,
-        origin_of(&d.key)
-    )
+/// For points computed from other inputs, the key that differs with the command-line option
+/// or file it comes from: "`key` is A in FIRST and B in SECOND (from ORIGIN)".
+fn other_inputs(e: &SweepError) -> Option<String> {
+    match e {
+        SweepError::OtherInputs { difference, .. } => {
+            Some(format!("{e} (from {})", origin_of(&difference.key)))
+        }
+        _ => None,
+    }
 }
 
 /// Sweep grid of the arguments, each value checked as the gait file's field it replaces
@@ -279,7 +196,7 @@ fn provenance(args: &SweepArgs) -> Result<Provenance> {
     let (robot, gait) = args.inputs.load()?;
     let grid = grid(args, &gait)?;
     let shard = match &args.shard {
-        Some(s) => parse_shard(s)?,
+        Some(s) => s.parse::<Shard>().context("--shard")?,
         None => Shard::WHOLE,
     };
     if shard.count > grid.len() {
@@ -307,32 +224,16 @@ fn resumed(log_path: &Path, now: &Provenance) -> Result<Vec<SweepPoint>> {
         return Ok(Vec::new());
     }
     let log = read_log(log_path)?;
-    let Some(recorded) = log.provenance else {
-        bail!(
-            "--resume: {} has no provenance record (it was written by an older stride, or is \
-             not a sweep log), so its points cannot be checked against these inputs; sweep \
-             without --resume or into another folder",
-            log_path.display()
-        );
-    };
-    if let Some(d) = recorded.inputs.difference(&now.inputs) {
-        bail!(
-            "--resume: the points of {} were computed from other inputs: {}; sweep without \
-             --resume or into another folder",
-            log_path.display(),
-            describe(&d, "the log", "this run")
-        );
-    }
-    Ok(keep_in(log.points, &now.shard.points(&now.grid)))
-}
-
-/// The first record of each point of `wanted` found in `points`, in the order of `points`.
-fn keep_in(points: Vec<SweepPoint>, wanted: &[GridPoint]) -> Vec<SweepPoint> {
-    let mut open: HashSet<[u64; 3]> = wanted.iter().map(|p| p.key()).collect();
-    points
-        .into_iter()
-        .filter(|p| open.remove(&p.grid_point().key()))
-        .collect()
+    resumable(log, log_path, now).map_err(|e| {
+        let why = match other_inputs(&e) {
+            Some(d) => format!(
+                "the points of {} were computed from other inputs: {d}",
+                log_path.display()
+            ),
+            None => e.to_string(),
+        };
+        anyhow::anyhow!("--resume: {why}; sweep without --resume or into another folder")
+    })
 }
 
 /// Remove the results of an earlier run from `out` (a killed run must not leave them beside
@@ -362,20 +263,11 @@ fn progress(len: usize) -> ProgressBar {
     bar
 }
 
-/// `points` in the order of the grid: `mu`, then `s_c`, then step length.
-fn sort_points(points: &mut [SweepPoint]) {
-    points.sort_by(|a, b| {
-        a.mu.total_cmp(&b.mu)
-            .then(a.s_c.total_cmp(&b.s_c))
-            .then(a.step_length_m.total_cmp(&b.step_length_m))
-    });
-}
-
 /// `stride sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let provenance = provenance(args)?;
     let pool = pool(args.threads)?;
-    let log_path = args.out.join(LOG);
+    let log_path = args.out.join(LOG_FILE);
     let done = if args.resume {
         resumed(&log_path, &provenance)?
     } else {
@@ -414,14 +306,13 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let fresh = pool.install(|| run_sweep(&provenance.inputs, &todo, &record));
     bar.finish_and_clear();
     let compute = started.elapsed();
-    let mut points: Vec<SweepPoint> = fresh.into_iter().chain(done).collect();
-    sort_points(&mut points);
+    let points: Vec<SweepPoint> = fresh.into_iter().chain(done).collect();
     let refined = if !args.no_refine && provenance.shard == Shard::WHOLE {
         pool.install(|| refine_grid(&provenance.inputs, &provenance.grid, &points))
     } else {
         Vec::new()
     };
-    finish(&args.out, provenance, points, refined)?;
+    finish(&args.out, SweepResult::new(provenance, points, refined))?;
     eprintln!(
         "{} points solved in {:.1} ms of compute on {} threads",
         todo.len(),
@@ -499,143 +390,35 @@ fn csv(points: &[SweepPoint]) -> Csv {
 }
 
 /// Write `sweep.json`, `sweep.csv`, the plot, and print the table.
-fn finish(
-    out: &Path,
-    provenance: Provenance,
-    points: Vec<SweepPoint>,
-    refined: Vec<Best>,
-) -> Result<()> {
-    let best = refined
-        .iter()
-        .map(|b| b.fastest.clone())
-        .chain(points.iter().cloned())
-        .filter(|p| p.speed_kmh.is_some())
-        .max_by(|a, b| {
-            a.speed_kmh
-                .unwrap_or(0.0)
-                .total_cmp(&b.speed_kmh.unwrap_or(0.0))
-        });
-    print!("{}", table(&points, &refined));
-    let speeds: Vec<(f64, Option<f64>)> = points
+fn finish(out: &Path, result: SweepResult) -> Result<()> {
+    print!("{}", table(&result.points, &result.refined));
+    let speeds: Vec<(f64, Option<f64>)> = result
+        .points
         .iter()
         .map(|p| (p.step_length_m, p.speed_kmh))
         .collect();
-    let best_xy = best
+    let best_xy = result
+        .best
         .as_ref()
         .and_then(|b| b.speed_kmh.map(|v| (b.step_length_m, v)));
     figures::speed_figure(out, &speeds, best_xy)?;
-    csv(&points).write(&out.join("sweep.csv"))?;
-    write_json(
-        &out.join("sweep.json"),
-        &SweepFile {
-            provenance,
-            points,
-            best,
-            refined,
-        },
-    )?;
+    csv(&result.points).write(&out.join("sweep.csv"))?;
+    write_json(&out.join("sweep.json"), &result)?;
     Ok(())
 }
 
-/// One shard folder read by `merge`.
-struct ShardLog {
-    dir: PathBuf,
-    provenance: Provenance,
-    points: Vec<SweepPoint>,
-}
-
+/// The shard in folder `dir`.
 fn read_shard(dir: &Path) -> Result<ShardLog> {
-    let path = dir.join(LOG);
+    let path = dir.join(LOG_FILE);
     if !path.exists() {
-        bail!("{} has no {LOG}: not a sweep shard", dir.display());
+        bail!("{} has no {LOG_FILE}: not a sweep shard", dir.display());
     }
-    let log = read_log(&path)?;
-    let Some(provenance) = log.provenance else {
-        bail!(
-            "{} has no provenance record (written by an older stride): its inputs are \
-             unknown, so it cannot be merged; run its shard again",
-            path.display()
-        );
-    };
-    if !provenance.shard.is_valid() {
-        bail!(
-            "{}: the provenance record names shard {}, which is not a slice K/N with 1 <= K \
-             <= N",
-            path.display(),
-            provenance.shard
-        );
-    }
-    Ok(ShardLog {
-        dir: dir.to_path_buf(),
-        provenance,
-        points: log.points,
+    ShardLog::from_log(dir, read_log(&path)?).map_err(|e| match e {
+        SweepError::NoProvenance { .. } => {
+            anyhow::anyhow!("{e}, so it cannot be merged; run its shard again")
+        }
+        e => e.into(),
     })
-}
-
-/// Check that every shard has the inputs, grid and shard count of the first, that no shard
-/// is missing, and that each holds all its points.
-fn check_shards(shards: &[ShardLog]) -> Result<()> {
-    let Some(first) = shards.first() else {
-        bail!("merge needs at least one shard folder");
-    };
-    let name = |s: &ShardLog| s.dir.display().to_string();
-    let p0 = &first.provenance;
-    for s in &shards[1..] {
-        let p = &s.provenance;
-        if let Some(d) = p0.inputs.difference(&p.inputs) {
-            bail!(
-                "the shards were computed from other inputs: {}",
-                describe(&d, &name(first), &name(s))
-            );
-        }
-        if let Some(d) = stride_sweep::difference(&p0.grid, &p.grid) {
-            bail!(
-                "the shards belong to different grids (--from, --to, --count, --s-c, --mu): \
-                 `{}` is {} in {} and {} in {}",
-                d.key,
-                d.recorded,
-                name(first),
-                d.given,
-                name(s)
-            );
-        }
-        if p.shard.count != p0.shard.count {
-            bail!(
-                "the shards belong to different splits: {} is shard {} and {} is shard {}",
-                name(first),
-                p0.shard,
-                name(s),
-                p.shard
-            );
-        }
-    }
-    let present: BTreeSet<usize> = shards.iter().map(|s| s.provenance.shard.index).collect();
-    let missing: Vec<String> = (1..=p0.shard.count)
-        .filter(|k| !present.contains(k))
-        .map(|k| format!("{k}/{}", p0.shard.count))
-        .collect();
-    if !missing.is_empty() {
-        bail!(
-            "shard {} missing: merge needs every shard",
-            missing.join(", ")
-        );
-    }
-    for s in shards {
-        let want = s.provenance.shard.points(&s.provenance.grid);
-        let held: HashSet<[u64; 3]> = s.points.iter().map(|p| p.grid_point().key()).collect();
-        let lacking = want.iter().filter(|q| !held.contains(&q.key())).count();
-        if lacking > 0 {
-            bail!(
-                "{} (shard {}) lacks {lacking} of its {} points: complete it with `stride sweep \
-                 --resume --shard {}` and the same options",
-                name(s),
-                s.provenance.shard,
-                want.len(),
-                s.provenance.shard
-            );
-        }
-    }
-    Ok(())
 }
 
 /// `stride merge`: combine shard folders into one sweep, refined (unless `no_refine`) as
@@ -645,19 +428,27 @@ pub fn merge(shards: &[PathBuf], out: &Path, no_refine: bool) -> Result<()> {
         .iter()
         .map(|d| read_shard(d))
         .collect::<Result<Vec<_>>>()?;
-    check_shards(&logs)?;
-    let mut provenance = logs[0].provenance.clone();
-    provenance.shard = Shard::WHOLE;
-    let all: Vec<SweepPoint> = logs.into_iter().flat_map(|s| s.points).collect();
-    let mut points = keep_in(all, &provenance.grid.points());
-    sort_points(&mut points);
+    let merged = merge_shards(logs).map_err(|e| match other_inputs(&e) {
+        Some(d) => anyhow::anyhow!("the shards were computed from other inputs: {d}"),
+        None => e.into(),
+    })?;
     let refined = if no_refine {
         Vec::new()
     } else {
-        refine_grid(&provenance.inputs, &provenance.grid, &points)
+        refine_grid(
+            &merged.provenance.inputs,
+            &merged.provenance.grid,
+            &merged.points,
+        )
     };
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     clear_results(out)?;
-    write_atomic(&out.join(LOG), log_text(&provenance, &points)?.as_bytes())?;
-    finish(out, provenance, points, refined)
+    write_atomic(
+        &out.join(LOG_FILE),
+        log_text(&merged.provenance, &merged.points)?.as_bytes(),
+    )?;
+    finish(
+        out,
+        SweepResult::new(merged.provenance, merged.points, refined),
+    )
 }
