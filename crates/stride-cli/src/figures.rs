@@ -50,33 +50,34 @@ fn limit_lines(t_end: f64, limit: f64, color: usize) -> [Series; 2] {
     ]
 }
 
-/// Figs. 11-13: stance and swing torques of one joint kind against the limit.
-#[allow(clippy::too_many_arguments)]
-fn torque_figure(
-    dir: &Path,
-    traj: &Trajectory,
-    step: &Step,
-    joint: &str,
+/// One kind of joint for Figs. 11-13: its name, the torque indices of its stance and swing
+/// joints, its limit and the figure's number.
+struct JointFigure {
+    joint: &'static str,
     stance: usize,
     swing: usize,
     limit: f64,
     fig: u32,
-) -> Result<Figure> {
+}
+
+/// Figs. 11-13: stance and swing torques of one joint kind against the limit.
+fn torque_figure(dir: &Path, traj: &Trajectory, step: &Step, j: &JointFigure) -> Result<Figure> {
+    let (joint, limit) = (j.joint, j.limit);
     let t_end = traj.samples.last().map_or(1.0, |p| p.t);
     let mut chart = Chart::new(
-        &format!("Fig. {fig}: {joint} torques"),
+        &format!("Fig. {}: {joint} torques", j.fig),
         "time t (s)",
         &format!("{joint} torque (N m)"),
     )
     .with(Series::new(
         &format!("stance {joint}"),
-        series_t(traj, |p| p.tau[stance]),
+        series_t(traj, |p| p.tau[j.stance]),
         Style::Bold,
         0,
     ))
     .with(Series::new(
         &format!("swing {joint}"),
-        series_t(traj, |p| p.tau[swing]),
+        series_t(traj, |p| p.tau[j.swing]),
         Style::Line,
         1,
     ));
@@ -86,8 +87,11 @@ fn torque_figure(
     chart = chart.with(heel_strike_marker(traj, step, -limit, limit));
     write(
         dir,
-        &format!("fig{fig}_{joint}_torques"),
-        &format!("Fig. {fig}: stance and swing {joint} torques against ±{limit} N m"),
+        &format!("fig{}_{joint}_torques", j.fig),
+        &format!(
+            "Fig. {}: stance and swing {joint} torques against ±{limit} N m",
+            j.fig
+        ),
         &chart,
     )
 }
@@ -106,11 +110,32 @@ fn heel_strike_marker(traj: &Trajectory, step: &Step, y0: f64, y1: f64) -> Serie
 /// Figs. 11-18 from the trajectory of a solved step.
 pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Vec<Figure>> {
     let lim = step.robot().torque_limits;
-    let mut out = vec![
-        torque_figure(dir, traj, step, "ankle", 0, 5, lim.ankle, 11)?,
-        torque_figure(dir, traj, step, "knee", 1, 4, lim.knee, 12)?,
-        torque_figure(dir, traj, step, "hip", 2, 3, lim.hip, 13)?,
+    let joints = [
+        ("ankle", 0, 5, lim.ankle, 11),
+        ("knee", 1, 4, lim.knee, 12),
+        ("hip", 2, 3, lim.hip, 13),
     ];
+    let mut out = Vec::new();
+    for (joint, stance, swing, limit, fig) in joints {
+        let j = JointFigure {
+            joint,
+            stance,
+            swing,
+            limit,
+            fig,
+        };
+        out.push(torque_figure(dir, traj, step, &j)?);
+    }
+    out.push(normal_force_figure(dir, step, traj)?);
+    out.push(non_slip_figure(dir, step, traj)?);
+    out.push(zmp_figure(dir, step, traj)?);
+    out.push(saturation_figure(dir, traj)?);
+    out.push(stick_figure(dir, step, traj)?);
+    Ok(out)
+}
+
+/// Fig. 14: the normal forces at heel and toe, their total and the weight.
+fn normal_force_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let weight = step.robot().total_mass() * step.robot().gravity;
     let forces = Chart::new(
         "Fig. 14: normal ground reaction forces",
@@ -148,12 +173,16 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         6,
     ))
     .with(heel_strike_marker(traj, step, 0.0, weight));
-    out.push(write(
+    write(
         dir,
         "fig14_normal_forces",
         "Fig. 14: normal forces at heel and toe (must stay >= 0)",
         &forces,
-    )?);
+    )
+}
+
+/// Fig. 15: the friction margins `mu N - |F_x|` of the stance foot and the front heel.
+fn non_slip_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let mu = step.pattern().mu();
     let stance_margin = |p: &stride_biped::Sample| match p.phase {
         Phase::Ssp => {
@@ -188,20 +217,31 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         Style::Dashed,
         6,
     ));
-    out.push(write(
+    write(
         dir,
         "fig15_non_slip",
         "Fig. 15: friction margins (must stay >= 0)",
         &slip,
-    )?);
+    )
+}
+
+/// An edge of the support polygon.
+#[derive(Clone, Copy)]
+enum SupportEdge {
+    Rear,
+    Front,
+}
+
+/// Fig. 16: the ZMP between the rear and the front edge of the support polygon.
+fn zmp_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let robot = step.robot();
-    let support = |p: &stride_biped::Sample, front: bool| {
+    let support = |p: &stride_biped::Sample, edge: SupportEdge| {
         let pts = kinematics::points(robot, &p.q);
-        match (p.phase, front) {
-            (Phase::Ssp, false) => pts.stance_heel.x,
-            (Phase::Ssp, true) => pts.stance_toe.x,
-            (Phase::Dsp, false) => pts.stance_toe.x,
-            (Phase::Dsp, true) => pts.swing_heel.x,
+        match (p.phase, edge) {
+            (Phase::Ssp, SupportEdge::Rear) => pts.stance_heel.x,
+            (Phase::Ssp, SupportEdge::Front) => pts.stance_toe.x,
+            (Phase::Dsp, SupportEdge::Rear) => pts.stance_toe.x,
+            (Phase::Dsp, SupportEdge::Front) => pts.swing_heel.x,
         }
     };
     let zmp = Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
@@ -213,25 +253,22 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         ))
         .with(Series::new(
             "rear edge of support",
-            series_t(traj, |p| support(p, false)),
+            series_t(traj, |p| support(p, SupportEdge::Rear)),
             Style::Dashed,
             1,
         ))
         .with(Series::new(
             "front edge of support",
-            series_t(traj, |p| support(p, true)),
+            series_t(traj, |p| support(p, SupportEdge::Front)),
             Style::Dashed,
             2,
         ));
-    out.push(write(
+    write(
         dir,
         "fig16_zmp",
         "Fig. 16: ZMP within the support polygon",
         &zmp,
-    )?);
-    out.push(saturation_figure(dir, traj)?);
-    out.push(stick_figure(dir, step, traj)?);
-    Ok(out)
+    )
 }
 
 /// Fig. 17: intervals of time in which each constraint is saturated, one labelled row per
@@ -405,24 +442,8 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
             Style::Dashed,
             6,
         ));
-    let mut labelled = [false; 3];
-    for br in &pp.branches {
-        let (label, color, idx) = match br.role {
-            stride_phase::BranchRole::Switching => ("switching-curve branches", 3, 0),
-            stride_phase::BranchRole::Start => ("start branch", 2, 1),
-            stride_phase::BranchRole::End => ("end branch", 4, 2),
-        };
-        let l = if labelled[idx] { "" } else { label };
-        labelled[idx] = true;
-        chart = chart.with(Series::new(
-            l,
-            br.nodes
-                .iter()
-                .map(|n| (n.s, n.b.max(0.0).sqrt()))
-                .collect(),
-            Style::Dashed,
-            color,
-        ));
+    for series in branch_series(pp) {
+        chart = chart.with(series);
     }
     chart = chart.with(Series::new(
         "minimum-time solution",
@@ -464,6 +485,32 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
         "Fig. 9: NFB, critical points, branches and the solution",
         &chart,
     )
+}
+
+/// The branches of the switching curve and the start and end branches, one legend entry
+/// for each role.
+fn branch_series(pp: &stride_phase::PhasePlane) -> Vec<Series> {
+    let mut labelled = [false; 3];
+    let mut out = Vec::with_capacity(pp.branches.len());
+    for br in &pp.branches {
+        let (label, color, idx) = match br.role {
+            stride_phase::BranchRole::Switching => ("switching-curve branches", 3, 0),
+            stride_phase::BranchRole::Start => ("start branch", 2, 1),
+            stride_phase::BranchRole::End => ("end branch", 4, 2),
+        };
+        let l = if labelled[idx] { "" } else { label };
+        labelled[idx] = true;
+        out.push(Series::new(
+            l,
+            br.nodes
+                .iter()
+                .map(|n| (n.s, n.b.max(0.0).sqrt()))
+                .collect(),
+            Style::Dashed,
+            color,
+        ));
+    }
+    out
 }
 
 /// Fig. 10: the sink/source function along the NFB in the paper's form,
