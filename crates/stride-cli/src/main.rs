@@ -133,7 +133,9 @@ impl SolverArgs {
 /// The exit codes of `stride solve` and `stride verify`, as `--help` prints them.
 const EXIT_CODES: &str = "Exit codes: 0 certified ok; 1 bad input or an error; 2 a check \
 failed (not certified, or the two solvers disagree); 3 infeasible (diagnosis in \
-summary.json); 4 unbounded (no constraint limits the speed or the time somewhere).";
+summary.json); 4 unbounded (no constraint limits the speed or the time somewhere). Every \
+input key, output file, JSON key and CSV column, the statuses and the exit codes: \
+docs/formats.md.";
 
 #[derive(Subcommand, Debug)]
 enum Command {
