@@ -101,7 +101,7 @@ pub struct CertifyOptions {
     /// The cross-check's options; `None` skips it, and the step is then not certified.
     pub cross_check: Option<CrossCheckOptions>,
     /// How many times [`crate::solve_step`] halves the NI step and solves again when the
-    /// solver fails or a check does not certify its answer (default 3: down to an eighth of
+    /// solver fails or a check does not certify its answer (default 5: down to a 32nd of
     /// the requested step). The error of the NI solver's nodes, and so of the exported
     /// rows, shrinks with its step; the answer kept is the first one certified, or the
     /// finest one.

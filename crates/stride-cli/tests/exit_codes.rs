@@ -77,3 +77,27 @@ fn an_infeasible_step_exits_3_with_its_diagnosis() {
     assert_eq!(status(&out), "infeasible");
     assert_eq!(String::from_utf8_lossy(&res.stdout), "status: infeasible\n");
 }
+
+/// `stride verify` of a run that found no step: no time series to certify, so the folder
+/// alone is checked, and the exit is the status's (3); a file that does not belong to the
+/// run makes it fail (2).
+#[test]
+fn verify_of_an_infeasible_run_checks_its_files_and_exits_3() {
+    let out = scratch("verify-infeasible");
+    let res = solve(
+        &out,
+        Path::new("data/robots/table2.json"),
+        &["--step-length", "0.55"],
+    );
+    assert_eq!(res.status.code(), Some(3));
+    let dir = out.to_str().unwrap();
+    let verified = stride(&["verify", dir]);
+    let err = common::stderr(&verified);
+    assert_eq!(verified.status.code(), Some(3), "{err}");
+    assert!(err.contains("no time series to verify"), "{err}");
+    std::fs::write(out.join("stray.csv"), "s\n0\n").unwrap();
+    let tampered = stride(&["verify", dir]);
+    let err = common::stderr(&tampered);
+    assert_eq!(tampered.status.code(), Some(2), "{err}");
+    assert!(err.contains("NOT CERTIFIED"), "{err}");
+}

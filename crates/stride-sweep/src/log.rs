@@ -149,7 +149,8 @@ pub struct SweepResult {
     pub provenance: Provenance,
     /// The points, in the order of the grid.
     pub points: Vec<SweepPoint>,
-    /// The fastest certified point, refined or of the grid.
+    /// The fastest certified point, refined or of the grid (`None` when no point is
+    /// certified).
     pub best: Option<SweepPoint>,
     /// The refined fastest and longest steps, one per `(s_c, mu)` of the grid.
     pub refined: Vec<Best>,
@@ -157,29 +158,32 @@ pub struct SweepResult {
 
 impl SweepResult {
     /// The result of `points` (sorted into grid order here) with their refinements; the best
-    /// point is the fastest with a speed among the refined and the grid points.
+    /// point is the fastest certified one ([`SweepPoint::certified_speed`]) among the refined
+    /// and the grid points.
     pub fn new(
         provenance: Provenance,
         mut points: Vec<SweepPoint>,
         refined: Vec<Best>,
     ) -> SweepResult {
         sort_points(&mut points);
-        let best = refined
-            .iter()
-            .map(|b| b.fastest.clone())
-            .chain(points.iter().cloned())
-            .filter(|p| p.speed_kmh.is_some())
-            .max_by(|a, b| {
-                a.speed_kmh
-                    .unwrap_or(0.0)
-                    .total_cmp(&b.speed_kmh.unwrap_or(0.0))
-            });
+        let best = SweepResult::best_of(&points, &refined);
         SweepResult {
             provenance,
             points,
             best,
             refined,
         }
+    }
+
+    /// The fastest certified point among the refined ones and `points`.
+    pub fn best_of(points: &[SweepPoint], refined: &[Best]) -> Option<SweepPoint> {
+        refined
+            .iter()
+            .map(|b| &b.fastest)
+            .chain(points)
+            .filter_map(|p| p.certified_speed().map(|v| (v, p)))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p.clone())
     }
 }
 
@@ -228,6 +232,27 @@ mod tests {
             &[point(0.3).grid_point()],
         );
         assert_eq!(kept, vec![point(0.3)]);
+    }
+
+    #[test]
+    fn the_best_point_is_the_fastest_certified_one() {
+        let at = |step_length_m: f64, speed: f64, status: PointStatus| SweepPoint {
+            speed_kmh: Some(speed),
+            step_time_s: Some(3.6 * step_length_m / speed),
+            status,
+            reason: None,
+            ..point(step_length_m)
+        };
+        let failed = PointStatus::CheckFailed {
+            which: stride_biped::Check::IndependentCheck,
+        };
+        let points = vec![
+            at(0.5, 3.0, failed),
+            at(0.4, 2.5, PointStatus::Ok),
+            at(0.3, 2.0, PointStatus::Ok),
+        ];
+        let best = SweepResult::best_of(&points, &[]);
+        assert_eq!(best.map(|p| p.step_length_m), Some(0.4));
     }
 
     #[test]

@@ -281,8 +281,8 @@ impl SweepInputs {
         }
     }
 
-    /// The options of one solve (no cross-check: a sweep point is solved by the phase-plane
-    /// solver alone).
+    /// The options of one solve: the recorded NI options, and every check of the
+    /// certification with its defaults (a point is `ok` only when certified).
     pub fn solve_options(&self) -> SolveOptions {
         SolveOptions {
             ni: self.solver.ni,

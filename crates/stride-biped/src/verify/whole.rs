@@ -42,6 +42,9 @@ pub const MAX_DEFECTS: usize = 20;
 /// What `stride verify` reads of `summary.json` (other keys are ignored).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRecord {
+    /// The status of the run (`None` in a summary without one).
+    #[serde(default)]
+    pub status: Option<crate::certify::Status>,
     /// The end conditions solved for.
     pub boundary: Boundary,
     /// The minimum step time `T`, s (`None` for a step that was not solved).

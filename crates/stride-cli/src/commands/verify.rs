@@ -10,10 +10,11 @@ use stride_biped::verify::{
     self, check_folder, ExportSpacing, FolderCheck, Manifest, Profile, RunId, SolvedInputs,
     SummaryRecord, MANIFEST,
 };
-use stride_biped::{simulate, Simulation, Verification};
+use stride_biped::{simulate, Simulation, Status, Verification};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 
+use super::StatusExit;
 use crate::output::interrupted_sets;
 
 /// A solution that `stride verify` does not certify: a check failed.
@@ -208,6 +209,12 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
         &summary_path.display().to_string(),
     )?;
     let folder = check_folder(dir, &manifest)?;
+    if let Some(status) = summary
+        .status
+        .filter(|s| matches!(s, Status::Infeasible | Status::Unbounded))
+    {
+        return no_time_series(status, &folder);
+    }
     let (v, sim) = check(
         &robot,
         &gait,
@@ -227,6 +234,23 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
     if certified {
         Ok(())
     } else {
+        Err(VerificationFailed.into())
+    }
+}
+
+/// `stride verify` of a run that found no step (infeasible or unbounded): there is no time
+/// series to certify, so only the folder is checked; the exit is that of the status (3 or
+/// 4) when every file belongs to the run, else [`VerificationFailed`].
+fn no_time_series(status: Status, folder: &FolderCheck) -> Result<()> {
+    eprintln!(
+        "no time series to verify: the run's status is {status} (the reason is in \
+         summary.json)"
+    );
+    eprint!("{}", folder_report(folder));
+    if folder.passed {
+        Err(StatusExit { status }.into())
+    } else {
+        eprintln!("  NOT CERTIFIED: failed \"files\"");
         Err(VerificationFailed.into())
     }
 }
