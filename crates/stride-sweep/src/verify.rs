@@ -46,7 +46,7 @@ use thiserror::Error;
 
 use crate::trajectory::{ContactForces, Trajectory};
 
-pub use derivative::{derivatives, STENCIL};
+pub use derivative::{balanced_derivatives, derivatives, STENCIL};
 pub use export::{dense_trajectory, inputs_of, EXPORT_REFINEMENT};
 pub use run::{check_folder, FileProblem, FolderCheck, Manifest, RunId, MANIFEST};
 pub use whole::{check_whole_step, Defect, ExportSpacing, SummaryRecord, WholeStep};
@@ -408,9 +408,11 @@ impl Violation {
 }
 
 /// The equations-of-motion residual and the resolution of the numerical derivatives, all
-/// relative to `|G(q)|`. `r_h` is the residual at a row with derivatives from all samples,
-/// `r_2h` and `r_4h` from every second and every fourth sample (interleaved, so that every
-/// row has all three).
+/// relative to `|G(q)|`. `r_h` is the residual at a row with derivatives from every
+/// `m`-th sample, `m` the stride that balances the stencil's round-off and truncation error
+/// there ([`derivative::balanced_levels`]; 1 unless the rows are very close), `r_2h` and
+/// `r_4h` from every `2 m`-th and `4 m`-th sample (interleaved, so that every row has all
+/// three).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EomCheck {
     /// Largest `|r_h|` over the rows.
@@ -441,6 +443,9 @@ pub struct EomCheck {
     pub halving: [f64; 3],
     /// Rows whose smooth piece had fewer than 3 samples (no second derivative): unchecked.
     pub unresolved: usize,
+    /// The largest stride of the stencil, in rows, chosen at any row (1 where the rows are
+    /// far enough apart for round-off not to matter; [`derivative::balanced_levels`]).
+    pub largest_stride: usize,
 }
 
 /// A check of the certificate ([`Verification::failed`]).
@@ -518,25 +523,23 @@ fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> C
     r / eom.gravity.norm()
 }
 
-/// The relative residual vector at every row with the sampling interval multiplied by
-/// `stride`: each smooth piece is split into `stride` interleaved sub-series (rows
-/// `start + o, start + o + stride, ...` for `o = 0 .. stride`), each differentiated on its
-/// own, so that every row gets a residual from the coarser sampling. `None` at rows whose
-/// sub-series has fewer than 3 samples.
-fn residuals(robot: &Robot, rows: &[ProfileRow], stride: usize) -> Vec<Option<Coords>> {
-    let mut out = vec![None; rows.len()];
-    for (start, end) in derivative::pieces(rows) {
-        for offset in 0..stride.min(end - start) {
-            let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
-            let sub: Vec<ProfileRow> = picked.iter().map(|&k| rows[k]).collect();
-            for ((&k, row), d) in picked.iter().zip(&sub).zip(derivatives(&sub)) {
-                if let Some((qd, qdd)) = d {
-                    out[k] = Some(eom_residual(robot, row, &qd, &qdd));
-                }
-            }
-        }
-    }
-    out
+/// The relative residual vector at every row at the stride of the stencil chosen there
+/// ([`derivative::balanced_levels`]) and at its double and quadruple (`r_h`, `r_2h`,
+/// `r_4h`); `None` where the sub-series at that stride has fewer than 3 samples, or there
+/// is no such level. Also the largest stride chosen, in rows.
+fn residuals(robot: &Robot, rows: &[ProfileRow]) -> ([Vec<Option<Coords>>; 3], usize) {
+    let levels = derivative::balanced_levels(rows);
+    let out = [0, 1, 2].map(|up| {
+        rows.iter()
+            .enumerate()
+            .map(|(k, row)| {
+                let (qd, qdd) = levels.at(k, up)?;
+                Some(eom_residual(robot, row, &qd, &qdd))
+            })
+            .collect()
+    });
+    let top = levels.chosen.iter().copied().max().unwrap_or(0);
+    (out, 1 << top)
 }
 
 /// The `q` quantile (`0 <= q <= 1`, nearest rank) of `values`; 0 for none.
@@ -550,7 +553,7 @@ fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
 }
 
 fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
-    let levels = [1, 2, 4].map(|stride| residuals(robot, rows, stride));
+    let (levels, largest_stride) = residuals(robot, rows);
     let mut check = EomCheck {
         max: 0.0,
         t: 0.0,
@@ -561,6 +564,7 @@ fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
         unexplained_t: 0.0,
         halving: [0.0; 3],
         unresolved: levels[0].iter().filter(|r| r.is_none()).count(),
+        largest_stride,
     };
     let mut changes = Vec::with_capacity(rows.len());
     for (k, r1) in levels[0].iter().enumerate() {

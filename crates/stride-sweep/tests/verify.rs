@@ -11,8 +11,8 @@ use stride_dynamics::{Coords, Robot};
 use stride_gait::{Gait, Phase};
 use stride_sweep::trajectory::ContactForces;
 use stride_sweep::verify::{
-    derivatives, ProfileRow, CONTACT_THRESHOLD, EOM_THRESHOLD, EOM_TYPICAL_THRESHOLD,
-    EXPORT_REFINEMENT, INEQUALITY_THRESHOLD,
+    balanced_derivatives, derivatives, ProfileRow, CONTACT_THRESHOLD, EOM_THRESHOLD,
+    EOM_TYPICAL_THRESHOLD, EXPORT_REFINEMENT, INEQUALITY_THRESHOLD,
 };
 use stride_sweep::{
     dense_trajectory, solve_step, verify, Profile, SolveOptions, Status, Step, Verification,
@@ -314,4 +314,47 @@ fn profile_csv_is_read_by_column_name_exactly() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// The 90 % quantile over the rows of `|qdd - qdd_exact|`, for the derivatives `d`.
+fn qdd_error_quantile(
+    rows: &[ProfileRow],
+    d: &[Option<(Coords, Coords)>],
+    qdd: impl Fn(f64) -> Coords,
+) -> f64 {
+    let mut errors: Vec<f64> = rows
+        .iter()
+        .zip(d)
+        .map(|(r, d)| (d.unwrap().1 - qdd(r.t)).norm())
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    errors[errors.len() * 9 / 10]
+}
+
+#[test]
+fn the_balanced_stride_removes_round_off_on_dense_rows_and_keeps_coarse_ones() {
+    // q_i(t) = (1 + i/4) sin(w_i t + p_i) + i/2: smooth, |q| about 1 to 6, so its rounding
+    // to a double is about 1e-16 .. 1e-15, and the 5-point weights, about 5 / h^2, turn it
+    // into an error of qdd of about 1e-3 on rows 2 us apart; truncation there is 1e-16, and
+    // 1e-10 even on rows 64 times as far apart.
+    let w = |i: usize| 3.0 + 1.3 * i as f64;
+    let p = |i: usize| 0.7 * i as f64;
+    let amp = |i: usize| 1.0 + 0.25 * i as f64;
+    let q = |t: f64| Coords::from_fn(|i, _| amp(i) * (w(i) * t + p(i)).sin() + 0.5 * i as f64);
+    let qdd = |t: f64| Coords::from_fn(|i, _| -amp(i) * w(i).powi(2) * (w(i) * t + p(i)).sin());
+    let dense: Vec<ProfileRow> = uneven_times(20_000, 2.0e-6)
+        .iter()
+        .map(|&t| row(0.1 + t, q(0.1 + t)))
+        .collect();
+    let fixed = qdd_error_quantile(&dense, &derivatives(&dense), qdd);
+    let balanced = qdd_error_quantile(&dense, &balanced_derivatives(&dense), qdd);
+    assert!(fixed > 1.0e-5, "round-off of the fixed stencil {fixed}");
+    assert!(balanced * 1000.0 < fixed, "{balanced} against {fixed}");
+    assert!(balanced < 1.0e-5, "{balanced}");
+    // Rows 1 ms apart: truncation dominates, and the stride stays at one row.
+    let coarse: Vec<ProfileRow> = uneven_times(300, 1.0e-3)
+        .iter()
+        .map(|&t| row(t, q(t)))
+        .collect();
+    assert_eq!(balanced_derivatives(&coarse), derivatives(&coarse));
 }

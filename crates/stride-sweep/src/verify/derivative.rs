@@ -1,7 +1,9 @@
 //! Numerical first and second time derivatives of the exported postures `q(t)` on their
 //! non-uniform time grid: local interpolating polynomials (Fornberg's weights) on the
 //! smoothest window of samples around each row (essentially non-oscillatory selection), one
-//! smooth piece of the time series at a time.
+//! smooth piece of the time series at a time; and the choice, at each row, of the rows'
+//! stride of the stencil that balances its round-off against its truncation error
+//! ([`balanced_levels`]).
 
 use stride_dynamics::Coords;
 
@@ -135,4 +137,162 @@ pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
         }
     }
     out
+}
+
+/// Numerical `qd` and `qdd` at every row from every `stride`-th row: each smooth piece
+/// ([`pieces`]) is split into `stride` interleaved sub-series (rows `start + o`,
+/// `start + o + stride`, ... for `o = 0 .. stride`), each differentiated on its own by
+/// [`derivatives`], so that every row gets derivatives from the `stride` times coarser
+/// sampling. `None` at rows whose sub-series has fewer than 3 samples.
+pub fn derivatives_at_stride(rows: &[ProfileRow], stride: usize) -> Vec<Option<(Coords, Coords)>> {
+    let mut out = vec![None; rows.len()];
+    for (start, end) in pieces(rows) {
+        for offset in 0..stride.min(end - start) {
+            let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
+            let sub: Vec<ProfileRow> = picked.iter().map(|&k| rows[k]).collect();
+            for (&k, d) in picked.iter().zip(derivatives(&sub)) {
+                out[k] = d;
+            }
+        }
+    }
+    out
+}
+
+/// The largest level [`balanced_levels`] chooses: strides `1, 2, 4, ..., 2^MAX_LEVEL` rows.
+pub const MAX_LEVEL: usize = 6;
+
+/// A row's stride is doubled only while the change under doubling shrinks at least by this
+/// factor ([`balanced_levels`]): round-off shrinks it by 4 per doubling, truncation grows it
+/// by `2^p`, and near a kink of the acceleration it grows or stays.
+pub const ROUND_OFF_SHRINK: f64 = 0.5;
+
+/// The derivatives at the strides `2^j` (level `j`) and the level chosen at every row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Levels {
+    /// `derivatives[j][k]`: `qd`, `qdd` at row `k` from every `2^j`-th row
+    /// ([`derivatives_at_stride`]); levels up to two above the highest chosen one, so that
+    /// every chosen level has its doubled and quadrupled stride.
+    pub derivatives: Vec<Vec<Option<(Coords, Coords)>>>,
+    /// The level chosen at every row.
+    pub chosen: Vec<usize>,
+}
+
+impl Levels {
+    /// `qd`, `qdd` at row `k` from the stride `2^(chosen + up)`, if there are as many levels
+    /// and the sub-series has enough rows.
+    pub fn at(&self, k: usize, up: usize) -> Option<(Coords, Coords)> {
+        self.derivatives
+            .get(self.chosen[k] + up)
+            .and_then(|level| level[k])
+    }
+}
+
+/// `|qdd_(j+1) - qdd_j|` at every row: the change of the second derivative when the stride
+/// is doubled (`None` where either level has no derivative).
+fn doubling_change(
+    fine: &[Option<(Coords, Coords)>],
+    coarse: &[Option<(Coords, Coords)>],
+) -> Vec<Option<f64>> {
+    fine.iter()
+        .zip(coarse)
+        .map(|(f, c)| Some((c.as_ref()?.1 - f.as_ref()?.1).norm()))
+        .collect()
+}
+
+/// The largest `change` over the rows within `reach` of each row of the same smooth piece
+/// (`None` where the row's own change is `None`): a sliding maximum, one pass per piece.
+fn neighbourhood_max(
+    rows: &[ProfileRow],
+    change: &[Option<f64>],
+    reach: usize,
+) -> Vec<Option<f64>> {
+    let mut out = vec![None; rows.len()];
+    for (start, end) in pieces(rows) {
+        // Indices of the window's candidates, their changes decreasing.
+        let mut window = std::collections::VecDeque::new();
+        let mut next = start;
+        for k in start..end {
+            while next < end && next <= k + reach {
+                if let Some(c) = change[next] {
+                    while window.back().is_some_and(|&i: &usize| change[i] <= Some(c)) {
+                        window.pop_back();
+                    }
+                    window.push_back(next);
+                }
+                next += 1;
+            }
+            while window.front().is_some_and(|&i| i + reach < k) {
+                window.pop_front();
+            }
+            if change[k].is_some() {
+                out[k] = window.front().and_then(|&i| change[i]);
+            }
+        }
+    }
+    out
+}
+
+/// The stride of the stencil at every row that balances its two errors, and the
+/// derivatives at that stride and the next two.
+///
+/// On rows `h` apart, the second derivative of the `STENCIL`-point polynomial errs by
+/// truncation, `C_t h^p |q^(p+2)|` (`p = 3` one-sided, `4` centred on an even grid), and by
+/// the round-off `delta` of the exported `q`, amplified by the weights (their sum is
+/// `C_r / h^2`): `e(h) = C_t |q^(p+2)| h^p + C_r delta / h^2`, smallest at
+/// `h* = (2 C_r delta / (p C_t |q^(p+2)|))^(1 / (p + 2))`. Neither `delta` nor `q^(p+2)` is
+/// known, but both parts show in the change under a doubled stride, `|qdd_2h - qdd_h|`:
+/// where round-off dominates it shrinks by 4 per doubling (the doubled stride has a quarter
+/// of it), where truncation dominates it grows by `2^p`. So every row starts at stride 1 and
+/// its stride is doubled, up to `2^MAX_LEVEL`, while the change under the next doubling is
+/// at most [`ROUND_OFF_SHRINK`] times the change under this one, both taken at their
+/// largest over the rows the coarser stencil spans (so a kink or a short stretch of fast
+/// change anywhere under the wider stencil stops the row at the finer stride). The stride
+/// kept is at or below the change's minimum, below `h*` by less than a factor 2 or so; where
+/// no coarser sub-series has enough rows it is the finest. Levels are added while some row
+/// still climbs. The choice reads `q(t)` only, never the model, the torques or the forces,
+/// so an error in them is not chosen away: it is the same at every stride.
+pub fn balanced_levels(rows: &[ProfileRow]) -> Levels {
+    let mut derivatives = vec![
+        derivatives_at_stride(rows, 1),
+        derivatives_at_stride(rows, 2),
+    ];
+    let mut changes = vec![doubling_change(&derivatives[0], &derivatives[1])];
+    let mut chosen = vec![0; rows.len()];
+    for j in 1..=MAX_LEVEL {
+        let next = derivatives_at_stride(rows, 2 << j);
+        changes.push(doubling_change(&derivatives[j], &next));
+        derivatives.push(next);
+        // Both changes at their largest over the rows the coarser stencil spans.
+        let reach = (STENCIL / 2) << (j + 1);
+        let finer = neighbourhood_max(rows, &changes[j - 1], reach);
+        let coarser = neighbourhood_max(rows, &changes[j], reach);
+        let mut climbed = false;
+        for (k, level) in chosen.iter_mut().enumerate() {
+            if let (true, Some(f), Some(c)) = (*level + 1 == j, finer[k], coarser[k]) {
+                if c <= ROUND_OFF_SHRINK * f {
+                    *level = j;
+                    climbed = true;
+                }
+            }
+        }
+        if !climbed {
+            break;
+        }
+    }
+    let top = chosen.iter().copied().max().unwrap_or(0);
+    while derivatives.len() < top + 3 {
+        derivatives.push(derivatives_at_stride(rows, 1 << derivatives.len()));
+    }
+    Levels {
+        derivatives,
+        chosen,
+    }
+}
+
+/// Numerical `qd` and `qdd` at every row at the stride [`balanced_levels`] chooses there:
+/// [`derivatives`] where the rows are far enough apart for round-off not to matter, a
+/// coarser sub-series where they are so close that it would.
+pub fn balanced_derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
+    let levels = balanced_levels(rows);
+    (0..rows.len()).map(|k| levels.at(k, 0)).collect()
 }
