@@ -82,6 +82,116 @@ struct Geometry {
     height: f64,
 }
 
+impl Geometry {
+    /// The leg and foot lengths of `robot`.
+    fn of(robot: &Robot) -> Geometry {
+        Geometry {
+            thigh: robot.links.thigh.length,
+            shin: robot.links.shin.length,
+            heel: robot.foot_geometry.heel,
+            toe: robot.foot_geometry.toe,
+            height: robot.foot_geometry.height,
+        }
+    }
+}
+
+/// Table I's values of `gait` for a leg of `g`: `H_max = sqrt(L^2 - D_s^2 / 4) + l_a -
+/// hip_margin` ([`GaitError::StepTooLong`] when the root is undefined), the hip's end
+/// positions, the foot angles and the swing ankle's apex.
+fn table_i(g: &Geometry, gait: &Gait) -> Result<TableI, GaitError> {
+    let (p, ds, s_c) = (&gait.pattern, gait.step_length, gait.s_c);
+    let leg = g.thigh + g.shin;
+    let square = leg * leg - 0.25 * ds * ds;
+    if square <= 0.0 {
+        return Err(GaitError::StepTooLong {
+            step_length: ds,
+            span: 2.0 * leg,
+        });
+    }
+    let h_max = square.sqrt() + g.height - p.hip_margin;
+    let theta_s = p.theta * ds / (g.height + g.shin + g.thigh);
+    Ok(TableI {
+        x_s: p.x_s * s_c * ds,
+        x_e: p.x_e * s_c * ds,
+        theta_s,
+        theta_e: -theta_s,
+        d: p.apex_x * ds,
+        h: p.apex_height,
+        h_max,
+        h_min: h_max - p.hip_bob,
+    })
+}
+
+/// The hip height of Eq 18 in single and double support: `z = alpha (s - a1)^2 + H_max` on
+/// `[0, s_c]`, `beta (s - s_c - a2)^2 + H_min` on `[s_c, 1]`, `a1 = s_c/2`, `a2 = (1 - s_c)/2`;
+/// value and slope continuous at `s_c` give `alpha a1 = -beta a2` and
+/// `alpha a1 (a1 + a2) = -(H_max - H_min)`.
+fn hip_heights(table: &TableI, s_c: f64) -> (Polynomial, Polynomial) {
+    let a1 = 0.5 * s_c;
+    let a2 = 0.5 * (1.0 - s_c);
+    let alpha = -(table.h_max - table.h_min) / (a1 * (a1 + a2));
+    let beta = -alpha * a1 / a2;
+    let parabola = |origin: f64, top: f64, curvature: f64| Polynomial {
+        origin,
+        coefficients: [top, 0.0, curvature, 0.0, 0.0, 0.0],
+    };
+    (
+        parabola(a1, table.h_max, alpha),
+        parabola(s_c + a2, table.h_min, beta),
+    )
+}
+
+/// The swing ankle's path in single support: its horizontal quintic and the two cubics of
+/// its height.
+struct SwingAnkle {
+    x_a: Polynomial,
+    z_rise: Polynomial,
+    z_fall: Polynomial,
+}
+
+/// The swing ankle of Eqs 22-23 with `x_i = x_s` and `x_c = x_e` (the frame is under the
+/// stance ankle): toe-off with the toe at `-D_s + l_f`, heel strike with the heel at
+/// `D_s - l_h`; [`GaitError::Invalid`] on `pattern.apex_x` unless the apex `d` lies strictly
+/// between lift-off and touch-down. In `y = x_a - d` the height is `z = h + c2 y^2 + c3 y^3`
+/// on both sides: `z(d) = h`, `z'(d) = 0` and `z''` continuous at `d`; `z(y_e) = z_e` and
+/// `z''(y_e) = 0` (the eighth condition, docs/model.md) give `c2` and the falling `c3`,
+/// `z(y_s) = z_s` the rising one.
+fn swing_ankle(g: &Geometry, table: &TableI, gait: &Gait) -> Result<SwingAnkle, GaitError> {
+    let ds = gait.step_length;
+    let (sin_s, cos_s) = table.theta_s.sin_cos();
+    let (sin_e, cos_e) = table.theta_e.sin_cos();
+    let xa_start = -ds + g.toe - g.toe * cos_s + g.height * sin_s;
+    let xa_end = ds - g.heel + g.heel * cos_e + g.height * sin_e;
+    let za_start = g.toe * sin_s + g.height * cos_s;
+    let za_end = -g.heel * sin_e + g.height * cos_e;
+    if !(xa_start < table.d && table.d < xa_end) {
+        return Err(GaitError::invalid(
+            "pattern.apex_x",
+            format!(
+                "the swing ankle's apex d = apex_x D_s = {} m must lie strictly between its \
+                 lift-off position {} m and its touch-down position {} m",
+                Num(table.d),
+                Num(xa_start),
+                Num(xa_end)
+            ),
+        ));
+    }
+    let y_start = xa_start - table.d;
+    let y_end = xa_end - table.d;
+    let c2 = 1.5 * (za_end - table.h) / (y_end * y_end);
+    let c3_fall = -c2 / (3.0 * y_end);
+    let c3_rise = (za_start - table.h - c2 * y_start * y_start) / y_start.powi(3);
+    let cubic = |c3: f64| Polynomial {
+        origin: table.d,
+        coefficients: [table.h, 0.0, c2, c3, 0.0, 0.0],
+    };
+    Ok(SwingAnkle {
+        x_a: Polynomial::quintic_transition(0.0, xa_start, gait.s_c, xa_end),
+        z_rise: cubic(c3_rise),
+        z_fall: cubic(c3_fall),
+    })
+}
+
 /// The task-space targets at one `s` (Eq 24) from which the posture follows.
 #[derive(Debug, Clone, Copy)]
 struct Targets {
@@ -156,119 +266,39 @@ impl WalkingPattern {
     pub fn unchecked(robot: &Robot, gait: &Gait) -> Result<WalkingPattern, GaitError> {
         robot.validate()?;
         gait.validate()?;
-        let geometry = Geometry {
-            thigh: robot.links.thigh.length,
-            shin: robot.links.shin.length,
-            heel: robot.foot_geometry.heel,
-            toe: robot.foot_geometry.toe,
-            height: robot.foot_geometry.height,
-        };
-        let Geometry {
-            thigh,
-            shin,
-            heel,
-            toe,
-            height,
-        } = geometry;
-        let p = &gait.pattern;
-        let ds = gait.step_length;
-        let s_c = gait.s_c;
-        let leg = thigh + shin;
-
-        let square = leg * leg - 0.25 * ds * ds;
-        if square <= 0.0 {
-            return Err(GaitError::StepTooLong {
-                step_length: ds,
-                span: 2.0 * leg,
-            });
-        }
-        let h_max = square.sqrt() + height - p.hip_margin;
-        let theta_s = p.theta * ds / (height + shin + thigh);
-        let table = TableI {
-            x_s: p.x_s * s_c * ds,
-            x_e: p.x_e * s_c * ds,
-            theta_s,
-            theta_e: -theta_s,
-            d: p.apex_x * ds,
-            h: p.apex_height,
-            h_max,
-            h_min: h_max - p.hip_bob,
-        };
-
-        // Eq 18: z = alpha (s - a1)^2 + H_max on [0, s_c], beta (s - s_c - a2)^2 + H_min on
-        // [s_c, 1], a1 = s_c/2, a2 = (1 - s_c)/2; value and slope continuous at s_c give
-        // alpha a1 = -beta a2 and alpha a1 (a1 + a2) = -(H_max - H_min).
-        let a1 = 0.5 * s_c;
-        let a2 = 0.5 * (1.0 - s_c);
-        let alpha = -(table.h_max - table.h_min) / (a1 * (a1 + a2));
-        let beta = -alpha * a1 / a2;
-        let parabola = |origin: f64, top: f64, curvature: f64| Polynomial {
-            origin,
-            coefficients: [top, 0.0, curvature, 0.0, 0.0, 0.0],
-        };
-
-        // Eq 22 with x_i = x_s and x_c = x_e (the frame is under the stance ankle): toe-off
-        // with the toe at -D_s + l_f, heel strike with the heel at D_s - l_h.
-        let (sin_s, cos_s) = table.theta_s.sin_cos();
-        let (sin_e, cos_e) = table.theta_e.sin_cos();
-        let xa_start = -ds + toe - toe * cos_s + height * sin_s;
-        let xa_end = ds - heel + heel * cos_e + height * sin_e;
-        // Eq 23's end heights.
-        let za_start = toe * sin_s + height * cos_s;
-        let za_end = -heel * sin_e + height * cos_e;
-        if !(xa_start < table.d && table.d < xa_end) {
-            return Err(GaitError::invalid(
-                "pattern.apex_x",
-                format!(
-                    "the swing ankle's apex d = apex_x D_s = {} m must lie strictly between its \
-                     lift-off position {} m and its touch-down position {} m",
-                    Num(table.d),
-                    Num(xa_start),
-                    Num(xa_end)
-                ),
-            ));
-        }
-        // Eq 23 in y = x_a - d: z = h + c2 y^2 + c3 y^3 on both sides gives z(d) = h and
-        // z'(d) = 0 on both sides and z'' continuous at d; z(y_e) = z_e and z''(y_e) = 0 (the
-        // eighth condition, docs/model.md) give c2 and the falling c3; z(y_s) = z_s the rising c3.
-        let y_start = xa_start - table.d;
-        let y_end = xa_end - table.d;
-        let c2 = 1.5 * (za_end - table.h) / (y_end * y_end);
-        let c3_fall = -c2 / (3.0 * y_end);
-        let c3_rise = (za_start - table.h - c2 * y_start * y_start) / y_start.powi(3);
-        let cubic = |c3: f64| Polynomial {
-            origin: table.d,
-            coefficients: [table.h, 0.0, c2, c3, 0.0, 0.0],
-        };
-
+        let geometry = Geometry::of(robot);
+        let table = table_i(&geometry, gait)?;
+        let (ds, s_c) = (gait.step_length, gait.s_c);
+        let (z_ssp, z_dsp) = hip_heights(&table, s_c);
+        let ankle = swing_ankle(&geometry, &table, gait)?;
         let trajectories = Trajectories {
             x: Polynomial {
                 origin: 0.0,
                 coefficients: [table.x_s, ds, 0.0, 0.0, 0.0, 0.0],
             },
-            z_ssp: parabola(a1, table.h_max, alpha),
-            z_dsp: parabola(s_c + a2, table.h_min, beta),
+            z_ssp,
+            z_dsp,
             q1_dsp: Polynomial::quintic_transition(s_c, 0.0, 1.0, table.theta_s),
             q7_ssp: Polynomial::quintic_transition(0.0, table.theta_s, s_c, table.theta_e),
             q7_dsp: Polynomial::quintic_transition(s_c, table.theta_e, 1.0, 0.0),
-            x_a: Polynomial::quintic_transition(0.0, xa_start, s_c, xa_end),
-            z_a_rise: cubic(c3_rise),
-            z_a_fall: cubic(c3_fall),
+            x_a: ankle.x_a,
+            z_a_rise: ankle.z_rise,
+            z_a_fall: ankle.z_fall,
         };
-        let pattern = WalkingPattern {
+        let leg = geometry.thigh + geometry.shin;
+        Ok(WalkingPattern {
             step_length: ds,
             s_c,
             mu: gait.mu,
-            pattern: *p,
+            pattern: gait.pattern,
             geometry,
             table,
             trajectories,
             reach: (
-                (thigh - shin).abs() + REACH_MARGIN * leg,
+                (geometry.thigh - geometry.shin).abs() + REACH_MARGIN * leg,
                 leg * (1.0 - REACH_MARGIN),
             ),
-        };
-        Ok(pattern)
+        })
     }
 
     /// Check the pattern along the whole step for `robot` (the robot it was built for):
