@@ -177,25 +177,6 @@ fn project_velocity(robot: &Robot, phase: Phase, q: &Coords, qd: &Coords) -> Opt
     Some((Coords::from_fn(|i, _| corrected[i]), jv.norm()))
 }
 
-/// The simulated forces in the layout of the exported ones.
-fn forces_layout(phase: Phase, f: &DVector<f64>) -> ContactForces {
-    match phase {
-        Phase::Ssp => ContactForces {
-            stance_heel_z: f[0],
-            stance_toe_z: f[1],
-            stance_x: f[2],
-            ..ContactForces::default()
-        },
-        Phase::Dsp => ContactForces {
-            stance_x: f[0],
-            stance_toe_z: f[1],
-            swing_x: f[2],
-            swing_heel_z: f[3],
-            ..ContactForces::default()
-        },
-    }
-}
-
 /// Normal forces of the contacts in use, and `(|F_x|, F_z)` pairs of the friction cones.
 fn normal_and_friction(phase: Phase, f: &ContactForces) -> (Vec<f64>, Vec<(f64, f64)>) {
     match phase {
@@ -294,7 +275,7 @@ pub fn simulate(
         }
         let (_, f) =
             constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
-        let forces = forces_layout(phase, &f);
+        let forces = ContactForces::from_phase_vector(phase, f.as_slice());
         record(&mut sim, robot, gait, phase, &state, row, forces, &pinned);
     }
     if let Some(last) = sim.samples.last() {

@@ -5,7 +5,7 @@
 use nalgebra::SVector;
 use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
-use stride_dynamics::{actuation, contact, kinematics, zmp, Coords};
+use stride_dynamics::{actuation, contact, kinematics, zmp, Coords, Robot};
 use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
 use stride_gait::Phase;
 use stride_polygon::{row_t_interval, ParallelRows, Side};
@@ -53,6 +53,47 @@ impl ContactForces {
     /// Sum of the normal forces.
     pub fn normal(&self) -> f64 {
         self.stance_heel_z + self.stance_toe_z + self.swing_heel_z
+    }
+
+    /// The forces from the vector `F` of the equations of motion of `phase`: SSP
+    /// `[F_A^z, F_B^z, F_AB^x]`, DSP `[F_B^x, F_B^z, F_C^x, F_C^z]` (missing entries read as 0).
+    pub fn from_phase_vector(phase: Phase, f: &[f64]) -> ContactForces {
+        let at = |i: usize| f.get(i).copied().unwrap_or(0.0);
+        match phase {
+            Phase::Ssp => ContactForces {
+                stance_heel_z: at(0),
+                stance_toe_z: at(1),
+                stance_x: at(2),
+                ..ContactForces::default()
+            },
+            Phase::Dsp => ContactForces {
+                stance_x: at(0),
+                stance_toe_z: at(1),
+                swing_x: at(2),
+                swing_heel_z: at(3),
+                ..ContactForces::default()
+            },
+        }
+    }
+
+    /// The generalised force `J(q)^T F` of these forces in `phase` at `q`, with `F` in the
+    /// layout of [`ContactForces::from_phase_vector`].
+    pub fn generalised(&self, robot: &Robot, q: &Coords, phase: Phase) -> Coords {
+        match phase {
+            Phase::Ssp => {
+                contact::jacobian_ssp(robot, q).transpose()
+                    * SVector::<f64, 3>::new(self.stance_heel_z, self.stance_toe_z, self.stance_x)
+            }
+            Phase::Dsp => {
+                contact::jacobian_dsp(robot, q).transpose()
+                    * SVector::<f64, 4>::new(
+                        self.stance_x,
+                        self.stance_toe_z,
+                        self.swing_x,
+                        self.swing_heel_z,
+                    )
+            }
+        }
     }
 }
 
@@ -154,65 +195,41 @@ pub fn trajectory(step: &Step, profile: &[ProfilePoint]) -> Result<Trajectory, S
     Ok(Trajectory { samples })
 }
 
-fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
-    let robot = step.robot();
-    let (point, rows) = step.rows(p.s, p.side)?;
-    let b = p.b.max(0.0);
-    // A profile point located by root finding (a switch, an event) carries the solver's
-    // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
-    // The admissible acceleration nearest to it is used, so the recovered efforts are
-    // admissible and consistent with the motion.
-    let a = match step.region(p.s, p.side)?.slice(b) {
-        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
-        _ => p.a,
-    };
-    let p = &ProfilePoint { a, ..*p };
-    let sdot = b.sqrt();
-    let qd = point.dq * sdot;
-    let qdd = point.dq * p.a + point.ddq * b;
-    let (lambda, tau, forces, f_vec): ([f64; 10], SVector<f64, 6>, ContactForces, Vec<f64>) =
-        match &rows {
-            ConstraintRows::Ssp(r) => {
-                let (tau, f) = r.actuation(p.a, b);
-                let forces = ContactForces {
-                    stance_heel_z: f[0],
-                    stance_toe_z: f[1],
-                    stance_x: f[2],
-                    ..ContactForces::default()
-                };
-                (r.lambda(p.a, b), tau, forces, f.iter().copied().collect())
+/// The efforts at one profile point: `Lambda`, the torques and the contact forces.
+struct Efforts {
+    lambda: [f64; 10],
+    tau: SVector<f64, 6>,
+    forces: ContactForces,
+}
+
+/// The efforts of `rows` at `(a, b)`: unique in single support, by the [`DSP_WEIGHTS`] rule
+/// in double support.
+fn efforts(rows: &ConstraintRows, a: f64, b: f64, weight: f64) -> Result<Efforts, StepError> {
+    Ok(match rows {
+        ConstraintRows::Ssp(r) => {
+            let (tau, f) = r.actuation(a, b);
+            Efforts {
+                lambda: r.lambda(a, b),
+                tau,
+                forces: ContactForces::from_phase_vector(Phase::Ssp, f.as_slice()),
             }
-            ConstraintRows::Dsp(r) => {
-                let lambda = choose(r, p.a, b, robot.total_mass() * robot.gravity)?;
-                let (tau, f) = r.actuation(&lambda);
-                let forces = ContactForces {
-                    stance_toe_z: f[1],
-                    stance_x: f[0],
-                    swing_heel_z: f[3],
-                    swing_x: f[2],
-                    ..ContactForces::default()
-                };
-                (lambda, tau, forces, f.iter().copied().collect())
+        }
+        ConstraintRows::Dsp(r) => {
+            let lambda = choose(r, a, b, weight)?;
+            let (tau, f) = r.actuation(&lambda);
+            Efforts {
+                lambda,
+                tau,
+                forces: ContactForces::from_phase_vector(Phase::Dsp, f.as_slice()),
             }
-        };
-    // Exact check (docs/verification.md): M qdd + H = B tau + J^T F with the recovered efforts.
-    let eom = EquationsOfMotion::new(robot, &point.q, &qd);
-    let lhs = eom.mass_matrix * qdd + eom.bias();
-    let bt = actuation::actuation_matrix() * tau;
-    let jtf: Coords = match point.phase {
-        Phase::Ssp => {
-            contact::jacobian_ssp(robot, &point.q).transpose()
-                * SVector::<f64, 3>::from_column_slice(&f_vec)
         }
-        Phase::Dsp => {
-            contact::jacobian_dsp(robot, &point.q).transpose()
-                * SVector::<f64, 4>::from_column_slice(&f_vec)
-        }
-    };
-    let scale = 1.0 + eom.gravity.norm() + lhs.norm();
-    let eom_residual = (lhs - bt - jtf).norm() / scale;
+    })
+}
+
+/// The largest violation of the bounds of `rows` by `lambda` (relative to each bound's
+/// scale, the robot's `weight` for the unbounded entries) and the saturated entries.
+fn bounds_check(rows: &ConstraintRows, lambda: &[f64; 10], weight: f64) -> (f64, Vec<usize>) {
     let (lo, hi) = rows.bounds();
-    let weight = robot.total_mass() * robot.gravity;
     let mut bound_violation = 0.0_f64;
     let mut saturated = Vec::new();
     for j in 0..10 {
@@ -229,8 +246,13 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
             saturated.push(j);
         }
     }
-    let pts = kinematics::points(robot, &point.q);
-    let zmp_x = match point.phase {
+    (bound_violation, saturated)
+}
+
+/// The ZMP's `x` of `forces` at posture `q` in `phase` (its support's two contact points).
+fn zmp_of(robot: &Robot, q: &Coords, phase: Phase, forces: &ContactForces) -> Option<f64> {
+    let pts = kinematics::points(robot, q);
+    match phase {
         Phase::Ssp => zmp::zmp_x(
             [pts.stance_heel.x, pts.stance_toe.x],
             [forces.stance_heel_z, forces.stance_toe_z],
@@ -239,20 +261,47 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
             [pts.stance_toe.x, pts.swing_heel.x],
             [forces.stance_toe_z, forces.swing_heel_z],
         ),
+    }
+}
+
+fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
+    let robot = step.robot();
+    let (point, rows) = step.rows(p.s, p.side)?;
+    let b = p.b.max(0.0);
+    // A profile point located by root finding (a switch, an event) carries the solver's
+    // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
+    // The admissible acceleration nearest to it is used, so the recovered efforts are
+    // admissible and consistent with the motion.
+    let a = match step.region(p.s, p.side)?.slice(b) {
+        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
+        _ => p.a,
     };
+    let sdot = b.sqrt();
+    let qd = point.dq * sdot;
+    let qdd = point.dq * a + point.ddq * b;
+    let weight = robot.total_mass() * robot.gravity;
+    let e = efforts(&rows, a, b, weight)?;
+    // Exact check (docs/verification.md): M qdd + H = B tau + J^T F with the recovered efforts.
+    let eom = EquationsOfMotion::new(robot, &point.q, &qd);
+    let lhs = eom.mass_matrix * qdd + eom.bias();
+    let bt = actuation::actuation_matrix() * e.tau;
+    let jtf = e.forces.generalised(robot, &point.q, point.phase);
+    let scale = 1.0 + eom.gravity.norm() + lhs.norm();
+    let eom_residual = (lhs - bt - jtf).norm() / scale;
+    let (bound_violation, saturated) = bounds_check(&rows, &e.lambda, weight);
     Ok(Sample {
         t,
         s: p.s,
         phase: point.phase,
         sdot,
-        sddot: p.a,
+        sddot: a,
         q: point.q,
         qd,
         qdd,
-        tau: std::array::from_fn(|i| tau[i]),
-        forces,
-        lambda,
-        zmp_x,
+        tau: std::array::from_fn(|i| e.tau[i]),
+        forces: e.forces,
+        lambda: e.lambda,
+        zmp_x: zmp_of(robot, &point.q, point.phase, &e.forces),
         saturated,
         eom_residual,
         bound_violation,

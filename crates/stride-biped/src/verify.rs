@@ -39,7 +39,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::kinematics::{self, Points};
-use stride_dynamics::{actuation, contact, Coords, Robot};
+use stride_dynamics::{actuation, Coords, Robot};
 use stride_gait::projection::lambda_names;
 use stride_gait::{Gait, Phase};
 use thiserror::Error;
@@ -497,29 +497,13 @@ pub struct Verification {
     pub passed: bool,
 }
 
-/// The phase's contact forces `F` (SSP `[F_A^z, F_B^z, F_AB^x]`, DSP `[F_B^x, F_B^z, F_C^x,
-/// F_C^z]`) mapped to generalised forces, `J(q)^T F`.
-fn contact_generalised_force(robot: &Robot, row: &ProfileRow) -> Coords {
-    let f = &row.forces;
-    match row.phase {
-        Phase::Ssp => {
-            contact::jacobian_ssp(robot, &row.q).transpose()
-                * SVector::<f64, 3>::new(f.stance_heel_z, f.stance_toe_z, f.stance_x)
-        }
-        Phase::Dsp => {
-            contact::jacobian_dsp(robot, &row.q).transpose()
-                * SVector::<f64, 4>::new(f.stance_x, f.stance_toe_z, f.swing_x, f.swing_heel_z)
-        }
-    }
-}
-
 /// The relative residual vector `(M(q) qdd + H(q, qd) - B tau - J^T F) / |G(q)|` at one row.
 fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> Coords {
     let eom = EquationsOfMotion::new(robot, &row.q, qd);
     let tau = SVector::<f64, 6>::from_column_slice(&row.tau);
     let r = eom.mass_matrix * qdd + eom.bias()
         - actuation::actuation_matrix() * tau
-        - contact_generalised_force(robot, row);
+        - row.forces.generalised(robot, &row.q, row.phase);
     r / eom.gravity.norm()
 }
 
