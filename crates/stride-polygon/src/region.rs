@@ -671,17 +671,32 @@ fn crossing(
 /// Lines whose unit normals have a cross product below this are treated as parallel.
 const PARALLEL_DET: f64 = 1.0e-13;
 
-/// Intersection of two lines `alpha a + beta b = gamma` with unit normals (Cramer's rule),
-/// `None` if they are (nearly) parallel ([`PARALLEL_DET`]).
+/// Intersection of two lines `alpha a + beta b = gamma` with unit normals (Cramer's rule and
+/// one step of iterative refinement), `None` if they are (nearly) parallel
+/// ([`PARALLEL_DET`]).
+///
+/// Cramer's rule alone leaves residuals up to `eps |gamma| / |det|` on the lines when they
+/// are nearly parallel (`1e-9` at an angle of `1e-7`), which moves the vertex off both
+/// constraints by as much; the refinement solves for the correction from the residuals of
+/// the first solution and brings them down to round-off of the residual itself.
 fn intersect(l1: &[f64; 3], l2: &[f64; 3]) -> Option<(f64, f64)> {
     let det = l1[0] * l2[1] - l1[1] * l2[0];
     if det.abs() <= PARALLEL_DET {
         return None;
     }
     let inv = 1.0 / det;
-    let a = (l1[2] * l2[1] - l1[1] * l2[2]) * inv;
-    let b = (l1[0] * l2[2] - l1[2] * l2[0]) * inv;
-    Some((a, b))
+    let solve = |g1: f64, g2: f64| {
+        (
+            (g1 * l2[1] - l1[1] * g2) * inv,
+            (l1[0] * g2 - g1 * l2[0]) * inv,
+        )
+    };
+    let (a, b) = solve(l1[2], l2[2]);
+    let (da, db) = solve(
+        l1[2] - (l1[0] * a + l1[1] * b),
+        l2[2] - (l2[0] * a + l2[1] * b),
+    );
+    Some((a + da, b + db))
 }
 
 /// Append `c`, merging it with the previous vertex when they coincide (the merged vertex
@@ -706,7 +721,7 @@ fn same_point(p: &Corner, q: &Corner) -> bool {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::test_support::{upper as row, BOUNDS};
+    use crate::test_support::{upper as row, Lcg, BOUNDS};
 
     #[test]
     fn triangle_top_and_slice() {
@@ -848,5 +863,32 @@ mod tests {
         let s = r.slice(1.0).unwrap();
         assert!((s.a_max - 2.0).abs() < 1e-12 && (s.a_min + 2.0).abs() < 1e-12);
         assert_eq!(r.bottom().unwrap().b, 1.0);
+    }
+
+    /// Two lines at an angle of `1e-8 .. 1e-5` through a point of the biped's scales
+    /// (`|a| <= 40`, `b <= 60`): the vertex lies on both to round-off of the residual
+    /// (`1e-14` of the scale), where Cramer's rule alone leaves `eps |gamma| / angle`
+    /// (wide5692 of docs/robustness.md: `6e-10` at an angle of `2e-7`, a friction cone
+    /// broken by `2e-4` of the weight at `mu = 1854`).
+    #[test]
+    fn nearly_parallel_lines_meet_on_both() {
+        let mut rng = Lcg(7);
+        let mut worst = 0.0_f64;
+        for _ in 0..2000 {
+            let (a0, b0) = (40.0 * rng.next(), 30.0 * (1.0 + rng.next()));
+            let phi = std::f64::consts::PI * rng.next();
+            let angle = 10f64.powf(-8.0 + 1.5 * (1.0 + rng.next()));
+            let line = |phi: f64| {
+                let (sin, cos) = phi.sin_cos();
+                [cos, sin, cos * a0 + sin * b0]
+            };
+            let (l1, l2) = (line(phi), line(phi + angle));
+            let (a, b) = intersect(&l1, &l2).unwrap();
+            let scale = 1.0 + a.abs() + b.abs();
+            for l in [l1, l2] {
+                worst = worst.max((l[0] * a + l[1] * b - l[2]).abs() / scale);
+            }
+        }
+        assert!(worst <= 1e-14, "{worst:e}");
     }
 }

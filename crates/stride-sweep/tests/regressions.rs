@@ -314,3 +314,20 @@ fn two_kinks_within_one_crowded_interval_leave_no_row_unresolved() {
         0
     );
 }
+
+/// K12 of docs/robustness.md: cases 5692 and 3131 of the widened suite (`mu` = 1854 and
+/// 1957), in double support. An edge of the region meets its neighbour at an angle of
+/// `2e-7` (`5e-7` in 3131); the vertex computed by Cramer's rule alone lay `6e-10` off the
+/// edge the profile rides (`a_min`), and at this `mu` the friction cone changes by `1e8` N
+/// per unit of `sddot`: the exact check found the front heel friction cone broken by
+/// `2.3e-4` of the weight (the rear toe's by `1.6e-6` in 3131), at every NI step. With the
+/// intersection refined, both are certified at the default step, within `1e-9`.
+#[test]
+fn a_vertex_between_nearly_parallel_edges_keeps_the_friction_cones() {
+    for name in ["wide5692", "wide3131"] {
+        let s = certified(name).summary;
+        assert_eq!(s.ni_step, SolveOptions::default().ni.step, "{name}");
+        let v = s.max_violation.unwrap();
+        assert!(v.inequalities <= 1e-9, "{name}: {v:?}");
+    }
+}
