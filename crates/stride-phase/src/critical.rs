@@ -16,9 +16,10 @@
 //!   halving it; a region found empty next to a change ends the solve as infeasible;
 //! - discontinuities: at a breakpoint the effective limit is the lower of `b_max(s_c-)` and
 //!   `b_max(s_c+)`; it is critical unless the NFB is a source just before it or a sink just
-//!   after it (on a side where it is the NFB), and the backward (forward) branch is
-//!   integrated where the side before (after) is inside its band or a sink (source), a
-//!   followable side being covered by its arc;
+//!   after it (on a side where it is the NFB: only there is its slope needed, that of `b_max`
+//!   itself where the top vertex does not last for the difference), and the backward
+//!   (forward) branch is integrated where the side before (after) is inside its band or a
+//!   sink (source), a followable side being covered by its arc;
 //! - the ends `s = 0` (if a source) and `s = 1` (if a sink), where the NFB meets the ends of
 //!   the path (the paper's `D_f` of Fig. 8(b)); not reported as critical points;
 //! - followable arcs: runs of samples where the top is a horizontal edge wide enough for
@@ -495,17 +496,18 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
 
     /// The discontinuities at the breakpoints and the seeds at the ends of the path.
     fn ends(&mut self, tops: &[Vec<Top>]) {
-        let segs = &self.probe.segments;
+        let probe = self.probe;
+        let segs = &probe.segments;
         let last = segs.len() - 1;
-        let at = |seg: usize, first: bool, diff: Difference| -> Option<Top> {
-            let t = if first {
-                tops[seg].first()?
+        let end = |seg: usize, first: bool| -> Option<Top> {
+            if first {
+                tops[seg].first().copied()
             } else {
-                tops[seg].last()?
-            };
-            let mut t = *t;
-            t.slope = self.probe.slope(seg, t.s, t.pair, t.b_max, diff)?;
-            Some(t)
+                tops[seg].last().copied()
+            }
+        };
+        let at = |seg: usize, first: bool, diff: Difference| -> Option<Top> {
+            with_slope(probe, seg, end(seg, first)?, diff)
         };
         if let Some(t) = at(0, true, Difference::Right) {
             if t.g_hi() <= 0.0 {
@@ -528,17 +530,25 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
             }
         }
         for (k, pair) in segs.windows(2).enumerate() {
-            let (Some(before), Some(after)) = (
-                at(k, false, Difference::Left),
-                at(k + 1, true, Difference::Right),
-            ) else {
+            let (Some(before), Some(after)) = (end(k, false), end(k + 1, true)) else {
                 continue;
             };
             let b = before.b_max.min(after.b_max);
             let tol = 1.0e-10 * (1.0 + b.abs());
-            // `None`: `b` is inside that side's band; else the nature of its NFB there.
-            let left = (b >= before.b_max - tol).then(|| before.class());
-            let right = (b >= after.b_max - tol).then(|| after.class());
+            // `Some(None)`: `b` is inside that side's band, whose slope does not matter; else
+            // the nature of its NFB there (`None` if it has no slope).
+            let class = |seg: usize, t: Top, diff: Difference| {
+                if b < t.b_max - tol {
+                    return Some(None);
+                }
+                with_slope(probe, seg, t, diff).map(|t| Some(t.class()))
+            };
+            let (Some(left), Some(right)) = (
+                class(k, before, Difference::Left),
+                class(k + 1, after, Difference::Right),
+            ) else {
+                continue;
+            };
             let backward = matches!(left, None | Some(Class::Sink));
             let forward = matches!(right, None | Some(Class::Source));
             let left_ok = left != Some(Class::Source);
@@ -559,4 +569,19 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
             }
         }
     }
+}
+
+/// The top `t` at an end of segment `seg` with the one-sided slope `diff` of its vertex's
+/// height, or of `b_max` itself where the vertex does not last for the difference (the top
+/// vertex changes right next to the end).
+fn with_slope<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    seg: usize,
+    mut t: Top,
+    diff: Difference,
+) -> Option<Top> {
+    t.slope = probe
+        .slope(seg, t.s, t.pair, t.b_max, diff)
+        .or_else(|| probe.top_slope(seg, t.s, t.b_max, diff))?;
+    Some(t)
 }

@@ -11,7 +11,10 @@ use std::path::Path;
 
 use stride_dynamics::Robot;
 use stride_gait::Gait;
-use stride_sweep::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
+use stride_phase::{solve_reachability, CriticalKind, ReachOptions};
+use stride_sweep::{
+    solve_step, BipedField, CrossCheck, Solution, SolveOptions, Status, Step, Verification,
+};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -330,4 +333,34 @@ fn a_vertex_between_nearly_parallel_edges_keeps_the_friction_cones() {
         let v = s.max_violation.unwrap();
         assert!(v.inequalities <= 1e-9, "{name}: {v:?}");
     }
+}
+
+/// K13 of docs/robustness.md: case 1877 of the widened suite (`mu` = 0.039). At `s_c` the
+/// NFB drops from `b` = 72.6 to 0.264, and the top vertex of single support changes less
+/// than `1e-5` before `s_c`, so the one-sided slope of that vertex failed; the breakpoint
+/// was then skipped altogether, although its effective limit lies inside the band before
+/// it, where no slope is needed. Without its seed the switching curve did not cover
+/// `s_c .. 0.8693` at any NI step. With it, the forward branch from the discontinuity falls
+/// to `sdot = 0` at `s` = 0.9457: the step is infeasible, and the reachability solver finds
+/// no step on 2000 or 16000 intervals either.
+#[test]
+fn a_discontinuity_next_to_a_change_of_the_top_vertex_is_seeded() {
+    let step = case("wide1877");
+    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
+    assert_eq!(sol.summary.status, Status::Infeasible);
+    let s_c = step.pattern().s_c();
+    assert!(sol
+        .summary
+        .critical_points
+        .iter()
+        .any(|c| c.s == s_c && c.kind == CriticalKind::Discontinuity));
+    let inf = sol.summary.infeasible.unwrap();
+    assert_eq!(inf.reason, "switching_curve_at_lower_boundary");
+    assert!((inf.s - 0.9457).abs() < 1e-3, "{}", inf.s);
+    let options = ReachOptions {
+        intervals: 16000,
+        ..ReachOptions::default()
+    };
+    let reach = solve_reachability(&BipedField::new(&step), &options).unwrap();
+    assert!(reach.infeasible().is_some(), "{reach:?}");
 }
