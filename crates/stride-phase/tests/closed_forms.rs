@@ -338,6 +338,34 @@ fn breakpoint_with_the_limit_dropping() {
             && (p.sdot - 0.6f64.sqrt()).abs() < 1e-12));
 }
 
+/// As [`breakpoint_with_the_limit_dropping`], with a second cap before the breakpoint that
+/// takes the top `5e-6` before it (`b <= 2 - 1e3 (s - s_c + 5e-6)`), closer than the
+/// difference step: the top vertex at `s_c-` has no one-sided slope. The limit at `s_c`
+/// (0.6) lies inside the band before it, so that slope is not needed and the breakpoint is
+/// still critical (K13 of docs/robustness.md: it was skipped, and the step solved wrong).
+#[test]
+fn breakpoint_with_a_change_of_the_top_vertex_just_before_it() {
+    let s_c = 0.6;
+    let field = jump(s_c, 2.0, 0.6).row(upper(4), move |s, side| {
+        before(s, side, s_c).then_some((0.0, 1.0, 2.0 - 1e3 * (s - s_c + 5e-6)))
+    });
+    let exact = linear_time(0.0, 0.0, 0.45, 0.9)
+        + linear_time(0.45, 0.9, 0.6, 0.6)
+        + 0.1 / 0.6f64.sqrt()
+        + linear_time(0.7, 0.6, 1.0, 0.0);
+    check_time(
+        "limit dropping at s_c after a change of the top vertex, rest to rest",
+        &field,
+        Boundary::RestToRest,
+        exact,
+    );
+    let plane = solve(&field, &NiOptions::default()).unwrap();
+    assert!(plane
+        .critical_points
+        .iter()
+        .any(|p| p.kind == CriticalKind::Discontinuity && p.s == s_c));
+}
+
 #[test]
 fn breakpoint_with_the_limit_rising() {
     // s_c = 0.4, 0.6 before, 2 after: the forward branch b = 0.6 + 2 (s - 0.4) from (0.4, 0.6).
