@@ -9,9 +9,12 @@
 
 use std::path::Path;
 
-use stride_biped::{solve_step, CrossCheck, Solution, SolveOptions, Status, Step, Verification};
+use stride_biped::{
+    solve_step, BipedField, CrossCheck, Solution, SolveOptions, Status, Step, Verification,
+};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
+use stride_phase::{solve_reachability, CriticalKind, ReachOptions};
 
 fn case(name: &str) -> Step {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases"));
@@ -313,4 +316,51 @@ fn two_kinks_within_one_crowded_interval_leave_no_row_unresolved() {
             .unresolved,
         0
     );
+}
+
+/// K12 of docs/robustness.md: cases 5692 and 3131 of the widened suite (`mu` = 1854 and
+/// 1957), in double support. An edge of the region meets its neighbour at an angle of
+/// `2e-7` (`5e-7` in 3131); the vertex computed by Cramer's rule alone lay `6e-10` off the
+/// edge the profile rides (`a_min`), and at this `mu` the friction cone changes by `1e8` N
+/// per unit of `sddot`: the exact check found the front heel friction cone broken by
+/// `2.3e-4` of the weight (the rear toe's by `1.6e-6` in 3131), at every NI step. With the
+/// intersection refined, both are certified at the default step, within `1e-9`.
+#[test]
+fn a_vertex_between_nearly_parallel_edges_keeps_the_friction_cones() {
+    for name in ["wide5692", "wide3131"] {
+        let s = certified(name).summary;
+        assert_eq!(s.ni_step, SolveOptions::default().ni.step, "{name}");
+        let v = s.max_violation.unwrap();
+        assert!(v.inequalities <= 1e-9, "{name}: {v:?}");
+    }
+}
+
+/// K13 of docs/robustness.md: case 1877 of the widened suite (`mu` = 0.039). At `s_c` the
+/// NFB drops from `b` = 72.6 to 0.264, and the top vertex of single support changes less
+/// than `1e-5` before `s_c`, so the one-sided slope of that vertex failed; the breakpoint
+/// was then skipped altogether, although its effective limit lies inside the band before
+/// it, where no slope is needed. Without its seed the switching curve did not cover
+/// `s_c .. 0.8693` at any NI step. With it, the forward branch from the discontinuity falls
+/// to `sdot = 0` at `s` = 0.9457: the step is infeasible, and the reachability solver finds
+/// no step on 2000 or 16000 intervals either.
+#[test]
+fn a_discontinuity_next_to_a_change_of_the_top_vertex_is_seeded() {
+    let step = case("wide1877");
+    let sol = solve_step(&step, &SolveOptions::default()).unwrap();
+    assert_eq!(sol.summary.status, Status::Infeasible);
+    let s_c = step.pattern().s_c();
+    assert!(sol
+        .summary
+        .critical_points
+        .iter()
+        .any(|c| c.s == s_c && c.kind == CriticalKind::Discontinuity));
+    let inf = sol.summary.infeasible.unwrap();
+    assert_eq!(inf.reason, "switching_curve_at_lower_boundary");
+    assert!((inf.s - 0.9457).abs() < 1e-3, "{}", inf.s);
+    let options = ReachOptions {
+        intervals: 16000,
+        ..ReachOptions::default()
+    };
+    let reach = solve_reachability(&BipedField::new(&step), &options).unwrap();
+    assert!(reach.infeasible().is_some(), "{reach:?}");
 }
