@@ -9,7 +9,7 @@ use stride_biped::{solve_step, BipedField, SolveOptions, Step};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
-use stride_polygon::{grid, nfb, Method, RegionBounds};
+use stride_polygon::{sample_grid, sample_regions, Method, RegionBounds};
 
 fn inputs() -> (Robot, Gait) {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
@@ -51,13 +51,13 @@ fn nfbs(c: &mut Criterion) {
     let mut g = c.benchmark_group("nfb_example1");
     g.sample_size(15);
     for n in [250usize, 1000, 4000] {
-        let samples = grid(n, &[s_c]);
+        let samples = sample_grid(n, &[s_c]);
         for (method, name) in [(Method::Exact, "exact"), (Method::Subsets, "subsets")] {
             for parallel in [false, true] {
                 let id = format!("{name}/{}", if parallel { "rayon" } else { "sequential" });
                 g.bench_with_input(BenchmarkId::new(id, n), &samples, |b, samples| {
                     b.iter(|| {
-                        nfb(
+                        sample_regions(
                             samples,
                             |s, side| step.constraints(s, side),
                             method,

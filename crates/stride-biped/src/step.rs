@@ -182,7 +182,7 @@ pub fn parallel_rows(r: &DspRows) -> ParallelRows {
 mod tests {
     use std::path::Path;
 
-    use stride_polygon::{grid, Vertex};
+    use stride_polygon::{sample_grid, Vertex};
 
     use super::*;
 
@@ -203,7 +203,7 @@ mod tests {
         ] {
             let st = step(robot, gait);
             let mut dsp = 0;
-            for (s, side) in grid(200, &[st.pattern().s_c()]) {
+            for (s, side) in sample_grid(200, &[st.pattern().s_c()]) {
                 let direct = st.region(s, side).unwrap();
                 let canonical = st
                     .constraints(s, side)

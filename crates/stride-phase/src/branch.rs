@@ -15,7 +15,7 @@ pub enum Control {
     MinAcceleration,
     /// On the NFB, `a = b_max'(s) / 2`, where the top of the region is an edge wide enough
     /// for it (a boundary arc, e.g. a speed limit).
-    SpeedLimit,
+    FollowBoundary,
 }
 
 /// What a branch is for.

@@ -330,7 +330,7 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
             }
             self.out.arcs.push(Branch {
                 role: BranchRole::Switching,
-                control: Control::SpeedLimit,
+                control: Control::FollowBoundary,
                 nodes: nodes
                     .iter()
                     .filter(|t| t.slope.is_finite())

@@ -490,7 +490,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         match control {
             Control::MinAcceleration => top.class() == Class::Sink,
             Control::MaxAcceleration => top.class() == Class::Source,
-            Control::SpeedLimit => false,
+            Control::FollowBoundary => false,
         }
     }
 

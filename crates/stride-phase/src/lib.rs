@@ -34,6 +34,6 @@ pub use field::RegionField;
 pub use infeasible::{Infeasible, InfeasibleReason};
 pub use nfb::NfbSample;
 pub use profile::{linear_b_time, ProfileSample, SwitchPoint, GAUSS_LEGENDRE_8};
-pub use reach::{solve_reachability, ReachOptions, ReachStep};
-pub use solver::{solve, NiOptions, Outcome, PhasePlane, Step};
+pub use reach::{solve_reachability, ReachOptions, ReachabilityProfile};
+pub use solver::{solve, MinimumTimeProfile, NiOptions, Outcome, PhasePlane};
 pub use unbounded::Unbounded;

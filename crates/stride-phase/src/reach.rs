@@ -62,7 +62,7 @@ impl Default for ReachOptions {
 
 /// The minimum-time step found by reachability analysis.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ReachStep {
+pub struct ReachabilityProfile {
     /// Grid nodes.
     pub s: Vec<f64>,
     /// `b_i = sdot^2` at the nodes.
@@ -237,7 +237,7 @@ impl Grid {
 pub fn solve_reachability<F: RegionField + ?Sized>(
     field: &F,
     opts: &ReachOptions,
-) -> Result<Outcome<ReachStep>, SolveError> {
+) -> Result<Outcome<ReachabilityProfile>, SolveError> {
     if opts.intervals < 2 {
         return Err(SolveError::InvalidOption {
             name: "intervals",
@@ -326,7 +326,7 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
     Ok(Outcome::Feasible(grid.step(b, a, ends)))
 }
 
-/// The largest end speeds of a [`ReachStep`].
+/// The largest end speeds of a [`ReachabilityProfile`].
 struct EndSpeeds {
     sdot_i_max: f64,
     sdot_f_max: f64,
@@ -378,14 +378,14 @@ impl Grid {
     }
 
     /// The step of the profile `(b, a)`: `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))`.
-    fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachStep {
+    fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachabilityProfile {
         let n = self.nodes.len();
         let s: Vec<f64> = self.nodes.iter().map(|x| x.s).collect();
         let step_time = (0..n - 1)
             .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
             .sum();
         let sdot = |x: f64| x.max(0.0).sqrt();
-        ReachStep {
+        ReachabilityProfile {
             sdot_start: sdot(b[0]),
             sdot_end: sdot(b[n - 1]),
             sdot_i_max: ends.sdot_i_max,

@@ -108,7 +108,7 @@ impl<T> Outcome<T> {
 
 /// The minimum-time step found by the NI solver.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct MinimumTimeProfile {
     /// `sdot(0)` of the profile.
     pub sdot_start: f64,
     /// `sdot(1)` of the profile.
@@ -122,7 +122,7 @@ pub struct Step {
     pub sdot_f_max: f64,
     /// `T = integral_0^1 ds / sdot`.
     pub step_time: f64,
-    /// Where the profile switches between `a_max`, `a_min` and following the speed limit.
+    /// Where the profile switches between `a_max`, `a_min` and following the boundary.
     pub switch_points: Vec<SwitchPoint>,
     /// The profile at the nodes of its branches (every `step` or closer), at its events and
     /// switches.
@@ -142,7 +142,7 @@ pub struct PhasePlane {
     /// and end branches (Step 6), then the followable arcs of the NFB.
     pub branches: Vec<Branch>,
     /// The step, or why none exists.
-    pub outcome: Outcome<Step>,
+    pub outcome: Outcome<MinimumTimeProfile>,
 }
 
 fn check(
@@ -297,7 +297,7 @@ pub fn solve<F: RegionField + ?Sized>(
         samples.first().map_or(ends.b0, |p| p.b),
         samples.last().map_or(ends.b1, |p| p.b),
     );
-    plane.outcome = Outcome::Feasible(Step {
+    plane.outcome = Outcome::Feasible(MinimumTimeProfile {
         sdot_start: sdot(b_start),
         sdot_end: sdot(b_end),
         sdot_i_max: end_speed(u0, free0),
@@ -315,7 +315,7 @@ fn seed(br: &Branch) -> Option<&BranchNode> {
     match br.control {
         Control::MaxAcceleration => br.nodes.first(),
         Control::MinAcceleration => br.nodes.last(),
-        Control::SpeedLimit => None,
+        Control::FollowBoundary => None,
     }
 }
 

@@ -5,11 +5,11 @@ mod common;
 
 use common::{before, bisect, integrate, linear_time, rel, upper, Field};
 use stride_phase::{
-    solve, solve_reachability, Boundary, Control, CriticalKind, NiOptions, ReachOptions, ReachStep,
-    Step,
+    solve, solve_reachability, Boundary, Control, CriticalKind, MinimumTimeProfile, NiOptions,
+    ReachOptions, ReachabilityProfile,
 };
 
-fn ni(field: &Field, boundary: Boundary) -> Step {
+fn ni(field: &Field, boundary: Boundary) -> MinimumTimeProfile {
     let opts = NiOptions {
         boundary,
         ..NiOptions::default()
@@ -21,7 +21,7 @@ fn ni(field: &Field, boundary: Boundary) -> Step {
     }
 }
 
-fn reach(field: &Field, boundary: Boundary, intervals: usize) -> ReachStep {
+fn reach(field: &Field, boundary: Boundary, intervals: usize) -> ReachabilityProfile {
     let opts = ReachOptions {
         intervals,
         boundary,
@@ -34,7 +34,12 @@ fn reach(field: &Field, boundary: Boundary, intervals: usize) -> ReachStep {
 }
 
 /// Checks both solvers against `exact` and prints the errors.
-fn check_time(name: &str, field: &Field, boundary: Boundary, exact: f64) -> (Step, ReachStep) {
+fn check_time(
+    name: &str,
+    field: &Field,
+    boundary: Boundary,
+    exact: f64,
+) -> (MinimumTimeProfile, ReachabilityProfile) {
     let step = ni(field, boundary);
     let r = reach(field, boundary, 4000);
     let (e_ni, e_r) = (rel(step.step_time, exact), rel(r.step_time, exact));
@@ -77,7 +82,7 @@ fn point_mass_rest_to_rest_bang_coast_bang() {
     let controls: Vec<Control> = step.samples.iter().map(|p| p.control).collect();
     assert_eq!(controls.first(), Some(&Control::MaxAcceleration));
     assert_eq!(controls.last(), Some(&Control::MinAcceleration));
-    assert!(controls.contains(&Control::SpeedLimit));
+    assert!(controls.contains(&Control::FollowBoundary));
     // The saturated constraint: the force bound, then the speed cap, then the force bound.
     assert_eq!(step.samples[1].saturated, upper(0));
     assert_eq!(step.samples[step.samples.len() / 2].saturated, upper(1));

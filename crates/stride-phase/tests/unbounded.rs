@@ -11,7 +11,11 @@ use stride_phase::{
 };
 use stride_polygon::{Direction, RegionBounds};
 
-fn ni(field: &Field, boundary: Boundary, bounds: RegionBounds) -> Outcome<stride_phase::Step> {
+fn ni(
+    field: &Field,
+    boundary: Boundary,
+    bounds: RegionBounds,
+) -> Outcome<stride_phase::MinimumTimeProfile> {
     let opts = NiOptions {
         boundary,
         bounds,
@@ -24,7 +28,7 @@ fn reach(
     field: &Field,
     boundary: Boundary,
     bounds: RegionBounds,
-) -> Outcome<stride_phase::ReachStep> {
+) -> Outcome<stride_phase::ReachabilityProfile> {
     let opts = ReachOptions {
         boundary,
         bounds,

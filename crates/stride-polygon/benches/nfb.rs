@@ -14,7 +14,7 @@ use std::convert::Infallible;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use stride_polygon::{grid, nfb, Constraints, Method, RegionBounds, Side};
+use stride_polygon::{sample_grid, sample_regions, Constraints, Method, RegionBounds, Side};
 use support::{biped_like_parallel, biped_like_serial, lp, Goal, Rng};
 
 /// Distinct problems cycled through by the samples (data generation is not timed).
@@ -99,7 +99,7 @@ fn nfb_grid(c: &mut Criterion) {
         let mut g = c.benchmark_group(label);
         g.sample_size(20);
         for n in [250usize, 1000, 4000] {
-            let samples = grid(n - 1, &[0.8]);
+            let samples = sample_grid(n - 1, &[0.8]);
             let f = pick(&serial, &parallel, mixed, n - 1);
             for (name, method) in [("exact", Method::Exact), ("subsets", Method::Subsets)] {
                 for (mode, par) in [("seq", false), ("rayon", true)] {
@@ -109,7 +109,14 @@ fn nfb_grid(c: &mut Criterion) {
                         |b, _| {
                             b.iter(|| {
                                 black_box(
-                                    nfb(&samples, &f, method, RegionBounds::DEFAULT, par).unwrap(),
+                                    sample_regions(
+                                        &samples,
+                                        &f,
+                                        method,
+                                        RegionBounds::DEFAULT,
+                                        par,
+                                    )
+                                    .unwrap(),
                                 )
                             })
                         },
@@ -128,7 +135,7 @@ fn nfb_lp(c: &mut Criterion) {
     let mut g = c.benchmark_group("nfb_dsp");
     g.sample_size(10);
     let n = 250;
-    let samples = grid(n - 1, &[0.8]);
+    let samples = sample_grid(n - 1, &[0.8]);
     let f = pick(&serial, &parallel, false, n - 1);
     g.bench_with_input(BenchmarkId::new("lp_seq", n), &n, |b, _| {
         b.iter(|| {

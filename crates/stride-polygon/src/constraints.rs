@@ -54,7 +54,7 @@ impl From<ParallelRows> for Constraints {
     }
 }
 
-/// Anything a sample function may return for the NFB ([`crate::nfb()`]): constraints to turn
+/// Anything a sample function may return for the NFB ([`crate::sample_regions`]): constraints to turn
 /// into a region with the given method and bounds, or a region already built.
 pub trait IntoRegion {
     /// The region, built with `method` within `bounds` where that applies.

@@ -9,7 +9,7 @@
 //!   the union of the serial polygons `P_j,bound`, docs/algorithm.md).
 //! - [`Region`]: the convex polygon, with `b_max` (the NFB), `b_min`, slices
 //!   `[a_min(b), a_max(b)]` and the constraint behind every edge.
-//! - [`nfb()`]: Step 1 of the phase-plane method on a grid ([`grid`]), sequential or parallel.
+//! - [`sample_regions`]: the regions and their bands on a grid of samples ([`sample_grid`]), sequential or parallel.
 //! - [`SerialView`] and [`FamilyView`]: the same regions from borrowed slices (e.g. a
 //!   caller's fixed-size arrays), the parallel one from a null-space family the caller
 //!   already knows, so that `Abar` is not factored.
@@ -34,9 +34,9 @@ mod echelon;
 pub mod elimination;
 pub mod error;
 mod hull;
-pub mod nfb;
 pub mod parallel;
 pub mod region;
+pub mod sampling;
 pub mod serial;
 pub mod side;
 pub mod subsets;
@@ -49,10 +49,12 @@ pub use constraints::{Constraints, IntoRegion, Method};
 pub use elimination::{row_t_interval, Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
 pub use error::PolygonError;
 pub use hull::HULL_MERGE;
-pub use nfb::{band, grid, nfb, Band, Nfb, NfbError, NfbSample};
 pub use parallel::{ParallelRows, RANK_PIVOT_RATIO};
 pub use region::{
     Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, CLIP_TOL, DEGENERATE_NORMAL,
+};
+pub use sampling::{
+    band, sample_grid, sample_regions, Band, RegionSample, RegionSamples, SampleError,
 };
 pub use serial::{SerialRows, SerialView};
 pub use side::Side;

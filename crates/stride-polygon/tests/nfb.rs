@@ -8,7 +8,8 @@ mod support;
 use std::convert::Infallible;
 
 use stride_polygon::{
-    grid, nfb, Constraints, Method, Nfb, NfbError, RegionBounds, SerialRows, Side,
+    sample_grid, sample_regions, Constraints, Method, RegionBounds, RegionSamples, SampleError,
+    SerialRows, Side,
 };
 use support::{biped_like_parallel, biped_like_serial, Rng};
 
@@ -24,7 +25,7 @@ fn sample(s: f64, side: Side) -> Constraints {
 }
 
 /// Every `f64` of the NFB, as bits, for an exact comparison.
-fn bits(nfb: &Nfb) -> Vec<u64> {
+fn bits(nfb: &RegionSamples) -> Vec<u64> {
     let mut out = Vec::new();
     for p in &nfb.samples {
         out.push(p.s.to_bits());
@@ -42,11 +43,11 @@ fn bits(nfb: &Nfb) -> Vec<u64> {
 
 #[test]
 fn parallel_and_sequential_are_bitwise_identical() {
-    let samples = grid(300, &[0.8]);
+    let samples = sample_grid(300, &[0.8]);
     for method in [Method::Exact, Method::Subsets] {
         let f = |s, side| Ok::<_, Infallible>(sample(s, side));
-        let seq = nfb(&samples, f, method, RegionBounds::DEFAULT, false).unwrap();
-        let par = nfb(&samples, f, method, RegionBounds::DEFAULT, true).unwrap();
+        let seq = sample_regions(&samples, f, method, RegionBounds::DEFAULT, false).unwrap();
+        let par = sample_regions(&samples, f, method, RegionBounds::DEFAULT, true).unwrap();
         assert_eq!(seq.samples.len(), samples.len());
         assert_eq!(bits(&seq), bits(&par), "{method:?}");
         assert_eq!(seq, par);
@@ -61,7 +62,7 @@ fn parallel_and_sequential_are_bitwise_identical() {
 
 #[test]
 fn grid_has_both_sides_at_breakpoints() {
-    let g = grid(10, &[0.8, 0.35, 2.0, f64::NAN]);
+    let g = sample_grid(10, &[0.8, 0.35, 2.0, f64::NAN]);
     // 11 points, 0.8 replaced by its pair, 0.35 added as a pair; 2.0 and NaN ignored.
     assert_eq!(g.len(), 14);
     assert_eq!(g[0], (0.0, Side::Before));
@@ -75,7 +76,7 @@ fn grid_has_both_sides_at_breakpoints() {
     assert_eq!(at(0.8), vec![Side::Before, Side::After]);
     assert_eq!(at(0.35), vec![Side::Before, Side::After]);
     assert!(g.windows(2).all(|w| w[0] < w[1]));
-    assert_eq!(grid(0, &[]).len(), 2);
+    assert_eq!(sample_grid(0, &[]).len(), 2);
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -84,7 +85,7 @@ struct NoModel(f64);
 
 #[test]
 fn errors_name_the_first_failing_sample() {
-    let samples = grid(20, &[]);
+    let samples = sample_grid(20, &[]);
     let f = |s: f64, side| {
         if s > 0.5 {
             Err(NoModel(s))
@@ -93,8 +94,8 @@ fn errors_name_the_first_failing_sample() {
         }
     };
     for parallel in [false, true] {
-        match nfb(&samples, f, Method::Exact, RegionBounds::DEFAULT, parallel) {
-            Err(NfbError::Sample { s, source, .. }) => {
+        match sample_regions(&samples, f, Method::Exact, RegionBounds::DEFAULT, parallel) {
+            Err(SampleError::Sample { s, source, .. }) => {
                 assert_eq!(s, 0.55);
                 assert_eq!(source.0, 0.55);
             }
@@ -108,8 +109,8 @@ fn errors_name_the_first_failing_sample() {
         })
     };
     assert!(matches!(
-        nfb(&samples, bad, Method::Exact, RegionBounds::DEFAULT, true),
-        Err(NfbError::Region { s, .. }) if s == 0.0
+        sample_regions(&samples, bad, Method::Exact, RegionBounds::DEFAULT, true),
+        Err(SampleError::Region { s, .. }) if s == 0.0
     ));
 }
 
@@ -130,8 +131,8 @@ fn empty_regions_are_marked_not_errors() {
             .unwrap(),
         )
     };
-    let out = nfb(
-        &grid(10, &[]),
+    let out = sample_regions(
+        &sample_grid(10, &[]),
         f,
         Method::Subsets,
         RegionBounds::DEFAULT,

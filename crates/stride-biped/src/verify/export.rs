@@ -263,7 +263,7 @@ fn solver_profile(solution: &Solution) -> Result<Vec<(ProfilePoint, Control, boo
             && match p.control {
                 Control::MaxAcceleration => differs(prev),
                 Control::MinAcceleration => differs(next),
-                Control::SpeedLimit => false,
+                Control::FollowBoundary => false,
             }
     };
     Ok(st

@@ -1,5 +1,6 @@
-//! Step 1 of the phase-plane method (docs/algorithm.md): the non-feasible boundary (NFB) `b_max(s)`
-//! and the lower boundary `b_min(s)` on a grid of path samples, each sample's region built
+//! Regions on a grid of path samples (Step 1 of the phase-plane method, docs/algorithm.md):
+//! at each sample the region and its band of admissible speeds, the non-feasible boundary
+//! (NFB) `b_max(s)` and the lower boundary `b_min(s)`, each sample's region built
 //! independently (in parallel with `rayon`, or sequentially, with identical results).
 
 use rayon::prelude::*;
@@ -29,9 +30,9 @@ pub struct Band {
     pub unbounded: bool,
 }
 
-/// The NFB at one sample.
+/// The region and its band of admissible speeds at one path sample.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NfbSample {
+pub struct RegionSample {
     /// Path parameter.
     pub s: f64,
     /// Which one-sided limit (matters at breakpoints only).
@@ -42,23 +43,23 @@ pub struct NfbSample {
     pub region: Region,
 }
 
-/// The NFB on a grid: one [`NfbSample`] per requested sample, in the same order.
+/// The regions on a grid: one [`RegionSample`] per requested sample, in the same order.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Nfb {
+pub struct RegionSamples {
     /// The samples.
-    pub samples: Vec<NfbSample>,
+    pub samples: Vec<RegionSample>,
 }
 
-impl Nfb {
+impl RegionSamples {
     /// The first sample (in grid order) whose region is empty.
-    pub fn first_empty(&self) -> Option<&NfbSample> {
+    pub fn first_empty(&self) -> Option<&RegionSample> {
         self.samples.iter().find(|p| p.band.is_none())
     }
 }
 
-/// Why the NFB could not be built.
+/// Why the regions on a grid could not be built.
 #[derive(Debug, Error)]
-pub enum NfbError<E: std::error::Error + 'static> {
+pub enum SampleError<E: std::error::Error + 'static> {
     /// The sample function failed.
     #[error("sample s = {s} ({side:?}): {source}")]
     Sample {
@@ -132,41 +133,41 @@ pub fn band(region: &Region) -> Option<Band> {
     })
 }
 
-/// Build the NFB at `samples`: `f(s, side)` gives the constraints (or region) there, turned
+/// Builds the region and its band at every one of `samples`: `f(s, side)` gives the constraints (or region) there, turned
 /// into a region with `method` within `bounds`. With `parallel` the samples are processed by `rayon` and
 /// collected in order; the result is bitwise identical to the sequential one, because every
 /// sample is computed by the same code independently of the others. On failure the error of
 /// the first failing sample in grid order is returned.
-pub fn nfb<R, E, F>(
+pub fn sample_regions<R, E, F>(
     samples: &[(f64, Side)],
     f: F,
     method: Method,
     bounds: RegionBounds,
     parallel: bool,
-) -> Result<Nfb, NfbError<E>>
+) -> Result<RegionSamples, SampleError<E>>
 where
     R: IntoRegion,
     E: std::error::Error + Send + 'static,
     F: Fn(f64, Side) -> Result<R, E> + Sync,
 {
-    let one = |&(s, side): &(f64, Side)| -> Result<NfbSample, NfbError<E>> {
+    let one = |&(s, side): &(f64, Side)| -> Result<RegionSample, SampleError<E>> {
         let region = f(s, side)
-            .map_err(|source| NfbError::Sample { s, side, source })?
+            .map_err(|source| SampleError::Sample { s, side, source })?
             .into_region(method, bounds)
-            .map_err(|source| NfbError::Region { s, side, source })?;
-        Ok(NfbSample {
+            .map_err(|source| SampleError::Region { s, side, source })?;
+        Ok(RegionSample {
             s,
             side,
             band: band(&region),
             region,
         })
     };
-    let results: Vec<Result<NfbSample, NfbError<E>>> = if parallel {
+    let results: Vec<Result<RegionSample, SampleError<E>>> = if parallel {
         samples.par_iter().map(one).collect()
     } else {
         samples.iter().map(one).collect()
     };
-    Ok(Nfb {
+    Ok(RegionSamples {
         samples: results.into_iter().collect::<Result<_, _>>()?,
     })
 }
@@ -176,7 +177,7 @@ where
 /// samples `(s_k, Before)` and `(s_k, After)` at every breakpoint `s_k` strictly inside
 /// `(0, 1)`; a grid point within [`BREAKPOINT_MERGE`] of a breakpoint is replaced by the pair.
 /// Sorted by `s`, then `Before` before `After`. Non-finite breakpoints are ignored.
-pub fn grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
+pub fn sample_grid(intervals: usize, breakpoints: &[f64]) -> Vec<(f64, Side)> {
     let intervals = intervals.max(1);
     let inner: Vec<f64> = breakpoints
         .iter()
