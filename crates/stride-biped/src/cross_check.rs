@@ -153,11 +153,10 @@ fn reachability<F: RegionField + ?Sized>(
     intervals: usize,
     bounds: RegionBounds,
 ) -> Result<Reach, SolveError> {
-    let options = ReachOptions {
-        intervals,
-        boundary,
-        bounds,
-    };
+    let options = ReachOptions::default()
+        .with_intervals(intervals)
+        .with_boundary(boundary)
+        .with_bounds(bounds);
     Ok(match solve_reachability(field, &options)? {
         Outcome::Feasible(r) => Reach::Step(r.step_time),
         Outcome::Infeasible(_) => Reach::NoStep,

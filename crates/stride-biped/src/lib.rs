@@ -2,9 +2,9 @@
 //!
 //! This crate joins the biped (`stride-dynamics`, `stride-gait`) to the generic solvers
 //! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any
-//! `s`, [`solve_step`] solves it with the NI solver and certifies the answer ([`certify`]:
+//! `s`, [`solve_step`] solves it with the NI solver and certifies the answer ([`certify()`]:
 //! the exact check, the independent check of the exported time series, the cross-check
-//! with the reachability solver), and [`simulate`] runs the exported efforts forward. The
+//! with the reachability solver), and [`simulate()`] runs the exported efforts forward. The
 //! sweeps over step length, `s_c` and `mu` are in `stride-sweep`.
 
 pub mod certify;

@@ -20,14 +20,7 @@ fn solvers(c: &mut Criterion) {
         .expect("pool");
     for step in [4.0e-3, 2.0e-3, 1.0e-3] {
         let before = field.evaluations();
-        let plane = solve(
-            &field,
-            &NiOptions {
-                step,
-                ..NiOptions::default()
-            },
-        )
-        .expect("solve");
+        let plane = solve(&field, &NiOptions::default().with_step(step)).expect("solve");
         println!(
             "NI step {step:e}: {} region evaluations, {} NFB samples, T = {:.9}",
             field.evaluations() - before,
@@ -52,10 +45,7 @@ fn solvers(c: &mut Criterion) {
         })
     });
     for step in [4.0e-3, 2.0e-3] {
-        let opts = NiOptions {
-            step,
-            ..NiOptions::default()
-        };
+        let opts = NiOptions::default().with_step(step);
         g.bench_function(format!("NI solve, step {step:e}, 1 thread"), |b| {
             b.iter(|| one.install(|| solve(&field, &opts)))
         });
@@ -63,19 +53,14 @@ fn solvers(c: &mut Criterion) {
     g.bench_function("NI solve, step 2e-3, rayon", |b| {
         b.iter(|| solve(&field, &NiOptions::default()))
     });
-    let rest = NiOptions {
-        boundary: Boundary::RestToRest,
-        ..NiOptions::default()
-    };
+    let rest = NiOptions::default().with_boundary(Boundary::RestToRest);
     g.bench_function("NI solve rest to rest, step 2e-3, 1 thread", |b| {
         b.iter(|| one.install(|| solve(&field, &rest)))
     });
     for intervals in [2000, 4000] {
-        let opts = ReachOptions {
-            intervals,
-            boundary: Boundary::Periodic,
-            ..ReachOptions::default()
-        };
+        let opts = ReachOptions::default()
+            .with_intervals(intervals)
+            .with_boundary(Boundary::Periodic);
         g.bench_function(
             format!("reachability periodic, N = {intervals}, 1 thread"),
             |b| b.iter(|| one.install(|| solve_reachability(&field, &opts))),

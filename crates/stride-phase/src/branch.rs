@@ -32,6 +32,7 @@ pub enum BranchRole {
 
 /// Why a branch stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Termination {
     /// It reached `s = 0` (backward) or `s = 1` (forward).
     PathEnd,

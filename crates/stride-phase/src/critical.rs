@@ -37,6 +37,7 @@ use crate::root::illinois;
 /// What makes a point of the NFB critical.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum CriticalKind {
     /// `f = 2 a* - b_max'` changes from positive (sink) to negative (source), or the end of
     /// a sink or the start of a source at a followable arc.

@@ -3,6 +3,7 @@
 
 /// Why a solver could not produce an answer (feasible or infeasible).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// An option is out of its range.
     #[error("option {name} = {value} is out of range ({expected})")]

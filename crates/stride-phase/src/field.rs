@@ -6,7 +6,7 @@ use crate::error::SolveError;
 
 /// A field of admissible regions over the path `s in [0, 1]`: at every `s` the convex polygon
 /// of admissible `(a, b) = (sddot, sdot^2)` (docs/algorithm.md), and the interior points where the
-/// constraints jump (such as the end of single support `s_c`, docs/algorithm.md).
+/// constraints jump (where the set of active constraints changes, docs/algorithm.md).
 ///
 /// `region` must be exact at any `s` (the solvers integrate with it, they never interpolate
 /// between samples). At a breakpoint `side` selects the one-sided limit; elsewhere it is

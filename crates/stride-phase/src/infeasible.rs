@@ -2,11 +2,13 @@
 //! constraints conflict there (docs/algorithm.md): when no step exists, say where and why.
 
 use serde::{Deserialize, Serialize};
-use stride_polygon::{Region, Source, CLIP_TOL};
+use stride_polygon::tolerances::CLIP_TOL;
+use stride_polygon::{Region, Source};
 
 /// Why no step exists.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
+#[non_exhaustive]
 pub enum InfeasibleReason {
     /// No `(a, b)` is admissible at `s`: the band `[b_min, b_max]` closes there.
     EmptyRegion,

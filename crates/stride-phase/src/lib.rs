@@ -1,30 +1,40 @@
-//! Generic phase-plane minimum-time solver (Section 4.1 of the paper, docs/algorithm.md): given the
-//! admissible region in the `(a, b) = (sddot, sdot^2)` plane at any path parameter
-//! ([`RegionField`]), find the critical points of the NFB, the switching curve, and the
-//! fastest step for given end conditions ([`Boundary`], periodic by default), or say where
-//! and why no step exists ([`Infeasible`]). A second, independent solver ([`reach`]) does the
-//! same by reachability analysis. Knows nothing about bipeds. A step that no constraint
-//! limits (its solution reaches the bounds of the regions) is reported as [`Unbounded`]
-//! rather than answered with numbers of the artificial box.
+//! Generic phase-plane minimum-time solver (Section 4.1 of the paper, docs/algorithm.md).
 //!
-//! - [`solve`]: numerical integration (NI) of `db/ds = 2 a` with the paper's Steps 1-6.
-//! - [`solve_reachability`]: TOPP-RA-style controllable sets on a grid.
+//! A problem is a path parameter `s in [0, 1]` and, at every `s`, the convex polygon of
+//! admissible `(a, b) = (sddot, sdot^2)` (a [`RegionField`]). The solvers find the fastest
+//! motion along the path for given end conditions ([`Boundary`], periodic by default), or
+//! say where and why none exists ([`Infeasible`]). A motion that no constraint limits (its
+//! solution reaches the artificial bounds of the regions) is reported as [`Unbounded`]
+//! rather than answered with numbers of the box. Nothing here is specific to any one system.
+//!
+//! - [`solve`]: numerical integration (NI) of `db/ds = 2 a` with the paper's Steps 1-6: the
+//!   critical points of the NFB, the switching curve and the profile ([`PhasePlane`],
+//!   [`MinimumTimeProfile`]).
+//! - [`solve_reachability`]: a second, independent solver, TOPP-RA-style controllable sets on
+//!   a grid ([`ReachabilityProfile`]).
+//!
+//! The regions come from the [`polygon`] crate (re-exported, so that this crate is the only
+//! dependency a user needs): linear constraints `lo <= c a + d b + e <= hi` in a
+//! [`polygon::SerialRows`], or a [`polygon::ParallelRows`] family, turned into a
+//! [`polygon::Region`]. The [`prelude`] imports what a field and a solve need.
 
-pub mod boundary;
-pub mod branch;
-pub mod critical;
+mod boundary;
+mod branch;
+mod critical;
 mod envelope;
-pub mod error;
-pub mod field;
+mod error;
+mod field;
 mod grid;
-pub mod infeasible;
+mod infeasible;
 mod integrate;
-pub mod nfb;
-pub mod profile;
-pub mod reach;
+mod nfb;
+mod profile;
+mod reach;
 mod root;
-pub mod solver;
-pub mod unbounded;
+mod solver;
+mod unbounded;
+
+pub use stride_polygon as polygon;
 
 pub use boundary::Boundary;
 pub use branch::{Branch, BranchNode, BranchRole, Control, Termination};
@@ -37,3 +47,14 @@ pub use profile::{linear_b_time, ProfileSample, SwitchPoint, GAUSS_LEGENDRE_8};
 pub use reach::{solve_reachability, ReachOptions, ReachabilityProfile};
 pub use solver::{solve, MinimumTimeProfile, NiOptions, Outcome, PhasePlane};
 pub use unbounded::Unbounded;
+
+/// What a field and a solve need, in one import: `use stride_phase::prelude::*;`.
+pub mod prelude {
+    pub use crate::polygon::{
+        Constraints, Method, ParallelRows, Region, RegionBounds, SerialRows, Side,
+    };
+    pub use crate::{
+        solve, solve_reachability, Boundary, MinimumTimeProfile, NiOptions, Outcome, ReachOptions,
+        ReachabilityProfile, RegionField, SolveError,
+    };
+}

@@ -14,12 +14,13 @@
 //! For a vertex `g_lo = g_hi = f = 2 a* - b'`, the paper's sink/source test.
 
 use serde::{Deserialize, Serialize};
-use stride_polygon::{Region, Source, Vertex, CLIP_TOL};
+use stride_polygon::tolerances::CLIP_TOL;
+use stride_polygon::{Region, Source, Vertex};
 
 use crate::grid::{vertex_with, Pair, Segment};
 
 /// Relative width above which the top of a region is an edge rather than a vertex.
-pub const EDGE_TOL: f64 = 1.0e-9;
+pub(crate) const EDGE_TOL: f64 = 1.0e-9;
 
 /// One sample of the NFB (Step 1), for plotting and export.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -22,7 +22,7 @@
 //!
 //! The clipping is the regions' own exact clipper ([`Region::extent`]). A greedy profile
 //! that reaches the bounds of the regions is [`Outcome::Unbounded`] (see
-//! [`crate::unbounded`]).
+//! `unbounded.rs`).
 //!
 //! The discretisation is first order in the interval length.
 
@@ -37,17 +37,40 @@ use crate::profile::linear_b_time;
 use crate::solver::Outcome;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
-/// Options of the reachability solver.
+/// Options of the reachability solver; [`ReachOptions::default`] gives the defaults stated
+/// on each field, and the `with_*` methods change one of them (the struct is
+/// `#[non_exhaustive]`: build it from the default).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ReachOptions {
     /// Number of grid intervals (shared among the segments in proportion to their length,
-    /// at least one each).
+    /// at least one each). Default `2000`.
     pub intervals: usize,
-    /// Conditions on the speeds at the ends.
+    /// Conditions on the speeds at the ends. Default [`Boundary::Periodic`].
     pub boundary: Boundary,
     /// The box every region is clipped to; a profile that reaches it is
-    /// [`Outcome::Unbounded`].
+    /// [`Outcome::Unbounded`]. Default [`RegionBounds::DEFAULT`].
     pub bounds: RegionBounds,
+}
+
+impl ReachOptions {
+    /// These options with `intervals` grid intervals.
+    pub fn with_intervals(mut self, intervals: usize) -> ReachOptions {
+        self.intervals = intervals;
+        self
+    }
+
+    /// These options with the end conditions `boundary`.
+    pub fn with_boundary(mut self, boundary: Boundary) -> ReachOptions {
+        self.boundary = boundary;
+        self
+    }
+
+    /// These options with the region box `bounds`.
+    pub fn with_bounds(mut self, bounds: RegionBounds) -> ReachOptions {
+        self.bounds = bounds;
+        self
+    }
 }
 
 impl Default for ReachOptions {

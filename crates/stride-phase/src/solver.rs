@@ -4,7 +4,7 @@
 //! 1. The region at every node and midpoint of the integration grid (in parallel): the NFB
 //!    `b_max(s)` and the lower boundary `b_min(s)`; an empty region or disjoint one-sided
 //!    bands at a breakpoint end the solve as [`Infeasible`].
-//! 2. Critical points and the other seeds of the switching curve ([`crate::critical`]).
+//! 2. Critical points and the other seeds of the switching curve (`critical.rs`).
 //! 3. (Steps 3-5) From the lowest seed not inside a trapped or locked area (not on or above a branch
 //!    integrated before), integrate backward with `a_min` and forward with `a_max` until
 //!    `s = 0` / `s = 1`, the NFB, or an earlier branch; repeat. A branch that falls to the
@@ -18,7 +18,7 @@
 //!
 //! A profile that reaches the bounds of the regions (or comes from a branch that starts on
 //! them) is not an answer of the problem: the outcome is then [`Outcome::Unbounded`]
-//! ([`crate::unbounded`]).
+//! (`unbounded.rs`).
 
 use serde::{Deserialize, Serialize};
 use stride_polygon::{Region, RegionBounds, Source};
@@ -37,23 +37,71 @@ use crate::profile::{build, ProfileSample, SwitchPoint};
 use crate::root::illinois;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
-/// Options of the NI solver.
+/// Options of the NI solver; [`NiOptions::default`] gives the defaults stated on each field,
+/// and the `with_*` methods change one of them (the struct is `#[non_exhaustive]`: build it
+/// from the default).
+///
+/// `derivative_step`, `s_tolerance` and `b_tolerance` are the solver's tolerances; `solve`
+/// rejects values outside the ranges given on each field ([`SolveError::InvalidOption`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct NiOptions {
     /// RK4 step in `s` (each segment between breakpoints gets `ceil(length / step)` equal
     /// steps); the NFB is sampled at the nodes and midpoints, i.e. every `step / 2`.
+    /// Default `2e-3`, in `(0, 0.5]`.
     pub step: f64,
-    /// Conditions on the speeds at the ends.
+    /// Conditions on the speeds at the ends. Default [`Boundary::Periodic`].
     pub boundary: Boundary,
-    /// Finite-difference step in `s` for `b_max'` at located points.
+    /// Finite-difference step in `s` for `b_max'` at located points. Default `1e-5`, in
+    /// `(0, step / 10]`.
     pub derivative_step: f64,
-    /// Tolerance in `s` of located events and critical points.
+    /// Tolerance in `s` of located events and critical points. Default `1e-11`, in
+    /// `(0, 1e-4)`.
     pub s_tolerance: f64,
     /// Relative tolerance in `b` of the band checks (`b > b_max (1 + tol) + tol` is out).
+    /// Default `1e-10`, in `(0, 1e-3)`.
     pub b_tolerance: f64,
     /// The box every region is clipped to; a profile that reaches it is
-    /// [`Outcome::Unbounded`].
+    /// [`Outcome::Unbounded`]. Default [`RegionBounds::DEFAULT`].
     pub bounds: RegionBounds,
+}
+
+impl NiOptions {
+    /// These options with the RK4 step `step`.
+    pub fn with_step(mut self, step: f64) -> NiOptions {
+        self.step = step;
+        self
+    }
+
+    /// These options with the end conditions `boundary`.
+    pub fn with_boundary(mut self, boundary: Boundary) -> NiOptions {
+        self.boundary = boundary;
+        self
+    }
+
+    /// These options with the finite-difference step `derivative_step`.
+    pub fn with_derivative_step(mut self, derivative_step: f64) -> NiOptions {
+        self.derivative_step = derivative_step;
+        self
+    }
+
+    /// These options with the tolerance in `s` `s_tolerance`.
+    pub fn with_s_tolerance(mut self, s_tolerance: f64) -> NiOptions {
+        self.s_tolerance = s_tolerance;
+        self
+    }
+
+    /// These options with the relative tolerance in `b` `b_tolerance`.
+    pub fn with_b_tolerance(mut self, b_tolerance: f64) -> NiOptions {
+        self.b_tolerance = b_tolerance;
+        self
+    }
+
+    /// These options with the region box `bounds`.
+    pub fn with_bounds(mut self, bounds: RegionBounds) -> NiOptions {
+        self.bounds = bounds;
+        self
+    }
 }
 
 impl Default for NiOptions {

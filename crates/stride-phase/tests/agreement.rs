@@ -37,11 +37,7 @@ fn params() -> impl Strategy<Value = Params> {
 }
 
 fn ni_time(field: &Field, boundary: Boundary, step: f64) -> f64 {
-    let opts = NiOptions {
-        boundary,
-        step,
-        ..NiOptions::default()
-    };
+    let opts = NiOptions::default().with_boundary(boundary).with_step(step);
     let plane = solve(field, &opts).unwrap();
     match plane.outcome {
         Outcome::Feasible(s) => s.step_time,
@@ -50,11 +46,9 @@ fn ni_time(field: &Field, boundary: Boundary, step: f64) -> f64 {
 }
 
 fn reach_time(field: &Field, boundary: Boundary, intervals: usize) -> f64 {
-    let opts = ReachOptions {
-        intervals,
-        boundary,
-        ..ReachOptions::default()
-    };
+    let opts = ReachOptions::default()
+        .with_intervals(intervals)
+        .with_boundary(boundary);
     match solve_reachability(field, &opts).unwrap() {
         Outcome::Feasible(s) => s.step_time,
         other => panic!("reachability: {other:?}"),

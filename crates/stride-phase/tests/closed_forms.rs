@@ -10,10 +10,7 @@ use stride_phase::{
 };
 
 fn ni(field: &Field, boundary: Boundary) -> MinimumTimeProfile {
-    let opts = NiOptions {
-        boundary,
-        ..NiOptions::default()
-    };
+    let opts = NiOptions::default().with_boundary(boundary);
     let plane = solve(field, &opts).unwrap();
     match plane.outcome.feasible() {
         Some(step) => step.clone(),
@@ -22,11 +19,9 @@ fn ni(field: &Field, boundary: Boundary) -> MinimumTimeProfile {
 }
 
 fn reach(field: &Field, boundary: Boundary, intervals: usize) -> ReachabilityProfile {
-    let opts = ReachOptions {
-        intervals,
-        boundary,
-        ..ReachOptions::default()
-    };
+    let opts = ReachOptions::default()
+        .with_intervals(intervals)
+        .with_boundary(boundary);
     match solve_reachability(field, &opts).unwrap() {
         stride_phase::Outcome::Feasible(step) => step,
         other => panic!("reachability: {other:?}"),

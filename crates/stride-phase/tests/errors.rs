@@ -17,54 +17,21 @@ fn box_field(breakpoints: &[f64]) -> Field {
 fn invalid_options() {
     let field = box_field(&[]);
     for (opts, name) in [
+        (NiOptions::default().with_step(0.0), "step"),
+        (NiOptions::default().with_step(f64::NAN), "step"),
         (
-            NiOptions {
-                step: 0.0,
-                ..NiOptions::default()
-            },
-            "step",
-        ),
-        (
-            NiOptions {
-                step: f64::NAN,
-                ..NiOptions::default()
-            },
-            "step",
-        ),
-        (
-            NiOptions {
-                derivative_step: 1e-3,
-                ..NiOptions::default()
-            },
+            NiOptions::default().with_derivative_step(1e-3),
             "derivative_step",
         ),
-        (
-            NiOptions {
-                s_tolerance: 0.0,
-                ..NiOptions::default()
-            },
-            "s_tolerance",
-        ),
-        (
-            NiOptions {
-                b_tolerance: -1.0,
-                ..NiOptions::default()
-            },
-            "b_tolerance",
-        ),
+        (NiOptions::default().with_s_tolerance(0.0), "s_tolerance"),
+        (NiOptions::default().with_b_tolerance(-1.0), "b_tolerance"),
     ] {
         match solve(&field, &opts) {
             Err(SolveError::InvalidOption { name: n, .. }) => assert_eq!(n, name),
             other => panic!("{name}: {other:?}"),
         }
     }
-    let r = solve_reachability(
-        &field,
-        &ReachOptions {
-            intervals: 1,
-            ..ReachOptions::default()
-        },
-    );
+    let r = solve_reachability(&field, &ReachOptions::default().with_intervals(1));
     assert!(matches!(
         r,
         Err(SolveError::InvalidOption {

@@ -39,13 +39,11 @@ const TOL: f64 = 1.0e-6;
 /// The NI solver's step time with the step `1 / n`, rest to rest.
 fn ni(field: &Field, n: usize, bounds: RegionBounds) -> f64 {
     let step = 1.0 / n as f64;
-    let opts = NiOptions {
-        step,
-        derivative_step: (1.0e-5f64).min(step / 10.0),
-        boundary: Boundary::RestToRest,
-        bounds,
-        ..NiOptions::default()
-    };
+    let opts = NiOptions::default()
+        .with_step(step)
+        .with_derivative_step((1.0e-5f64).min(step / 10.0))
+        .with_boundary(Boundary::RestToRest)
+        .with_bounds(bounds);
     let plane = solve(field, &opts).unwrap();
     match plane.outcome.feasible() {
         Some(step) => step.step_time,
@@ -55,11 +53,10 @@ fn ni(field: &Field, n: usize, bounds: RegionBounds) -> f64 {
 
 /// The reachability solver's step time on `n` intervals, rest to rest.
 fn reach(field: &Field, n: usize, bounds: RegionBounds) -> f64 {
-    let opts = ReachOptions {
-        intervals: n,
-        boundary: Boundary::RestToRest,
-        bounds,
-    };
+    let opts = ReachOptions::default()
+        .with_intervals(n)
+        .with_boundary(Boundary::RestToRest)
+        .with_bounds(bounds);
     match solve_reachability(field, &opts).unwrap() {
         stride_phase::Outcome::Feasible(step) => step.step_time,
         other => panic!("reachability at N = {n}: {other:?}"),

@@ -12,10 +12,7 @@ use stride_phase::{
 use stride_polygon::{Side, Source};
 
 fn ni(field: &Field, boundary: Boundary) -> Infeasible {
-    let opts = NiOptions {
-        boundary,
-        ..NiOptions::default()
-    };
+    let opts = NiOptions::default().with_boundary(boundary);
     let plane = solve(field, &opts).unwrap();
     // The NFB is exported for plotting even without a step: every number of it finite,
     // also next to an empty region.
@@ -30,11 +27,9 @@ fn ni(field: &Field, boundary: Boundary) -> Infeasible {
 }
 
 fn reach(field: &Field, boundary: Boundary) -> Infeasible {
-    let opts = ReachOptions {
-        intervals: 2000,
-        boundary,
-        ..ReachOptions::default()
-    };
+    let opts = ReachOptions::default()
+        .with_intervals(2000)
+        .with_boundary(boundary);
     match solve_reachability(field, &opts).unwrap() {
         Outcome::Infeasible(i) => i,
         other => panic!("reachability not infeasible: {other:?}"),
@@ -203,10 +198,7 @@ fn no_periodic_speed_when_always_braking() {
     // A last step to rest exists: from the speed limit, braking all the way.
     let plane = solve(
         &field,
-        &NiOptions {
-            boundary: Boundary::ToRest,
-            ..NiOptions::default()
-        },
+        &NiOptions::default().with_boundary(Boundary::ToRest),
     )
     .unwrap();
     let step = plane.outcome.feasible().unwrap();

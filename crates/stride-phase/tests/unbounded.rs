@@ -16,11 +16,9 @@ fn ni(
     boundary: Boundary,
     bounds: RegionBounds,
 ) -> Outcome<stride_phase::MinimumTimeProfile> {
-    let opts = NiOptions {
-        boundary,
-        bounds,
-        ..NiOptions::default()
-    };
+    let opts = NiOptions::default()
+        .with_boundary(boundary)
+        .with_bounds(bounds);
     solve(field, &opts).unwrap().outcome
 }
 
@@ -29,11 +27,9 @@ fn reach(
     boundary: Boundary,
     bounds: RegionBounds,
 ) -> Outcome<stride_phase::ReachabilityProfile> {
-    let opts = ReachOptions {
-        boundary,
-        bounds,
-        ..ReachOptions::default()
-    };
+    let opts = ReachOptions::default()
+        .with_boundary(boundary)
+        .with_bounds(bounds);
     solve_reachability(field, &opts).unwrap()
 }
 

@@ -22,9 +22,8 @@ pub const REACH_TOL: f64 = 1.0e-9;
 
 /// The box every region is clipped to: `|a| <= a_bound` and `0 <= b <= b_bound`.
 ///
-/// The defaults, `a_bound = b_bound = 1e6`, are far beyond the biped of the paper (its
-/// accelerations and `sdot^2` are of order 1-100 in path units); a problem of other scales
-/// sets bounds beyond its own physical limits, so that no answer of its solvers touches
+/// The defaults, `a_bound = b_bound = 1e6`, are far beyond problems whose accelerations
+/// and `sdot^2` are of order 1-100 in path units; a problem of other scales sets bounds beyond its own physical limits, so that no answer of its solvers touches
 /// them. Both bounds are positive and at most [`MAX_REGION_BOUND`] (checked by
 /// [`RegionBounds::new`] and on deserialisation).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -22,9 +22,9 @@ pub enum Method {
 /// The path-projected constraints at one sample.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Constraints {
-    /// `lo <= c a + d b + e <= hi` (Eq 40; single support).
+    /// `lo <= c a + d b + e <= hi` (Eq 40; every row constrains the path directly).
     Serial(SerialRows),
-    /// `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi` (Eq 41; double support).
+    /// `c a + d b + e = Abar Lambda`, `lo <= Lambda <= hi` (Eq 41; rows coupled through a redundant vector `Lambda`).
     Parallel(ParallelRows),
 }
 

@@ -1,6 +1,6 @@
 //! The solution family of the parallel form's equations by Gaussian elimination with full
-//! pivoting, written for the small systems of one path sample (`n = 9`, `m = 10` for a
-//! biped): one pass over the augmented matrix `[Abar | e c d]`, in buffers reused per thread
+//! pivoting, written for the small systems of one path sample (such as `n = 9`,
+//! `m = 10`): one pass over the augmented matrix `[Abar | e c d]`, in buffers reused per thread
 //! (no allocation). At `9 x 10` it built the whole [`crate::Elimination`] in about 1.3 us
 //! against 2.0 us
 //! with `faer`'s `FullPivLu` and triangular solves (criterion, `region/parallel_factor`);

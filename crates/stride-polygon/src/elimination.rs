@@ -353,7 +353,7 @@ impl Elimination {
     ///
     /// Built by cutting planes (`region_of`): only the Fourier-Motzkin half-planes that
     /// cut the polygon at one of its vertices are generated and clipped (about 8 of 58 for a
-    /// biped in double support).
+    /// family of 10 two-sided rows).
     pub fn region(&self, bounds: RegionBounds) -> Region {
         with_workspace(|w| {
             region_of(
@@ -373,7 +373,7 @@ impl Elimination {
 ///
 /// The direct rows (`|n_j| <= NULL_TINY`) are clipped first. Then, while the polygon has a
 /// vertex not yet checked, the bounds on `t` are evaluated there: if the largest lower bound
-/// exceeds the smallest upper bound beyond [`CLIP_TOL`](crate::CLIP_TOL) (in the pair's
+/// exceeds the smallest upper bound beyond [`CLIP_TOL`](crate::tolerances::CLIP_TOL) (in the pair's
 /// normalised residual, [`violated_pair`]), the pair half-plane of those two is clipped,
 /// which cuts the vertex off; otherwise every pair holds at the vertex and it is marked
 /// checked.

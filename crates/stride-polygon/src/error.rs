@@ -5,6 +5,7 @@ use thiserror::Error;
 
 /// Why a set of constraints could not be turned into a region.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum PolygonError {
     /// Two arrays that must have matching lengths do not.
     #[error("dimension mismatch: {what} has length {found}, expected {expected}")]
@@ -26,7 +27,7 @@ pub enum PolygonError {
         cols: usize,
     },
     /// `Abar` does not have full row rank (full-pivoting LU pivot ratio below
-    /// [`crate::RANK_PIVOT_RATIO`]), so `c a + d b + e = Abar Lambda` cannot be solved for every
+    /// [`crate::tolerances::RANK_PIVOT_RATIO`]), so `c a + d b + e = Abar Lambda` cannot be solved for every
     /// `(a, b)` and its null space is not one-dimensional.
     #[error("Abar is rank deficient (pivot ratio {pivot_ratio:e})")]
     RankDeficient {

@@ -21,41 +21,50 @@
 //! `b <= b_bound`, defaults `1e6`); its edges are labelled [`Source::BoundingBox`], and a
 //! solution that reaches them is reported by the solvers as unbounded in a [`Direction`].
 //!
-//! Tolerances (all relative): [`CLIP_TOL`] (vertex on a line), [`DEGENERATE_NORMAL`]
-//! (row without `(a, b)` dependence), [`RANK_PIVOT_RATIO`] (rank of `Abar`),
-//! [`SUBSET_PIVOT_RATIO`] (singular subset block), [`HULL_MERGE`] (same vertex from two
-//! subset polygons), [`NULL_TINY`] (null-vector component
-//! treated as zero), [`FEASIBILITY_TOL`] (choice of `Lambda` on the boundary). See
-//! `docs/algorithm.md`, "The admissible region".
+//! The numerical tolerances of the constructions are fixed constants, not options: they are
+//! listed with their values in [`tolerances`] (see `docs/algorithm.md`, "The admissible
+//! region"). [`faer`] is re-exported for the matrix `Abar` of a [`ParallelRows`].
 
-pub mod bounds;
-pub mod constraints;
+mod bounds;
+mod constraints;
 mod echelon;
-pub mod elimination;
-pub mod error;
+mod elimination;
+mod error;
 mod hull;
-pub mod parallel;
-pub mod region;
-pub mod sampling;
-pub mod serial;
-pub mod side;
-pub mod subsets;
+mod parallel;
+mod region;
+mod sampling;
+mod serial;
+mod side;
+mod subsets;
 #[cfg(test)]
 mod test_support;
 mod workspace;
 
-pub use bounds::{Direction, RegionBounds, MAX_REGION_BOUND, REACH_TOL};
+pub use faer;
+
+pub use bounds::{Direction, RegionBounds, MAX_REGION_BOUND};
 pub use constraints::{Constraints, IntoRegion, Method};
-pub use elimination::{row_t_interval, Elimination, FamilyView, FEASIBILITY_TOL, NULL_TINY};
+pub use elimination::{row_t_interval, Elimination, FamilyView};
 pub use error::PolygonError;
-pub use hull::HULL_MERGE;
-pub use parallel::{ParallelRows, RANK_PIVOT_RATIO};
-pub use region::{
-    Bound, HalfPlane, Limit, Region, Slice, Source, Vertex, CLIP_TOL, DEGENERATE_NORMAL,
-};
+pub use parallel::ParallelRows;
+pub use region::{Bound, HalfPlane, Limit, Region, Slice, Source, Vertex};
 pub use sampling::{
     band, sample_grid, sample_regions, Band, RegionSample, RegionSamples, SampleError,
 };
 pub use serial::{SerialRows, SerialView};
 pub use side::Side;
-pub use subsets::{SubsetPolygon, SUBSET_PIVOT_RATIO};
+pub use subsets::SubsetPolygon;
+
+/// The fixed numerical tolerances of the constructions (all relative to the scale of the
+/// quantity compared). They are not options: the results of the crate are defined with
+/// these values.
+pub mod tolerances {
+    pub use crate::bounds::REACH_TOL;
+    pub use crate::elimination::{FEASIBILITY_TOL, NULL_TINY};
+    pub use crate::hull::HULL_MERGE;
+    pub use crate::parallel::RANK_PIVOT_RATIO;
+    pub use crate::region::{CLIP_TOL, DEGENERATE_NORMAL};
+    pub use crate::sampling::BREAKPOINT_MERGE;
+    pub use crate::subsets::SUBSET_PIVOT_RATIO;
+}

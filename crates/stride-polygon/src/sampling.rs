@@ -59,6 +59,7 @@ impl RegionSamples {
 
 /// Why the regions on a grid could not be built.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum SampleError<E: std::error::Error + 'static> {
     /// The sample function failed.
     #[error("sample s = {s} ({side:?}): {source}")]

@@ -87,9 +87,8 @@ impl ParallelRows {
         Ok(())
     }
 
-    /// The serial polygons `P_j,bound` of every regular subset (up to `2 m`; 16 for a biped
-    /// in double support with 6 two-sided torques and 4 one-sided contact conditions), each
-    /// within `bounds`.
+    /// The serial polygons `P_j,bound` of every regular subset (up to `2 m`; 16 for 6
+    /// two-sided and 4 one-sided rows), each within `bounds`.
     pub fn subset_polygons(
         &self,
         bounds: RegionBounds,
