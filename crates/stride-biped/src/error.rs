@@ -17,7 +17,7 @@ pub enum StepError {
     Polygon(#[from] stride_polygon::PolygonError),
     /// A solver failed on a well-posed problem (a limitation of the solver, not bad input).
     #[error("solver failure (not an input error): {0}")]
-    Solver(#[from] stride_phase::SolveError),
+    Solver(#[source] stride_phase::SolveError),
     /// The time series of a solved step could not be exported (a limitation of the export,
     /// not an input error).
     #[error("export failure (not an input error): {reason}")]
@@ -33,6 +33,20 @@ pub enum StepError {
         /// Why it is rejected.
         reason: String,
     },
+}
+
+impl From<stride_phase::SolveError> for StepError {
+    /// The solver's error; an error of the biped field itself (the model failed at a sample)
+    /// is that error again, not a solver failure.
+    fn from(e: stride_phase::SolveError) -> StepError {
+        match e {
+            stride_phase::SolveError::Field { s, source } => match source.downcast::<StepError>() {
+                Ok(model) => *model,
+                Err(source) => StepError::Solver(stride_phase::SolveError::Field { s, source }),
+            },
+            other => StepError::Solver(other),
+        }
+    }
 }
 
 impl StepError {

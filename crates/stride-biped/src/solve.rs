@@ -66,13 +66,14 @@ fn apex_s(step: &Step) -> Option<f64> {
 }
 
 impl RegionField for BipedField<'_> {
-    /// The region of [`Step::region_within`]. A sample that cannot be evaluated (which a
-    /// validated step never produces inside `[0, 1]`) is reported as an empty region, i.e.
-    /// not walkable there.
-    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region {
-        self.step
-            .region_within(s, side, bounds)
-            .unwrap_or_else(|_| Region::empty())
+    /// The model's error at a sample that cannot be evaluated (which a validated step never
+    /// produces inside `[0, 1]`): the solve fails with it ([`StepError`] from the solvers'
+    /// error), rather than reading it as an empty region.
+    type Error = StepError;
+
+    /// The region of [`Step::region_within`].
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, StepError> {
+        self.step.region_within(s, side, bounds)
     }
 
     fn breakpoints(&self) -> &[f64] {

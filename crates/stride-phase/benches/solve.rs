@@ -40,7 +40,7 @@ fn solvers(c: &mut Criterion) {
                         stride_polygon::RegionBounds::DEFAULT,
                     )
                 })
-                .filter(|r| !r.is_empty())
+                .filter(|r| r.as_ref().is_ok_and(|r| !r.is_empty()))
                 .count()
         })
     });

@@ -2,7 +2,7 @@
 //! error (see [`crate::Infeasible`]).
 
 /// Why a solver could not produce an answer (feasible or infeasible).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SolveError {
     /// An option is out of its range.
@@ -18,6 +18,16 @@ pub enum SolveError {
     /// The field's breakpoints are not finite, strictly increasing and inside `(0, 1)`.
     #[error("breakpoints must be finite, strictly increasing and inside (0, 1), got {0:?}")]
     InvalidBreakpoints(Vec<f64>),
+    /// The field could not evaluate its region ([`crate::RegionField::Error`], kept as the
+    /// source). The first such error ends the solve.
+    #[error("the field could not evaluate the region at s = {s}")]
+    Field {
+        /// Where.
+        s: f64,
+        /// The field's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// The field returned a region with a non-finite vertex.
     #[error("the region at s = {s} has a non-finite vertex")]
     NonFiniteRegion {

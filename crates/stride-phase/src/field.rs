@@ -15,11 +15,32 @@ use crate::error::SolveError;
 /// [`stride_polygon::Source::BoundingBox`], and a solution that reaches them is reported as
 /// unbounded ([`crate::Unbounded`]).
 pub trait RegionField: Sync {
-    /// The admissible region at `s` (the limit from `side` at a breakpoint) within `bounds`.
-    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region;
+    /// Why the field could not evaluate its region somewhere (use
+    /// [`std::convert::Infallible`] for a field that cannot fail). The solvers return it as
+    /// the source of [`SolveError::Field`].
+    type Error: std::error::Error + Send + Sync + 'static;
+
+    /// The admissible region at `s` (the limit from `side` at a breakpoint) within `bounds`,
+    /// or why it cannot be evaluated there.
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, Self::Error>;
 
     /// Interior breakpoints, strictly increasing, each in the open interval `(0, 1)`.
     fn breakpoints(&self) -> &[f64];
+}
+
+/// The region of `field` at `(s, side)`, its error as a [`SolveError::Field`].
+pub(crate) fn region_of<F: RegionField + ?Sized>(
+    field: &F,
+    s: f64,
+    side: Side,
+    bounds: RegionBounds,
+) -> Result<Region, SolveError> {
+    field
+        .region(s, side, bounds)
+        .map_err(|e| SolveError::Field {
+            s,
+            source: Box::new(e),
+        })
 }
 
 /// The path `[0, 1]` cut at the breakpoints: the closed intervals on which the field is

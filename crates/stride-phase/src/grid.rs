@@ -5,12 +5,13 @@
 //! demand through [`Probe`].
 
 use std::borrow::Cow;
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 use stride_polygon::{Region, RegionBounds, Source, Vertex};
 
 use crate::error::SolveError;
-use crate::field::{segments, side_in_segment, RegionField};
+use crate::field::{region_of, segments, side_in_segment, RegionField};
 
 /// A vertex named by the two edges meeting there: `(incoming, outgoing)`.
 pub(crate) type Pair = (Source, Source);
@@ -106,6 +107,9 @@ pub(crate) struct Probe<'a, F: ?Sized> {
     pub delta: f64,
     /// The bounds every region is clipped to.
     pub bounds: RegionBounds,
+    /// The first error of the field after the samples (the region is then taken as empty
+    /// and the solve returns the error, [`Probe::take_error`]).
+    pub error: Mutex<Option<SolveError>>,
 }
 
 impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
@@ -133,10 +137,12 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             .enumerate()
             .flat_map(|(k, sg)| (0..=2 * sg.n).map(move |i| (k, sg.sample_s(i))))
             .collect();
-        let regions: Vec<Region> = jobs
+        // The first error in grid order, whatever the order of the threads.
+        let regions: Vec<Result<Region, SolveError>> = jobs
             .par_iter()
-            .map(|&(k, s)| field.region(s, side_in_segment(s, ends[k].0), bounds))
+            .map(|&(k, s)| region_of(field, s, side_in_segment(s, ends[k].0), bounds))
             .collect();
+        let regions = regions.into_iter().collect::<Result<Vec<Region>, _>>()?;
         for (&(k, s), r) in jobs.iter().zip(regions) {
             check_finite(&r, s)?;
             segs[k].samples.push(r);
@@ -146,14 +152,28 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             segments: segs,
             delta,
             bounds,
+            error: Mutex::new(None),
         })
+    }
+
+    /// The first error of the field since the samples, if any.
+    pub fn take_error(&self) -> Option<SolveError> {
+        self.error.lock().ok().and_then(|mut e| e.take())
     }
 
     /// The exact region at `s` (clamped into segment `seg`) as seen from that segment.
     pub fn region(&self, seg: usize, s: f64) -> Region {
         let sg = &self.segments[seg];
         let s = s.clamp(sg.s0, sg.s1);
-        self.field.region(s, side_in_segment(s, sg.s0), self.bounds)
+        match region_of(self.field, s, side_in_segment(s, sg.s0), self.bounds) {
+            Ok(r) => r,
+            Err(e) => {
+                if let Ok(mut first) = self.error.lock() {
+                    first.get_or_insert(e);
+                }
+                Region::empty()
+            }
+        }
     }
 
     /// The region at `s` in segment `seg`: the cached sample if `s` is one.
@@ -239,8 +259,14 @@ mod tests {
 
     struct Flat;
     impl RegionField for Flat {
-        fn region(&self, _s: f64, _side: Side, _bounds: RegionBounds) -> Region {
-            Region::empty()
+        type Error = std::convert::Infallible;
+        fn region(
+            &self,
+            _s: f64,
+            _side: Side,
+            _bounds: RegionBounds,
+        ) -> Result<Region, Self::Error> {
+            Ok(Region::empty())
         }
         fn breakpoints(&self) -> &[f64] {
             &[0.3]

@@ -16,7 +16,13 @@
 //! The regions come from the [`polygon`] crate (re-exported, so that this crate is the only
 //! dependency a user needs): linear constraints `lo <= c a + d b + e <= hi` in a
 //! [`polygon::SerialRows`], or a [`polygon::ParallelRows`] family, turned into a
-//! [`polygon::Region`]. The [`prelude`] imports what a field and a solve need.
+//! [`polygon::Region`]. The [`fields`] adapters build a field from a closure
+//! ([`fields::FnField`]) or from serial rows ([`fields::SerialRowsField`]); a field may fail
+//! ([`RegionField::Error`]), and the solvers then return its error as the source of
+//! [`SolveError::Field`]. The [`prelude`] imports what a field and a solve need.
+//!
+//! The examples in `crates/stride-phase/examples/` solve a point mass, a pendulum under a
+//! torque limit and a two-link arm, each against an independent reference.
 
 mod boundary;
 mod branch;
@@ -24,6 +30,7 @@ mod critical;
 mod envelope;
 mod error;
 mod field;
+pub mod fields;
 mod grid;
 mod infeasible;
 mod integrate;

@@ -31,7 +31,7 @@ use stride_polygon::{Direction, HalfPlane, Region, RegionBounds, Side, Source};
 
 use crate::boundary::Boundary;
 use crate::error::SolveError;
-use crate::field::{segments, RegionField};
+use crate::field::{region_of, segments, RegionField};
 use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
 use crate::solver::Outcome;
@@ -171,10 +171,12 @@ impl Grid {
             }
         }
         jobs.push((1.0, Side::Before, false));
-        let regions: Vec<Region> = jobs
+        // The first error in grid order, whatever the order of the threads.
+        let regions: Vec<Result<Region, SolveError>> = jobs
             .par_iter()
-            .map(|&(s, side, _)| field.region(s, side, bounds))
+            .map(|&(s, side, _)| region_of(field, s, side, bounds))
             .collect();
+        let regions = regions.into_iter().collect::<Result<Vec<Region>, _>>()?;
         let mut nodes = Vec::new();
         let mut pending: Option<Region> = None;
         for (&(s, _, before), r) in jobs.iter().zip(regions) {

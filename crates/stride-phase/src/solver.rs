@@ -233,8 +233,22 @@ pub fn solve<F: RegionField + ?Sized>(
     let bt = opts.b_tolerance;
     check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
     let probe = Probe::build(field, opts.step, d, opts.bounds)?;
+    let plane = phase_plane(&probe, opts);
+    // A region the field could not evaluate was taken as empty: the answer is its error.
+    match probe.take_error() {
+        Some(e) => Err(e),
+        None => plane,
+    }
+}
+
+/// Steps 1-6 of [`solve`] on the sampled field, with valid options.
+fn phase_plane<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    opts: &NiOptions,
+) -> Result<PhasePlane, SolveError> {
+    let (st, bt) = (opts.s_tolerance, opts.b_tolerance);
     let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
-    refine(&probe, &mut all_tops);
+    refine(probe, &mut all_tops);
     let mut plane = PhasePlane {
         nfb: all_tops
             .iter()
@@ -251,20 +265,20 @@ pub fn solve<F: RegionField + ?Sized>(
             lower: Vec::new(),
         }),
     };
-    if let Some(inf) = empty_region(&probe, st).or_else(|| disjoint_at_breakpoint(&probe, bt)) {
+    if let Some(inf) = empty_region(probe, st).or_else(|| disjoint_at_breakpoint(probe, bt)) {
         plane.outcome = Outcome::Infeasible(inf);
         return Ok(plane);
     }
-    let analysis = analyse(&probe, &all_tops, st);
+    let analysis = analyse(probe, &all_tops, st);
     if let Some((k, lo, hi)) = analysis.empty {
-        plane.outcome = Outcome::Infeasible(closing(&probe, k, (lo, hi), st));
+        plane.outcome = Outcome::Infeasible(closing(probe, k, (lo, hi), st));
         return Ok(plane);
     }
     plane.critical_points = analysis.critical;
     let solver = Solver {
-        probe: &probe,
+        probe,
         integ: Integrator {
-            probe: &probe,
+            probe,
             b_tol: bt,
             s_tol: st,
         },

@@ -65,3 +65,40 @@ fn invalid_breakpoints() {
     let plane = solve(&field, &NiOptions::default()).unwrap();
     assert!((plane.outcome.feasible().unwrap().step_time - 1.0).abs() < 1e-12);
 }
+
+/// The error of a field that cannot evaluate its region past `s = 0.5`.
+#[derive(Debug, PartialEq, thiserror::Error)]
+#[error("no model past s = 0.5 (asked at {0})")]
+struct NoModel(f64);
+
+/// A field's own error ends both solves and comes back as the source of
+/// `SolveError::Field`, with the `s` where it happened (not an empty, infeasible region).
+#[test]
+fn a_field_error_is_passed_through() {
+    use stride_phase::fields::{FnField, FnFieldError};
+    use stride_phase::polygon::{SerialRows, Side};
+    let field = FnField::new(|s: f64, _side: Side| {
+        if s > 0.5 {
+            return Err(NoModel(s));
+        }
+        Ok(SerialRows {
+            c: vec![1.0, 0.0],
+            d: vec![0.0, 1.0],
+            e: vec![0.0, 0.0],
+            lo: vec![-1.0, f64::NEG_INFINITY],
+            hi: vec![1.0, 1.0],
+        })
+    });
+    let check = |e: SolveError| match e {
+        SolveError::Field { s, source } => {
+            assert!(s > 0.5, "error at s = {s}");
+            match source.downcast_ref::<FnFieldError<NoModel>>() {
+                Some(FnFieldError::Sample(NoModel(at))) => assert_eq!(*at, s),
+                other => panic!("source {other:?}"),
+            }
+        }
+        other => panic!("not a field error: {other:?}"),
+    };
+    check(solve(&field, &NiOptions::default()).unwrap_err());
+    check(solve_reachability(&field, &ReachOptions::default()).unwrap_err());
+}

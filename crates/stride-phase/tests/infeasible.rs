@@ -80,7 +80,11 @@ fn disjoint_bands_at_a_breakpoint() {
         })
         .row(upper(3), |_, _| Some((0.0, 1.0, 3.0)));
     let bounds = stride_polygon::RegionBounds::DEFAULT;
-    assert!(!stride_phase::RegionField::region(&field, s_c, Side::Before, bounds).is_empty());
+    assert!(
+        !stride_phase::RegionField::region(&field, s_c, Side::Before, bounds)
+            .unwrap()
+            .is_empty()
+    );
     let inf = ni(&field, Boundary::Periodic);
     assert_eq!(inf.reason, InfeasibleReason::DisjointAtBreakpoint);
     assert_eq!(inf.s, s_c);

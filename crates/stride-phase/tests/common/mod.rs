@@ -83,7 +83,9 @@ impl Field {
 }
 
 impl RegionField for Field {
-    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region {
+    type Error = std::convert::Infallible;
+
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, Self::Error> {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let hps: Vec<HalfPlane> = self
             .rows
@@ -97,7 +99,7 @@ impl RegionField for Field {
                 })
             })
             .collect();
-        Region::from_half_planes(&hps, bounds)
+        Ok(Region::from_half_planes(&hps, bounds))
     }
 
     fn breakpoints(&self) -> &[f64] {
