@@ -14,6 +14,39 @@ use crate::error::SolveError;
 /// clipped to `bounds` (the solver's option): its box edges are labelled
 /// [`stride_polygon::Source::BoundingBox`], and a solution that reaches them is reported as
 /// unbounded ([`crate::Unbounded`]).
+///
+/// A field of one's own (the [`crate::fields`] adapters cover the common cases):
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::prelude::*;
+///
+/// /// `a <= 1`, `a >= -1` and `b <= 1 + s`: an acceleration limit and a rising speed limit.
+/// struct Rising;
+///
+/// impl RegionField for Rising {
+///     type Error = Infallible;
+///
+///     fn region(&self, s: f64, _side: Side, bounds: RegionBounds) -> Result<Region, Infallible> {
+///         use stride_phase::polygon::{Bound, HalfPlane, Limit, Source};
+///         let row = |row, bound| Source::Row(Limit { row, bound });
+///         let half_planes = [
+///             HalfPlane { alpha: 1.0, beta: 0.0, gamma: 1.0, source: row(0, Bound::Upper) },
+///             HalfPlane { alpha: -1.0, beta: 0.0, gamma: 1.0, source: row(0, Bound::Lower) },
+///             HalfPlane { alpha: 0.0, beta: 1.0, gamma: 1.0 + s, source: row(1, Bound::Upper) },
+///         ];
+///         Ok(Region::from_half_planes(&half_planes, bounds))
+///     }
+///
+///     fn breakpoints(&self) -> &[f64] {
+///         &[]
+///     }
+/// }
+///
+/// let plane = solve(&Rising, &NiOptions::default().with_boundary(Boundary::RestToRest))?;
+/// assert!(plane.outcome.feasible().is_some());
+/// # Ok::<(), SolveError>(())
+/// ```
 pub trait RegionField: Sync {
     /// Why the field could not evaluate its region somewhere (use
     /// [`std::convert::Infallible`] for a field that cannot fail). The solvers return it as

@@ -258,7 +258,35 @@ impl Grid {
     }
 }
 
-/// Solves the minimum-time step on `field` by reachability analysis.
+/// Solves the minimum-time motion on `field` by reachability analysis on a grid of
+/// `opts.intervals` intervals (first order in the interval length; see the crate
+/// documentation), independently of [`crate::solve`].
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::fields::FnField;
+/// use stride_phase::prelude::*;
+///
+/// // A point mass over the path, |sddot| <= 1: from rest to rest in T = 2 sqrt(1 / 1).
+/// let field = FnField::new(|_s: f64, _side: Side| {
+///     Ok::<_, Infallible>(SerialRows {
+///         c: vec![1.0],
+///         d: vec![0.0],
+///         e: vec![0.0],
+///         lo: vec![-1.0],
+///         hi: vec![1.0],
+///     })
+/// });
+/// let opts = ReachOptions::default()
+///     .with_intervals(4000)
+///     .with_boundary(Boundary::RestToRest);
+/// let profile = match solve_reachability(&field, &opts)? {
+///     Outcome::Feasible(profile) => profile,
+///     other => panic!("no motion: {other:?}"),
+/// };
+/// assert!((profile.step_time - 2.0).abs() < 1e-3);
+/// # Ok::<(), SolveError>(())
+/// ```
 pub fn solve_reachability<F: RegionField + ?Sized>(
     field: &F,
     opts: &ReachOptions,

@@ -210,7 +210,33 @@ fn check(
     }
 }
 
-/// Solves the minimum-time step on `field` by the phase-plane method (Steps 1-6).
+/// Solves the minimum-time motion on `field` by the phase-plane method (Steps 1-6, see
+/// the crate documentation and docs/algorithm.md): the phase plane (NFB samples, critical
+/// points, branches) and the [`Outcome`]: a [`MinimumTimeProfile`], why none exists
+/// ([`Infeasible`]) or that no constraint limits it ([`Unbounded`]). An error is bad
+/// options, bad breakpoints, a failure of the field ([`SolveError::Field`]) or of the
+/// solver.
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::fields::FnField;
+/// use stride_phase::prelude::*;
+///
+/// // A point mass over the path, |sddot| <= 1: from rest to rest in T = 2 sqrt(1 / 1).
+/// let field = FnField::new(|_s: f64, _side: Side| {
+///     Ok::<_, Infallible>(SerialRows {
+///         c: vec![1.0],
+///         d: vec![0.0],
+///         e: vec![0.0],
+///         lo: vec![-1.0],
+///         hi: vec![1.0],
+///     })
+/// });
+/// let plane = solve(&field, &NiOptions::default().with_boundary(Boundary::RestToRest))?;
+/// let profile = plane.outcome.feasible().expect("a motion exists");
+/// assert!((profile.step_time - 2.0).abs() < 1e-9);
+/// # Ok::<(), SolveError>(())
+/// ```
 pub fn solve<F: RegionField + ?Sized>(
     field: &F,
     opts: &NiOptions,
