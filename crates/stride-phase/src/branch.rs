@@ -15,7 +15,7 @@ pub enum Control {
     MinAcceleration,
     /// On the NFB, `a = b_max'(s) / 2`, where the top of the region is an edge wide enough
     /// for it (a boundary arc, e.g. a speed limit).
-    SpeedLimit,
+    FollowBoundary,
 }
 
 /// What a branch is for.
@@ -32,6 +32,7 @@ pub enum BranchRole {
 
 /// Why a branch stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Termination {
     /// It reached `s = 0` (backward) or `s = 1` (forward).
     PathEnd,

@@ -6,7 +6,7 @@ use crate::error::SolveError;
 
 /// A field of admissible regions over the path `s in [0, 1]`: at every `s` the convex polygon
 /// of admissible `(a, b) = (sddot, sdot^2)` (docs/algorithm.md), and the interior points where the
-/// constraints jump (such as the end of single support `s_c`, docs/algorithm.md).
+/// constraints jump (where the set of active constraints changes, docs/algorithm.md).
 ///
 /// `region` must be exact at any `s` (the solvers integrate with it, they never interpolate
 /// between samples). At a breakpoint `side` selects the one-sided limit; elsewhere it is
@@ -14,12 +14,66 @@ use crate::error::SolveError;
 /// clipped to `bounds` (the solver's option): its box edges are labelled
 /// [`stride_polygon::Source::BoundingBox`], and a solution that reaches them is reported as
 /// unbounded ([`crate::Unbounded`]).
+///
+/// A field of one's own (the [`crate::fields`] adapters cover the common cases):
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::prelude::*;
+///
+/// /// `a <= 1`, `a >= -1` and `b <= 1 + s`: an acceleration limit and a rising speed limit.
+/// struct Rising;
+///
+/// impl RegionField for Rising {
+///     type Error = Infallible;
+///
+///     fn region(&self, s: f64, _side: Side, bounds: RegionBounds) -> Result<Region, Infallible> {
+///         use stride_phase::polygon::{Bound, HalfPlane, Limit, Source};
+///         let row = |row, bound| Source::Row(Limit { row, bound });
+///         let half_planes = [
+///             HalfPlane { alpha: 1.0, beta: 0.0, gamma: 1.0, source: row(0, Bound::Upper) },
+///             HalfPlane { alpha: -1.0, beta: 0.0, gamma: 1.0, source: row(0, Bound::Lower) },
+///             HalfPlane { alpha: 0.0, beta: 1.0, gamma: 1.0 + s, source: row(1, Bound::Upper) },
+///         ];
+///         Ok(Region::from_half_planes(&half_planes, bounds))
+///     }
+///
+///     fn breakpoints(&self) -> &[f64] {
+///         &[]
+///     }
+/// }
+///
+/// let plane = solve(&Rising, &NiOptions::default().with_boundary(Boundary::RestToRest))?;
+/// assert!(plane.outcome.feasible().is_some());
+/// # Ok::<(), SolveError>(())
+/// ```
 pub trait RegionField: Sync {
-    /// The admissible region at `s` (the limit from `side` at a breakpoint) within `bounds`.
-    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Region;
+    /// Why the field could not evaluate its region somewhere (use
+    /// [`std::convert::Infallible`] for a field that cannot fail). The solvers return it as
+    /// the source of [`SolveError::Field`].
+    type Error: std::error::Error + Send + Sync + 'static;
+
+    /// The admissible region at `s` (the limit from `side` at a breakpoint) within `bounds`,
+    /// or why it cannot be evaluated there.
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, Self::Error>;
 
     /// Interior breakpoints, strictly increasing, each in the open interval `(0, 1)`.
     fn breakpoints(&self) -> &[f64];
+}
+
+/// The region of `field` at `(s, side)`, its error as a [`SolveError::Field`].
+pub(crate) fn region_of<F: RegionField + ?Sized>(
+    field: &F,
+    s: f64,
+    side: Side,
+    bounds: RegionBounds,
+) -> Result<Region, SolveError> {
+    field
+        .region(s, side, bounds)
+        .map_err(|e| SolveError::Field {
+            s,
+            source: Box::new(e),
+        })
 }
 
 /// The path `[0, 1]` cut at the breakpoints: the closed intervals on which the field is

@@ -22,7 +22,7 @@
 //!
 //! The clipping is the regions' own exact clipper ([`Region::extent`]). A greedy profile
 //! that reaches the bounds of the regions is [`Outcome::Unbounded`] (see
-//! [`crate::unbounded`]).
+//! `unbounded.rs`).
 //!
 //! The discretisation is first order in the interval length.
 
@@ -31,23 +31,46 @@ use stride_polygon::{Direction, HalfPlane, Region, RegionBounds, Side, Source};
 
 use crate::boundary::Boundary;
 use crate::error::SolveError;
-use crate::field::{segments, RegionField};
+use crate::field::{region_of, segments, RegionField};
 use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
 use crate::solver::Outcome;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
-/// Options of the reachability solver.
+/// Options of the reachability solver; [`ReachOptions::default`] gives the defaults stated
+/// on each field, and the `with_*` methods change one of them (the struct is
+/// `#[non_exhaustive]`: build it from the default).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ReachOptions {
     /// Number of grid intervals (shared among the segments in proportion to their length,
-    /// at least one each).
+    /// at least one each). Default `2000`.
     pub intervals: usize,
-    /// Conditions on the speeds at the ends.
+    /// Conditions on the speeds at the ends. Default [`Boundary::Periodic`].
     pub boundary: Boundary,
     /// The box every region is clipped to; a profile that reaches it is
-    /// [`Outcome::Unbounded`].
+    /// [`Outcome::Unbounded`]. Default [`RegionBounds::DEFAULT`].
     pub bounds: RegionBounds,
+}
+
+impl ReachOptions {
+    /// These options with `intervals` grid intervals.
+    pub fn with_intervals(mut self, intervals: usize) -> ReachOptions {
+        self.intervals = intervals;
+        self
+    }
+
+    /// These options with the end conditions `boundary`.
+    pub fn with_boundary(mut self, boundary: Boundary) -> ReachOptions {
+        self.boundary = boundary;
+        self
+    }
+
+    /// These options with the region box `bounds`.
+    pub fn with_bounds(mut self, bounds: RegionBounds) -> ReachOptions {
+        self.bounds = bounds;
+        self
+    }
 }
 
 impl Default for ReachOptions {
@@ -62,7 +85,7 @@ impl Default for ReachOptions {
 
 /// The minimum-time step found by reachability analysis.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ReachStep {
+pub struct ReachabilityProfile {
     /// Grid nodes.
     pub s: Vec<f64>,
     /// `b_i = sdot^2` at the nodes.
@@ -148,10 +171,12 @@ impl Grid {
             }
         }
         jobs.push((1.0, Side::Before, false));
-        let regions: Vec<Region> = jobs
+        // The first error in grid order, whatever the order of the threads.
+        let regions: Vec<Result<Region, SolveError>> = jobs
             .par_iter()
-            .map(|&(s, side, _)| field.region(s, side, bounds))
+            .map(|&(s, side, _)| region_of(field, s, side, bounds))
             .collect();
+        let regions = regions.into_iter().collect::<Result<Vec<Region>, _>>()?;
         let mut nodes = Vec::new();
         let mut pending: Option<Region> = None;
         for (&(s, _, before), r) in jobs.iter().zip(regions) {
@@ -233,11 +258,39 @@ impl Grid {
     }
 }
 
-/// Solves the minimum-time step on `field` by reachability analysis.
+/// Solves the minimum-time motion on `field` by reachability analysis on a grid of
+/// `opts.intervals` intervals (first order in the interval length; see the crate
+/// documentation), independently of [`crate::solve`].
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::fields::FnField;
+/// use stride_phase::prelude::*;
+///
+/// // A point mass over the path, |sddot| <= 1: from rest to rest in T = 2 sqrt(1 / 1).
+/// let field = FnField::new(|_s: f64, _side: Side| {
+///     Ok::<_, Infallible>(SerialRows {
+///         c: vec![1.0],
+///         d: vec![0.0],
+///         e: vec![0.0],
+///         lo: vec![-1.0],
+///         hi: vec![1.0],
+///     })
+/// });
+/// let opts = ReachOptions::default()
+///     .with_intervals(4000)
+///     .with_boundary(Boundary::RestToRest);
+/// let profile = match solve_reachability(&field, &opts)? {
+///     Outcome::Feasible(profile) => profile,
+///     other => panic!("no motion: {other:?}"),
+/// };
+/// assert!((profile.step_time - 2.0).abs() < 1e-3);
+/// # Ok::<(), SolveError>(())
+/// ```
 pub fn solve_reachability<F: RegionField + ?Sized>(
     field: &F,
     opts: &ReachOptions,
-) -> Result<Outcome<ReachStep>, SolveError> {
+) -> Result<Outcome<ReachabilityProfile>, SolveError> {
     if opts.intervals < 2 {
         return Err(SolveError::InvalidOption {
             name: "intervals",
@@ -326,7 +379,7 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
     Ok(Outcome::Feasible(grid.step(b, a, ends)))
 }
 
-/// The largest end speeds of a [`ReachStep`].
+/// The largest end speeds of a [`ReachabilityProfile`].
 struct EndSpeeds {
     sdot_i_max: f64,
     sdot_f_max: f64,
@@ -378,14 +431,14 @@ impl Grid {
     }
 
     /// The step of the profile `(b, a)`: `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))`.
-    fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachStep {
+    fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachabilityProfile {
         let n = self.nodes.len();
         let s: Vec<f64> = self.nodes.iter().map(|x| x.s).collect();
         let step_time = (0..n - 1)
             .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
             .sum();
         let sdot = |x: f64| x.max(0.0).sqrt();
-        ReachStep {
+        ReachabilityProfile {
             sdot_start: sdot(b[0]),
             sdot_end: sdot(b[n - 1]),
             sdot_i_max: ends.sdot_i_max,

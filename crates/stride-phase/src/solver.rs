@@ -4,7 +4,7 @@
 //! 1. The region at every node and midpoint of the integration grid (in parallel): the NFB
 //!    `b_max(s)` and the lower boundary `b_min(s)`; an empty region or disjoint one-sided
 //!    bands at a breakpoint end the solve as [`Infeasible`].
-//! 2. Critical points and the other seeds of the switching curve ([`crate::critical`]).
+//! 2. Critical points and the other seeds of the switching curve (`critical.rs`).
 //! 3. (Steps 3-5) From the lowest seed not inside a trapped or locked area (not on or above a branch
 //!    integrated before), integrate backward with `a_min` and forward with `a_max` until
 //!    `s = 0` / `s = 1`, the NFB, or an earlier branch; repeat. A branch that falls to the
@@ -18,7 +18,7 @@
 //!
 //! A profile that reaches the bounds of the regions (or comes from a branch that starts on
 //! them) is not an answer of the problem: the outcome is then [`Outcome::Unbounded`]
-//! ([`crate::unbounded`]).
+//! (`unbounded.rs`).
 
 use serde::{Deserialize, Serialize};
 use stride_polygon::{Region, RegionBounds, Source};
@@ -37,23 +37,71 @@ use crate::profile::{build, ProfileSample, SwitchPoint};
 use crate::root::illinois;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
-/// Options of the NI solver.
+/// Options of the NI solver; [`NiOptions::default`] gives the defaults stated on each field,
+/// and the `with_*` methods change one of them (the struct is `#[non_exhaustive]`: build it
+/// from the default).
+///
+/// `derivative_step`, `s_tolerance` and `b_tolerance` are the solver's tolerances; `solve`
+/// rejects values outside the ranges given on each field ([`SolveError::InvalidOption`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct NiOptions {
     /// RK4 step in `s` (each segment between breakpoints gets `ceil(length / step)` equal
     /// steps); the NFB is sampled at the nodes and midpoints, i.e. every `step / 2`.
+    /// Default `2e-3`, in `(0, 0.5]`.
     pub step: f64,
-    /// Conditions on the speeds at the ends.
+    /// Conditions on the speeds at the ends. Default [`Boundary::Periodic`].
     pub boundary: Boundary,
-    /// Finite-difference step in `s` for `b_max'` at located points.
+    /// Finite-difference step in `s` for `b_max'` at located points. Default `1e-5`, in
+    /// `(0, step / 10]`.
     pub derivative_step: f64,
-    /// Tolerance in `s` of located events and critical points.
+    /// Tolerance in `s` of located events and critical points. Default `1e-11`, in
+    /// `(0, 1e-4)`.
     pub s_tolerance: f64,
     /// Relative tolerance in `b` of the band checks (`b > b_max (1 + tol) + tol` is out).
+    /// Default `1e-10`, in `(0, 1e-3)`.
     pub b_tolerance: f64,
     /// The box every region is clipped to; a profile that reaches it is
-    /// [`Outcome::Unbounded`].
+    /// [`Outcome::Unbounded`]. Default [`RegionBounds::DEFAULT`].
     pub bounds: RegionBounds,
+}
+
+impl NiOptions {
+    /// These options with the RK4 step `step`.
+    pub fn with_step(mut self, step: f64) -> NiOptions {
+        self.step = step;
+        self
+    }
+
+    /// These options with the end conditions `boundary`.
+    pub fn with_boundary(mut self, boundary: Boundary) -> NiOptions {
+        self.boundary = boundary;
+        self
+    }
+
+    /// These options with the finite-difference step `derivative_step`.
+    pub fn with_derivative_step(mut self, derivative_step: f64) -> NiOptions {
+        self.derivative_step = derivative_step;
+        self
+    }
+
+    /// These options with the tolerance in `s` `s_tolerance`.
+    pub fn with_s_tolerance(mut self, s_tolerance: f64) -> NiOptions {
+        self.s_tolerance = s_tolerance;
+        self
+    }
+
+    /// These options with the relative tolerance in `b` `b_tolerance`.
+    pub fn with_b_tolerance(mut self, b_tolerance: f64) -> NiOptions {
+        self.b_tolerance = b_tolerance;
+        self
+    }
+
+    /// These options with the region box `bounds`.
+    pub fn with_bounds(mut self, bounds: RegionBounds) -> NiOptions {
+        self.bounds = bounds;
+        self
+    }
 }
 
 impl Default for NiOptions {
@@ -108,7 +156,7 @@ impl<T> Outcome<T> {
 
 /// The minimum-time step found by the NI solver.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct MinimumTimeProfile {
     /// `sdot(0)` of the profile.
     pub sdot_start: f64,
     /// `sdot(1)` of the profile.
@@ -122,7 +170,7 @@ pub struct Step {
     pub sdot_f_max: f64,
     /// `T = integral_0^1 ds / sdot`.
     pub step_time: f64,
-    /// Where the profile switches between `a_max`, `a_min` and following the speed limit.
+    /// Where the profile switches between `a_max`, `a_min` and following the boundary.
     pub switch_points: Vec<SwitchPoint>,
     /// The profile at the nodes of its branches (every `step` or closer), at its events and
     /// switches.
@@ -142,7 +190,7 @@ pub struct PhasePlane {
     /// and end branches (Step 6), then the followable arcs of the NFB.
     pub branches: Vec<Branch>,
     /// The step, or why none exists.
-    pub outcome: Outcome<Step>,
+    pub outcome: Outcome<MinimumTimeProfile>,
 }
 
 fn check(
@@ -162,7 +210,33 @@ fn check(
     }
 }
 
-/// Solves the minimum-time step on `field` by the phase-plane method (Steps 1-6).
+/// Solves the minimum-time motion on `field` by the phase-plane method (Steps 1-6, see
+/// the crate documentation and docs/algorithm.md): the phase plane (NFB samples, critical
+/// points, branches) and the [`Outcome`]: a [`MinimumTimeProfile`], why none exists
+/// ([`Infeasible`]) or that no constraint limits it ([`Unbounded`]). An error is bad
+/// options, bad breakpoints, a failure of the field ([`SolveError::Field`]) or of the
+/// solver.
+///
+/// ```
+/// use std::convert::Infallible;
+/// use stride_phase::fields::FnField;
+/// use stride_phase::prelude::*;
+///
+/// // A point mass over the path, |sddot| <= 1: from rest to rest in T = 2 sqrt(1 / 1).
+/// let field = FnField::new(|_s: f64, _side: Side| {
+///     Ok::<_, Infallible>(SerialRows {
+///         c: vec![1.0],
+///         d: vec![0.0],
+///         e: vec![0.0],
+///         lo: vec![-1.0],
+///         hi: vec![1.0],
+///     })
+/// });
+/// let plane = solve(&field, &NiOptions::default().with_boundary(Boundary::RestToRest))?;
+/// let profile = plane.outcome.feasible().expect("a motion exists");
+/// assert!((profile.step_time - 2.0).abs() < 1e-9);
+/// # Ok::<(), SolveError>(())
+/// ```
 pub fn solve<F: RegionField + ?Sized>(
     field: &F,
     opts: &NiOptions,
@@ -185,8 +259,22 @@ pub fn solve<F: RegionField + ?Sized>(
     let bt = opts.b_tolerance;
     check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
     let probe = Probe::build(field, opts.step, d, opts.bounds)?;
+    let plane = phase_plane(&probe, opts);
+    // A region the field could not evaluate was taken as empty: the answer is its error.
+    match probe.take_error() {
+        Some(e) => Err(e),
+        None => plane,
+    }
+}
+
+/// Steps 1-6 of [`solve`] on the sampled field, with valid options.
+fn phase_plane<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    opts: &NiOptions,
+) -> Result<PhasePlane, SolveError> {
+    let (st, bt) = (opts.s_tolerance, opts.b_tolerance);
     let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
-    refine(&probe, &mut all_tops);
+    refine(probe, &mut all_tops);
     let mut plane = PhasePlane {
         nfb: all_tops
             .iter()
@@ -203,20 +291,20 @@ pub fn solve<F: RegionField + ?Sized>(
             lower: Vec::new(),
         }),
     };
-    if let Some(inf) = empty_region(&probe, st).or_else(|| disjoint_at_breakpoint(&probe, bt)) {
+    if let Some(inf) = empty_region(probe, st).or_else(|| disjoint_at_breakpoint(probe, bt)) {
         plane.outcome = Outcome::Infeasible(inf);
         return Ok(plane);
     }
-    let analysis = analyse(&probe, &all_tops, st);
+    let analysis = analyse(probe, &all_tops, st);
     if let Some((k, lo, hi)) = analysis.empty {
-        plane.outcome = Outcome::Infeasible(closing(&probe, k, (lo, hi), st));
+        plane.outcome = Outcome::Infeasible(closing(probe, k, (lo, hi), st));
         return Ok(plane);
     }
     plane.critical_points = analysis.critical;
     let solver = Solver {
-        probe: &probe,
+        probe,
         integ: Integrator {
-            probe: &probe,
+            probe,
             b_tol: bt,
             s_tol: st,
         },
@@ -297,7 +385,7 @@ pub fn solve<F: RegionField + ?Sized>(
         samples.first().map_or(ends.b0, |p| p.b),
         samples.last().map_or(ends.b1, |p| p.b),
     );
-    plane.outcome = Outcome::Feasible(Step {
+    plane.outcome = Outcome::Feasible(MinimumTimeProfile {
         sdot_start: sdot(b_start),
         sdot_end: sdot(b_end),
         sdot_i_max: end_speed(u0, free0),
@@ -315,7 +403,7 @@ fn seed(br: &Branch) -> Option<&BranchNode> {
     match br.control {
         Control::MaxAcceleration => br.nodes.first(),
         Control::MinAcceleration => br.nodes.last(),
-        Control::SpeedLimit => None,
+        Control::FollowBoundary => None,
     }
 }
 

@@ -11,12 +11,14 @@ use stride_phase::{
 };
 use stride_polygon::{Direction, RegionBounds};
 
-fn ni(field: &Field, boundary: Boundary, bounds: RegionBounds) -> Outcome<stride_phase::Step> {
-    let opts = NiOptions {
-        boundary,
-        bounds,
-        ..NiOptions::default()
-    };
+fn ni(
+    field: &Field,
+    boundary: Boundary,
+    bounds: RegionBounds,
+) -> Outcome<stride_phase::MinimumTimeProfile> {
+    let opts = NiOptions::default()
+        .with_boundary(boundary)
+        .with_bounds(bounds);
     solve(field, &opts).unwrap().outcome
 }
 
@@ -24,12 +26,10 @@ fn reach(
     field: &Field,
     boundary: Boundary,
     bounds: RegionBounds,
-) -> Outcome<stride_phase::ReachStep> {
-    let opts = ReachOptions {
-        boundary,
-        bounds,
-        ..ReachOptions::default()
-    };
+) -> Outcome<stride_phase::ReachabilityProfile> {
+    let opts = ReachOptions::default()
+        .with_boundary(boundary)
+        .with_bounds(bounds);
     solve_reachability(field, &opts).unwrap()
 }
 
