@@ -357,10 +357,7 @@ fn a_discontinuity_next_to_a_change_of_the_top_vertex_is_seeded() {
     let inf = sol.summary.infeasible.unwrap();
     assert_eq!(inf.reason, "switching_curve_at_lower_boundary");
     assert!((inf.s - 0.9457).abs() < 1e-3, "{}", inf.s);
-    let options = ReachOptions {
-        intervals: 16000,
-        ..ReachOptions::default()
-    };
+    let options = ReachOptions::default().with_intervals(16000);
     let reach = solve_reachability(&BipedField::new(&step), &options).unwrap();
     assert!(reach.infeasible().is_some(), "{reach:?}");
 }
