@@ -140,7 +140,7 @@ pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
 }
 
 /// Numerical `qd` and `qdd` at every row from every `stride`-th row: each smooth piece
-/// ([`pieces`]) is split into `stride` interleaved sub-series (rows `start + o`,
+/// (`pieces`) is split into `stride` interleaved sub-series (rows `start + o`,
 /// `start + o + stride`, ... for `o = 0 .. stride`), each differentiated on its own by
 /// [`derivatives`], so that every row gets derivatives from the `stride` times coarser
 /// sampling. `None` at rows whose sub-series has fewer than 3 samples.
