@@ -242,10 +242,7 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
     } else {
         Side::Before
     };
-    let reason = serde_json::to_value(inf.reason)
-        .ok()
-        .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_string))
-        .unwrap_or_else(|| format!("{:?}", inf.reason));
+    let reason = inf.reason.code().to_string();
     let upper = source_names(step, inf.s, side, &inf.upper);
     let lower = source_names(step, inf.s, side, &inf.lower);
     let phase = match step.phase(inf.s, side) {

@@ -34,6 +34,26 @@ pub enum InfeasibleReason {
     NoPeriodicSpeed,
 }
 
+impl InfeasibleReason {
+    /// The reason's name, as its JSON `kind` spells it (`empty_region`,
+    /// `disjoint_at_breakpoint`, `switching_curve_at_lower_boundary`,
+    /// `boundary_not_admissible`, `profile_at_lower_boundary`, `not_controllable`,
+    /// `no_periodic_speed`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            InfeasibleReason::EmptyRegion => "empty_region",
+            InfeasibleReason::DisjointAtBreakpoint => "disjoint_at_breakpoint",
+            InfeasibleReason::SwitchingCurveAtLowerBoundary { .. } => {
+                "switching_curve_at_lower_boundary"
+            }
+            InfeasibleReason::BoundaryNotAdmissible => "boundary_not_admissible",
+            InfeasibleReason::ProfileAtLowerBoundary => "profile_at_lower_boundary",
+            InfeasibleReason::NotControllable => "not_controllable",
+            InfeasibleReason::NoPeriodicSpeed => "no_periodic_speed",
+        }
+    }
+}
+
 /// No step exists: where and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Infeasible {
@@ -92,5 +112,27 @@ fn extreme_sources(region: &Region, top: bool) -> Vec<Source> {
         Some(i) if v[i].incoming == v[i].outgoing => vec![v[i].incoming],
         Some(i) => vec![v[i].incoming, v[i].outgoing],
         None => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod code_tests {
+    use super::*;
+
+    #[test]
+    fn the_code_is_the_json_kind() {
+        for r in [
+            InfeasibleReason::EmptyRegion,
+            InfeasibleReason::DisjointAtBreakpoint,
+            InfeasibleReason::SwitchingCurveAtLowerBoundary { seed_s: 0.5 },
+            InfeasibleReason::BoundaryNotAdmissible,
+            InfeasibleReason::ProfileAtLowerBoundary,
+            InfeasibleReason::NotControllable,
+            InfeasibleReason::NoPeriodicSpeed,
+        ] {
+            let json = serde_json::to_value(r).unwrap();
+            assert_eq!(json["kind"], r.code());
+        }
     }
 }
