@@ -276,7 +276,14 @@ pub fn simulate(
         let (_, f) =
             constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
         let forces = ContactForces::from_phase_vector(phase, f.as_slice());
-        record(&mut sim, robot, gait, phase, &state, row, forces, &pinned);
+        let point = SimulatedPoint {
+            phase,
+            state: &state,
+            row,
+            forces,
+            pinned: &pinned,
+        };
+        record(&mut sim, robot, gait, &point);
     }
     if let Some(last) = sim.samples.last() {
         sim.hip_drift_end_m = distance(last.hip, last.planned_hip);
@@ -288,18 +295,29 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// Record the simulated sample at `row`'s time and update the running extremes.
-#[allow(clippy::too_many_arguments)]
-fn record(
-    sim: &mut Simulation,
-    robot: &Robot,
-    gait: &Gait,
+/// The simulation at the time of one exported row.
+struct SimulatedPoint<'a> {
+    /// The phase simulated.
     phase: Phase,
-    (q, _): &State,
-    row: &ProfileRow,
+    /// The simulated state.
+    state: &'a State,
+    /// The exported row at this time.
+    row: &'a ProfileRow,
+    /// The simulated contact forces.
     forces: ContactForces,
-    pinned: &[Vector2<f64>],
-) {
+    /// Where the contact points were pinned when the phase began.
+    pinned: &'a [Vector2<f64>],
+}
+
+/// Record the simulated sample at `point`'s time and update the running extremes.
+fn record(sim: &mut Simulation, robot: &Robot, gait: &Gait, point: &SimulatedPoint) {
+    let SimulatedPoint {
+        phase,
+        state: (q, _),
+        row,
+        forces,
+        pinned,
+    } = *point;
     let sample = SimulatedSample {
         t: row.t,
         phase,
