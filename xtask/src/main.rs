@@ -1,20 +1,105 @@
 //! Project tasks, run as `cargo xtask <task>` (the alias in `.cargo/config.toml` builds this
-//! crate in release).
+//! crate in release); `cargo xtask <task> --help` describes each.
 //!
-//! - `sweep [ARGS]`: the main job. Builds the optimised `stride` binary and runs
-//!   `stride sweep` with its defaults (Table II robot, Example 1 pattern, 11 step
-//!   lengths from 0.30 to 0.55 m, output `results/sweep`); every argument is passed on, so
-//!   `cargo xtask sweep --count 21 --threads 1` works (see `stride sweep --help`).
-//! - `figures`: solves both examples of the paper into `results/example1` and
-//!   `results/example2` with every figure, runs the default sweep, and writes
-//!   `results/index.html` showing them all; the Example 1 stick diagram becomes
-//!   `docs/model.svg`.
-//! - `bench`: runs the criterion benchmarks without criterion's plots.
+//! - `sweep`: the main job. Builds the optimised `stride` binary and runs `stride sweep`
+//!   (Table II robot, Example 1 pattern, 11 step lengths from 0.30 to 0.55 m, output
+//!   `results/sweep`); options of `stride sweep` pass on, so `cargo xtask sweep --count 21
+//!   --threads 1` works (see `stride sweep --help`).
+//! - `figures`: solves both examples of the paper into `results/figures/example1` and
+//!   `results/figures/example2` with every figure, sweeps into `results/figures/sweep`, and
+//!   writes `results/figures/index.html` showing them all; with `--update-docs` the
+//!   Example 1 stick diagram also becomes `docs/model.svg`.
+//! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+/// Project tasks of stride.
+#[derive(Parser, Debug)]
+#[command(
+    name = "cargo xtask",
+    bin_name = "cargo xtask",
+    about,
+    arg_required_else_help = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand, Debug)]
+enum Task {
+    /// The main job: the step-length sweep (Fig. 19) with the optimised `stride` binary.
+    Sweep(SweepTask),
+    /// Both examples with every figure, the default sweep, and an index page of them all.
+    Figures(FiguresTask),
+    /// The criterion benchmarks of every crate, without plots.
+    Bench(BenchTask),
+}
+
+/// `cargo xtask sweep`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Every option of `stride sweep` is accepted, in any order (see \
+                        `stride sweep --help`: --from, --to, --count, --s-c, --mu, --threads, \
+                        --shard, --resume, --no-refine, --ds, --boundary, --subsets); these \
+                        have defaults here: --robot data/robots/table2.json, --gait \
+                        data/gaits/example1.json, --out results/sweep."
+)]
+struct SweepTask {
+    /// Options for `stride sweep`.
+    #[arg(
+        trailing_var_arg = true,
+        allow_hyphen_values = true,
+        num_args = 0..,
+        value_name = "STRIDE SWEEP OPTIONS"
+    )]
+    rest: Vec<String>,
+}
+
+/// The defaults `cargo xtask sweep` supplies when its options do not name them.
+const SWEEP_DEFAULTS: [(&str, &str); 3] = [
+    ("--robot", "data/robots/table2.json"),
+    ("--gait", "data/gaits/example1.json"),
+    ("--out", "results/sweep"),
+];
+
+fn has_flag(args: &[String], flag: &str) -> bool {
+    args.iter()
+        .any(|a| a == flag || a.starts_with(&format!("{flag}=")))
+}
+
+/// `cargo xtask figures`.
+#[derive(Args, Debug)]
+struct FiguresTask {
+    /// Output folder of the examples, the sweep and the index page.
+    #[arg(long, default_value = "results/figures")]
+    out: PathBuf,
+    /// Also copy the Example 1 stick diagram to `docs/model.svg` (a tracked file).
+    #[arg(long)]
+    update_docs: bool,
+}
+
+/// `cargo xtask bench`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Other arguments are passed to criterion, e.g. a benchmark name \
+                        filter: `cargo xtask bench -- solve_step`."
+)]
+struct BenchTask {
+    /// Criterion's warm-up time per benchmark, s.
+    #[arg(long, default_value_t = 1.0)]
+    warm_up_time: f64,
+    /// Criterion's measurement time per benchmark, s.
+    #[arg(long, default_value_t = 3.0)]
+    measurement_time: f64,
+    /// Arguments for criterion.
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
+    rest: Vec<String>,
+}
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -39,10 +124,13 @@ fn run(mut cmd: Command) -> Result<()> {
     Ok(())
 }
 
-/// Build the optimised `stride` binary and return its path.
+/// Build the optimised `stride` binary (with cargo's own progress, since a first build takes
+/// minutes) and return its path. The build command is the one of the README and `.ci/run`
+/// (`--release --workspace --all-targets`), so the test command reuses its artefacts.
 fn stride_binary() -> Result<PathBuf> {
+    eprintln!("building the optimised `stride` binary (a first build takes a few minutes)");
     let mut build = cargo();
-    build.args(["build", "--release", "--quiet", "--package", "stride-cli"]);
+    build.args(["build", "--release", "--workspace", "--all-targets"]);
     run(build)?;
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -50,95 +138,91 @@ fn stride_binary() -> Result<PathBuf> {
     Ok(target.join("release").join("stride"))
 }
 
-fn has_flag(args: &[String], flag: &str) -> bool {
-    args.iter()
-        .any(|a| a == flag || a.starts_with(&format!("{flag}=")))
-}
-
-fn sweep(args: &[String]) -> Result<()> {
-    let bin = stride_binary()?;
+/// `stride sweep` with `args`, and the [`SWEEP_DEFAULTS`] they do not name.
+fn sweep_with(bin: &Path, args: &[String]) -> Result<()> {
     let mut cmd = Command::new(bin);
     cmd.current_dir(root()).arg("sweep");
-    if !has_flag(args, "--robot") {
-        cmd.args(["--robot", "data/robots/table2.json"]);
-    }
-    if !has_flag(args, "--gait") {
-        cmd.args(["--gait", "data/gaits/example1.json"]);
-    }
-    if !has_flag(args, "--out") {
-        cmd.args(["--out", "results/sweep"]);
+    for (flag, value) in SWEEP_DEFAULTS {
+        if !has_flag(args, flag) {
+            cmd.args([flag, value]);
+        }
     }
     cmd.args(args);
     run(cmd)
 }
 
-fn figures(args: &[String]) -> Result<()> {
+fn sweep(task: &SweepTask) -> Result<()> {
     let bin = stride_binary()?;
-    let examples = [
-        (
-            "example1",
-            "data/robots/table2.json",
-            "data/gaits/example1.json",
-        ),
-        (
-            "example2",
-            "data/robots/table3.json",
-            "data/gaits/example2.json",
-        ),
-    ];
-    for (name, robot, gait) in examples {
+    sweep_with(&bin, &task.rest)
+}
+
+/// The paper's two examples: folder name, robot and gait.
+const EXAMPLES: [(&str, &str, &str); 2] = [
+    (
+        "example1",
+        "data/robots/table2.json",
+        "data/gaits/example1.json",
+    ),
+    (
+        "example2",
+        "data/robots/table3.json",
+        "data/gaits/example2.json",
+    ),
+];
+
+fn figures(task: &FiguresTask) -> Result<()> {
+    let bin = stride_binary()?;
+    for (name, robot, gait) in EXAMPLES {
         let mut cmd = Command::new(&bin);
-        cmd.current_dir(root()).args([
-            "solve",
-            "--robot",
-            robot,
-            "--gait",
-            gait,
-            "--out",
-            &format!("results/{name}"),
-        ]);
-        cmd.args(args);
+        cmd.current_dir(root())
+            .args(["solve", "--robot", robot, "--gait", gait]);
+        cmd.arg("--out").arg(task.out.join(name));
         run(cmd)?;
     }
-    sweep(&[])?;
-    // The model drawing of docs/model.md is the stick diagram of Example 1.
-    std::fs::copy(
-        root().join("results/example1/fig18_stick_diagram.svg"),
-        root().join("docs/model.svg"),
-    )
-    .context("cannot copy the stick diagram to docs/model.svg")?;
+    let sweep_out = task.out.join("sweep");
+    sweep_with(
+        &bin,
+        &["--out".to_string(), sweep_out.display().to_string()],
+    )?;
+    if task.update_docs {
+        // The model drawing of docs/model.md is the stick diagram of Example 1.
+        std::fs::copy(
+            root()
+                .join(&task.out)
+                .join("example1/fig18_stick_diagram.svg"),
+            root().join("docs/model.svg"),
+        )
+        .context("cannot copy the stick diagram to docs/model.svg")?;
+    }
     let mut index = Command::new(&bin);
-    index.current_dir(root()).args([
-        "index",
-        "--out",
-        "results/index.html",
-        "results/example1",
-        "results/example2",
-        "results/sweep",
-    ]);
+    index.current_dir(root()).arg("index");
+    index.arg("--out").arg(task.out.join("index.html"));
+    for (name, _, _) in EXAMPLES {
+        index.arg(task.out.join(name));
+    }
+    index.arg(&sweep_out);
     run(index)
 }
 
-fn bench(args: &[String]) -> Result<()> {
+fn bench(task: &BenchTask) -> Result<()> {
     let mut cmd = cargo();
-    cmd.args(["bench", "--workspace", "--"]);
-    cmd.args(["--noplot", "--warm-up-time", "1", "--measurement-time", "3"]);
-    cmd.args(args);
+    // `--bench '*'`: the bench targets only, so criterion's flags never reach the libtest
+    // harnesses of the libraries and binaries.
+    cmd.args(["bench", "--workspace", "--bench", "*", "--"]);
+    cmd.arg("--noplot");
+    cmd.arg("--warm-up-time").arg(task.warm_up_time.to_string());
+    cmd.arg("--measurement-time")
+        .arg(task.measurement_time.to_string());
+    cmd.args(&task.rest);
     run(cmd)
 }
 
 fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        Some("sweep") => sweep(&args[1..]),
-        Some("figures") => figures(&args[1..]),
-        Some("bench") => bench(&args[1..]),
-        _ => {
-            eprintln!("usage: cargo xtask <sweep [ARGS] | figures [ARGS] | bench [ARGS]>");
-            eprintln!("  sweep    the step-length sweep (stride sweep --help for ARGS)");
-            eprintln!("  figures  both examples with every figure, the sweep, results/index.html");
-            eprintln!("  bench    the criterion benchmarks (no plots)");
-            bail!("no task given")
-        }
+    // `cargo xtask` passes the task as the first argument; the binary's name is ours.
+    let cli = Cli::parse();
+    match &cli.task {
+        Task::Sweep(t) => sweep(t),
+        Task::Figures(t) => figures(t),
+        Task::Bench(t) => bench(t),
     }
 }
