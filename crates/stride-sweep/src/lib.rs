@@ -19,3 +19,8 @@ pub use sweep::{
     Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver, MAX_COUNT, MAX_POINTS,
     MAX_THREADS,
 };
+
+/// The examples of the crate's README, compiled as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
