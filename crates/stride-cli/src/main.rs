@@ -25,17 +25,30 @@ struct Cli {
     command: Command,
 }
 
-/// Robot and gait inputs shared by the commands.
+/// The robot and gait files, shared by the commands.
 #[derive(clap::Args, Debug, Clone)]
-struct Inputs {
-    /// Robot parameter file (JSON, UTF-8, no comments), e.g. data/robots/table2.json;
-    /// every value within the model's range (docs/bad_input.md).
+struct InputFiles {
+    /// Robot parameter file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
+    /// data/robots/table2.json; every value within the model's range.
     #[arg(long)]
     robot: PathBuf,
-    /// Gait file (JSON, UTF-8, no comments), e.g. data/gaits/example1.json; every value
-    /// within the model's range (docs/bad_input.md).
+    /// Gait file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
+    /// data/gaits/example1.json; every value within the model's range.
     #[arg(long)]
     gait: PathBuf,
+}
+
+impl InputFiles {
+    fn load(&self) -> Result<(Robot, Gait)> {
+        Ok((Robot::from_path(&self.robot)?, Gait::from_path(&self.gait)?))
+    }
+}
+
+/// The inputs of one step: the files, and the step length if it replaces the gait file's.
+#[derive(clap::Args, Debug, Clone)]
+struct Inputs {
+    #[command(flatten)]
+    files: InputFiles,
     /// Override the gait file's step length, in m (0.001 to 400 m, and shorter than the
     /// straight legs allow).
     #[arg(long = "step-length", value_name = "M", allow_negative_numbers = true)]
@@ -44,8 +57,7 @@ struct Inputs {
 
 impl Inputs {
     fn load(&self) -> Result<(Robot, Gait)> {
-        let robot = Robot::from_path(&self.robot)?;
-        let mut gait = Gait::from_path(&self.gait)?;
+        let (robot, mut gait) = self.files.load()?;
         if let Some(d) = self.step_length {
             gait = gait.with_step_length(d)?;
         }

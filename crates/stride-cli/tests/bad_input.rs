@@ -95,8 +95,14 @@ fn a_value_of_the_wrong_type_names_its_field() {
         &["links.shin.mass", "invalid type", "line 6"],
     );
     for (gait, field) in [
-        (r#"{"step_length": 0.45, "s_c": "0.8", "mu": 0.2}"#, "`s_c`"),
-        (r#"{"step_length": 0.45, "s_c": 0.8, "mu": null}"#, "`mu`"),
+        (
+            r#"{"step_length": 0.45, "s_c": "0.8", "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "`s_c`",
+        ),
+        (
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": null, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "`mu`",
+        ),
     ] {
         solve_rejects(None, Some(gait), &[], &[field, "invalid type"]);
     }
@@ -127,7 +133,9 @@ fn nan_and_infinity_tokens_are_explained() {
     }
     solve_rejects(
         None,
-        Some(r#"{"step_length": 0.45, "s_c": 0.8, "mu": Infinity}"#),
+        Some(
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": Infinity, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+        ),
         &[],
         &["`mu`", "JSON has no NaN or Infinity"],
     );
@@ -203,7 +211,9 @@ fn empty_trailing_and_unreadable_files_say_so() {
     solve_rejects(None, Some("  \n"), &[], &["the file is empty"]);
     solve_rejects(
         None,
-        Some(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2} x"#),
+        Some(
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}} x"#,
+        ),
         &[],
         &["trailing characters"],
     );
@@ -335,35 +345,44 @@ fn non_positive_torque_limits_and_gravity_are_named() {
 #[test]
 fn gait_values_out_of_range_are_named() {
     for (gait, field) in [
-        (r#"{"step_length": 0.45, "s_c": -0.1, "mu": 0.2}"#, "s_c"),
-        (r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0}"#, "mu"),
-        (r#"{"step_length": 0.45, "s_c": 0.8, "mu": -0.2}"#, "mu"),
         (
-            r#"{"step_length": 0, "s_c": 0.8, "mu": 0.2}"#,
+            r#"{"step_length": 0.45, "s_c": -0.1, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "s_c",
+        ),
+        (
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "mu",
+        ),
+        (
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": -0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "mu",
+        ),
+        (
+            r#"{"step_length": 0, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
             "step_length",
         ),
         (
-            r#"{"step_length": -0.45, "s_c": 0.8, "mu": 0.2}"#,
+            r#"{"step_length": -0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
             "step_length",
         ),
         (
-            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_e": 0.5}}"#,
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.5, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
             "pattern.x_e",
         ),
         (
-            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"apex_height": 0}}"#,
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
             "pattern.apex_height",
         ),
         (
-            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"hip_margin": -0.01}}"#,
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": -0.01, "hip_bob": 0.02}}"#,
             "pattern.hip_margin",
         ),
         (
-            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"hip_bob": -0.01}}"#,
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": -0.01}}"#,
             "pattern.hip_bob",
         ),
         (
-            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"apex_x": 1.5}}"#,
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": 1.5, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
             "pattern.apex_x",
         ),
     ] {
@@ -391,7 +410,9 @@ fn a_leg_folded_too_far_says_so() {
     );
     solve_rejects(
         Some(&robot),
-        Some(r#"{"step_length": 0.3, "s_c": 0.8, "mu": 0.2, "pattern": {"hip_margin": 0.3}}"#),
+        Some(
+            r#"{"step_length": 0.3, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.3, "hip_bob": 0.02}}"#,
+        ),
         &[],
         &["out of reach", "below its shortest reach"],
     );

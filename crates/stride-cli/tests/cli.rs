@@ -106,11 +106,19 @@ fn malformed_json_is_an_error_with_its_place() {
 fn unknown_and_missing_fields_are_named() {
     let err = fails_with(
         None,
-        Some(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "speed": 3}"#),
+        Some(
+            r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "speed": 3, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+        ),
         &[],
     );
     assert!(err.contains("speed"), "{err}");
-    let err = fails_with(None, Some(r#"{"step_length": 0.45, "mu": 0.2}"#), &[]);
+    let err = fails_with(
+        None,
+        Some(
+            r#"{"step_length": 0.45, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+        ),
+        &[],
+    );
     assert!(err.contains("s_c"), "{err}");
     let robot = example_robot().replace("\"gravity\": 9.81,", "");
     let err = fails_with(Some(&robot), None, &[]);
@@ -130,7 +138,9 @@ fn non_physical_values_are_named() {
     let err = fails_with(Some(&robot), None, &[]);
     assert!(err.contains("robot.json"), "{err}");
     for s_c in ["0", "1", "1.2"] {
-        let gait = format!(r#"{{"step_length": 0.45, "s_c": {s_c}, "mu": 0.2}}"#);
+        let gait = format!(
+            r#"{{"step_length": 0.45, "s_c": {s_c}, "mu": 0.2, "pattern": {{"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}}}"#
+        );
         let err = fails_with(None, Some(&gait), &[]);
         assert!(err.contains("s_c"), "s_c = {s_c}: {err}");
     }

@@ -12,10 +12,10 @@ use crate::error::GaitError;
 /// Tolerance on the consistency `x_e - x_s = 1` of the Table I hip coefficients.
 const HIP_TRAVEL_TOLERANCE: f64 = 1e-9;
 
-/// The dimensionless coefficients of Table I. Every key is optional in JSON and defaults to
-/// the paper's value.
+/// The dimensionless coefficients of Table I. Every key is required in JSON (a missing one is
+/// an error naming it); [`Pattern::default`] holds the paper's values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct Pattern {
     /// Hip position at the start of SSP relative to the stance ankle, in units of the SSP
     /// hip travel `s_c D_s`: `x_s = x_s_coef s_c D_s` (Table I: -0.545).
@@ -62,8 +62,7 @@ pub struct Gait {
     pub s_c: f64,
     /// Coulomb friction coefficient `mu` of the feet on the ground.
     pub mu: f64,
-    /// Table I coefficients (optional in JSON; missing keys take the paper's values).
-    #[serde(default)]
+    /// Table I coefficients (required in JSON, every key).
     pub pattern: Pattern,
 }
 
@@ -135,9 +134,9 @@ impl Gait {
             origin: origin.to_string(),
             message,
         };
+        named_fields(text, &[], "a gait").map_err(parse_error)?;
         let gait: Gait =
             serde_json::from_str(text).map_err(|e| parse_error(json_error_message(text, &e)))?;
-        named_fields(text, &[], "a gait").map_err(parse_error)?;
         gait.validate()?;
         Ok(gait)
     }

@@ -1,4 +1,4 @@
-//! Reading gait files: defaults, overrides and every kind of bad input, each error naming
+//! Reading gait files: every key required, overrides and every kind of bad input, each error naming
 //! the field or the reason.
 #![allow(clippy::unwrap_used)] // tests may unwrap (common rules)
 
@@ -34,17 +34,15 @@ fn data_files_hold_the_papers_examples() {
     assert_eq!(g2.pattern, Pattern::default());
 }
 
+/// Every key of the walking pattern is required: a missing one is an error that names it
+/// (no silent default), and `Pattern::default` holds Table I.
 #[test]
-fn pattern_keys_default_to_table_i() {
-    let g = parse(r#"{"step_length": 0.4, "s_c": 0.7, "mu": 0.5}"#).unwrap();
-    assert_eq!(g.pattern, Pattern::default());
-    let g = parse(r#"{"step_length": 0.4, "s_c": 0.7, "mu": 0.5, "pattern": {"hip_bob": 0.03}}"#)
-        .unwrap();
-    let expected = Pattern {
-        hip_bob: 0.03,
-        ..Pattern::default()
-    };
-    assert_eq!(g.pattern, expected);
+fn a_missing_pattern_or_pattern_key_is_named() {
+    let err = parse(r#"{"step_length": 0.4, "s_c": 0.7, "mu": 0.5}"#).unwrap_err();
+    assert!(err.to_string().contains("missing field `pattern`"), "{err}");
+    let partial = r#"{"step_length": 0.4, "s_c": 0.7, "mu": 0.5, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06}}"#;
+    let err = parse(partial).unwrap_err();
+    assert!(err.to_string().contains("missing field `hip_bob`"), "{err}");
     assert_eq!(
         Pattern::default(),
         Pattern {
@@ -61,7 +59,7 @@ fn pattern_keys_default_to_table_i() {
 
 #[test]
 fn step_length_override_is_validated() {
-    let g = parse(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2}"#).unwrap();
+    let g = parse(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#).unwrap();
     assert_eq!(g.with_step_length(0.5).unwrap().step_length, 0.5);
     assert_eq!(invalid_field(g.with_step_length(-0.1)), "step_length");
     assert_eq!(
@@ -79,7 +77,7 @@ fn malformed_json_is_a_parse_error() {
 
 #[test]
 fn unknown_keys_are_errors() {
-    let e = parse(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "speed": 1}"#).unwrap_err();
+    let e = parse(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "speed": 1, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#).unwrap_err();
     assert!(e.to_string().contains("unknown field `speed`"), "{e}");
     let e = parse(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"thetas": 1}}"#)
         .unwrap_err();
@@ -90,8 +88,14 @@ fn unknown_keys_are_errors() {
 fn missing_required_keys_are_named() {
     for (text, key) in [
         (r#"{"s_c": 0.8, "mu": 0.2}"#, "step_length"),
-        (r#"{"step_length": 0.45, "mu": 0.2}"#, "s_c"),
-        (r#"{"step_length": 0.45, "s_c": 0.8}"#, "mu"),
+        (
+            r#"{"step_length": 0.45, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "s_c",
+        ),
+        (
+            r#"{"step_length": 0.45, "s_c": 0.8, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#,
+            "mu",
+        ),
     ] {
         let e = parse(text).unwrap_err();
         assert!(
@@ -103,7 +107,11 @@ fn missing_required_keys_are_named() {
 
 #[test]
 fn out_of_range_values_name_their_field() {
-    let gait = |s_c: f64, mu: f64| format!(r#"{{"step_length": 0.45, "s_c": {s_c}, "mu": {mu}}}"#);
+    let gait = |s_c: f64, mu: f64| {
+        format!(
+            r#"{{"step_length": 0.45, "s_c": {s_c}, "mu": {mu}, "pattern": {{"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}}}"#
+        )
+    };
     for s_c in [0.0, 1.0, 1.2, -0.3] {
         assert_eq!(invalid_field(parse(&gait(s_c, 0.2))), "s_c");
     }
@@ -111,11 +119,31 @@ fn out_of_range_values_name_their_field() {
         assert_eq!(invalid_field(parse(&gait(0.8, mu))), "mu");
     }
     assert_eq!(
-        invalid_field(parse(r#"{"step_length": 0, "s_c": 0.8, "mu": 0.2}"#)),
+        invalid_field(parse(
+            r#"{"step_length": 0, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06, "hip_bob": 0.02}}"#
+        )),
         "step_length"
     );
     let with_pattern = |entry: &str| {
-        format!(r#"{{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {{{entry}}}}}"#)
+        let key = entry.split(':').next().unwrap_or_default().trim();
+        let mut fields: Vec<String> = [
+            ("x_s", -0.545),
+            ("x_e", 0.455),
+            ("theta", 0.28),
+            ("apex_x", -0.37),
+            ("apex_height", 0.2),
+            ("hip_margin", 0.06),
+            ("hip_bob", 0.02),
+        ]
+        .iter()
+        .filter(|(k, _)| format!("\"{k}\"") != key)
+        .map(|(k, v)| format!("\"{k}\": {v}"))
+        .collect();
+        fields.push(entry.to_string());
+        format!(
+            r#"{{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {{{}}}}}"#,
+            fields.join(", ")
+        )
     };
     for (entry, field) in [
         (r#""hip_bob": -0.01"#, "pattern.hip_bob"),

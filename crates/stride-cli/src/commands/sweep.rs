@@ -22,13 +22,13 @@ use stride_sweep::{
 
 use crate::figures;
 use crate::output::{write_atomic, write_json, Csv};
-use crate::{Inputs, SolverArgs};
+use crate::{InputFiles, SolverArgs};
 
 /// Arguments of `stride sweep`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SweepArgs {
     #[command(flatten)]
-    pub inputs: Inputs,
+    pub inputs: InputFiles,
     /// Shortest step length, m (a valid `step_length` of the gait file: 0.001 to 400 m).
     #[arg(long, default_value_t = 0.30, allow_negative_numbers = true)]
     pub from: f64,
