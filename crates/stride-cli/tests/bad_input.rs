@@ -149,6 +149,30 @@ fn nan_and_infinity_tokens_are_explained() {
     );
 }
 
+/// A gait without its pattern, or a pattern without one of its keys, is an error naming it
+/// (it used to be solved with Table I's values silently); `sweep` does not take
+/// `--step-length`, which it ignored.
+#[test]
+fn a_missing_pattern_key_is_named_and_sweep_refuses_step_length() {
+    solve_rejects(
+        None,
+        Some(r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2}"#),
+        &[],
+        &["missing field `pattern`"],
+    );
+    let no_bob = r#"{"step_length": 0.45, "s_c": 0.8, "mu": 0.2, "pattern": {"x_s": -0.545, "x_e": 0.455, "theta": 0.28, "apex_x": -0.37, "apex_height": 0.2, "hip_margin": 0.06}}"#;
+    solve_rejects(
+        None,
+        Some(no_bob),
+        &[],
+        &["at `pattern`", "missing field `hip_bob`"],
+    );
+    sweep_rejects(
+        &["--step-length", "0.3"],
+        &["unexpected argument '--step-length'"],
+    );
+}
+
 #[test]
 fn nested_missing_unknown_and_duplicate_fields_name_their_object() {
     let robot = robot_with("\"knee\": 100, ", "");
