@@ -92,7 +92,9 @@ fn folder_report(f: &FolderCheck) -> String {
 pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
     let e = &v.equations_of_motion;
     let kind = |name: &str, x: &stride_biped::verify::Violation, limit: f64, scale: &str| {
-        let at = if x.max > 0.0 {
+        // Where the largest value sits is named only when it breaks the threshold: a
+        // round-off value within it ("1e-16 below the ground") is no finding.
+        let at = if x.max > limit {
             format!(" ({} at t = {:.4} s)", x.at, x.t)
         } else {
             String::new()
