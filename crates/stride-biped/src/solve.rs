@@ -236,6 +236,48 @@ pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<
     out
 }
 
+/// What the infeasibility message says.
+struct InfeasibleWords<'a> {
+    s: f64,
+    phase: &'static str,
+    reason: &'a str,
+    upper: &'a [String],
+    lower: &'a [String],
+    at_rest: Vec<String>,
+}
+
+/// The infeasibility for people: where the band closes and why. A region empty at every
+/// speed has no constraints bounding the speed from above or below, so it is said so
+/// ("no motion is admissible"), with the limits that even rest breaks when there are any.
+fn infeasible_message(w: &InfeasibleWords) -> String {
+    let head = format!("no step: at s = {:.4} ({})", w.s, w.phase);
+    let rest = if w.at_rest.is_empty() {
+        String::new()
+    } else {
+        format!("; even at rest: {}", w.at_rest.join(", "))
+    };
+    if w.upper.is_empty() && w.lower.is_empty() {
+        return format!(
+            "{head} no motion is admissible ({}: no speed and acceleration satisfy the limits \
+             together){rest}",
+            w.reason.replace('_', " ")
+        );
+    }
+    let list = |names: &[String]| {
+        if names.is_empty() {
+            "nothing".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    format!(
+        "{head} the admissible speeds close ({}); bounded above by {} and below by {}{rest}",
+        w.reason.replace('_', " "),
+        list(w.upper),
+        list(w.lower)
+    )
+}
+
 fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
     let side = if inf.s >= step.pattern().s_c() {
         Side::After
@@ -249,19 +291,14 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
         Phase::Ssp => "single support",
         Phase::Dsp => "double support",
     };
-    let message =
-        format!(
-        "no step: at s = {:.4} ({phase}) the admissible speeds close ({}); bounded above by {} \
-         and below by {}",
-        inf.s,
-        reason.replace('_', " "),
-        if upper.is_empty() { "nothing".to_string() } else { upper.join(", ") },
-        if lower.is_empty() { "nothing".to_string() } else { lower.join(", ") },
-    );
-    let message = match rest_violations(step, inf.s, side) {
-        Some(v) if !v.is_empty() => format!("{message}; even at rest: {}", v.join(", ")),
-        _ => message,
-    };
+    let message = infeasible_message(&InfeasibleWords {
+        s: inf.s,
+        phase,
+        reason: &reason,
+        upper: &upper,
+        lower: &lower,
+        at_rest: rest_violations(step, inf.s, side).unwrap_or_default(),
+    });
     InfeasibleSummary {
         s: inf.s,
         reason,
