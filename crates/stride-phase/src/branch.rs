@@ -120,7 +120,17 @@ pub(crate) fn hermite(x0: f64, y0: f64, m0: f64, x1: f64, y1: f64, m1: f64, x: f
     if h == 0.0 {
         return (y0, m0);
     }
-    let t = (x - x0) / h;
+    hermite_unit((x - x0) / h, h, (y0, m0), (y1, m1))
+}
+
+/// [`hermite`] at `t = (x - x0) / h` given directly, `h = x1 - x0 != 0` (so that a point
+/// next to an end need not be rounded to an `x` first).
+pub(crate) fn hermite_unit(
+    t: f64,
+    h: f64,
+    (y0, m0): (f64, f64),
+    (y1, m1): (f64, f64),
+) -> (f64, f64) {
     let (t2, t3) = (t * t, t * t * t);
     let value = (2.0 * t3 - 3.0 * t2 + 1.0) * y0
         + (t3 - 2.0 * t2 + t) * h * m0

@@ -18,6 +18,7 @@ use std::borrow::Cow;
 use stride_polygon::{Region, Source, Vertex};
 
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
+use crate::extremal::{rhs, rk4};
 use crate::field::RegionField;
 use crate::grid::{vertex_with, Difference, Probe};
 use crate::nfb::{Class, Top, EDGE_TOL};
@@ -71,17 +72,6 @@ pub(crate) struct Integrator<'p, 'a, F: ?Sized> {
     pub b_tol: f64,
     /// Tolerance on `s` for event location.
     pub s_tol: f64,
-}
-
-/// `db/ds = 2 a` with `a = a_max` or `a_min` at `b` clamped into the band, and the
-/// constraint saturated there.
-fn rhs(region: &Region, b: f64, control: Control) -> Option<(f64, Source)> {
-    let (lo, hi) = (region.b_min()?, region.b_max()?);
-    let slice = region.slice(b.clamp(lo, hi))?;
-    Some(match control {
-        Control::MinAcceleration => (2.0 * slice.a_min, slice.at_min),
-        _ => (2.0 * slice.a_max, slice.at_max),
-    })
 }
 
 /// `2 [a_min, a_max]` at `b` (clamped into the band) where that is an interval wider than
@@ -206,24 +196,6 @@ fn sdirk2(
     let gh = SDIRK_GAMMA * h;
     let (_, k1) = implicit_stage(stage, b, gh, control)?;
     let (b1, _) = implicit_stage(end, b + (1.0 - SDIRK_GAMMA) * h * k1, gh, control)?;
-    let (db1, src) = rhs(end, b1, control)?;
-    Some((b1, db1, src))
-}
-
-/// One classical RK4 step of signed length `h` from `(b, db)`, with the regions at the
-/// midpoint and the end; returns `b`, `db/ds` and the saturated constraint at the end.
-fn rk4(
-    b: f64,
-    db: f64,
-    h: f64,
-    mid: &Region,
-    end: &Region,
-    control: Control,
-) -> Option<(f64, f64, Source)> {
-    let k2 = rhs(mid, b + 0.5 * h * db, control)?.0;
-    let k3 = rhs(mid, b + 0.5 * h * k2, control)?.0;
-    let k4 = rhs(end, b + h * k3, control)?.0;
-    let b1 = b + h / 6.0 * (db + 2.0 * k2 + 2.0 * k3 + k4);
     let (db1, src) = rhs(end, b1, control)?;
     Some((b1, db1, src))
 }

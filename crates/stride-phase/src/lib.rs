@@ -21,14 +21,22 @@
 //! ([`RegionField::Error`]), and the solvers then return its error as the source of
 //! [`SolveError::Field`]. The [`prelude`] imports what a field and a solve need.
 //!
+//! A solved profile has a dense output ([`MinimumTimeProfile::dense`], a [`DenseProfile`]):
+//! `sdot`, `sddot` and `t` at any `s` by the solver's own cubic Hermite interpolant, `s(t)`,
+//! and resampling at a time step. [`control_acceleration`] and [`rk4_step`] are the
+//! integrator's right-hand side and step ([`integrate_control`] over a field), for
+//! re-integrating a profile between its samples with the solver's scheme.
+//!
 //! The examples in `crates/stride-phase/examples/` solve a point mass, a pendulum under a
 //! torque limit and a two-link arm, each against an independent reference.
 
 mod boundary;
 mod branch;
 mod critical;
+mod dense;
 mod envelope;
 mod error;
+mod extremal;
 mod field;
 pub mod fields;
 mod grid;
@@ -46,7 +54,9 @@ pub use stride_polygon as polygon;
 pub use boundary::Boundary;
 pub use branch::{Branch, BranchNode, BranchRole, Control, Termination};
 pub use critical::{CriticalKind, CriticalPoint};
+pub use dense::{DenseError, DenseProfile, DenseSample, HermiteInterval, Knot, MAX_RESAMPLED};
 pub use error::SolveError;
+pub use extremal::{control_acceleration, integrate_control, rk4_step, Acceleration, Rk4Options};
 pub use field::RegionField;
 pub use infeasible::{Infeasible, InfeasibleReason};
 pub use nfb::NfbSample;
@@ -61,7 +71,7 @@ pub mod prelude {
         Constraints, Method, ParallelRows, Region, RegionBounds, SerialRows, Side,
     };
     pub use crate::{
-        solve, solve_reachability, Boundary, MinimumTimeProfile, NiOptions, Outcome, ReachOptions,
-        ReachabilityProfile, RegionField, SolveError,
+        solve, solve_reachability, Boundary, DenseProfile, MinimumTimeProfile, NiOptions, Outcome,
+        ReachOptions, ReachabilityProfile, RegionField, SolveError,
     };
 }

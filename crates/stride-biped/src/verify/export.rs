@@ -1,14 +1,19 @@
 //! The exported time series: the solver's profile resampled densely enough for the
 //! numerical derivatives of the certificate, with the efforts recovered at every sample and
-//! times integrated along the solver's own interpolant.
+//! times integrated along the solver's own interpolant ([`HermiteInterval`],
+//! [`DenseProfile`]), re-integrated where needed with the solver's own RK4
+//! ([`integrate_control`]).
 
 use stride_gait::Phase;
-use stride_phase::{Control, ProfileSample, GAUSS_LEGENDRE_8};
-use stride_polygon::{Region, Side};
+use stride_phase::{
+    control_acceleration, integrate_control, Control, DenseProfile, HermiteInterval, Knot,
+    ProfileSample, Rk4Options,
+};
+use stride_polygon::Side;
 
 use super::SolvedInputs;
 use crate::error::StepError;
-use crate::solve::Solution;
+use crate::solve::{BipedField, Solution};
 use crate::step::Step;
 use crate::trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
 
@@ -22,69 +27,23 @@ pub const EXPORT_REFINEMENT: usize = 4;
 /// on a smooth interval it is off by round-off and the solver's tolerances only.
 pub const INTERPOLANT_TOLERANCE: f64 = 1.0e-6;
 
-/// The cubic Hermite interpolant of `b(s)` through two profile points (slopes `2 a`), and
-/// its `a = b'/2`, at `s` — the solver's own representation of a branch between nodes.
-fn hermite(p: &ProfilePoint, q: &ProfilePoint, s: f64) -> (f64, f64) {
-    let h = q.s - p.s;
-    let u = (s - p.s) / h;
-    let (u2, u3) = (u * u, u * u * u);
-    let (m0, m1) = (2.0 * p.a, 2.0 * q.a);
-    let b = (2.0 * u3 - 3.0 * u2 + 1.0) * p.b
-        + (u3 - 2.0 * u2 + u) * h * m0
-        + (-2.0 * u3 + 3.0 * u2) * q.b
-        + (u3 - u2) * h * m1;
-    let db = (6.0 * u2 - 6.0 * u) / h * p.b
-        + (3.0 * u2 - 4.0 * u + 1.0) * m0
-        + (-6.0 * u2 + 6.0 * u) / h * q.b
-        + (3.0 * u2 - 2.0 * u) * m1;
-    (b, 0.5 * db)
-}
-
-/// The time `integral ds / sqrt(b(s))` from profile point `p` to `q` along the cubic
-/// Hermite `b(s)` of the two, by 8-point Gauss-Legendre quadrature; where one end is at rest
-/// (`b` below `1e-12` of the other end's) the integrand is singular there and the
-/// substitution `s = s_rest + (s_other - s_rest) u^2` makes it smooth first.
-fn hermite_time(p: &ProfilePoint, q: &ProfilePoint) -> f64 {
-    let h = q.s - p.s;
-    let b_at = |s: f64| hermite(p, q, s).0.max(0.0);
-    let (lo, hi) = (p.b.min(q.b), p.b.max(q.b));
-    if lo <= 1.0e-12 * hi {
-        let (rest, other) = if p.b <= q.b { (p.s, q.s) } else { (q.s, p.s) };
-        let d = other - rest;
-        GAUSS_LEGENDRE_8
-            .iter()
-            .map(|&(u, w)| w * 2.0 * u / b_at(rest + d * u * u).sqrt())
-            .sum::<f64>()
-            * d.abs()
-    } else {
-        GAUSS_LEGENDRE_8
-            .iter()
-            .map(|&(u, w)| w / b_at(p.s + h * u).sqrt())
-            .sum::<f64>()
-            * h
-    }
-}
-
 /// Sub-intervals per export interval where the solver's interpolant is re-integrated
 /// ([`dense_trajectory`]): enough that a kink of `a(s, b)` close to the start of a phase
 /// still has a full derivative stencil of samples between the two.
 pub const ROUGH_REFINEMENT: usize = 4;
 
-/// The acceleration `control` applies at `b` in `region`: `a_max` or `a_min` of the slice at
-/// `b` clamped into the region's band of speeds; `None` for an empty region.
-fn control_acceleration(region: &Region, b: f64, control: Control) -> Option<f64> {
-    let (lo, hi) = (region.b_min()?, region.b_max()?);
-    region.slice(b.clamp(lo, hi)).map(|sl| match control {
-        Control::MinAcceleration => sl.a_min,
-        _ => sl.a_max,
-    })
-}
+/// Halvings of an export step the re-integration may take (at most `2^12` sub-steps;
+/// [`Rk4Options::max_halvings`]): next to a corner of the NFB the extremal acceleration
+/// changes by tens of percent within a few `1e-5` of `s` (a stiff stretch), and a step of
+/// the export's spacing overshoots the NFB, where no effort is admissible.
+pub const MAX_HALVINGS: u32 = 12;
 
 /// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control` in the
 /// direction the solver integrates it (maximum acceleration forward from `p`, minimum
 /// acceleration backward from `q`: the stable direction next to the NFB, where the other
-/// one leaves the band at once): classical RK4 on `db/ds = 2 a(s, b)` with `intervals`
-/// equal steps, and the mismatch with the far end's `b` (the solver's own step error)
+/// one leaves the band at once): the solver's classical RK4 on `db/ds = 2 a(s, b)` with
+/// `intervals` equal steps, each halved while it ends outside the band (up to
+/// [`MAX_HALVINGS`] times; [`integrate_control`]), and the mismatch with the far end's `b` (the solver's own step error)
 /// spread linearly over the interval (`b` corrected in proportion to the distance from the
 /// start, `a` by half its slope), so that the points join `p` and `q` exactly. Returns the
 /// points strictly inside, in increasing `s`; `None` if the region empties on the way.
@@ -99,7 +58,13 @@ fn reintegrate(
         Control::MinAcceleration => (q, p),
         _ => (p, q),
     };
-    let Some(mut nodes) = rk4_nodes(step, from, to.s, control, intervals)? else {
+    let options = Rk4Options::default()
+        .with_intervals(intervals)
+        .with_max_halvings(MAX_HALVINGS);
+    let start = Knot::new(from.s, from.b, from.a);
+    let field = BipedField::new(step);
+    let Some(mut nodes) = integrate_control(&field, from.side, start, to.s, control, &options)?
+    else {
         return Ok(None);
     };
     let Some(b_end) = nodes.last().map(|n| n.b) else {
@@ -122,113 +87,6 @@ fn reintegrate(
             })
             .collect(),
     ))
-}
-
-/// A node of a re-integration: `s`, `b = sdot^2` and the control's acceleration there.
-#[derive(Debug, Clone, Copy)]
-struct RkNode {
-    s: f64,
-    b: f64,
-    a: f64,
-}
-
-/// Classical RK4 on `db/ds = 2 a(s, b)` under `control` from `from` to `s_end` (either
-/// direction) in `intervals` equal steps, each taken by [`adaptive_rk4`]: the nodes after each
-/// step, the last at `s_end`; `None` if the region empties on the way.
-fn rk4_nodes(
-    step: &Step,
-    from: &ProfilePoint,
-    s_end: f64,
-    control: Control,
-    intervals: usize,
-) -> Result<Option<Vec<RkNode>>, StepError> {
-    let h = (s_end - from.s) / intervals as f64;
-    let mut nodes = Vec::with_capacity(intervals);
-    let mut node = RkNode {
-        s: from.s,
-        b: from.b,
-        a: from.a,
-    };
-    for k in 1..=intervals {
-        let s1 = if k == intervals {
-            s_end
-        } else {
-            from.s + h * k as f64
-        };
-        let Some(next) = adaptive_rk4(step, from.side, node, s1, control, 0)? else {
-            return Ok(None);
-        };
-        node = next;
-        nodes.push(node);
-    }
-    Ok(Some(nodes))
-}
-
-/// Halvings of an export step `adaptive_rk4` may take (at most `2^12` sub-steps).
-pub const MAX_HALVINGS: u32 = 12;
-
-/// The RK4 step from `start` to `s1` under `control`, halved recursively while it ends
-/// outside the band of admissible speeds at `s1` (up to [`MAX_HALVINGS`] times): next to a
-/// corner of the NFB the extremal acceleration changes by tens of percent within a few
-/// `1e-5` of `s` (a stiff stretch), and a step of the export's spacing overshoots the NFB,
-/// where no effort is admissible. `None` if the region empties on the way.
-fn adaptive_rk4(
-    step: &Step,
-    side: Side,
-    start: RkNode,
-    s1: f64,
-    control: Control,
-    depth: u32,
-) -> Result<Option<RkNode>, StepError> {
-    let Some(full) = rk4_step(step, side, start, s1, control)? else {
-        return Ok(None);
-    };
-    let region = step.region(s1, side)?;
-    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
-        return Ok(None);
-    };
-    if depth >= MAX_HALVINGS || (lo..=hi).contains(&full.b) {
-        return Ok(Some(full));
-    }
-    let mid_s = 0.5 * (start.s + s1);
-    let Some(half) = adaptive_rk4(step, side, start, mid_s, control, depth + 1)? else {
-        return Ok(None);
-    };
-    adaptive_rk4(step, side, half, s1, control, depth + 1)
-}
-
-/// One classical RK4 step on `db/ds = 2 a(s, b)` under `control` from `start` (with its
-/// acceleration as the first stage) to `s1`; `None` if the region empties on the way.
-fn rk4_step(
-    step: &Step,
-    side: Side,
-    start: RkNode,
-    s1: f64,
-    control: Control,
-) -> Result<Option<RkNode>, StepError> {
-    let (s, b, db) = (start.s, start.b, 2.0 * start.a);
-    let hk = s1 - s;
-    let mid = step.region(s + 0.5 * hk, side)?;
-    let end = step.region(s1, side)?;
-    let Some(k2) = control_acceleration(&mid, b + 0.5 * hk * db, control) else {
-        return Ok(None);
-    };
-    let Some(k3) = control_acceleration(&mid, b + hk * k2, control) else {
-        return Ok(None);
-    };
-    let Some(k4) = control_acceleration(&end, b + 2.0 * hk * k3, control) else {
-        return Ok(None);
-    };
-    // k2, k3, k4 above are accelerations a; the slopes are 2 a.
-    let b1 = b + hk / 6.0 * (db + 4.0 * k2 + 4.0 * k3 + 2.0 * k4);
-    let Some(a1) = control_acceleration(&end, b1, control) else {
-        return Ok(None);
-    };
-    Ok(Some(RkNode {
-        s: s1,
-        b: b1,
-        a: a1,
-    }))
 }
 
 /// The solver's profile of a feasible `solution` as profile points (the sides as the
@@ -392,7 +250,7 @@ fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepEr
 /// and its efforts recovered.
 fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
     let region = step.region(s, node.point.side)?;
-    let a = control_acceleration(&region, node.point.b, node.control).unwrap_or(node.point.a);
+    let a = control_acceleration(&region, node.point.b, node.control).map_or(node.point.a, |x| x.a);
     node.point = ProfilePoint { s, a, ..node.point };
     node.kink = false;
     let t = node.sample.t;
@@ -429,7 +287,7 @@ fn branch_start(
         return Ok(None);
     }
     let region = step.region(node.point.s, node.point.side)?;
-    let Some(a) = control_acceleration(&region, node.point.b, control) else {
+    let Some(a) = control_acceleration(&region, node.point.b, control).map(|x| x.a) else {
         return Ok(None);
     };
     if (a - node.point.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + a.abs()) {
@@ -469,16 +327,16 @@ fn in_short_pieces(nodes: &[Node]) -> Vec<bool> {
 /// extra profile points in every interval of positive length between the solver's samples,
 /// a kink of the acceleration (see `solver_profile`) repeated,
 /// on the cubic Hermite interpolant of `b(s)` with slopes `2 a` (the solver's own
-/// representation of its branches), and torques and forces recovered there as at the
-/// solver's samples. Where that interpolant leaves the admissible slice by more than
-/// [`INTERPOLANT_TOLERANCE`] (an interval that holds a kink of `a(s, b)` the solver stepped
-/// over, where a cubic cannot follow the extremal acceleration), the interval is instead
-/// re-integrated under the solver's control with `ROUGH_REFINEMENT * refinement` RK4 steps
-/// (the mismatch with the far node spread linearly over the interval). The times of all
-/// samples are the integral of `ds / sdot` along the interpolant of consecutive samples
-/// (8-point Gauss-Legendre), so that `t`, `s(t)` and the accelerations the efforts were
-/// recovered for are one motion to the quadrature's accuracy. An infeasible solution gives
-/// an empty trajectory.
+/// representation of its branches, [`HermiteInterval`]), and torques and forces recovered
+/// there as at the solver's samples. Where that interpolant leaves the admissible slice by
+/// more than [`INTERPOLANT_TOLERANCE`] (an interval that holds a kink of `a(s, b)` the
+/// solver stepped over, where a cubic cannot follow the extremal acceleration), the interval
+/// is instead re-integrated under the solver's control with `ROUGH_REFINEMENT * refinement`
+/// RK4 steps (the mismatch with the far node spread linearly over the interval). The times
+/// of all samples are the integral of `ds / sdot` along the interpolant of consecutive
+/// samples (8-point Gauss-Legendre, [`DenseProfile::knot_times`]), so that `t`, `s(t)` and
+/// the accelerations the efforts were recovered for are one motion to the quadrature's
+/// accuracy. An infeasible solution gives an empty trajectory.
 pub fn dense_trajectory(
     step: &Step,
     solution: &Solution,
@@ -490,6 +348,35 @@ pub fn dense_trajectory(
             reason: "must be at least 1".to_string(),
         });
     }
+    let (mut nodes, min_gap) = export_nodes(step, solution)?;
+    let lone = in_short_pieces(&nodes);
+    let mut series = Series::with_capacity(nodes.len() * refinement);
+    for j in 0..nodes.len() {
+        series.push_node(&nodes[j]);
+        let Some(q) = nodes.get(j + 1).map(|n| n.point) else {
+            break;
+        };
+        let p = nodes[j].point;
+        // A crowded interval is not refined, unless its piece has too few rows to
+        // differentiate without it.
+        let crowded = q.s - p.s < min_gap && !lone[j];
+        if q.s > p.s && q.side == p.side && refinement > 1 && !crowded {
+            refine_interval(step, &mut nodes, j, refinement, &mut series)?;
+        }
+    }
+    let Series {
+        profile,
+        mut samples,
+    } = series;
+    unwrap_angles(&mut samples);
+    set_times(&profile, &mut samples)?;
+    Ok(Trajectory { samples })
+}
+
+/// The solver's samples of `solution` to export, as nodes with their efforts: thinned
+/// (`thinned`) and with negligible end pieces trimmed (`trim_negligible_ends`); and the
+/// shortest interval worth refining.
+fn export_nodes(step: &Step, solution: &Solution) -> Result<(Vec<Node>, f64), StepError> {
     let all = solver_profile(solution)?;
     let (points, min_gap) = thinned(&all);
     let mut nodes: Vec<Node> = points
@@ -502,99 +389,152 @@ pub fn dense_trajectory(
         })
         .collect();
     trim_negligible_ends(step, &mut nodes)?;
-    let lone = in_short_pieces(&nodes);
-    let mut profile: Vec<ProfilePoint> = Vec::with_capacity(nodes.len() * refinement);
-    let mut samples: Vec<Sample> = Vec::with_capacity(nodes.len() * refinement);
-    for j in 0..nodes.len() {
-        let node = &nodes[j];
-        let (point, control) = (node.point, node.control);
-        let (p, control) = (&point, &control);
-        // The solver's own sample, with the efforts `solve_step` recovered there; twice at a
-        // kink, so that the series is smooth between repeated rows.
+    Ok((nodes, min_gap))
+}
+
+/// The exported series being built: the profile points and their samples, one for one.
+struct Series {
+    profile: Vec<ProfilePoint>,
+    samples: Vec<Sample>,
+}
+
+impl Series {
+    fn with_capacity(n: usize) -> Series {
+        Series {
+            profile: Vec::with_capacity(n),
+            samples: Vec::with_capacity(n),
+        }
+    }
+
+    /// The solver's own sample of `node`, with the efforts `solve_step` recovered there;
+    /// twice at a kink, so that the series is smooth between repeated rows.
+    fn push_node(&mut self, node: &Node) {
         for _ in 0..if node.kink { 2 } else { 1 } {
-            profile.push(*p);
-            samples.push(node.sample.clone());
-        }
-        let Some(q) = nodes.get(j + 1).map(|n| n.point) else {
-            break;
-        };
-        let q = &q;
-        // A crowded interval is not refined, unless its piece has too few rows to
-        // differentiate without it.
-        let crowded = q.s - p.s < min_gap && !lone[j];
-        if !(q.s > p.s && q.side == p.side) || refinement == 1 || crowded {
-            continue;
-        }
-        let inserted: Vec<ProfilePoint> = (1..refinement)
-            .map(|j| {
-                let s = p.s + (q.s - p.s) * j as f64 / refinement as f64;
-                let (b, a) = hermite(p, q, s);
-                ProfilePoint {
-                    s,
-                    side: p.side,
-                    b,
-                    a,
-                }
-            })
-            .collect();
-        let recovered = trajectory(step, &inserted)?.samples;
-        let admissible = inserted
-            .iter()
-            .zip(&recovered)
-            .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()));
-        let redone = match control {
-            Control::MaxAcceleration | Control::MinAcceleration if !admissible => {
-                let start = branch_start(step, &nodes, j, *control)?;
-                let (p, q) = match (&start, *control) {
-                    (Some(n), Control::MinAcceleration) => (*p, n.point),
-                    (Some(n), _) => (n.point, *q),
-                    (None, _) => (*p, *q),
-                };
-                reintegrate(step, &p, &q, *control, ROUGH_REFINEMENT * refinement)?
-                    .map(|fine| (fine, start))
-            }
-            _ => None,
-        };
-        match redone {
-            Some((fine, start)) => {
-                if let Some(start) = start {
-                    if *control == Control::MinAcceleration {
-                        nodes[j + 1] = start;
-                    } else {
-                        if let (Some(last), Some(sample)) = (profile.last_mut(), samples.last_mut())
-                        {
-                            *last = start.point;
-                            *sample = start.sample.clone();
-                        }
-                        nodes[j] = start;
-                    }
-                }
-                samples.extend(trajectory(step, &fine)?.samples);
-                profile.extend(fine);
-            }
-            None => {
-                samples.extend(recovered);
-                profile.extend(inserted);
-            }
+            self.profile.push(node.point);
+            self.samples.push(node.sample.clone());
         }
     }
-    unwrap_angles(&mut samples);
-    let mut t = 0.0;
-    for k in 0..samples.len() {
-        if k > 0 && profile[k].s > profile[k - 1].s {
-            t += hermite_time(&profile[k - 1], &profile[k]);
+
+    /// The last row replaced by `node`'s.
+    fn replace_last(&mut self, node: &Node) {
+        if let (Some(last), Some(sample)) = (self.profile.last_mut(), self.samples.last_mut()) {
+            *last = node.point;
+            *sample = node.sample.clone();
         }
-        if !t.is_finite() {
-            return Err(StepError::Export {
-                reason: format!(
-                    "the speed vanishes on an interval ending at s = {}",
-                    profile[k].s
-                ),
-            });
-        }
-        samples[k].t = t;
     }
-    Ok(Trajectory { samples })
+
+    fn extend(&mut self, profile: Vec<ProfilePoint>, samples: Vec<Sample>) {
+        self.profile.extend(profile);
+        self.samples.extend(samples);
+    }
+}
+
+/// The rows strictly inside the interval from node `j` to `j + 1` appended to `series`:
+/// `refinement - 1` points of the interpolant, or, where it leaves the admissible slice
+/// (`follows_interpolant`), the interval re-integrated under the control
+/// (`reintegrated`), with the branch's start node moved onto the control
+/// (`branch_start`) in `nodes` and `series`.
+fn refine_interval(
+    step: &Step,
+    nodes: &mut [Node],
+    j: usize,
+    refinement: usize,
+    series: &mut Series,
+) -> Result<(), StepError> {
+    let (p, q, control) = (nodes[j].point, nodes[j + 1].point, nodes[j].control);
+    let inserted = interpolated(&p, &q, refinement);
+    let recovered = trajectory(step, &inserted)?.samples;
+    let redone = if follows_interpolant(&inserted, &recovered) {
+        None
+    } else {
+        reintegrated(step, nodes, j, control, refinement)?
+    };
+    let Some((fine, start)) = redone else {
+        series.extend(inserted, recovered);
+        return Ok(());
+    };
+    if let Some(start) = start {
+        if control == Control::MinAcceleration {
+            nodes[j + 1] = start;
+        } else {
+            series.replace_last(&start);
+            nodes[j] = start;
+        }
+    }
+    let samples = trajectory(step, &fine)?.samples;
+    series.extend(fine, samples);
+    Ok(())
+}
+
+/// `refinement - 1` points of the interpolant ([`HermiteInterval`]) of `p` and `q`, equally
+/// spaced in `s` strictly between them.
+fn interpolated(p: &ProfilePoint, q: &ProfilePoint, refinement: usize) -> Vec<ProfilePoint> {
+    let interval = HermiteInterval::new(Knot::new(p.s, p.b, p.a), Knot::new(q.s, q.b, q.a));
+    (1..refinement)
+        .map(|j| {
+            let s = p.s + (q.s - p.s) * j as f64 / refinement as f64;
+            let at = interval.at(s);
+            ProfilePoint {
+                s,
+                side: p.side,
+                b: at.b,
+                a: at.a,
+            }
+        })
+        .collect()
+}
+
+/// Whether the accelerations recovered at the `inserted` points are the interpolant's
+/// within [`INTERPOLANT_TOLERANCE`] (the nearest admissible one, where it is not).
+fn follows_interpolant(inserted: &[ProfilePoint], recovered: &[Sample]) -> bool {
+    inserted
+        .iter()
+        .zip(recovered)
+        .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()))
+}
+
+/// The interval from node `j` to `j + 1` re-integrated under `control` (`reintegrate`),
+/// from the branch's start moved onto the control where the solver gave it another
+/// acceleration (`branch_start`, returned too); `None` for an arc of the NFB, or if the
+/// region empties on the way.
+#[allow(clippy::type_complexity)]
+fn reintegrated(
+    step: &Step,
+    nodes: &[Node],
+    j: usize,
+    control: Control,
+    refinement: usize,
+) -> Result<Option<(Vec<ProfilePoint>, Option<Node>)>, StepError> {
+    if control == Control::FollowBoundary {
+        return Ok(None);
+    }
+    let start = branch_start(step, nodes, j, control)?;
+    let (p, q) = (nodes[j].point, nodes[j + 1].point);
+    let (p, q) = match (&start, control) {
+        (Some(n), Control::MinAcceleration) => (p, n.point),
+        (Some(n), _) => (n.point, q),
+        (None, _) => (p, q),
+    };
+    Ok(
+        reintegrate(step, &p, &q, control, ROUGH_REFINEMENT * refinement)?
+            .map(|fine| (fine, start)),
+    )
+}
+
+/// The time of every sample: `integral ds / sdot` along the interpolant of consecutive
+/// profile points from the first ([`DenseProfile::knot_times`]).
+fn set_times(profile: &[ProfilePoint], samples: &mut [Sample]) -> Result<(), StepError> {
+    if profile.is_empty() {
+        return Ok(());
+    }
+    let knots = profile.iter().map(|p| Knot::new(p.s, p.b, p.a)).collect();
+    let dense = DenseProfile::new(knots).map_err(|e| StepError::Export {
+        reason: e.to_string(),
+    })?;
+    for (sample, &t) in samples.iter_mut().zip(dense.knot_times()) {
+        sample.t = t;
+    }
+    Ok(())
 }
 
 /// The joint angles `q1 .. q7` of consecutive samples made continuous: the walking pattern
