@@ -361,3 +361,40 @@ fn a_discontinuity_next_to_a_change_of_the_top_vertex_is_seeded() {
     let reach = solve_reachability(&BipedField::new(&step), &options).unwrap();
     assert!(reach.infeasible().is_some(), "{reach:?}");
 }
+
+/// K14 of docs/robustness.md, case 4151 of the widened suite: at a corner of the NFB
+/// (`s` = 0.486582) the top edge is the heel's normal force at zero, whose dependence on the
+/// acceleration vanishes there; one trajectory passes the corner, with `sddot` = 7.26 on
+/// both sides. The backward branch's first step from the corner, one RK4 step of the grid's
+/// length, stayed inside the slice but not on `a_min` and landed `2.3e-4` below it in `b`;
+/// the profile's acceleration swung from -7 to 36 within `2e-5` of `s` and the independent
+/// check's worst row was unexplained at every NI step down to `ds / 32`. Compared here with
+/// the reachability solver on a fine grid, next to the corner.
+#[test]
+fn a_branch_from_a_corner_follows_its_control_in_the_first_step() {
+    let sol = certified("wide4151");
+    let corner = sol
+        .summary
+        .critical_points
+        .iter()
+        .find(|c| c.kind == CriticalKind::Corner && (c.s - 0.4866).abs() < 1e-3)
+        .unwrap()
+        .s;
+    let step = case("wide4151");
+    let options = ReachOptions::default().with_intervals(256_000);
+    let reach = solve_reachability(&BipedField::new(&step), &options).unwrap();
+    let reach = reach.feasible().unwrap();
+    // The exported rows within 1e-4 of the corner, but not within two of the grid's
+    // intervals (where the grid's constant accelerations cannot turn the corner).
+    let mut worst: f64 = 0.0;
+    for x in &sol.export.samples {
+        if !(8.0e-6..1.0e-4).contains(&(x.s - corner).abs()) {
+            continue;
+        }
+        let i = reach.s.partition_point(|&s| s <= x.s) - 1;
+        let u = (x.s - reach.s[i]) / (reach.s[i + 1] - reach.s[i]);
+        let b = reach.b[i] + u * (reach.b[i + 1] - reach.b[i]);
+        worst = worst.max((x.sdot * x.sdot - b).abs() / b);
+    }
+    assert!(worst < 2.0e-6, "{worst}");
+}

@@ -131,6 +131,23 @@ fn admissible(region: &Region, b: f64, a: f64) -> bool {
     a >= sl.a_min - tol && a <= sl.a_max + tol
 }
 
+/// Whether `a` is the control's acceleration at `b` (clamped into the band) within a
+/// relative [`ACCEL_TOL`] of the slice.
+fn follows(region: &Region, b: f64, a: f64, control: Control) -> bool {
+    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
+        return false;
+    };
+    let Some(sl) = region.slice(b.clamp(lo, hi)) else {
+        return false;
+    };
+    let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
+    let target = match control {
+        Control::MinAcceleration => sl.a_min,
+        _ => sl.a_max,
+    };
+    (a - target).abs() <= tol
+}
+
 /// The vertex of `region` between the edges `from` and `to`, in either order.
 fn between(region: &Region, from: Source, to: Source) -> Option<Vertex> {
     vertex_with(region, (from, to)).or_else(|| vertex_with(region, (to, from)))
@@ -414,10 +431,17 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             // The interpolant's own acceleration must be admissible at its midpoint too, or
             // the profile's `sddot` would not be the derivative of its `sdot` there (next
             // to the NFB, where the slice of admissible accelerations is narrow).
+            // From a seed where the right-hand side jumps (a corner), the first step must
+            // also follow the control: next to a corner where the constraint on the top edge
+            // loses its dependence on `a`, the control changes from one end of the slice to
+            // the other within the step, and a step the length of the grid's lands far from
+            // the one trajectory through the corner.
+            let off = !admissible(&mid, bm, 0.5 * dbm)
+                || (start_range.is_some() && !follows(&mid, bm, 0.5 * dbm, control));
             if mid_band == Band::Inside
                 && h.abs() > MIN_RETRY * sg.step()
                 && retries < MAX_ACCEL_RETRIES
-                && !admissible(&mid, bm, 0.5 * dbm)
+                && off
             {
                 retries += 1;
                 h_max = 0.5 * h.abs();
