@@ -36,7 +36,7 @@ enum Band {
 const SWITCH_TOL: f64 = 1.0e-7;
 
 /// Relative tolerance on the admissibility of the interpolant's acceleration at the
-/// midpoint of a step.
+/// midpoint of a step (and, for the first step from a corner, on its being the control's).
 const ACCEL_TOL: f64 = 1.0e-4;
 
 /// Shortest retried step, as a fraction of the grid's, for an inadmissible acceleration of
