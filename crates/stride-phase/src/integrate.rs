@@ -14,6 +14,7 @@
 //! every step.
 
 use std::borrow::Cow;
+use std::ops::ControlFlow;
 
 use stride_polygon::{Region, Source, Vertex};
 
@@ -53,14 +54,79 @@ const SNAP_TOL: f64 = 1.0e-9;
 /// Tolerance, as a fraction of the step, of [`Integrator::bisect_switch`].
 const SWITCH_BRACKET: f64 = 1.0e-5;
 
-/// The end of a step shortened to a change of the saturated constraint.
-struct Switch {
+/// A point of a branch: the path parameter `s`, `b = sdot^2` and the slope `db/ds`.
+#[derive(Debug, Clone, Copy)]
+struct Point {
     s: f64,
     b: f64,
     db: f64,
+}
+
+impl Point {
+    /// The branch node at this point, with the constraint `source` saturated.
+    fn node(self, source: Source) -> BranchNode {
+        BranchNode {
+            s: self.s,
+            b: self.b,
+            a: 0.5 * self.db,
+            source,
+        }
+    }
+}
+
+/// The end of a step: the point, the constraint saturated there, and the regions at the
+/// step's midpoint and end.
+struct StepEnd<'r> {
+    at: Point,
     source: Source,
-    mid: Region,
-    end: Region,
+    mid: Cow<'r, Region>,
+    end: Cow<'r, Region>,
+}
+
+/// A step that leaves the band, for [`Integrator::locate_exit`].
+#[derive(Clone, Copy)]
+struct Leaving<'r> {
+    /// The segment of the step.
+    seg: usize,
+    /// Where the step starts.
+    from: Point,
+    /// The region there.
+    start: &'r Region,
+    /// The step's signed length.
+    h: f64,
+    /// The fraction of the step at which it is found outside the band.
+    t_hi: f64,
+    /// On which side of the band it is.
+    kind: Band,
+    /// The branch's control.
+    control: Control,
+}
+
+/// The state of one branch while [`Integrator::integrate`] steps it.
+struct Run<'i, 'p, 'a, F: ?Sized> {
+    integ: &'i Integrator<'p, 'a, F>,
+    control: Control,
+    role: BranchRole,
+    /// Whether the branch goes forward (`a_max`) rather than backward (`a_min`).
+    forward: bool,
+    /// The earlier branches it may meet.
+    existing: &'i [Branch],
+    /// The segment the branch is in.
+    seg: usize,
+    /// The branch's last point.
+    at: Point,
+    /// The region at `at`.
+    region: Cow<'p, Region>,
+    /// The nodes so far, in the direction of integration.
+    nodes: Vec<BranchNode>,
+    /// Where the right-hand side jumps at the start ([`set_valued`]), until the first step
+    /// is taken.
+    start_range: Option<(f64, f64)>,
+    /// The longest step allowed while a step that left the band is being retried with
+    /// shorter ones (see `numerical_exit`); infinite on the grid.
+    h_max: f64,
+    /// Retries of the current step for an inadmissible acceleration of the interpolant.
+    retries: usize,
 }
 
 /// The integrator over a probe's grid.
@@ -94,27 +160,23 @@ fn set_valued(region: &Region, b: f64) -> Option<(f64, f64)> {
     wide.then_some((2.0 * sl.a_min, 2.0 * sl.a_max))
 }
 
-/// Where the right-hand side jumps at the start `(s, b)` of a branch (`range`, from
+/// Where the right-hand side jumps at the start `p` of a branch (`range`, from
 /// [`set_valued`]), the slope `db/ds` at the start that the Hermite interpolant of the first
 /// step uses: not the one-sided limit the step follows but the slope of the quadratic
-/// through the step's ends with the end's slope, `2 (b_1 - b) / h - b_1'`, within `range`.
-fn start_slope((lo, hi): (f64, f64), (s, b): (f64, f64), (s1, b1, db1): (f64, f64, f64)) -> f64 {
-    let h = s1 - s;
+/// through the step's ends `p`, `q` with the end's slope, `2 (b_q - b_p) / h - b_q'`, within
+/// `range`.
+fn start_slope((lo, hi): (f64, f64), p: Point, q: Point) -> f64 {
+    let h = q.s - p.s;
     if h == 0.0 {
         return lo.max(hi.min(0.0));
     }
-    (2.0 * (b1 - b) / h - db1).clamp(lo, hi)
+    (2.0 * (q.b - p.b) / h - q.db).clamp(lo, hi)
 }
 
 /// Sets the start node's acceleration by [`start_slope`], once (`range` taken).
-fn set_start_slope(
-    nodes: &mut [BranchNode],
-    range: Option<(f64, f64)>,
-    start: (f64, f64),
-    end: (f64, f64, f64),
-) {
+fn set_start_slope(nodes: &mut [BranchNode], range: Option<(f64, f64)>, p: Point, q: Point) {
     if let (Some(range), Some(n0)) = (range, nodes.first_mut()) {
-        n0.a = 0.5 * start_slope(range, start, end);
+        n0.a = 0.5 * start_slope(range, p, q);
     }
 }
 
@@ -257,215 +319,31 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         role: BranchRole,
         existing: &[Branch],
     ) -> Branch {
-        let forward = control != Control::MinAcceleration;
-        let segs = &self.probe.segments;
-        let mut seg = seg;
-        let mut s = segs[seg].node_at(s0).map_or(s0, |j| segs[seg].node_s(j));
-        let mut b = b0;
-        let mut nodes = Vec::new();
-        let node = |s: f64, b: f64, db: f64, source: Source| BranchNode {
-            s,
-            b,
-            a: 0.5 * db,
-            source,
+        let sg = &self.probe.segments[seg];
+        let s = sg.node_at(s0).map_or(s0, |j| sg.node_s(j));
+        let mut run = Run {
+            integ: self,
+            control,
+            role,
+            forward: control != Control::MinAcceleration,
+            existing,
+            seg,
+            at: Point { s, b: b0, db: 0.0 },
+            region: self.probe.region_at(seg, s),
+            nodes: Vec::new(),
+            start_range: None,
+            h_max: f64::INFINITY,
+            retries: 0,
         };
-        let finish = |mut nodes: Vec<BranchNode>, termination| {
-            if !forward {
-                nodes.reverse();
-            }
-            Branch {
-                role,
-                control,
-                nodes,
-                termination,
-            }
-        };
-        // The end of a step from `p` to `q` (each `(s, b, db/ds)`), with the start slope of
-        // the branch's first step set: where it meets an earlier branch, the node there and
-        // the branch's index.
-        let met = |nodes: &mut Vec<BranchNode>,
-                   range: Option<(f64, f64)>,
-                   p: (f64, f64, f64),
-                   q: (f64, f64, f64)| {
-            set_start_slope(nodes, range, (p.0, p.1), q);
-            let (u, bu, dbu, k) = meet(existing, p, q, forward)?;
-            let src = nodes.last().map_or(Source::NonNegativeSpeed, |n| n.source);
-            nodes.push(node(u, bu, dbu, src));
-            Some(k)
-        };
-        let mut region = self.probe.region_at(seg, s);
-        let start = self.band(&region, b);
-        let Some((mut db, src)) = rhs(&region, b, control).filter(|_| start == Band::Inside) else {
-            let (db, src) = rhs(&region, b, control).unwrap_or((0.0, Source::NonNegativeSpeed));
-            nodes.push(node(s, b, db, src));
-            let t = if start == Band::Below {
-                Termination::LowerBoundary
-            } else {
-                Termination::UpperBoundary
-            };
-            return finish(nodes, t);
-        };
-        nodes.push(node(s, b, db, src));
-        let mut start_range = set_valued(&region, b);
-        // The longest step allowed while a step that left the band is being retried with
-        // shorter ones (see `numerical_exit`); infinite on the grid.
-        let mut h_max = f64::INFINITY;
-        // Retries of the current step for an inadmissible acceleration of the interpolant.
-        let mut retries = 0;
-        loop {
-            let sg = &segs[seg];
-            let at_end = if forward { s >= sg.s1 } else { s <= sg.s0 };
-            if at_end {
-                let next = if forward {
-                    (seg + 1 < segs.len()).then_some(seg + 1)
-                } else {
-                    seg.checked_sub(1)
-                };
-                let Some(next) = next else {
-                    return finish(nodes, Termination::PathEnd);
-                };
-                let other = if forward {
-                    &segs[next].samples[0]
-                } else {
-                    &segs[next].samples[2 * segs[next].n]
-                };
-                match (self.band(other, b), rhs(other, b, control)) {
-                    (Band::Inside, Some((d, src))) => {
-                        db = d;
-                        nodes.push(node(s, b, db, src));
-                        seg = next;
-                        region = Cow::Borrowed(other);
-                        continue;
-                    }
-                    (Band::Below, _) => return finish(nodes, Termination::LowerBoundary),
-                    _ => return finish(nodes, Termination::UpperBoundary),
+        let termination = match run.begin() {
+            ControlFlow::Break(t) => t,
+            ControlFlow::Continue(()) => loop {
+                if let ControlFlow::Break(t) = run.step() {
+                    break t;
                 }
-            }
-            let Some(j) = sg.next_node(s, forward) else {
-                return finish(nodes, Termination::PathEnd);
-            };
-            let node_s = sg.node_s(j);
-            let shortened = (node_s - s).abs() > h_max;
-            let s1 = if shortened {
-                s + h_max.copysign(node_s - s)
-            } else {
-                node_s
-            };
-            let h = s1 - s;
-            let full = !shortened && sg.node_at(s).is_some();
-            let mid: Cow<'p, Region> = if full {
-                Cow::Borrowed(&sg.samples[2 * j.min(if forward { j - 1 } else { j + 1 }) + 1])
-            } else {
-                Cow::Owned(self.probe.region(seg, s + 0.5 * h))
-            };
-            let end: Cow<'p, Region> = if shortened {
-                Cow::Owned(self.probe.region(seg, s1))
-            } else {
-                Cow::Borrowed(&sg.samples[2 * j])
-            };
-            // Retried steps are in a stiff stretch (see `numerical_exit`), where RK4 at the
-            // lengths that keep it in the band still oscillates: an L-stable step instead.
-            let stepped = if h_max.is_finite() {
-                sdirk2(
-                    b,
-                    h,
-                    &self.probe.region(seg, s + SDIRK_GAMMA * h),
-                    &end,
-                    control,
-                )
-            } else {
-                rk4(b, db, h, &mid, &end, control)
-            };
-            let Some((b1, db1, src1)) = stepped else {
-                return finish(nodes, Termination::UpperBoundary);
-            };
-            // A change of the saturated constraint inside the step is a kink of the
-            // right-hand side: end the step there.
-            let from = nodes.last().map_or(src1, |n| n.source);
-            let ends = ((s, b, db), (s1, b1, db1));
-            let switch = (from != src1)
-                .then(|| {
-                    self.locate_switch(seg, ends, (&region, &end), (from, src1), control)
-                        .or_else(|| {
-                            // Not a vertex of both ends' regions (the edges meet only near the
-                            // switch): by which constraint a partial step ends on. Not from a
-                            // seed, where the start lies on a vertex of two edges already.
-                            (nodes.len() > 1)
-                                .then(|| self.bisect_switch(seg, ends, from, control))
-                                .flatten()
-                        })
-                })
-                .flatten();
-            let (s1, b1, db1, src1, mid, end) = match switch {
-                Some(k) => (
-                    k.s,
-                    k.b,
-                    k.db,
-                    k.source,
-                    Cow::Owned(k.mid),
-                    Cow::Owned(k.end),
-                ),
-                None => (s1, b1, db1, src1, mid, end),
-            };
-            let h = s1 - s;
-            let db0 = start_range.map_or(db, |range| start_slope(range, (s, b), (s1, b1, db1)));
-            let (bm, dbm) = hermite(s, b, db0, s1, b1, db1, s + 0.5 * h);
-            let (mid_band, end_band) = (self.band(&mid, bm), self.band(&end, b1));
-            // The interpolant's own acceleration must be admissible at its midpoint too, or
-            // the profile's `sddot` would not be the derivative of its `sdot` there (next
-            // to the NFB, where the slice of admissible accelerations is narrow).
-            if mid_band == Band::Inside
-                && h.abs() > MIN_RETRY * sg.step()
-                && retries < MAX_ACCEL_RETRIES
-                && !admissible(&mid, bm, 0.5 * dbm)
-            {
-                retries += 1;
-                h_max = 0.5 * h.abs();
-                continue;
-            }
-            if mid_band != Band::Inside || end_band != Band::Inside {
-                let (t_hi, kind) = if mid_band != Band::Inside {
-                    (0.5, mid_band)
-                } else {
-                    (1.0, end_band)
-                };
-                let exit_s = s + t_hi * h;
-                if kind == Band::Above
-                    && h.abs() > self.s_tol
-                    && (h_max.is_finite() || self.numerical_exit(seg, exit_s, control))
-                {
-                    h_max = 0.5 * h.abs();
-                    continue;
-                }
-                let (se, be, dbe, srce) =
-                    self.locate_exit(seg, (s, b, db), &region, h, t_hi, kind, control);
-                // An earlier branch met before the exit ends the branch there instead.
-                if let Some(k) = met(&mut nodes, start_range.take(), (s, b, db), (se, be, dbe)) {
-                    return finish(nodes, Termination::MetBranch(k));
-                }
-                nodes.push(node(se, be, dbe, srce));
-                let t = if kind == Band::Below {
-                    Termination::LowerBoundary
-                } else {
-                    Termination::UpperBoundary
-                };
-                return finish(nodes, t);
-            }
-            if let Some(k) = met(&mut nodes, start_range.take(), (s, b, db), (s1, b1, db1)) {
-                return finish(nodes, Termination::MetBranch(k));
-            }
-            nodes.push(node(s1, b1, db1, src1));
-            retries = 0;
-            h_max = if 2.0 * h_max < sg.step() {
-                2.0 * h_max
-            } else {
-                f64::INFINITY
-            };
-            s = s1;
-            b = b1;
-            db = db1;
-            region = end;
-        }
+            },
+        };
+        run.finish(termination)
     }
 
     /// Whether a step that left the band above near `s` did so only numerically: where the
@@ -494,32 +372,32 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         }
     }
 
-    /// Where the step from `p` to `q` (each `(s, b, db/ds)`) passes the vertex between the
-    /// edges `from` (saturated at `p`) and `to` (at `q`): the root of the height above that
-    /// vertex of a partial RK4 step from `p` (smooth up to the vertex, where only `from` is
-    /// saturated), by a bracketed secant search with exact regions. The node is put on the
-    /// vertex itself, `b` its height and `a` its acceleration (the same along both edges),
-    /// so that the branch's `a` is continuous through the switch. `None` if the vertex is
-    /// not found at both ends with a sign change, or the root is at an end.
+    /// Where the step from `p` to `q` passes the vertex between the edges `from` (saturated
+    /// at `p`) and `to` (at `q`): the root of the height above that vertex of a partial RK4
+    /// step from `p` (smooth up to the vertex, where only `from` is saturated), by a
+    /// bracketed secant search with exact regions. The node is put on the vertex itself, `b`
+    /// its height and `a` its acceleration (the same along both edges), so that the branch's
+    /// `a` is continuous through the switch. `None` if the vertex is not found at both ends
+    /// with a sign change, or the root is at an end.
     fn locate_switch(
         &self,
         seg: usize,
-        (p, q): ((f64, f64, f64), (f64, f64, f64)),
+        (p, q): (Point, Point),
         (start, end): (&Region, &Region),
         (from, to): (Source, Source),
         control: Control,
-    ) -> Option<Switch> {
-        let h = q.0 - p.0;
+    ) -> Option<StepEnd<'static>> {
+        let h = q.s - p.s;
         let vertex = |r: &Region| between(r, from, to);
-        let (g0, g1) = (p.1 - vertex(start)?.b, q.1 - vertex(end)?.b);
+        let (g0, g1) = (p.b - vertex(start)?.b, q.b - vertex(end)?.b);
         // A step that starts on the vertex (a seed at a vertex of the two edges) leaves it.
-        if g0 * g1 >= 0.0 || g0.abs() <= self.b_tol * (1.0 + p.1.abs()) {
+        if g0 * g1 >= 0.0 || g0.abs() <= self.b_tol * (1.0 + p.b.abs()) {
             return None;
         }
         let partial = |t: f64| self.partial_step(seg, p, t * h, control);
         let probe = |t: f64| {
-            let (_, end, (b, _, _)) = partial(t)?;
-            Some(b - vertex(&end)?.b)
+            let e = partial(t)?;
+            Some(e.at.b - vertex(&e.end)?.b)
         };
         let (neg, pos) = if g0 < 0.0 {
             ((0.0, g0), (1.0, g1))
@@ -531,16 +409,18 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
             return None;
         }
-        let (mid, end, (b, _, _)) = partial(t)?;
-        let (b, db) = on_vertex(&end, vertex(&end), b, control)?;
+        let e = partial(t)?;
+        let (b, db) = on_vertex(&e.end, vertex(&e.end), e.at.b, control)?;
         // At the vertex both edges are saturated; the branch continues along `to`.
-        Some(Switch {
-            s: p.0 + t * h,
-            b,
-            db,
+        Some(StepEnd {
+            at: Point {
+                s: p.s + t * h,
+                b,
+                db,
+            },
             source: to,
-            mid,
-            end,
+            mid: e.mid,
+            end: e.end,
         })
     }
 
@@ -553,18 +433,18 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
     fn bisect_switch(
         &self,
         seg: usize,
-        (p, q): ((f64, f64, f64), (f64, f64, f64)),
+        (p, q): (Point, Point),
         from: Source,
         control: Control,
-    ) -> Option<Switch> {
-        let h = q.0 - p.0;
+    ) -> Option<StepEnd<'static>> {
+        let h = q.s - p.s;
         let partial = |t: f64| self.partial_step(seg, p, t * h, control);
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut after = partial(1.0)?;
         while hi - lo > SWITCH_BRACKET {
             let t = 0.5 * (lo + hi);
             let here = partial(t)?;
-            if here.2 .2 == from {
+            if here.source == from {
                 lo = t;
             } else {
                 hi = t;
@@ -574,51 +454,64 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         if !(1.0e-6..=1.0 - 1.0e-6).contains(&hi) {
             return None;
         }
-        let (mid, end, (b, db, to)) = after;
-        let (b, db) = on_vertex(&end, between(&end, from, to), b, control).unwrap_or((b, db));
-        Some(Switch {
-            s: p.0 + hi * h,
-            b,
-            db,
+        let to = after.source;
+        let (b, db) = on_vertex(
+            &after.end,
+            between(&after.end, from, to),
+            after.at.b,
+            control,
+        )
+        .unwrap_or((after.at.b, after.at.db));
+        Some(StepEnd {
+            at: Point {
+                s: p.s + hi * h,
+                b,
+                db,
+            },
             source: to,
-            mid,
-            end,
+            mid: after.mid,
+            end: after.end,
         })
     }
 
-    /// The RK4 step of signed length `h` from `p = (s, b, db/ds)` with exact regions: the
-    /// regions at its midpoint and end, and `b`, `db/ds` and the saturated constraint there.
+    /// The RK4 step of signed length `h` from `p` with exact regions: its end, the
+    /// constraint saturated there and the regions at its midpoint and end.
     fn partial_step(
         &self,
         seg: usize,
-        p: (f64, f64, f64),
+        p: Point,
         h: f64,
         control: Control,
-    ) -> Option<(Region, Region, (f64, f64, Source))> {
-        let mid = self.probe.region(seg, p.0 + 0.5 * h);
-        let end = self.probe.region(seg, p.0 + h);
-        let at_end = rk4(p.1, p.2, h, &mid, &end, control)?;
-        Some((mid, end, at_end))
+    ) -> Option<StepEnd<'static>> {
+        let mid = self.probe.region(seg, p.s + 0.5 * h);
+        let end = self.probe.region(seg, p.s + h);
+        let (b, db, source) = rk4(p.b, p.db, h, &mid, &end, control)?;
+        Some(StepEnd {
+            at: Point { s: p.s + h, b, db },
+            source,
+            mid: Cow::Owned(mid),
+            end: Cow::Owned(end),
+        })
     }
 
-    /// Locates where the step of signed length `h` from `(s, b, db)` leaves the band (above or
-    /// below) within the fraction `(0, t_hi]` of the step: the root of the excess of a
-    /// partial RK4 step of length `t h` over the exact band at `s + t h`. Returns the point on
-    /// the admissible side (`b` clamped into the band), its slope and saturated constraint.
-    #[allow(clippy::too_many_arguments)]
-    fn locate_exit(
-        &self,
-        seg: usize,
-        (s, b, db): (f64, f64, f64),
-        start: &Region,
-        h: f64,
-        t_hi: f64,
-        kind: Band,
-        control: Control,
-    ) -> (f64, f64, f64, Source) {
+    /// Locates where the step `exit` leaves the band (above or below) within the fraction
+    /// `(0, t_hi]` of the step: the root of the excess of a partial RK4 step of length
+    /// `t h` over the exact band at `s + t h`. Returns the point on the admissible side (`b`
+    /// clamped into the band), with its slope, and the constraint saturated there.
+    fn locate_exit(&self, exit: &Leaving<'_>) -> (Point, Source) {
+        let Leaving {
+            seg,
+            from,
+            start,
+            h,
+            t_hi,
+            kind,
+            control,
+        } = *exit;
+        let Point { s, b, db } = from;
         let step = |t: f64| {
-            let (_, end, (b1, _, _)) = self.partial_step(seg, (s, b, db), t * h, control)?;
-            Some((b1, end))
+            let e = self.partial_step(seg, from, t * h, control)?;
+            Some((e.at.b, e.end.into_owned()))
         };
         let excess = |b1: f64, r: &Region| -> f64 {
             let v = match kind {
@@ -647,34 +540,282 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         let (lo, hi) = (r.b_min().unwrap_or(b1), r.b_max().unwrap_or(b1));
         let bc = b1.clamp(lo.min(hi), hi.max(lo));
         let (dbe, src) = rhs(&r, bc, control).unwrap_or((db, Source::NonNegativeSpeed));
-        (se, bc, dbe, src)
+        (
+            Point {
+                s: se,
+                b: bc,
+                db: dbe,
+            },
+            src,
+        )
     }
 }
 
-/// Where the step from `p` to `q` (each `(s, b, db/ds)`) first meets an existing branch:
-/// `(s, b, db/ds, index)` on the step's Hermite interpolant.
-fn meet(
-    existing: &[Branch],
-    p: (f64, f64, f64),
-    q: (f64, f64, f64),
-    forward: bool,
-) -> Option<(f64, f64, f64, usize)> {
-    let (u, k) = first_crossing(existing, p, q, forward)?;
-    let (bu, dbu) = hermite(p.0, p.1, p.2, q.0, q.1, q.2, u);
-    Some((u, bu, dbu, k))
+impl<'p, F: RegionField + ?Sized> Run<'_, 'p, '_, F> {
+    /// The first node; the branch ends there if it starts outside the band.
+    fn begin(&mut self) -> ControlFlow<Termination> {
+        let b = self.at.b;
+        let start = self.integ.band(&self.region, b);
+        let inside = rhs(&self.region, b, self.control).filter(|_| start == Band::Inside);
+        let Some((db, src)) = inside else {
+            let (db, src) =
+                rhs(&self.region, b, self.control).unwrap_or((0.0, Source::NonNegativeSpeed));
+            self.at.db = db;
+            self.nodes.push(self.at.node(src));
+            return ControlFlow::Break(if start == Band::Below {
+                Termination::LowerBoundary
+            } else {
+                Termination::UpperBoundary
+            });
+        };
+        self.at.db = db;
+        self.nodes.push(self.at.node(src));
+        self.start_range = set_valued(&self.region, b);
+        ControlFlow::Continue(())
+    }
+
+    /// One step: across the breakpoint at the end of the segment, or towards the next node
+    /// of the grid (ended early at a change of the saturated constraint), taken, retried
+    /// shorter or ending the branch.
+    fn step(&mut self) -> ControlFlow<Termination> {
+        let sg = &self.integ.probe.segments[self.seg];
+        let at_end = if self.forward {
+            self.at.s >= sg.s1
+        } else {
+            self.at.s <= sg.s0
+        };
+        if at_end {
+            return self.cross_breakpoint();
+        }
+        let Some(j) = sg.next_node(self.at.s, self.forward) else {
+            return ControlFlow::Break(Termination::PathEnd);
+        };
+        let Some(trial) = self.trial(j) else {
+            return ControlFlow::Break(Termination::UpperBoundary);
+        };
+        let next = self.end_at_switch(trial);
+        self.accept(next)
+    }
+
+    /// Continues in the next segment, with the region on its side of the breakpoint, if the
+    /// branch is inside that region's band.
+    fn cross_breakpoint(&mut self) -> ControlFlow<Termination> {
+        let probe: &'p Probe<'_, F> = self.integ.probe;
+        let segs = &probe.segments;
+        let next = if self.forward {
+            (self.seg + 1 < segs.len()).then_some(self.seg + 1)
+        } else {
+            self.seg.checked_sub(1)
+        };
+        let Some(next) = next else {
+            return ControlFlow::Break(Termination::PathEnd);
+        };
+        let other = if self.forward {
+            &segs[next].samples[0]
+        } else {
+            &segs[next].samples[2 * segs[next].n]
+        };
+        let b = self.at.b;
+        match (self.integ.band(other, b), rhs(other, b, self.control)) {
+            (Band::Inside, Some((d, src))) => {
+                self.at.db = d;
+                self.nodes.push(self.at.node(src));
+                self.seg = next;
+                self.region = Cow::Borrowed(other);
+                ControlFlow::Continue(())
+            }
+            (Band::Below, _) => ControlFlow::Break(Termination::LowerBoundary),
+            _ => ControlFlow::Break(Termination::UpperBoundary),
+        }
+    }
+
+    /// The step towards node `j` (no longer than `h_max`): by RK4 on the grid, by the
+    /// L-stable SDIRK method while retrying. `None` where the right-hand side is undefined.
+    fn trial(&self, j: usize) -> Option<StepEnd<'p>> {
+        let probe: &'p Probe<'_, F> = self.integ.probe;
+        let (seg, s) = (self.seg, self.at.s);
+        let sg = &probe.segments[seg];
+        let node_s = sg.node_s(j);
+        let shortened = (node_s - s).abs() > self.h_max;
+        let s1 = if shortened {
+            s + self.h_max.copysign(node_s - s)
+        } else {
+            node_s
+        };
+        let h = s1 - s;
+        let full = !shortened && sg.node_at(s).is_some();
+        let mid: Cow<'p, Region> = if full {
+            let before = if self.forward { j - 1 } else { j + 1 };
+            Cow::Borrowed(&sg.samples[2 * j.min(before) + 1])
+        } else {
+            Cow::Owned(probe.region(seg, s + 0.5 * h))
+        };
+        let end: Cow<'p, Region> = if shortened {
+            Cow::Owned(probe.region(seg, s1))
+        } else {
+            Cow::Borrowed(&sg.samples[2 * j])
+        };
+        // Retried steps are in a stiff stretch (see `numerical_exit`), where RK4 at the
+        // lengths that keep it in the band still oscillates: an L-stable step instead.
+        let (b, db, source) = if self.h_max.is_finite() {
+            let stage = probe.region(seg, s + SDIRK_GAMMA * h);
+            sdirk2(self.at.b, h, &stage, &end, self.control)
+        } else {
+            rk4(self.at.b, self.at.db, h, &mid, &end, self.control)
+        }?;
+        Some(StepEnd {
+            at: Point { s: s1, b, db },
+            source,
+            mid,
+            end,
+        })
+    }
+
+    /// A change of the saturated constraint inside the step `trial` is a kink of the
+    /// right-hand side: the step ends there instead.
+    fn end_at_switch(&self, trial: StepEnd<'p>) -> StepEnd<'p> {
+        let from = self.nodes.last().map_or(trial.source, |n| n.source);
+        if from == trial.source {
+            return trial;
+        }
+        let (seg, control) = (self.seg, self.control);
+        let ends = (self.at, trial.at);
+        let regions = (self.region.as_ref(), trial.end.as_ref());
+        let switch = self
+            .integ
+            .locate_switch(seg, ends, regions, (from, trial.source), control)
+            .or_else(|| {
+                // Not a vertex of both ends' regions (the edges meet only near the switch):
+                // by which constraint a partial step ends on. Not from a seed, where the
+                // start lies on a vertex of two edges already.
+                (self.nodes.len() > 1)
+                    .then(|| self.integ.bisect_switch(seg, ends, from, control))
+                    .flatten()
+            });
+        switch.unwrap_or(trial)
+    }
+
+    /// Takes the step to `next` if its interpolant stays admissible; otherwise retries it
+    /// shorter, or ends the branch where it leaves the band or meets an earlier branch.
+    fn accept(&mut self, next: StepEnd<'p>) -> ControlFlow<Termination> {
+        let step = self.integ.probe.segments[self.seg].step();
+        let (p, q) = (self.at, next.at);
+        let h = q.s - p.s;
+        let db0 = self
+            .start_range
+            .map_or(p.db, |range| start_slope(range, p, q));
+        let (bm, dbm) = hermite(p.s, p.b, db0, q.s, q.b, q.db, p.s + 0.5 * h);
+        let mid_band = self.integ.band(&next.mid, bm);
+        let end_band = self.integ.band(&next.end, q.b);
+        // The interpolant's own acceleration must be admissible at its midpoint too, or the
+        // profile's `sddot` would not be the derivative of its `sdot` there (next to the
+        // NFB, where the slice of admissible accelerations is narrow).
+        if mid_band == Band::Inside
+            && h.abs() > MIN_RETRY * step
+            && self.retries < MAX_ACCEL_RETRIES
+            && !admissible(&next.mid, bm, 0.5 * dbm)
+        {
+            self.retries += 1;
+            self.h_max = 0.5 * h.abs();
+            return ControlFlow::Continue(());
+        }
+        if mid_band != Band::Inside || end_band != Band::Inside {
+            return self.leave_band(h, mid_band, end_band);
+        }
+        if let Some(k) = self.meets(q) {
+            return ControlFlow::Break(Termination::MetBranch(k));
+        }
+        self.nodes.push(q.node(next.source));
+        self.retries = 0;
+        self.h_max = if 2.0 * self.h_max < step {
+            2.0 * self.h_max
+        } else {
+            f64::INFINITY
+        };
+        self.at = q;
+        self.region = next.end;
+        ControlFlow::Continue(())
+    }
+
+    /// The step of signed length `h` is outside the band at its midpoint or end: retried
+    /// shorter where that is only numerical, else the branch ends where it leaves the band
+    /// (or where it meets an earlier branch before).
+    fn leave_band(&mut self, h: f64, mid_band: Band, end_band: Band) -> ControlFlow<Termination> {
+        let (t_hi, kind) = if mid_band != Band::Inside {
+            (0.5, mid_band)
+        } else {
+            (1.0, end_band)
+        };
+        let exit_s = self.at.s + t_hi * h;
+        if kind == Band::Above
+            && h.abs() > self.integ.s_tol
+            && (self.h_max.is_finite() || self.integ.numerical_exit(self.seg, exit_s, self.control))
+        {
+            self.h_max = 0.5 * h.abs();
+            return ControlFlow::Continue(());
+        }
+        let (exit, source) = self.integ.locate_exit(&Leaving {
+            seg: self.seg,
+            from: self.at,
+            start: &self.region,
+            h,
+            t_hi,
+            kind,
+            control: self.control,
+        });
+        if let Some(k) = self.meets(exit) {
+            return ControlFlow::Break(Termination::MetBranch(k));
+        }
+        self.nodes.push(exit.node(source));
+        ControlFlow::Break(if kind == Band::Below {
+            Termination::LowerBoundary
+        } else {
+            Termination::UpperBoundary
+        })
+    }
+
+    /// Where the step from the branch's last point to `q` meets an earlier branch (with the
+    /// start slope of the branch's first step set): the node there is added, and the index
+    /// of the branch met returned.
+    fn meets(&mut self, q: Point) -> Option<usize> {
+        set_start_slope(&mut self.nodes, self.start_range.take(), self.at, q);
+        let (u, k) = meet(self.existing, self.at, q, self.forward)?;
+        let src = self
+            .nodes
+            .last()
+            .map_or(Source::NonNegativeSpeed, |n| n.source);
+        self.nodes.push(u.node(src));
+        Some(k)
+    }
+
+    /// The branch, its nodes in increasing `s`.
+    fn finish(mut self, termination: Termination) -> Branch {
+        if !self.forward {
+            self.nodes.reverse();
+        }
+        Branch {
+            role: self.role,
+            control: self.control,
+            nodes: self.nodes,
+            termination,
+        }
+    }
 }
 
-/// The first point (in the direction of integration) in the step from `p` to `q` (each
-/// `(s, b, db/ds)`) where the step's Hermite interpolant reaches an existing branch from
-/// below, with that branch's index.
-fn first_crossing(
-    existing: &[Branch],
-    p: (f64, f64, f64),
-    q: (f64, f64, f64),
-    forward: bool,
-) -> Option<(f64, usize)> {
-    let (lo, hi) = (p.0.min(q.0), p.0.max(q.0));
-    let new = |u: f64| hermite(p.0, p.1, p.2, q.0, q.1, q.2, u).0;
+/// Where the step from `p` to `q` first meets an existing branch: the point on the step's
+/// Hermite interpolant, and the branch's index.
+fn meet(existing: &[Branch], p: Point, q: Point, forward: bool) -> Option<(Point, usize)> {
+    let (u, k) = first_crossing(existing, p, q, forward)?;
+    let (b, db) = hermite(p.s, p.b, p.db, q.s, q.b, q.db, u);
+    Some((Point { s: u, b, db }, k))
+}
+
+/// The first point (in the direction of integration) in the step from `p` to `q` where the
+/// step's Hermite interpolant reaches an existing branch from below, with that branch's
+/// index.
+fn first_crossing(existing: &[Branch], p: Point, q: Point, forward: bool) -> Option<(f64, usize)> {
+    let (lo, hi) = (p.s.min(q.s), p.s.max(q.s));
+    let new = |u: f64| hermite(p.s, p.b, p.db, q.s, q.b, q.db, u).0;
     let mut best: Option<(f64, usize)> = None;
     for (k, br) in existing.iter().enumerate() {
         if !br.has_length() {
