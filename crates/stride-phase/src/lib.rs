@@ -38,6 +38,7 @@ mod nfb;
 mod profile;
 mod reach;
 mod root;
+mod search;
 mod solver;
 mod unbounded;
 

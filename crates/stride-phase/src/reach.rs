@@ -34,6 +34,7 @@ use crate::error::SolveError;
 use crate::field::{region_of, segments, RegionField};
 use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
+use crate::search::GoldenSection;
 use crate::solver::Outcome;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
@@ -121,6 +122,9 @@ type Interval = (f64, f64);
 /// Relative widening of the target set of a prescribed end speed (round-off of the
 /// controllable sets).
 const CLIP: f64 = 1.0e-12;
+
+/// Highest lower boundary `b_min` at which an end can be at rest.
+const REST_TOL: f64 = 1.0e-12;
 
 /// The extent of `wa a + wb b` over `region` clipped by the strip
 /// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty ([`Region::extent`]).
@@ -299,85 +303,13 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         });
     }
     let grid = Grid::build(field, opts.intervals, opts.bounds)?;
-    let nodes = &grid.nodes;
-    let n = nodes.len();
-    let infeasible = |i: usize, reason| {
-        let r = &nodes[i].region;
-        Outcome::Infeasible(Infeasible {
-            s: nodes[i].s,
-            reason,
-            upper: top_sources(r),
-            lower: bottom_sources(r),
-        })
-    };
-    if let Some(i) = nodes
-        .iter()
-        .position(|x| x.region.is_empty() || x.lo > x.hi)
-    {
-        return Ok(infeasible(i, InfeasibleReason::EmptyRegion));
-    }
-    let full = (nodes[n - 1].lo, nodes[n - 1].hi);
-    let free = match grid.controllable(full) {
-        Ok(k) => k,
-        Err(i) => return Ok(infeasible(i, InfeasibleReason::NotControllable)),
-    };
-    let k0 = free[0];
-    let b_f_max = grid.reachable(k0).map_or(k0.1, |l| l.1);
-    let rest = |i: usize| nodes[i].lo <= 1.0e-12;
-    if (opts.boundary.starts_at_rest() && !rest(0))
-        || (opts.boundary.ends_at_rest() && !rest(n - 1))
-    {
-        let i = if opts.boundary.starts_at_rest() && !rest(0) {
-            0
-        } else {
-            n - 1
-        };
-        return Ok(infeasible(i, InfeasibleReason::BoundaryNotAdmissible));
-    }
-    let (b0, target) = match opts.boundary {
-        Boundary::Periodic => match periodic(&grid, k0) {
-            Some(w) => (w, (w, w)),
-            None => return Ok(infeasible(0, InfeasibleReason::NoPeriodicSpeed)),
-        },
-        Boundary::FromRest => (0.0, full),
-        Boundary::ToRest => (f64::INFINITY, (0.0, 0.0)),
-        Boundary::RestToRest => (0.0, (0.0, 0.0)),
-    };
-    let widen = |(lo, hi): Interval| {
-        let e = CLIP * (1.0 + hi.abs());
-        (lo - e, hi + e)
-    };
-    let mut k = match grid.controllable(widen(target)) {
-        Ok(k) => k,
-        Err(i) => return Ok(infeasible(i, InfeasibleReason::NotControllable)),
-    };
-    // The greedy pass ends exactly on a prescribed speed (at rest, a widening `e` of the
-    // target would add `sqrt(e) / |a|` to the step time); its last acceleration may then
-    // exceed its limit by `e / (2 Delta)`, the round-off the widening stands for.
-    if let Some(exact) = intersect(target, k[n - 1]) {
-        k[n - 1] = exact;
-    }
-    let b0 = b0.min(k[0].1);
-    if b0 < k[0].0 - CLIP * (1.0 + b0.abs()) {
-        return Ok(infeasible(0, InfeasibleReason::NotControllable));
-    }
-    let (b, a) = grid.greedy(b0, &k);
-    let unbounded = [grid.on_bounds(&b, &a, &opts.bounds), grid.unlimited(&b, &k)];
-    if let Some(u) = unbounded
-        .into_iter()
-        .flatten()
-        .min_by(|x, y| x.s.total_cmp(&y.s))
-    {
-        return Ok(Outcome::Unbounded(u));
-    }
-    // The largest start speed is the box's if the fastest profile from it reaches the box.
-    let (b_top, a_top) = grid.greedy(k0.1, &free);
-    let ends = EndSpeeds {
-        sdot_i_max: end_speed(k0.1, grid.on_bounds(&b_top, &a_top, &opts.bounds).is_some()),
-        sdot_f_max: end_speed(b_f_max, opts.bounds.reached(0.0, b_f_max).is_some()),
-    };
-    Ok(Outcome::Feasible(grid.step(b, a, ends)))
+    Ok(grid
+        .profile(opts)
+        .unwrap_or_else(|failure| grid.infeasible(failure)))
 }
+
+/// The node where no step passes, and why.
+type Failure = (usize, InfeasibleReason);
 
 /// The largest end speeds of a [`ReachabilityProfile`].
 struct EndSpeeds {
@@ -386,6 +318,115 @@ struct EndSpeeds {
 }
 
 impl Grid {
+    /// The outcome on the grid, unless no step passes a node.
+    fn profile(&self, opts: &ReachOptions) -> Result<Outcome<ReachabilityProfile>, Failure> {
+        let free = self.free_sets()?;
+        let k0 = free[0];
+        let b_f_max = self.reachable(k0).map_or(k0.1, |l| l.1);
+        self.check_rest(opts.boundary)?;
+        let (b0, target) = self.prescribed(opts.boundary, k0)?;
+        let (b0, k) = self.towards(b0, target)?;
+        let (b, a) = self.greedy(b0, &k);
+        let unbounded = [self.on_bounds(&b, &a, &opts.bounds), self.unlimited(&b, &k)];
+        if let Some(u) = unbounded
+            .into_iter()
+            .flatten()
+            .min_by(|x, y| x.s.total_cmp(&y.s))
+        {
+            return Ok(Outcome::Unbounded(u));
+        }
+        // The largest start speed is the box's if the fastest profile from it reaches the box.
+        let (b_top, a_top) = self.greedy(k0.1, &free);
+        let ends = EndSpeeds {
+            sdot_i_max: end_speed(k0.1, self.on_bounds(&b_top, &a_top, &opts.bounds).is_some()),
+            sdot_f_max: end_speed(b_f_max, opts.bounds.reached(0.0, b_f_max).is_some()),
+        };
+        Ok(Outcome::Feasible(self.step(b, a, ends)))
+    }
+
+    /// No step passes node `i`, for `reason`: with the constraints at the top and bottom of
+    /// its region.
+    fn infeasible(&self, (i, reason): Failure) -> Outcome<ReachabilityProfile> {
+        let r = &self.nodes[i].region;
+        Outcome::Infeasible(Infeasible {
+            s: self.nodes[i].s,
+            reason,
+            upper: top_sources(r),
+            lower: bottom_sources(r),
+        })
+    }
+
+    /// The whole band at the last node.
+    fn full(&self) -> Interval {
+        let last = &self.nodes[self.nodes.len() - 1];
+        (last.lo, last.hi)
+    }
+
+    /// The controllable sets for a free end, where every node's band is non-empty.
+    fn free_sets(&self) -> Result<Vec<Interval>, Failure> {
+        if let Some(i) = self
+            .nodes
+            .iter()
+            .position(|x| x.region.is_empty() || x.lo > x.hi)
+        {
+            return Err((i, InfeasibleReason::EmptyRegion));
+        }
+        self.controllable(self.full())
+            .map_err(|i| (i, InfeasibleReason::NotControllable))
+    }
+
+    /// Rest is admissible at the ends where `boundary` prescribes it.
+    fn check_rest(&self, boundary: Boundary) -> Result<(), Failure> {
+        let n = self.nodes.len();
+        let rest = |i: usize| self.nodes[i].lo <= REST_TOL;
+        if (boundary.starts_at_rest() && !rest(0)) || (boundary.ends_at_rest() && !rest(n - 1)) {
+            let i = if boundary.starts_at_rest() && !rest(0) {
+                0
+            } else {
+                n - 1
+            };
+            return Err((i, InfeasibleReason::BoundaryNotAdmissible));
+        }
+        Ok(())
+    }
+
+    /// The start speed (an upper bound of it) and the target set at the end that
+    /// `boundary` prescribes, given the free-end controllable set `k0` at the start.
+    fn prescribed(&self, boundary: Boundary, k0: Interval) -> Result<(f64, Interval), Failure> {
+        Ok(match boundary {
+            Boundary::Periodic => match periodic(self, k0) {
+                Some(w) => (w, (w, w)),
+                None => return Err((0, InfeasibleReason::NoPeriodicSpeed)),
+            },
+            Boundary::FromRest => (0.0, self.full()),
+            Boundary::ToRest => (f64::INFINITY, (0.0, 0.0)),
+            Boundary::RestToRest => (0.0, (0.0, 0.0)),
+        })
+    }
+
+    /// The controllable sets towards `target` and the start speed, `b0` clipped into them.
+    fn towards(&self, b0: f64, target: Interval) -> Result<(f64, Vec<Interval>), Failure> {
+        let n = self.nodes.len();
+        let widen = |(lo, hi): Interval| {
+            let e = CLIP * (1.0 + hi.abs());
+            (lo - e, hi + e)
+        };
+        let mut k = self
+            .controllable(widen(target))
+            .map_err(|i| (i, InfeasibleReason::NotControllable))?;
+        // The greedy pass ends exactly on a prescribed speed (at rest, a widening `e` of the
+        // target would add `sqrt(e) / |a|` to the step time); its last acceleration may then
+        // exceed its limit by `e / (2 Delta)`, the round-off the widening stands for.
+        if let Some(exact) = intersect(target, k[n - 1]) {
+            k[n - 1] = exact;
+        }
+        let b0 = b0.min(k[0].1);
+        if b0 < k[0].0 - CLIP * (1.0 + b0.abs()) {
+            return Err((0, InfeasibleReason::NotControllable));
+        }
+        Ok((b0, k))
+    }
+
     /// Where the greedy profile `b` (in the controllable sets `k`) uses an acceleration that
     /// no constraint limits, although it stays inside the box: a jump over one interval,
     /// whose limit as the grid is refined is an infinite acceleration (the NI solver's
@@ -454,7 +495,7 @@ impl Grid {
 /// The largest `w = v^2` with `w` reachable from `w`, given the free-end controllable set
 /// `k0` at the start (see the module documentation for the bracketing).
 fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
-    let phi = |w: f64| {
+    let mut phi = |w: f64| {
         grid.reachable((w, w))
             .map_or(f64::NEG_INFINITY, |(lo, hi)| (hi - w).min(w - lo))
     };
@@ -465,33 +506,16 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
     if phi(top) >= 0.0 {
         return Some(top);
     }
-    let golden = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = k0;
-    let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
-    let (mut f1, mut f2) = (phi(x1), phi(x2));
-    let mut feasible = [(x1, f1), (x2, f2)]
+    let mut search = GoldenSection::new(&mut phi, k0.0, k0.1);
+    let mut feasible = search
+        .points()
         .into_iter()
         .find(|p| p.1 >= 0.0)
         .map(|p| p.0);
-    while feasible.is_none() && hi - lo > tol {
-        if f1 >= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - golden * (hi - lo);
-            f1 = phi(x1);
-            if f1 >= 0.0 {
-                feasible = Some(x1);
-            }
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + golden * (hi - lo);
-            f2 = phi(x2);
-            if f2 >= 0.0 {
-                feasible = Some(x2);
-            }
+    while feasible.is_none() && search.width() > tol {
+        let (x, fx) = search.narrow(&mut phi);
+        if fx >= 0.0 {
+            feasible = Some(x);
         }
     }
     let (mut ok, mut bad) = (feasible?, k0.1);

@@ -35,6 +35,7 @@ use crate::integrate::Integrator;
 use crate::nfb::{tops, NfbSample, Top};
 use crate::profile::{build, ProfileSample, SwitchPoint};
 use crate::root::illinois;
+use crate::search::GoldenSection;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
 /// Options of the NI solver; [`NiOptions::default`] gives the defaults stated on each field,
@@ -210,6 +211,28 @@ fn check(
     }
 }
 
+/// [`SolveError::InvalidOption`] for the first option outside its documented range.
+fn validate(opts: &NiOptions) -> Result<(), SolveError> {
+    check(
+        "step",
+        opts.step,
+        opts.step > 0.0 && opts.step <= 0.5,
+        "(0, 0.5]",
+    )?;
+    let d = opts.derivative_step;
+    check(
+        "derivative_step",
+        d,
+        d > 0.0 && d <= 0.1 * opts.step,
+        "(0, step / 10]",
+    )?;
+    let st = opts.s_tolerance;
+    check("s_tolerance", st, st > 0.0 && st < 1.0e-4, "(0, 1e-4)")?;
+    let bt = opts.b_tolerance;
+    check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
+    Ok(())
+}
+
 /// Solves the minimum-time motion on `field` by the phase-plane method (Steps 1-6, see
 /// the crate documentation and docs/algorithm.md): the phase plane (NFB samples, critical
 /// points, branches) and the [`Outcome`]: a [`MinimumTimeProfile`], why none exists
@@ -241,24 +264,8 @@ pub fn solve<F: RegionField + ?Sized>(
     field: &F,
     opts: &NiOptions,
 ) -> Result<PhasePlane, SolveError> {
-    check(
-        "step",
-        opts.step,
-        opts.step > 0.0 && opts.step <= 0.5,
-        "(0, 0.5]",
-    )?;
-    let d = opts.derivative_step;
-    check(
-        "derivative_step",
-        d,
-        d > 0.0 && d <= 0.1 * opts.step,
-        "(0, step / 10]",
-    )?;
-    let st = opts.s_tolerance;
-    check("s_tolerance", st, st > 0.0 && st < 1.0e-4, "(0, 1e-4)")?;
-    let bt = opts.b_tolerance;
-    check("b_tolerance", bt, bt > 0.0 && bt < 1.0e-3, "(0, 1e-3)")?;
-    let probe = Probe::build(field, opts.step, d, opts.bounds)?;
+    validate(opts)?;
+    let probe = Probe::build(field, opts.step, opts.derivative_step, opts.bounds)?;
     let plane = phase_plane(&probe, opts);
     // A region the field could not evaluate was taken as empty: the answer is its error.
     match probe.take_error() {
@@ -272,35 +279,69 @@ fn phase_plane<F: RegionField + ?Sized>(
     probe: &Probe<'_, F>,
     opts: &NiOptions,
 ) -> Result<PhasePlane, SolveError> {
-    let (st, bt) = (opts.s_tolerance, opts.b_tolerance);
     let mut all_tops: Vec<Vec<Top>> = probe.segments.iter().map(tops).collect();
     refine(probe, &mut all_tops);
-    let mut plane = PhasePlane {
-        nfb: all_tops
-            .iter()
-            .flatten()
-            .filter(|t| t.slope.is_finite())
-            .map(Top::sample)
-            .collect(),
-        critical_points: Vec::new(),
-        branches: Vec::new(),
-        outcome: Outcome::Infeasible(Infeasible {
-            s: 0.0,
-            reason: InfeasibleReason::EmptyRegion,
-            upper: Vec::new(),
-            lower: Vec::new(),
-        }),
-    };
+    let nfb = all_tops
+        .iter()
+        .flatten()
+        .filter(|t| t.slope.is_finite())
+        .map(Top::sample)
+        .collect();
+    let found = find(probe, opts, &all_tops)?;
+    Ok(PhasePlane {
+        nfb,
+        critical_points: found.critical_points,
+        branches: found.branches,
+        outcome: found.outcome,
+    })
+}
+
+/// The critical points, the branches and the outcome of Steps 2-6.
+struct Found {
+    critical_points: Vec<CriticalPoint>,
+    branches: Vec<Branch>,
+    outcome: Outcome<MinimumTimeProfile>,
+}
+
+impl Found {
+    /// No step exists (`inf`), with what was found up to there.
+    fn infeasible(
+        critical_points: Vec<CriticalPoint>,
+        branches: Vec<Branch>,
+        inf: Infeasible,
+    ) -> Found {
+        Found {
+            critical_points,
+            branches,
+            outcome: Outcome::Infeasible(inf),
+        }
+    }
+}
+
+/// `first` followed by `rest`.
+fn joined(mut first: Vec<Branch>, rest: Vec<Branch>) -> Vec<Branch> {
+    first.extend(rest);
+    first
+}
+
+/// Steps 2-6 on the tops `all_tops` of the sampled regions: a band that closes, the
+/// critical points and the switching curve, the end speeds, the start and end branches, and
+/// the profile.
+fn find<F: RegionField + ?Sized>(
+    probe: &Probe<'_, F>,
+    opts: &NiOptions,
+    all_tops: &[Vec<Top>],
+) -> Result<Found, SolveError> {
+    let (st, bt) = (opts.s_tolerance, opts.b_tolerance);
     if let Some(inf) = empty_region(probe, st).or_else(|| disjoint_at_breakpoint(probe, bt)) {
-        plane.outcome = Outcome::Infeasible(inf);
-        return Ok(plane);
+        return Ok(Found::infeasible(Vec::new(), Vec::new(), inf));
     }
-    let analysis = analyse(probe, &all_tops, st);
+    let analysis = analyse(probe, all_tops, st);
     if let Some((k, lo, hi)) = analysis.empty {
-        plane.outcome = Outcome::Infeasible(closing(probe, k, (lo, hi), st));
-        return Ok(plane);
+        let inf = closing(probe, k, (lo, hi), st);
+        return Ok(Found::infeasible(Vec::new(), Vec::new(), inf));
     }
-    plane.critical_points = analysis.critical;
+    let critical = analysis.critical;
     let solver = Solver {
         probe,
         integ: Integrator {
@@ -313,11 +354,42 @@ fn phase_plane<F: RegionField + ?Sized>(
     let (switching, hit) = solver.switching_curve(analysis.seeds);
     let arcs = analysis.arcs;
     if let Some(inf) = hit {
-        plane.branches = switching;
-        plane.branches.extend(arcs);
-        plane.outcome = Outcome::Infeasible(inf);
-        return Ok(plane);
+        return Ok(Found::infeasible(critical, joined(switching, arcs), inf));
     }
+    let curve = curve_ends(all_tops, &switching, &arcs, &opts.bounds);
+    let ends = match solver.end_speeds(opts.boundary, &switching, curve.u0, curve.u1) {
+        Ok(ends) => ends,
+        Err(inf) => return Ok(Found::infeasible(critical, joined(switching, arcs), inf)),
+    };
+    let speeds = (ends.b0, ends.b1);
+    let (all, fails) = solver.with_start_and_end(switching, arcs, ends);
+    if let Some(inf) = fails {
+        return Ok(Found::infeasible(critical, all, inf));
+    }
+    let outcome = profile_outcome(&all, speeds, &curve, opts)?;
+    Ok(Found {
+        critical_points: critical,
+        branches: all,
+        outcome,
+    })
+}
+
+/// Where the switching curve meets the ends, `b = u0` at `s = 0` and `u1` at `s = 1` (the
+/// NFB there if no branch does), and whether each is the box's ([`end_on_bounds`]).
+struct CurveEnds {
+    u0: f64,
+    u1: f64,
+    free0: bool,
+    free1: bool,
+}
+
+/// The [`CurveEnds`] of the switching curve `switching` and the arcs of the NFB `arcs`.
+fn curve_ends(
+    all_tops: &[Vec<Top>],
+    switching: &[Branch],
+    arcs: &[Branch],
+    bounds: &RegionBounds,
+) -> CurveEnds {
     let nfb_end = |first: bool| {
         let t = if first {
             all_tops.first().and_then(|t| t.first())
@@ -327,7 +399,7 @@ fn phase_plane<F: RegionField + ?Sized>(
         t.map_or(0.0, |t| t.b_max)
     };
     let curve_at = |s: f64| {
-        let v = value_at(&switching, s).min(value_at(&arcs, s));
+        let v = value_at(switching, s).min(value_at(arcs, s));
         if v.is_finite() {
             v
         } else {
@@ -335,66 +407,42 @@ fn phase_plane<F: RegionField + ?Sized>(
         }
     };
     let (u0, u1) = (curve_at(0.0), curve_at(1.0));
-    let on_bounds =
-        |s: f64, u: f64| end_on_bounds([switching.as_slice(), arcs.as_slice()], s, u, &opts.bounds);
-    let (free0, free1) = (on_bounds(0.0, u0), on_bounds(1.0, u1));
-    let ends = match solver.end_speeds(opts.boundary, &switching, u0, u1) {
-        Ok(ends) => ends,
-        Err(inf) => {
-            plane.branches = switching;
-            plane.branches.extend(arcs);
-            plane.outcome = Outcome::Infeasible(inf);
-            return Ok(plane);
-        }
-    };
-    let mut all = switching;
-    let start = ends
-        .start
-        .unwrap_or_else(|| solver.start_branch(ends.b0, &all));
-    let start_fails = solver.at_lower_boundary(&start, InfeasibleReason::ProfileAtLowerBoundary);
-    // An end branch integrated before the start branch existed is still right if the start
-    // branch has no length (nothing to meet).
-    let end = match ends.end {
-        Some(end) if !start.has_length() => end,
-        _ => {
-            all.push(start.clone());
-            let end = solver.end_branch(ends.b1, &all);
-            all.pop();
-            end
-        }
-    };
-    all.push(start);
-    let end_fails = solver.at_lower_boundary(&end, InfeasibleReason::ProfileAtLowerBoundary);
-    all.push(end);
-    all.extend(arcs);
-    if let Some(inf) = start_fails.or(end_fails) {
-        plane.branches = all;
-        plane.outcome = Outcome::Infeasible(inf);
-        return Ok(plane);
+    let on_bounds = |s: f64, u: f64| end_on_bounds([switching, arcs], s, u, bounds);
+    CurveEnds {
+        u0,
+        u1,
+        free0: on_bounds(0.0, u0),
+        free1: on_bounds(1.0, u1),
     }
-    let pieces = lower_envelope(&all)?;
-    let (samples, switch_points, step_time) = build(&all, &pieces);
-    let unbounded = profile_on_bounds(&all, &pieces, &opts.bounds, st);
-    plane.branches = all;
-    if let Some(u) = unbounded {
-        plane.outcome = Outcome::Unbounded(u);
-        return Ok(plane);
+}
+
+/// The outcome of the branches `all`: the profile, their lower envelope, from the end
+/// speeds `(b0, b1)` (used where the profile has no samples), unless it reaches the box.
+fn profile_outcome(
+    all: &[Branch],
+    (b0, b1): (f64, f64),
+    curve: &CurveEnds,
+    opts: &NiOptions,
+) -> Result<Outcome<MinimumTimeProfile>, SolveError> {
+    let pieces = lower_envelope(all)?;
+    let (samples, switch_points, step_time) = build(all, &pieces);
+    if let Some(u) = profile_on_bounds(all, &pieces, &opts.bounds, opts.s_tolerance) {
+        return Ok(Outcome::Unbounded(u));
     }
     let sdot = |b: f64| b.max(0.0).sqrt();
     let (b_start, b_end) = (
-        samples.first().map_or(ends.b0, |p| p.b),
-        samples.last().map_or(ends.b1, |p| p.b),
+        samples.first().map_or(b0, |p| p.b),
+        samples.last().map_or(b1, |p| p.b),
     );
-    plane.outcome = Outcome::Feasible(MinimumTimeProfile {
+    Ok(Outcome::Feasible(MinimumTimeProfile {
         sdot_start: sdot(b_start),
         sdot_end: sdot(b_end),
-        sdot_i_max: end_speed(u0, free0),
-        sdot_f_max: end_speed(u1, free1),
+        sdot_i_max: end_speed(curve.u0, curve.free0),
+        sdot_f_max: end_speed(curve.u1, curve.free1),
         step_time,
         switch_points,
         samples,
-    });
-    Ok(plane)
+    }))
 }
 
 /// The point where a branch starts: the first node of a forward branch, the last of a
@@ -494,6 +542,38 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             }
         }
         (switching, None)
+    }
+
+    /// Step 6: the switching curve, the start and end branches from the speeds `ends`, and
+    /// the arcs of the NFB; with the infeasibility if the start or end branch falls to the
+    /// lower boundary. An end branch integrated before the start branch existed is still
+    /// right if the start branch has no length (nothing to meet).
+    fn with_start_and_end(
+        &self,
+        switching: Vec<Branch>,
+        arcs: Vec<Branch>,
+        ends: Ends,
+    ) -> (Vec<Branch>, Option<Infeasible>) {
+        let reason = InfeasibleReason::ProfileAtLowerBoundary;
+        let mut all = switching;
+        let start = ends
+            .start
+            .unwrap_or_else(|| self.start_branch(ends.b0, &all));
+        let start_fails = self.at_lower_boundary(&start, reason);
+        let end = match ends.end {
+            Some(end) if !start.has_length() => end,
+            _ => {
+                all.push(start.clone());
+                let end = self.end_branch(ends.b1, &all);
+                all.pop();
+                end
+            }
+        };
+        all.push(start);
+        let end_fails = self.at_lower_boundary(&end, reason);
+        all.push(end);
+        all.extend(arcs);
+        (all, start_fails.or(end_fails))
     }
 
     /// `Some` infeasibility if `br` ended at the lower boundary.
@@ -683,29 +763,15 @@ fn periodic_speed(mut g: impl FnMut(f64) -> f64, w0: f64, tol: f64) -> Option<f6
         step *= 2.0;
     }
     if below.is_none() {
-        let golden = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut lo, mut hi) = (0.0, w0);
-        let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
-        let (mut f1, mut f2) = (g(x1), g(x2));
-        while hi - lo > tol {
+        let mut search = GoldenSection::new(&mut g, 0.0, w0);
+        while search.width() > tol {
+            let [(x1, f1), (x2, f2)] = search.points();
             if f1 >= 0.0 || f2 >= 0.0 {
                 below = Some(if f2 >= 0.0 { (x2, f2) } else { (x1, f1) });
                 above = (w0, g0);
                 break;
             }
-            if f1 >= f2 {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - golden * (hi - lo);
-                f1 = g(x1);
-            } else {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + golden * (hi - lo);
-                f2 = g(x2);
-            }
+            search.narrow(&mut g);
         }
     }
     let (wb, gb) = below?;
