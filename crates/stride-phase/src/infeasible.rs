@@ -2,8 +2,7 @@
 //! constraints conflict there (docs/algorithm.md): when no step exists, say where and why.
 
 use serde::{Deserialize, Serialize};
-use stride_polygon::tolerances::CLIP_TOL;
-use stride_polygon::{Region, Source};
+use stride_polygon::Source;
 
 /// Why no step exists.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -47,50 +46,4 @@ pub struct Infeasible {
     /// The constraints that bound the speed from below there: the edges at the bottom of the
     /// region (`NonNegativeSpeed` for `b >= 0`).
     pub lower: Vec<Source>,
-}
-
-/// The constraints saturated at the top of `region`: the single edge when the top is
-/// horizontal, else the two edges meeting at the top vertex.
-pub(crate) fn top_sources(region: &Region) -> Vec<Source> {
-    extreme_sources(region, true)
-}
-
-/// The constraints saturated at the bottom of `region` (see [`top_sources`]).
-pub(crate) fn bottom_sources(region: &Region) -> Vec<Source> {
-    extreme_sources(region, false)
-}
-
-fn extreme_sources(region: &Region, top: bool) -> Vec<Source> {
-    let v = region.vertices();
-    let n = v.len();
-    let Some(level) = (if top { region.b_max() } else { region.b_min() }) else {
-        return Vec::new();
-    };
-    let tol = CLIP_TOL * (1.0 + level.abs());
-    let at = |i: usize| (v[i].b - level).abs() <= tol;
-    // Counter-clockwise: the top edge runs towards smaller `a`, the bottom edge towards
-    // larger `a` (which tells them apart in a region thinner than the tolerance).
-    let along = |i: usize| {
-        let da = v[(i + 1) % n].a - v[i].a;
-        if top {
-            da < 0.0
-        } else {
-            da > 0.0
-        }
-    };
-    if let Some(i) = (0..n).find(|&i| n > 1 && at(i) && at((i + 1) % n) && along(i)) {
-        return vec![v[i].outgoing];
-    }
-    let extreme = (0..n).reduce(|i, j| {
-        if (top && v[j].b > v[i].b) || (!top && v[j].b < v[i].b) {
-            j
-        } else {
-            i
-        }
-    });
-    match extreme {
-        Some(i) if v[i].incoming == v[i].outgoing => vec![v[i].incoming],
-        Some(i) => vec![v[i].incoming, v[i].outgoing],
-        None => Vec::new(),
-    }
 }

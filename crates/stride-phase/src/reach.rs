@@ -32,7 +32,7 @@ use stride_polygon::{Direction, HalfPlane, Region, RegionBounds, Side, Source};
 use crate::boundary::Boundary;
 use crate::error::SolveError;
 use crate::field::{region_of, segments, RegionField};
-use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
+use crate::infeasible::{Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
 use crate::search::GoldenSection;
 use crate::solver::Outcome;
@@ -351,8 +351,8 @@ impl Grid {
         Outcome::Infeasible(Infeasible {
             s: self.nodes[i].s,
             reason,
-            upper: top_sources(r),
-            lower: bottom_sources(r),
+            upper: r.top_sources(),
+            lower: r.bottom_sources(),
         })
     }
 

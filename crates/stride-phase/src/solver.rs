@@ -30,7 +30,7 @@ use crate::envelope::{lower_envelope, lowest_at, Piece};
 use crate::error::SolveError;
 use crate::field::RegionField;
 use crate::grid::Probe;
-use crate::infeasible::{bottom_sources, top_sources, Infeasible, InfeasibleReason};
+use crate::infeasible::{Infeasible, InfeasibleReason};
 use crate::integrate::Integrator;
 use crate::nfb::{tops, NfbSample, Top};
 use crate::profile::{build, ProfileSample, SwitchPoint};
@@ -587,7 +587,7 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             s: end.s,
             reason,
             upper: vec![end.source],
-            lower: bottom_sources(&region),
+            lower: region.bottom_sources(),
         })
     }
 
@@ -667,7 +667,7 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
                     s,
                     reason: InfeasibleReason::BoundaryNotAdmissible,
                     upper: Vec::new(),
-                    lower: bottom_sources(region),
+                    lower: region.bottom_sources(),
                 });
             }
         }
@@ -711,8 +711,8 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
                     None => Err(Infeasible {
                         s: 1.0,
                         reason: InfeasibleReason::NoPeriodicSpeed,
-                        upper: top_sources(last_region),
-                        lower: bottom_sources(last_region),
+                        upper: last_region.top_sources(),
+                        lower: last_region.bottom_sources(),
                     }),
                 }
             }
@@ -866,8 +866,8 @@ fn empty_at(s: f64, last: &Region) -> Infeasible {
     Infeasible {
         s,
         reason: InfeasibleReason::EmptyRegion,
-        upper: top_sources(last),
-        lower: bottom_sources(last),
+        upper: last.top_sources(),
+        lower: last.bottom_sources(),
     }
 }
 
@@ -885,8 +885,8 @@ fn disjoint_at_breakpoint<F: RegionField + ?Sized>(
         (lo > hi + b_tol * (1.0 + hi.abs())).then(|| Infeasible {
             s: w[0].s1,
             reason: InfeasibleReason::DisjointAtBreakpoint,
-            upper: top_sources(if hb <= ha { before } else { after }),
-            lower: bottom_sources(if lb >= la { before } else { after }),
+            upper: (if hb <= ha { before } else { after }).top_sources(),
+            lower: (if lb >= la { before } else { after }).bottom_sources(),
         })
     })
 }

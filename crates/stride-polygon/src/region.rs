@@ -251,30 +251,54 @@ impl Region {
         })
     }
 
-    /// The constraints saturated at the top of the region (the NFB point): the two edges
-    /// meeting at the top vertex, or the single edge when the top is horizontal (within
-    /// [`CLIP_TOL`]). Empty for an empty region.
+    /// The constraints saturated at the top of the region (the NFB point): the single edge
+    /// when the top is horizontal (within [`CLIP_TOL`]), else the two edges meeting at the
+    /// top vertex. Empty for an empty region.
     pub fn top_sources(&self) -> Vec<Source> {
-        let n = self.vertices.len();
-        let Some(b_max) = self.b_max() else {
+        self.extreme_sources(true)
+    }
+
+    /// The constraints saturated at the bottom of the region (`b_min`): the single edge when
+    /// the bottom is horizontal (within [`CLIP_TOL`]), else the two edges meeting at the
+    /// bottom vertex. Empty for an empty region.
+    pub fn bottom_sources(&self) -> Vec<Source> {
+        self.extreme_sources(false)
+    }
+
+    /// [`Region::top_sources`] (`top`) or [`Region::bottom_sources`].
+    fn extreme_sources(&self, top: bool) -> Vec<Source> {
+        let v = &self.vertices;
+        let n = v.len();
+        let Some(level) = (if top { self.b_max() } else { self.b_min() }) else {
             return Vec::new();
         };
-        let tol = CLIP_TOL * (1.0 + b_max.abs());
-        let at_top = |v: &Vertex| v.b >= b_max - tol;
-        if n >= 2 {
-            if let Some((p, _)) = self.edges().find(|(p, q)| at_top(p) && at_top(q)) {
-                return vec![p.outgoing];
+        let tol = CLIP_TOL * (1.0 + level.abs());
+        let at = |i: usize| (v[i].b - level).abs() <= tol;
+        // Counter-clockwise: the top edge runs towards smaller `a`, the bottom edge towards
+        // larger `a` (which tells them apart in a region thinner than the tolerance).
+        let along = |i: usize| {
+            let da = v[(i + 1) % n].a - v[i].a;
+            if top {
+                da < 0.0
+            } else {
+                da > 0.0
             }
+        };
+        if let Some(i) = (0..n).find(|&i| n > 1 && at(i) && at((i + 1) % n) && along(i)) {
+            return vec![v[i].outgoing];
         }
-        self.top()
-            .map(|v| {
-                if v.incoming == v.outgoing {
-                    vec![v.outgoing]
-                } else {
-                    vec![v.incoming, v.outgoing]
-                }
-            })
-            .unwrap_or_default()
+        let extreme = (0..n).reduce(|i, j| {
+            if (top && v[j].b > v[i].b) || (!top && v[j].b < v[i].b) {
+                j
+            } else {
+                i
+            }
+        });
+        match extreme {
+            Some(i) if v[i].incoming == v[i].outgoing => vec![v[i].incoming],
+            Some(i) => vec![v[i].incoming, v[i].outgoing],
+            None => Vec::new(),
+        }
     }
 
     /// `a*` at the NFB: the midpoint of the admissible `a` at `b_max` (a single value unless

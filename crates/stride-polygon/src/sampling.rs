@@ -9,7 +9,7 @@ use thiserror::Error;
 use crate::bounds::RegionBounds;
 use crate::constraints::{IntoRegion, Method};
 use crate::error::PolygonError;
-use crate::region::{Region, Source, Vertex, CLIP_TOL};
+use crate::region::{Region, Source, CLIP_TOL};
 use crate::side::Side;
 
 /// Grid points closer than this to a breakpoint are replaced by its two one-sided samples.
@@ -84,8 +84,8 @@ pub enum SampleError<E: std::error::Error + 'static> {
 }
 
 /// The band of one region (`None` if empty): [`Region::b_max`], [`Region::b_min`],
-/// [`Region::a_at_b_max`], [`Region::top_sources`] and [`Region::touches_box`], computed in
-/// two passes over the vertices with the same results.
+/// [`Region::a_at_b_max`], [`Region::top_sources`] and [`Region::touches_box`]: the heights
+/// and the slice at the top in two passes over the vertices, with the same results.
 pub fn band(region: &Region) -> Option<Band> {
     let vertices = region.vertices();
     let first = vertices.first()?;
@@ -97,34 +97,18 @@ pub fn band(region: &Region) -> Option<Band> {
         return None;
     }
     // At b = b_max no edge crosses strictly inside, so the slice there is spanned by the
-    // vertices within the tolerance of the top (Region::slice); the top edge is the first
-    // edge with both ends at the top, the top vertex the highest (then leftmost) one
-    // (Region::top_sources, Region::top).
+    // vertices within the tolerance of the top (Region::slice).
     let tol = CLIP_TOL * (1.0 + b_max.abs());
-    let at_top = |v: &Vertex| v.b >= b_max - tol;
     let (mut a_min, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut top_edge = None;
-    let mut top = first;
     let mut unbounded = false;
-    let nexts = vertices[1..].iter().chain(std::iter::once(first));
-    for (p, q) in vertices.iter().zip(nexts) {
+    for p in vertices {
         if (p.b - b_max).abs() <= tol {
             a_min = a_min.min(p.a);
             a_max = a_max.max(p.a);
         }
-        if top_edge.is_none() && vertices.len() >= 2 && at_top(p) && at_top(q) {
-            top_edge = Some(p.outgoing);
-        }
-        if p.b > top.b || (p.b == top.b && p.a < top.a) {
-            top = p;
-        }
         unbounded |= p.outgoing == Source::BoundingBox;
     }
-    let top_sources = match top_edge {
-        Some(edge) => vec![edge],
-        None if top.incoming == top.outgoing => vec![top.outgoing],
-        None => vec![top.incoming, top.outgoing],
-    };
+    let top_sources = region.top_sources();
     Some(Band {
         b_max,
         b_min,
