@@ -77,7 +77,8 @@ mod tests {
 
     /// `x exp(-x)` is unimodal on `[0, 4]` with its maximum at `x = 1` (where its derivative
     /// `(1 - x) exp(-x)` vanishes): the bracket keeps it and shrinks by the golden ratio per
-    /// evaluation.
+    /// evaluation (down to `1e-6`, well above the `sqrt(eps)` within which the values near a
+    /// smooth maximum no longer differ).
     #[test]
     fn brackets_the_maximum_of_a_unimodal_function() {
         let mut evaluations = 0;
@@ -87,19 +88,19 @@ mod tests {
         };
         let mut search = GoldenSection::new(&mut f, 0.0, 4.0);
         let mut steps = 0usize;
-        while search.width() > 1.0e-10 {
+        while search.width() > 1.0e-6 {
             search.narrow(&mut f);
             steps += 1;
             assert!(search.lo <= 1.0 && 1.0 <= search.hi, "{search:?}");
             assert!(search.lo < search.x1 && search.x1 < search.x2 && search.x2 < search.hi);
         }
-        let expected = ((1.0e-10f64 / 4.0).ln() / GOLDEN.ln()).ceil() as usize;
+        let expected = ((1.0e-6f64 / 4.0).ln() / GOLDEN.ln()).ceil() as usize;
         assert!(
             steps.abs_diff(expected) <= 1,
             "{steps} steps, {expected} expected"
         );
         assert_eq!(evaluations, steps + 2);
         let [(x1, _), (x2, _)] = search.points();
-        assert!((x1 - 1.0).abs() < 1.0e-9 && (x2 - 1.0).abs() < 1.0e-9);
+        assert!((x1 - 1.0).abs() < 1.0e-6 && (x2 - 1.0).abs() < 1.0e-6);
     }
 }
