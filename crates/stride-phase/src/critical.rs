@@ -98,6 +98,14 @@ const COARSE: f64 = 1.0e-2;
 /// How many sample intervals a tangent point's bracket is widened by at most.
 const MAX_WIDEN: usize = 4;
 
+/// Offset, as a fraction of the segment, of the one-sided tops looked up on either side of a
+/// located change of the top.
+const SIDE_OFFSET: f64 = 1.0e-8;
+
+/// Relative tolerance below the top of a side's band at a breakpoint within which the
+/// speed there is at that top (so that the nature of its NFB matters).
+const BREAKPOINT_TOP_TOL: f64 = 1.0e-10;
+
 /// Which sign test a tangent point belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Test {
@@ -449,7 +457,7 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
                 (lo, hi, false)
             }
         };
-        let eps = 1.0e-8 * (sg.s1 - sg.s0);
+        let eps = SIDE_OFFSET * (sg.s1 - sg.s0);
         let (Some(left), Some(right)) = (
             self.top_at(seg, (lo - eps).max(l.s), Difference::Left),
             self.top_at(seg, (hi + eps).min(r.s), Difference::Right),
@@ -535,7 +543,7 @@ impl<F: RegionField + ?Sized> Analyser<'_, '_, F> {
                 continue;
             };
             let b = before.b_max.min(after.b_max);
-            let tol = 1.0e-10 * (1.0 + b.abs());
+            let tol = BREAKPOINT_TOP_TOL * (1.0 + b.abs());
             // `Some(None)`: `b` is inside that side's band, whose slope does not matter; else
             // the nature of its NFB there (`None` if it has no slope).
             let class = |seg: usize, t: Top, diff: Difference| {

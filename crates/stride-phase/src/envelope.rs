@@ -11,6 +11,22 @@ use crate::root::illinois;
 /// different events at the same point).
 const GAP_TOL: f64 = 1.0e-9;
 
+/// Fraction of an interval inside its end at which branches of equal value there are
+/// compared, to break the tie.
+const TIE_PROBE: f64 = 1.0e-6;
+
+/// Most levels of subdivision of an interval where different branches are the lowest.
+const MAX_DEPTH: usize = 6;
+
+/// Shortest interval in `s` that is subdivided.
+const MIN_SPLIT: f64 = 1.0e-13;
+
+/// Tolerance in `s` of where two branches cross.
+const CROSSING_TOL: f64 = 1.0e-14;
+
+/// Most evaluations of the bracketed secant search for that crossing.
+const CROSSING_ITERATIONS: usize = 100;
+
 /// A piece of the envelope: branch `branch` is the lowest on `[s0, s1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Piece {
@@ -109,7 +125,7 @@ fn envelope_on(
     let value = |k: usize, s: f64| branches[k].value_at(s).map_or(f64::INFINITY, |v| v.0);
     // The lowest at `s`, ties broken by the value a little inside the interval.
     let lowest = |s: f64, toward: f64| -> usize {
-        let probe = s + 1.0e-6 * (toward - s);
+        let probe = s + TIE_PROBE * (toward - s);
         let mut best = cover[0];
         for &k in &cover[1..] {
             let (vk, vb) = (value(k, s), value(best, s));
@@ -122,7 +138,7 @@ fn envelope_on(
     let (first, last) = (lowest(lo, hi), lowest(hi, lo));
     let mid = 0.5 * (lo + hi);
     let middle = lowest(mid, hi);
-    if (first == last && first == middle) || depth >= 6 || hi - lo <= 1.0e-13 {
+    if (first == last && first == middle) || depth >= MAX_DEPTH || hi - lo <= MIN_SPLIT {
         push(out, first, lo, hi);
         return;
     }
@@ -131,7 +147,7 @@ fn envelope_on(
     let diff = |s: f64| Some(value(first, s) - value(other, s));
     let x = match (diff(lo), diff(end)) {
         (Some(d0), Some(d1)) if d0 < 0.0 && d1 >= 0.0 => {
-            illinois(diff, (lo, d0), (end, d1), 1.0e-14, 100).pos
+            illinois(diff, (lo, d0), (end, d1), CROSSING_TOL, CROSSING_ITERATIONS).pos
         }
         _ => mid,
     };

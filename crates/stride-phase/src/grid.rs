@@ -13,6 +13,9 @@ use stride_polygon::{Region, RegionBounds, Source, Vertex};
 use crate::error::SolveError;
 use crate::field::{region_of, segments, side_in_segment, RegionField};
 
+/// Tolerance, as a fraction of a step, within which a path parameter is on a node.
+const NODE_TOL: f64 = 1.0e-9;
+
 /// A vertex named by the two edges meeting there: `(incoming, outgoing)`.
 pub(crate) type Pair = (Source, Source);
 
@@ -63,11 +66,11 @@ impl Segment {
         (s - self.s0) / (self.s1 - self.s0) * self.n as f64
     }
 
-    /// The node `s` lies on (within `1e-9` of a step), if any.
+    /// The node `s` lies on (within [`NODE_TOL`] of a step), if any.
     pub fn node_at(&self, s: f64) -> Option<usize> {
         let x = self.position(s);
         let j = x.round();
-        ((x - j).abs() <= 1.0e-9 && j >= 0.0 && j <= self.n as f64).then_some(j as usize)
+        ((x - j).abs() <= NODE_TOL && j >= 0.0 && j <= self.n as f64).then_some(j as usize)
     }
 
     /// The first node strictly after `s` (forward) or strictly before it (backward).

@@ -54,6 +54,38 @@ const SNAP_TOL: f64 = 1.0e-9;
 /// Tolerance, as a fraction of the step, of [`Integrator::bisect_switch`].
 const SWITCH_BRACKET: f64 = 1.0e-5;
 
+/// Most evaluations of a bracketed secant search for a switch of the saturated constraint
+/// ([`Integrator::locate_switch`]).
+const SWITCH_ITERATIONS: usize = 30;
+
+/// Most evaluations of a bracketed secant search for where a step leaves the band
+/// ([`Integrator::locate_exit`]).
+const EXIT_ITERATIONS: usize = 60;
+
+/// Fraction of the step within which a located switch counts as at an end of the step
+/// (and is not used: the step is taken whole).
+const AT_END: f64 = 1.0e-6;
+
+/// Relative length of the first step of the search that brackets the root of an implicit
+/// stage (added to the residual at the explicit guess).
+const STAGE_FIRST_STEP: f64 = 1.0e-12;
+
+/// Most doublings of that step.
+const STAGE_DOUBLINGS: usize = 200;
+
+/// Relative tolerance of the root of an implicit stage.
+const STAGE_TOL: f64 = 1.0e-15;
+
+/// Most evaluations of a bracketed secant search for an implicit stage or a crossing of an
+/// earlier branch.
+const ROOT_ITERATIONS: usize = 100;
+
+/// Shortest overlap in `s` of a step and an earlier branch that is searched for a crossing.
+const OVERLAP_TOL: f64 = 1.0e-14;
+
+/// Tolerance in `s` of where a step crosses an earlier branch.
+const CROSSING_TOL: f64 = 1.0e-14;
+
 /// A point of a branch: the path parameter `s`, `b = sdot^2` and the slope `db/ds`.
 #[derive(Debug, Clone, Copy)]
 struct Point {
@@ -227,11 +259,11 @@ fn implicit_stage(region: &Region, base: f64, gh: f64, control: Control) -> Opti
     if g0 == 0.0 {
         return Some((x0, f(x0)?));
     }
-    let scale = 1.0e-12 * (1.0 + x0.abs()) + g0.abs();
+    let scale = STAGE_FIRST_STEP * (1.0 + x0.abs()) + g0.abs();
     let dir = -g0.signum();
     let mut step = scale;
     let mut other = (x0, g0);
-    for _ in 0..200 {
+    for _ in 0..STAGE_DOUBLINGS {
         let x = x0 + dir * step;
         let gx = g(x)?;
         other = (x, gx);
@@ -248,8 +280,8 @@ fn implicit_stage(region: &Region, base: f64, gh: f64, control: Control) -> Opti
     } else {
         (other, (x0, g0))
     };
-    let tol = 1.0e-15 * (1.0 + x0.abs());
-    let br = illinois(g, neg, pos, tol, 100);
+    let tol = STAGE_TOL * (1.0 + x0.abs());
+    let br = illinois(g, neg, pos, tol, ROOT_ITERATIONS);
     let x = 0.5 * (br.neg + br.pos);
     Some((x, f(x)?))
 }
@@ -404,9 +436,9 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         } else {
             ((1.0, g1), (0.0, g0))
         };
-        let br = illinois(probe, neg, pos, SWITCH_TOL, 30);
+        let br = illinois(probe, neg, pos, SWITCH_TOL, SWITCH_ITERATIONS);
         let t = 0.5 * (br.neg + br.pos);
-        if !(1.0e-6..=1.0 - 1.0e-6).contains(&t) {
+        if !(AT_END..=1.0 - AT_END).contains(&t) {
             return None;
         }
         let e = partial(t)?;
@@ -451,7 +483,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
                 after = here;
             }
         }
-        if !(1.0e-6..=1.0 - 1.0e-6).contains(&hi) {
+        if !(AT_END..=1.0 - AT_END).contains(&hi) {
             return None;
         }
         let to = after.source;
@@ -528,7 +560,7 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
             (0.0, g0),
             (t_hi, g1),
             tol,
-            60,
+            EXIT_ITERATIONS,
         );
         let t = bracket.neg;
         let se = s + t * h;
@@ -823,7 +855,7 @@ fn first_crossing(existing: &[Branch], p: Point, q: Point, forward: bool) -> Opt
         }
         let (blo, bhi) = br.s_range();
         let (olo, ohi) = (lo.max(blo), hi.min(bhi));
-        if ohi - olo <= 1.0e-14 {
+        if ohi - olo <= OVERLAP_TOL {
             continue;
         }
         let (first, last) = if forward { (olo, ohi) } else { (ohi, olo) };
@@ -834,7 +866,7 @@ fn first_crossing(existing: &[Branch], p: Point, q: Point, forward: bool) -> Opt
         let u = if d0 >= 0.0 {
             first
         } else if d1 >= 0.0 {
-            illinois(diff, (first, d0), (last, d1), 1.0e-14, 100).pos
+            illinois(diff, (first, d0), (last, d1), CROSSING_TOL, ROOT_ITERATIONS).pos
         } else {
             continue;
         };

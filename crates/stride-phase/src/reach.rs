@@ -126,6 +126,14 @@ const CLIP: f64 = 1.0e-12;
 /// Highest lower boundary `b_min` at which an end can be at rest.
 const REST_TOL: f64 = 1.0e-12;
 
+/// Relative tolerance within which the greedy pass is at the top of a band or of a
+/// controllable set (where an acceleration no constraint limits is found).
+const TOP_TOL: f64 = 1.0e-9;
+
+/// Relative tolerance of the periodic speed `w = v^2` (the golden-section and bisection
+/// searches; ten of it is the margin inside the top of `K_0`).
+const PERIODIC_TOL: f64 = 1.0e-13;
+
 /// The extent of `wa a + wb b` over `region` clipped by the strip
 /// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty ([`Region::extent`]).
 fn extent(
@@ -436,7 +444,7 @@ impl Grid {
     /// controllable set (braking for what follows) and `a_min(b_i)` is an edge of the box,
     /// the deceleration is.
     fn unlimited(&self, b: &[f64], k: &[Interval]) -> Option<Unbounded> {
-        let tol = |x: f64| 1.0e-9 * (1.0 + x.abs());
+        let tol = |x: f64| TOP_TOL * (1.0 + x.abs());
         (0..self.nodes.len() - 1).find_map(|i| {
             let node = &self.nodes[i];
             let slice = node.region.slice(b[i].clamp(node.lo, node.hi))?;
@@ -499,7 +507,7 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
         grid.reachable((w, w))
             .map_or(f64::NEG_INFINITY, |(lo, hi)| (hi - w).min(w - lo))
     };
-    let tol = 1.0e-13 * (1.0 + k0.1.abs());
+    let tol = PERIODIC_TOL * (1.0 + k0.1.abs());
     // The top of K_0 itself can lose its forward pass to round-off (the greedy pass from an
     // exact vertex of the controllable sets comes out empty): test just inside it.
     let top = (k0.1 - tol * 10.0).max(k0.0);

@@ -38,6 +38,10 @@ use crate::root::illinois;
 use crate::search::GoldenSection;
 use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
 
+/// Relative tolerance of the periodic end speed `w = b(0) = b(1)`: of the search for it and
+/// of the test that the trajectory from `w` at one end reaches `w` at the other.
+const PERIODIC_TOL: f64 = 1.0e-12;
+
 /// Options of the NI solver; [`NiOptions::default`] gives the defaults stated on each field,
 /// and the `with_*` methods change one of them (the struct is `#[non_exhaustive]`: build it
 /// from the default).
@@ -687,7 +691,7 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
                 let reach_end = |br: &Branch, w: f64| reached(br, br.nodes.last(), u1) - w;
                 let reach_start = |br: &Branch, w: f64| reached(br, br.nodes.first(), u0) - w;
                 let w0 = u0.min(u1);
-                let tol = 1.0e-12 * (1.0 + w0.abs());
+                let tol = PERIODIC_TOL * (1.0 + w0.abs());
                 let (start, end) = (
                     self.start_branch(w0, switching),
                     self.end_branch(w0, switching),

@@ -674,9 +674,8 @@ fn crossing(
     if let Some((a, b)) = intersect(p_line, line) {
         // On the segment (parameter t in [-slack, 1 + slack]), without dividing by len2.
         let along = (a - p.a) * ea + (b - p.b) * eb;
-        let slack = 1.0e-9;
         let on_segment = if len2 > 0.0 {
-            along >= -slack * len2 && along <= (1.0 + slack) * len2
+            along >= -SEGMENT_SLACK * len2 && along <= (1.0 + SEGMENT_SLACK) * len2
         } else {
             true
         };
@@ -694,6 +693,10 @@ fn crossing(
 
 /// Lines whose unit normals have a cross product below this are treated as parallel.
 const PARALLEL_DET: f64 = 1.0e-13;
+
+/// Relative slack of the segment parameter within which the intersection of two lines
+/// counts as on the segment between two corners.
+const SEGMENT_SLACK: f64 = 1.0e-9;
 
 /// Intersection of two lines `alpha a + beta b = gamma` with unit normals (Cramer's rule and
 /// one step of iterative refinement), `None` if they are (nearly) parallel
