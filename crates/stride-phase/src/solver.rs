@@ -685,42 +685,50 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             Boundary::FromRest => Ok(given(0.0, u1)),
             Boundary::ToRest => Ok(given(u0, 0.0)),
             Boundary::RestToRest => Ok(given(0.0, 0.0)),
-            Boundary::Periodic => {
-                // The highest speed reachable at one end from `w` at the other (the end of
-                // the trajectory from `w`, or the switching curve's if it meets it), less `w`.
-                let reach_end = |br: &Branch, w: f64| reached(br, br.nodes.last(), u1) - w;
-                let reach_start = |br: &Branch, w: f64| reached(br, br.nodes.first(), u0) - w;
-                let w0 = u0.min(u1);
-                let tol = PERIODIC_TOL * (1.0 + w0.abs());
-                let (start, end) = (
-                    self.start_branch(w0, switching),
-                    self.end_branch(w0, switching),
-                );
-                if reach_end(&start, w0) >= -tol && reach_start(&end, w0) >= -tol {
-                    return Ok(Ends {
-                        b0: w0,
-                        b1: w0,
-                        start: Some(start),
-                        end: Some(end),
-                    });
-                }
-                let g_end = |w: f64| reach_end(&self.start_branch(w, switching), w);
-                let g_start = |w: f64| reach_start(&self.end_branch(w, switching), w);
-                let w = periodic_speed(g_end, w0, tol)
-                    .zip(periodic_speed(g_start, w0, tol))
-                    .map(|(a, b)| a.min(b))
-                    .filter(|&w| g_end(w) >= -tol && g_start(w) >= -tol);
-                match w {
-                    Some(w) => Ok(given(w, w)),
-                    None => Err(Infeasible {
-                        s: 1.0,
-                        reason: InfeasibleReason::NoPeriodicSpeed,
-                        upper: last_region.top_sources(),
-                        lower: last_region.bottom_sources(),
-                    }),
-                }
-            }
+            Boundary::Periodic => self
+                .periodic_ends(switching, u0, u1)
+                .ok_or_else(|| Infeasible {
+                    s: 1.0,
+                    reason: InfeasibleReason::NoPeriodicSpeed,
+                    upper: last_region.top_sources(),
+                    lower: last_region.bottom_sources(),
+                }),
         }
+    }
+
+    /// The periodic end speeds (`None` if there are none), given where the switching curve
+    /// meets the ends (see [`Self::end_speeds`]).
+    fn periodic_ends(&self, switching: &[Branch], u0: f64, u1: f64) -> Option<Ends> {
+        // The highest speed reachable at one end from `w` at the other (the end of the
+        // trajectory from `w`, or the switching curve's if it meets it), less `w`.
+        let reach_end = |br: &Branch, w: f64| reached(br, br.nodes.last(), u1) - w;
+        let reach_start = |br: &Branch, w: f64| reached(br, br.nodes.first(), u0) - w;
+        let w0 = u0.min(u1);
+        let tol = PERIODIC_TOL * (1.0 + w0.abs());
+        let (start, end) = (
+            self.start_branch(w0, switching),
+            self.end_branch(w0, switching),
+        );
+        if reach_end(&start, w0) >= -tol && reach_start(&end, w0) >= -tol {
+            return Some(Ends {
+                b0: w0,
+                b1: w0,
+                start: Some(start),
+                end: Some(end),
+            });
+        }
+        let g_end = |w: f64| reach_end(&self.start_branch(w, switching), w);
+        let g_start = |w: f64| reach_start(&self.end_branch(w, switching), w);
+        periodic_speed(g_end, w0, tol)
+            .zip(periodic_speed(g_start, w0, tol))
+            .map(|(a, b)| a.min(b))
+            .filter(|&w| g_end(w) >= -tol && g_start(w) >= -tol)
+            .map(|w| Ends {
+                b0: w,
+                b1: w,
+                start: None,
+                end: None,
+            })
     }
 }
 
