@@ -46,6 +46,7 @@ mod nfb;
 mod profile;
 mod reach;
 mod root;
+mod search;
 mod solver;
 mod unbounded;
 
