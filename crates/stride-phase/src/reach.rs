@@ -36,7 +36,7 @@ use crate::infeasible::{Infeasible, InfeasibleReason};
 use crate::profile::linear_b_time;
 use crate::search::GoldenSection;
 use crate::solver::Outcome;
-use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
+use crate::unbounded::{beyond_bounds, end_speed, first_on_bounds, Unbounded};
 
 /// Options of the reachability solver; [`ReachOptions::default`] gives the defaults stated
 /// on each field, and the `with_*` methods change one of them (the struct is
@@ -311,9 +311,13 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         });
     }
     let grid = Grid::build(field, opts.intervals, opts.bounds)?;
-    Ok(grid
-        .profile(opts)
-        .unwrap_or_else(|failure| grid.infeasible(failure)))
+    Ok(grid.profile(opts).unwrap_or_else(|failure| {
+        // A node's region empty only because it lies beyond the bounds is unbounded there.
+        let beyond = (failure.1 == InfeasibleReason::EmptyRegion)
+            .then(|| beyond_bounds(field, grid.nodes[failure.0].s, &opts.bounds))
+            .flatten();
+        beyond.map_or_else(|| grid.infeasible(failure), Outcome::Unbounded)
+    }))
 }
 
 /// The node where no step passes, and why.

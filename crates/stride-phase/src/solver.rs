@@ -36,7 +36,7 @@ use crate::nfb::{tops, NfbSample, Top};
 use crate::profile::{build, ProfileSample, SwitchPoint};
 use crate::root::illinois;
 use crate::search::GoldenSection;
-use crate::unbounded::{end_speed, first_on_bounds, Unbounded};
+use crate::unbounded::{beyond_bounds, end_speed, first_on_bounds, Unbounded};
 
 /// Relative tolerance of the periodic end speed `w = b(0) = b(1)`: of the search for it and
 /// of the test that the trajectory from `w` at one end reaches `w` at the other.
@@ -308,6 +308,27 @@ struct Found {
 }
 
 impl Found {
+    /// The band closes (`inf`) before anything else is found: infeasible, unless the region
+    /// is empty only because it lies beyond the bounds ([`beyond_bounds`], tried at `inf.s`
+    /// and `s_tol` past it, where the region is empty), which is [`Outcome::Unbounded`].
+    fn closed<F: RegionField + ?Sized>(probe: &Probe<'_, F>, inf: Infeasible, s_tol: f64) -> Found {
+        let beyond = (inf.reason == InfeasibleReason::EmptyRegion)
+            .then(|| {
+                [inf.s, (inf.s + s_tol).min(1.0)]
+                    .into_iter()
+                    .find_map(|s| beyond_bounds(probe.field, s, &probe.bounds))
+            })
+            .flatten();
+        match beyond {
+            Some(u) => Found {
+                critical_points: Vec::new(),
+                branches: Vec::new(),
+                outcome: Outcome::Unbounded(u),
+            },
+            None => Found::infeasible(Vec::new(), Vec::new(), inf),
+        }
+    }
+
     /// No step exists (`inf`), with what was found up to there.
     fn infeasible(
         critical_points: Vec<CriticalPoint>,
@@ -338,12 +359,12 @@ fn find<F: RegionField + ?Sized>(
 ) -> Result<Found, SolveError> {
     let (st, bt) = (opts.s_tolerance, opts.b_tolerance);
     if let Some(inf) = empty_region(probe, st).or_else(|| disjoint_at_breakpoint(probe, bt)) {
-        return Ok(Found::infeasible(Vec::new(), Vec::new(), inf));
+        return Ok(Found::closed(probe, inf, st));
     }
     let analysis = analyse(probe, all_tops, st);
     if let Some((k, lo, hi)) = analysis.empty {
         let inf = closing(probe, k, (lo, hi), st);
-        return Ok(Found::infeasible(Vec::new(), Vec::new(), inf));
+        return Ok(Found::closed(probe, inf, st));
     }
     let critical = analysis.critical;
     let solver = Solver {

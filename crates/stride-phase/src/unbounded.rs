@@ -10,7 +10,9 @@
 //! reported as infinite when they are the box's.
 
 use serde::{Deserialize, Serialize};
-use stride_polygon::{Direction, RegionBounds};
+use stride_polygon::{Direction, Region, RegionBounds, Side, MAX_REGION_BOUND};
+
+use crate::field::RegionField;
 
 /// No constraint limits the minimum-time step: its solution reaches the bounds of the
 /// regions at `s`, in `direction` (e.g. a periodic step with no speed limit, whose optimum
@@ -46,6 +48,37 @@ pub(crate) fn end_speed(b: f64, on_bounds: bool) -> f64 {
         f64::INFINITY
     } else {
         b.max(0.0).sqrt()
+    }
+}
+
+/// Whether the region of `field` at `s`, found empty within `bounds`, is empty only because it
+/// lies beyond them: within the largest bounds ([`MAX_REGION_BOUND`]) it is not empty (on
+/// either side of `s`) and lies wholly past one edge of `bounds`. The step is then
+/// [`Unbounded`] at `s` in that edge's direction, not infeasible: its answer needs speeds or
+/// accelerations the box does not hold. `None` otherwise (or if the field fails there).
+pub(crate) fn beyond_bounds<F: RegionField + ?Sized>(
+    field: &F,
+    s: f64,
+    bounds: &RegionBounds,
+) -> Option<Unbounded> {
+    let wide = RegionBounds::new(MAX_REGION_BOUND, MAX_REGION_BOUND).ok()?;
+    [Side::Before, Side::After].into_iter().find_map(|side| {
+        let region = field.region(s, side, wide).ok()?;
+        past_edge(&region, bounds).map(|direction| Unbounded { s, direction })
+    })
+}
+
+/// The edge of `bounds` that all of the non-empty `region` lies beyond, if any.
+fn past_edge(region: &Region, bounds: &RegionBounds) -> Option<Direction> {
+    let v = region.vertices();
+    if region.b_min()? > bounds.b_bound() {
+        Some(Direction::SpeedAbove)
+    } else if v.iter().all(|p| p.a > bounds.a_bound()) {
+        Some(Direction::AccelerationAbove)
+    } else if v.iter().all(|p| p.a < -bounds.a_bound()) {
+        Some(Direction::AccelerationBelow)
+    } else {
+        None
     }
 }
 

@@ -175,3 +175,41 @@ fn a_speed_limit_with_no_acceleration_limit() {
     assert_eq!(got.direction, Direction::AccelerationBelow);
     assert_eq!(got.s, 1.0 - 1.0 / 2000.0);
 }
+
+/// A region that a constraint puts wholly beyond the bounds (a speed floor `sdot^2 >= 2`
+/// above `b_bound = 1`, or an acceleration floor `sddot >= 2` beyond `a_bound = 1`) is empty
+/// within them only because of the box: both solvers say unbounded there, in the direction
+/// of the edge it lies beyond, instead of infeasible. With bounds that hold the region, the
+/// band `2 <= sdot^2 <= 5` gives its true answer (the periodic step at the cap:
+/// `T = 1 / sqrt(5)`).
+#[test]
+fn a_region_wholly_beyond_the_bounds_is_unbounded_not_infeasible() {
+    let floor = point_mass(1.0).floor(1, |_| 2.0).cap(2, |_| 5.0);
+    let low = RegionBounds::new(10.0, 1.0).unwrap();
+    both_unbounded(
+        &floor,
+        Boundary::Periodic,
+        low,
+        Unbounded {
+            s: 0.0,
+            direction: Direction::SpeedAbove,
+        },
+    );
+    let t = ni(
+        &floor,
+        Boundary::Periodic,
+        RegionBounds::new(10.0, 10.0).unwrap(),
+    );
+    let t = t.feasible().map(|p| p.step_time).unwrap();
+    assert!(rel(t, 0.2_f64.sqrt()) < 1e-9, "{t}");
+    let pushed = Field::new(&[]).a_max(0, |_| 3.0).a_min(0, |_| 2.0);
+    both_unbounded(
+        &pushed,
+        Boundary::Periodic,
+        RegionBounds::new(1.0, 100.0).unwrap(),
+        Unbounded {
+            s: 0.0,
+            direction: Direction::AccelerationAbove,
+        },
+    );
+}
