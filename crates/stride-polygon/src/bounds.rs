@@ -107,6 +107,7 @@ impl RegionBounds {
 /// that a solution reaches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Direction {
     /// `b = sdot^2` is unbounded above: the top edge `b = b_bound`.
     SpeedAbove,
