@@ -19,6 +19,10 @@ pub struct Inspection {
     pub s: f64,
     /// "ssp" or "dsp".
     pub phase: Phase,
+    /// What each entry of `q`, `dq_ds`, `d2q_ds2`, `bias_at_unit_speed`, `gravity` and each
+    /// row and column of `mass_matrix` is: the coordinate's name and unit (the unit of `q`;
+    /// `dq_ds` and `d2q_ds2` are per unit of `s`, the generalised forces in N m or N).
+    pub coordinates: Vec<Coordinate>,
     /// `q(s)`.
     pub q: Vec<f64>,
     /// `q'(s)`.
@@ -39,6 +43,15 @@ pub struct Inspection {
     pub b_min: Option<f64>,
 }
 
+/// One generalised coordinate: its name and its unit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Coordinate {
+    /// E.g. `q1 stance foot angle`, `x hip position forward`.
+    pub name: &'static str,
+    /// `rad` or `m`.
+    pub unit: &'static str,
+}
+
 /// Inspect `step` at `s` (at `s_c`, `side` picks the phase).
 pub fn inspect(step: &Step, s: f64, side: Side) -> Result<Inspection, StepError> {
     let point = step.path_point(s, side)?;
@@ -49,6 +62,10 @@ pub fn inspect(step: &Step, s: f64, side: Side) -> Result<Inspection, StepError>
     Ok(Inspection {
         s,
         phase: point.phase,
+        coordinates: stride_dynamics::coords::NAMES
+            .iter()
+            .map(|&(name, unit)| Coordinate { name, unit })
+            .collect(),
         q: point.q.iter().copied().collect(),
         dq_ds: point.dq.iter().copied().collect(),
         d2q_ds2: point.ddq.iter().copied().collect(),

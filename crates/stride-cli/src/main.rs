@@ -230,11 +230,16 @@ fn inspect(inputs: &Inputs, s: f64, after: bool) -> Result<()> {
 }
 
 /// Print `value` as pretty JSON on standard output; a closed pipe is an error, not a panic.
+/// `value` as pretty JSON on standard output; a reader that closes the pipe early (`| head`)
+/// is not an error.
 fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    serde_json::to_writer_pretty(&mut out, value)?;
-    writeln!(out).context("cannot write to standard output")
+    let mut text = serde_json::to_string_pretty(value)?;
+    text.push('\n');
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("cannot write to standard output"),
+    }
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -39,6 +39,20 @@ pub const X: usize = 7;
 /// Index of `z`, the hip's height.
 pub const Z: usize = 8;
 
+/// The names of the 9 coordinates, in order, with their units: the seven absolute link
+/// angles (rad) and the hip's position (m).
+pub const NAMES: [(&str, &str); DOF] = [
+    ("q1 stance foot angle", "rad"),
+    ("q2 stance shin angle", "rad"),
+    ("q3 stance thigh angle", "rad"),
+    ("q4 trunk angle", "rad"),
+    ("q5 swing thigh angle", "rad"),
+    ("q6 swing shin angle", "rad"),
+    ("q7 swing foot angle", "rad"),
+    ("x hip position forward", "m"),
+    ("z hip height", "m"),
+];
+
 /// One of the seven rigid links; its absolute angle is the coordinate [`Segment::index`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Segment {
