@@ -198,7 +198,7 @@ enum Command {
     /// Check a solution folder written by `solve` independently: the equations of
     /// motion from the exported time series, every inequality, the whole step against
     /// summary.json, every file against run.json, and a forward simulation.
-    /// Exit code 0 if certified, 2 if a check fails, 1 if an input cannot be read.
+    /// Exit code 0 if certified, 2 if a check fails, 1 if an input cannot be read, 3 or 4 for an infeasible or unbounded run whose files are its own.
     Verify {
         /// The folder with profile.csv and inputs.json.
         dir: PathBuf,
@@ -209,7 +209,7 @@ enum Command {
         #[arg(long)]
         gait: Option<PathBuf>,
     },
-    /// Print the model along the path at one s as JSON (keys in README.md, "Inputs").
+    /// Print the model along the path at one s as JSON (keys in docs/formats.md).
     Inspect {
         #[command(flatten)]
         inputs: Inputs,

@@ -245,3 +245,29 @@ fn a_sweep_can_be_sharded_resumed_and_merged() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("0 points solved"));
     assert_eq!(points(&whole), points(&base.join("whole")));
 }
+
+/// A sweep whose every point is infeasible says that there is no fastest step, and names
+/// none.
+#[test]
+fn an_all_infeasible_sweep_says_there_is_no_fastest_step() {
+    let out = scratch("all-infeasible");
+    let res = stride(&[
+        "sweep",
+        "--robot",
+        "data/robots/table2.json",
+        "--gait",
+        "data/gaits/example1.json",
+        "--from",
+        "0.5",
+        "--to",
+        "0.55",
+        "--count",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(res.status.success(), "{}", common::stderr(&res));
+    let table = String::from_utf8_lossy(&res.stdout);
+    assert!(table.contains("no certified point"), "{table}");
+    assert!(!table.contains("fastest (refined"), "{table}");
+}

@@ -340,6 +340,9 @@ fn table(points: &[SweepPoint], refined: &[Best]) -> String {
             },
         ));
     }
+    if refined.is_empty() && !points.iter().any(|p| p.status == PointStatus::Ok) {
+        table.push_str("no certified point: no fastest or longest step\n");
+    }
     for b in refined {
         table.push_str(&format!(
             "fastest (refined to 1 mm): D_s = {:.4} m, {:.3} km/h, T = {:.4} s (s_c {}, mu {})\n",
