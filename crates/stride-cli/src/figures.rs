@@ -110,22 +110,22 @@ fn heel_strike_marker(traj: &Trajectory, step: &Step, y0: f64, y1: f64) -> Serie
 /// Figs. 11-18 from the trajectory of a solved step.
 pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Vec<Figure>> {
     let lim = step.robot().torque_limits;
+    let joint = |joint, stance, swing, limit, fig| JointFigure {
+        joint,
+        stance,
+        swing,
+        limit,
+        fig,
+    };
     let joints = [
-        ("ankle", 0, 5, lim.ankle, 11),
-        ("knee", 1, 4, lim.knee, 12),
-        ("hip", 2, 3, lim.hip, 13),
+        joint("ankle", 0, 5, lim.ankle, 11),
+        joint("knee", 1, 4, lim.knee, 12),
+        joint("hip", 2, 3, lim.hip, 13),
     ];
-    let mut out = Vec::new();
-    for (joint, stance, swing, limit, fig) in joints {
-        let j = JointFigure {
-            joint,
-            stance,
-            swing,
-            limit,
-            fig,
-        };
-        out.push(torque_figure(dir, traj, step, &j)?);
-    }
+    let mut out = joints
+        .iter()
+        .map(|j| torque_figure(dir, traj, step, j))
+        .collect::<Result<Vec<_>>>()?;
     out.push(normal_force_figure(dir, step, traj)?);
     out.push(non_slip_figure(dir, step, traj)?);
     out.push(zmp_figure(dir, step, traj)?);

@@ -251,21 +251,7 @@ fn a_sweep_can_be_sharded_resumed_and_merged() {
 #[test]
 fn an_all_infeasible_sweep_says_there_is_no_fastest_step() {
     let out = scratch("all-infeasible");
-    let res = stride(&[
-        "sweep",
-        "--robot",
-        "data/robots/table2.json",
-        "--gait",
-        "data/gaits/example1.json",
-        "--from",
-        "0.5",
-        "--to",
-        "0.55",
-        "--count",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let res = common::sweep_example1(&out, &["--from", "0.5", "--to", "0.55", "--count", "2"]);
     assert!(res.status.success(), "{}", common::stderr(&res));
     let table = String::from_utf8_lossy(&res.stdout);
     assert!(table.contains("no certified point"), "{table}");

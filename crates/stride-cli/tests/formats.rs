@@ -216,22 +216,18 @@ fn sweep() -> &'static PathBuf {
     static RUN: OnceLock<PathBuf> = OnceLock::new();
     RUN.get_or_init(|| {
         let dir = scratch("formats-sweep").join("sweep");
-        let out: Output = stride(&[
-            "sweep",
-            "--robot",
-            "data/robots/table2.json",
-            "--gait",
-            "data/gaits/example1.json",
-            "--from",
-            "0.35",
-            "--to",
-            "0.55",
-            "--count",
-            "3",
-            "--no-refine",
-            "--out",
-            dir.to_str().unwrap(),
-        ]);
+        let out: Output = common::sweep_example1(
+            &dir,
+            &[
+                "--from",
+                "0.35",
+                "--to",
+                "0.55",
+                "--count",
+                "3",
+                "--no-refine",
+            ],
+        );
         assert!(out.status.success(), "{}", stderr(&out));
         dir
     })

@@ -16,7 +16,7 @@
 use std::borrow::Cow;
 use std::ops::ControlFlow;
 
-use stride_polygon::{Region, Source, Vertex};
+use stride_polygon::{Region, Slice, Source, Vertex};
 
 use crate::branch::{hermite, Branch, BranchNode, BranchRole, Control, Termination};
 use crate::extremal::{rhs, rk4};
@@ -202,34 +202,31 @@ fn set_start_slope(nodes: &mut [BranchNode], range: Option<(f64, f64)>, p: Point
     }
 }
 
+/// The slice of `region` at `b` clamped into its band, with the relative [`ACCEL_TOL`] of
+/// its accelerations; `None` for an empty region.
+fn band_slice(region: &Region, b: f64) -> Option<(Slice, f64)> {
+    let (lo, hi) = (region.b_min()?, region.b_max()?);
+    let sl = region.slice(b.clamp(lo, hi))?;
+    let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
+    Some((sl, tol))
+}
+
 /// Whether `a` is admissible at `b` (clamped into the band) within a relative
 /// [`ACCEL_TOL`].
 fn admissible(region: &Region, b: f64, a: f64) -> bool {
-    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
-        return false;
-    };
-    let Some(sl) = region.slice(b.clamp(lo, hi)) else {
-        return false;
-    };
-    let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
-    a >= sl.a_min - tol && a <= sl.a_max + tol
+    band_slice(region, b).is_some_and(|(sl, tol)| a >= sl.a_min - tol && a <= sl.a_max + tol)
 }
 
 /// Whether `a` is the control's acceleration at `b` (clamped into the band) within a
 /// relative [`ACCEL_TOL`] of the slice.
 fn follows(region: &Region, b: f64, a: f64, control: Control) -> bool {
-    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
-        return false;
-    };
-    let Some(sl) = region.slice(b.clamp(lo, hi)) else {
-        return false;
-    };
-    let tol = ACCEL_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs());
-    let target = match control {
-        Control::MinAcceleration => sl.a_min,
-        _ => sl.a_max,
-    };
-    (a - target).abs() <= tol
+    band_slice(region, b).is_some_and(|(sl, tol)| {
+        let target = match control {
+            Control::MinAcceleration => sl.a_min,
+            _ => sl.a_max,
+        };
+        (a - target).abs() <= tol
+    })
 }
 
 /// The vertex of `region` between the edges `from` and `to`, in either order.

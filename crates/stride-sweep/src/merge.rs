@@ -5,7 +5,7 @@ use std::collections::{BTreeSet, HashSet};
 use std::path::Path;
 
 use crate::error::SweepError;
-use crate::log::{keep_in, SweepLog, LOG_FILE};
+use crate::log::{keep_in, sort_points, SweepLog, LOG_FILE};
 use crate::sweep::{difference, Provenance, Shard, SweepPoint};
 
 /// One shard as read from its folder.
@@ -112,7 +112,7 @@ fn complete(s: &ShardLog) -> Result<(), SweepError> {
 pub struct Merged {
     /// The provenance of the whole sweep (the shards' own, as slice 1 of 1).
     pub provenance: Provenance,
-    /// Each point of the grid once.
+    /// Each point of the grid once, in the grid's order.
     pub points: Vec<SweepPoint>,
 }
 
@@ -126,6 +126,7 @@ pub fn merge_shards(shards: Vec<ShardLog>) -> Result<Merged, SweepError> {
         .clone();
     provenance.shard = Shard::WHOLE;
     let all: Vec<SweepPoint> = shards.into_iter().flat_map(|s| s.points).collect();
-    let points = keep_in(all, &provenance.grid.points());
+    let mut points = keep_in(all, &provenance.grid.points());
+    sort_points(&mut points);
     Ok(Merged { provenance, points })
 }

@@ -20,6 +20,22 @@ pub fn stride(args: &[&str]) -> Output {
         .expect("the stride binary runs")
 }
 
+/// `stride sweep` of Example 1's robot and pattern into `out` with `extra` options (the grid,
+/// `--no-refine`, ...).
+pub fn sweep_example1(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        "--robot",
+        "data/robots/table2.json",
+        "--gait",
+        "data/gaits/example1.json",
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+    ];
+    args.extend_from_slice(extra);
+    stride(&args)
+}
+
 /// `stride solve` of Example 1 (Table II, Table I) into `dir` without figures, with `extra`
 /// options; panics with the tool's message if it fails.
 pub fn solve_example1(dir: &Path, extra: &[&str]) {
