@@ -9,6 +9,7 @@
 
 pub mod certify;
 pub mod cross_check;
+pub mod diagnosis;
 pub mod error;
 pub mod inspect;
 pub mod simulate;

@@ -4,16 +4,17 @@
 //! `summary.json` record.
 
 use serde::Serialize;
-use stride_gait::projection::{lambda_names, ConstraintRows};
+use stride_gait::projection::lambda_names;
 use stride_gait::Phase;
 use stride_phase::{
-    solve, Boundary, CriticalPoint, Infeasible, NiOptions, Outcome, PhasePlane, RegionField,
-    SwitchPoint, Unbounded,
+    solve, Boundary, CriticalPoint, Infeasible, InfeasibleReason, NiOptions, Outcome, PhasePlane,
+    RegionField, SwitchPoint, Unbounded,
 };
 use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
 use crate::certify::{certify, CertifyOptions, Status};
 use crate::cross_check::CrossCheck;
+use crate::diagnosis::{diagnose, Diagnosis};
 use crate::error::StepError;
 use crate::simulate::Simulation;
 use crate::step::Step;
@@ -110,6 +111,12 @@ pub struct InfeasibleSummary {
     pub upper: Vec<String>,
     /// Constraints bounding the speed from below there.
     pub lower: Vec<String>,
+    /// Where no motion is admissible at all (`empty_region`): the limits that cannot hold
+    /// together there, none of them redundant ([`crate::diagnosis`]); empty otherwise.
+    pub conflict: Vec<String>,
+    /// What would admit a motion there, each change alone with the other limits as they are
+    /// (a torque limit, `mu`); empty otherwise.
+    pub remedies: Vec<String>,
     /// One sentence for people.
     pub message: String,
 }
@@ -208,13 +215,16 @@ pub struct Solution {
     pub summary: Summary,
 }
 
+/// The name of the constraint `sdot^2 >= 0`.
+const NON_NEGATIVE_SPEED: &str = "sdot^2 >= 0";
+
 /// Human names of the constraints in `sources` at `(s, side)` of `step`.
 pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<String> {
     let names = lambda_names(step.phase(s, side));
     let mut out: Vec<String> = Vec::new();
     for src in sources {
         let text = match src {
-            Source::NonNegativeSpeed => "sdot^2 >= 0".to_string(),
+            Source::NonNegativeSpeed => NON_NEGATIVE_SPEED.to_string(),
             Source::BoundingBox => "unbounded".to_string(),
             other => other
                 .limits()
@@ -243,23 +253,34 @@ struct InfeasibleWords<'a> {
     reason: &'a str,
     upper: &'a [String],
     lower: &'a [String],
-    at_rest: Vec<String>,
+    diagnosis: Option<&'a Diagnosis>,
 }
 
 /// The infeasibility for people: where the band closes and why. A region empty at every
-/// speed has no constraints bounding the speed from above or below, so it is said so
-/// ("no motion is admissible"), with the limits that even rest breaks when there are any.
+/// speed is said so ("no motion is admissible"), with the limits that conflict there
+/// ([`diagnose`]) and what would have to change; a band that closes names the constraints
+/// that bound it from above and below.
 fn infeasible_message(w: &InfeasibleWords) -> String {
     let head = format!("no step: at s = {:.4} ({})", w.s, w.phase);
-    let rest = if w.at_rest.is_empty() {
-        String::new()
-    } else {
-        format!("; even at rest: {}", w.at_rest.join(", "))
-    };
+    if let Some(d) = w.diagnosis {
+        let remedies = if d.remedies.is_empty() {
+            "no single limit can be relaxed enough (a normal force must stay >= 0)".to_string()
+        } else {
+            format!(
+                "it would take one of (each alone, the other limits as they are): {}",
+                d.remedies.join("; ")
+            )
+        };
+        return format!(
+            "{head} no motion is admissible: {} cannot hold together at any speed and \
+             acceleration; {remedies}",
+            d.conflict.join(", ")
+        );
+    }
     if w.upper.is_empty() && w.lower.is_empty() {
         return format!(
             "{head} no motion is admissible ({}: no speed and acceleration satisfy the limits \
-             together){rest}",
+             together)",
             w.reason.replace('_', " ")
         );
     }
@@ -270,15 +291,27 @@ fn infeasible_message(w: &InfeasibleWords) -> String {
             names.join(", ")
         }
     };
+    let lower_can_move = w.lower.iter().any(|n| n != NON_NEGATIVE_SPEED);
+    let change = match (w.upper.is_empty(), lower_can_move) {
+        (false, true) => {
+            "; to pass, the constraints above would have to allow a higher speed \
+             there or those below a lower one"
+        }
+        (false, false) => {
+            "; to pass, the constraints above would have to allow a higher speed there"
+        }
+        (true, true) => "; to pass, the constraints below would have to allow a lower speed there",
+        (true, false) => "",
+    };
     format!(
-        "{head} the admissible speeds close ({}); bounded above by {} and below by {}{rest}",
+        "{head} the admissible speeds close ({}); bounded above by {} and below by {}{change}",
         w.reason.replace('_', " "),
         list(w.upper),
         list(w.lower)
     )
 }
 
-fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
+fn infeasible_summary(step: &Step, inf: &Infeasible, bounds: &RegionBounds) -> InfeasibleSummary {
     let side = if inf.s >= step.pattern().s_c() {
         Side::After
     } else {
@@ -291,19 +324,26 @@ fn infeasible_summary(step: &Step, inf: &Infeasible) -> InfeasibleSummary {
         Phase::Ssp => "single support",
         Phase::Dsp => "double support",
     };
+    let diagnosis = matches!(inf.reason, InfeasibleReason::EmptyRegion)
+        .then(|| diagnose(step, inf.s.clamp(0.0, 1.0), side, bounds))
+        .flatten();
     let message = infeasible_message(&InfeasibleWords {
         s: inf.s,
         phase,
         reason: &reason,
         upper: &upper,
         lower: &lower,
-        at_rest: rest_violations(step, inf.s, side).unwrap_or_default(),
+        diagnosis: diagnosis.as_ref(),
     });
+    let (conflict, remedies) =
+        diagnosis.map_or_else(Default::default, |d| (d.conflict, d.remedies));
     InfeasibleSummary {
         s: inf.s,
         reason,
         upper,
         lower,
+        conflict,
+        remedies,
         message,
     }
 }
@@ -328,36 +368,9 @@ fn unbounded_summary(step: &Step, u: &Unbounded, bounds: &RegionBounds) -> Unbou
     }
 }
 
-/// In single support the efforts at rest (`sdot = sddot = 0`) are unique (`Lambda = ebar`):
-/// the limits they break explain an empty region ("stance knee torque 141.2 N m at rest,
-/// limit 100 N m"). `None` in double support, where they are not unique.
-fn rest_violations(step: &Step, s: f64, side: Side) -> Option<Vec<String>> {
-    let (point, rows) = step.rows(s.clamp(0.0, 1.0), side).ok()?;
-    let ConstraintRows::Ssp(r) = rows else {
-        return None;
-    };
-    let names = lambda_names(point.phase);
-    let lambda = r.lambda(0.0, 0.0);
-    Some(
-        (0..10)
-            .filter_map(|j| {
-                let unit = if j < 6 { "N m" } else { "N" };
-                let (x, name) = (effort(lambda[j]), names[j]);
-                if lambda[j] > r.hi[j] {
-                    Some(format!("{name} {x} {unit} > {} {unit}", effort(r.hi[j])))
-                } else if lambda[j] < r.lo[j] {
-                    Some(format!("{name} {x} {unit} < {} {unit}", effort(r.lo[j])))
-                } else {
-                    None
-                }
-            })
-            .collect(),
-    )
-}
-
 /// An effort for people: one decimal from 0.1 to below 1e6 (`113.3`, `0.0` for zero), four
 /// significant digits in exponent form outside (`1.000e-6`, not `0.0`).
-fn effort(x: f64) -> String {
+pub(crate) fn effort(x: f64) -> String {
     if x == 0.0 || (0.1..1e6).contains(&x.abs()) {
         format!("{x:.1}")
     } else {
@@ -479,7 +492,7 @@ fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepE
     let mut summary = blank_summary(step, &phase_plane, options);
     let trajectory = match &phase_plane.outcome {
         Outcome::Infeasible(inf) => {
-            summary.infeasible = Some(infeasible_summary(step, inf));
+            summary.infeasible = Some(infeasible_summary(step, inf, &options.bounds));
             Trajectory::empty()
         }
         Outcome::Unbounded(u) => {

@@ -536,30 +536,23 @@ fn check_infeasible(sol: &Solution) -> Result<Verdict, Failure> {
             v.join(" & ")
         }
     };
-    // The limits broken even at rest explain the closure best; else the constraints that
-    // bound the speed from above and below there.
-    let constraints = match inf.message.split_once("even at rest: ") {
-        Some((_, rest)) => format!("broken at rest: {}", rest_names(rest)),
-        None => format!("upper: {} / lower: {}", join(&inf.upper), join(&inf.lower)),
+    // The conflicting limits explain an empty region; else the constraints that bound the
+    // speed from above and below where the band closes.
+    let constraints = if inf.conflict.is_empty() {
+        format!("upper: {} / lower: {}", join(&inf.upper), join(&inf.lower))
+    } else {
+        // The names without their limits, so that cases group by the kind of conflict.
+        let names: Vec<String> = inf
+            .conflict
+            .iter()
+            .map(|c| c.split(['<', '>']).next().unwrap_or(c).trim().to_string())
+            .collect();
+        format!("conflict: {}", join(&names))
     };
     Ok(Verdict::Infeasible {
         reason: inf.reason.clone(),
         constraints,
     })
-}
-
-/// The names of the limits broken at rest, from the message's "even at rest: stance knee
-/// torque 141.2 N m > 100.0 N m, ..." (the words before each number).
-fn rest_names(rest: &str) -> String {
-    rest.split(", ")
-        .map(|item| {
-            item.split(' ')
-                .take_while(|w| w.parse::<f64>().is_err())
-                .collect::<Vec<_>>()
-                .join(" ")
-        })
-        .collect::<Vec<_>>()
-        .join(" & ")
 }
 
 /// Solve one case and check everything the suite promises.

@@ -459,11 +459,12 @@ fn limits_too_low_to_stand_give_an_infeasible_step_with_the_reason() {
         out_dir.to_str().unwrap(),
     ]);
     let err = stderr(&out);
-    // Exit 3: infeasible, with the diagnosis in summary.json.
+    // Exit 3: infeasible, with the diagnosis on standard output and in summary.json.
     assert_eq!(out.status.code(), Some(3), "{err}");
+    let report = String::from_utf8_lossy(&out.stdout);
     assert!(
-        err.contains("no step") && err.contains("stance knee torque"),
-        "{err}"
+        report.contains("no step") && report.contains("stance knee torque"),
+        "{report}"
     );
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
@@ -471,10 +472,12 @@ fn limits_too_low_to_stand_give_an_infeasible_step_with_the_reason() {
     assert!(summary["step_time_s"].is_null());
     let message = summary["infeasible"]["message"].as_str().unwrap();
     assert!(
-        message.contains("even at rest") && message.contains("stance knee torque"),
+        message.contains("stance knee torque <= 20.0 N m"),
         "{message}"
     );
-    assert!(message.contains("> 20.0 N m"), "{message}");
+    let remedies = summary["infeasible"]["remedies"].to_string();
+    assert!(remedies.contains("stance knee torque limit"), "{remedies}");
+    assert!(remedies.contains("(now 20.0)"), "{remedies}");
     // Complete files only: no temporary file of the atomic writes is left behind.
     for entry in std::fs::read_dir(&out_dir).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();

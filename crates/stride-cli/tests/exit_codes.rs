@@ -41,7 +41,16 @@ fn a_certified_step_exits_0_and_says_ok() {
     let out = scratch("ok");
     let res = solve(&out, Path::new("data/robots/table2.json"), &[]);
     assert_eq!(res.status.code(), Some(0));
-    assert_eq!(String::from_utf8_lossy(&res.stdout), "status: ok\n");
+    // The report on standard output, the status its last line; the log on standard error.
+    let report = String::from_utf8_lossy(&res.stdout);
+    assert!(report.starts_with("step time 0.5924 s"), "{report}");
+    assert!(report.contains("certified: every check passed"), "{report}");
+    assert_eq!(report.lines().last(), Some("status: ok"));
+    let log = String::from_utf8_lossy(&res.stderr);
+    assert!(
+        log.starts_with("solved in ") && !log.contains("step time"),
+        "{log}"
+    );
     assert_eq!(status(&out), "ok");
 }
 
@@ -75,7 +84,9 @@ fn an_infeasible_step_exits_3_with_its_diagnosis() {
     let res = solve(&out, &robot, &[]);
     assert_eq!(res.status.code(), Some(3));
     assert_eq!(status(&out), "infeasible");
-    assert_eq!(String::from_utf8_lossy(&res.stdout), "status: infeasible\n");
+    let report = String::from_utf8_lossy(&res.stdout);
+    assert!(report.starts_with("no step: at s = "), "{report}");
+    assert_eq!(report.lines().last(), Some("status: infeasible"));
 }
 
 /// `stride verify` of a run that found no step: no time series to certify, so the folder

@@ -366,7 +366,7 @@ fn assert_documented_exit(dir: &Path, code: i32, stdout: &str) {
     let status = &json(&dir.join("summary.json"))["status"];
     let row = status_row(status);
     assert_eq!(
-        stdout.trim(),
+        stdout.lines().last().unwrap_or_default(),
         format!("status: {}", row[1].trim_matches('`'))
     );
     let exits = table("Exit codes");

@@ -348,6 +348,12 @@ impl WalkingPattern {
         self.mu
     }
 
+    /// The same pattern with the friction coefficient `mu` (the path does not depend on it,
+    /// only the friction cones of the constraint rows do).
+    pub fn with_mu(&self, mu: f64) -> WalkingPattern {
+        WalkingPattern { mu, ..self.clone() }
+    }
+
     /// The Table I quantities in metres and radians.
     pub fn table_i(&self) -> &TableI {
         &self.table

@@ -154,36 +154,36 @@ fn end_speeds(s: &Summary) -> String {
     }
 }
 
-/// The console report of a solved step.
+/// The report of a solved step, on standard output (logs go to standard error).
 fn console(s: &Summary, checked: &Checked) {
     match (&s.infeasible, s.step_time_s, s.speed_kmh) {
-        (Some(inf), _, _) => eprintln!("{}", inf.message),
+        (Some(inf), _, _) => println!("{}", inf.message),
         (None, None, _) if s.unbounded.is_some() => {
             if let Some(u) = &s.unbounded {
-                eprintln!("{}", u.message);
+                println!("{}", u.message);
             }
         }
         (None, Some(t), Some(v)) => {
-            eprintln!(
+            println!(
                 "step time {t:.4} s, speed {v:.3} km/h, {} (sdot_i_max {:.4}, sdot_f_max {:.4})",
                 end_speeds(s),
                 s.sdot_i_max.unwrap_or(f64::NAN),
                 s.sdot_f_max.unwrap_or(f64::NAN),
             );
             if let Some(r) = s.reachability_step_time_s {
-                eprintln!(
+                println!(
                     "reachability solver: {r:.4} s ({:+.3} %)",
                     100.0 * (r - t) / t
                 );
             }
             if let Some(m) = &s.max_violation {
-                eprintln!(
+                println!(
                     "exact check: equations of motion {:.1e}, inequalities {:.1e} (relative)",
                     m.equations_of_motion, m.inequalities
                 );
             }
             if let Some((v, sim)) = checked {
-                eprint!("{}{}", report(v, sim), verdict(v, None));
+                print!("{}{}", report(v, sim), verdict(v, None));
             }
         }
         _ => {}

@@ -150,15 +150,14 @@ pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
     ));
     out.push_str(&format!(
         "  forward simulation (open loop, torques linear in time): hip drift {:.2e} m at the end, \
-         largest {:.2e} m at t = {:.4} s; least normal force {:.3} N (planned {:.3} N), \
-         friction excess {:.3} N (planned {:.3} N)\n",
+         largest {:.2e} m at t = {:.4} s; contact forces within {:.1e} N of the plan's \
+         (least normal force and largest friction excess, simulated against planned)\n",
         sim.hip_drift_end_m,
         sim.hip_drift_max_m,
         sim.hip_drift_max_t,
-        sim.min_normal_force_n,
-        sim.planned_min_normal_force_n,
-        sim.friction_excess_n,
-        sim.planned_friction_excess_n
+        (sim.min_normal_force_n - sim.planned_min_normal_force_n)
+            .abs()
+            .max((sim.friction_excess_n - sim.planned_friction_excess_n).abs()),
     ));
     out.push_str(&whole_step_report(v));
     out
