@@ -10,6 +10,10 @@
 //!   writes `results/figures/index.html` showing them all; with `--update-docs` the
 //!   Example 1 stick diagram also becomes `docs/model.svg`.
 //! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots.
+//! - `doc-commands`: runs every shell command of the README and the crate READMEs as
+//!   written (long ones with a small budget), failing when one fails.
+
+mod doc_commands;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -38,6 +42,9 @@ enum Task {
     Figures(FiguresTask),
     /// The criterion benchmarks of every crate, without plots.
     Bench(BenchTask),
+    /// Every shell command of the README and the crate READMEs, run as written (long ones
+    /// with a small budget); fails when one fails.
+    DocCommands(doc_commands::DocCommandsTask),
 }
 
 /// `cargo xtask sweep`.
@@ -47,7 +54,8 @@ enum Task {
                         `stride sweep --help`: --from, --to, --count, --s-c, --mu, --threads, \
                         --shard, --resume, --no-refine, --ds, --boundary, --subsets); these \
                         have defaults here: --robot data/robots/table2.json, --gait \
-                        data/gaits/example1.json, --out results/sweep."
+                        data/gaits/example1.json, --out results/sweep for the default job and \
+                        results/sweep-OPTIONS for another (e.g. results/sweep-s-c-0.7,0.8-mu-0.2,0.3)."
 )]
 struct SweepTask {
     /// Options for `stride sweep`.
@@ -138,17 +146,54 @@ fn stride_binary() -> Result<PathBuf> {
     Ok(target.join("release").join("stride"))
 }
 
-/// `stride sweep` with `args`, and the [`SWEEP_DEFAULTS`] they do not name.
+/// `stride sweep` with `args`, and the [`SWEEP_DEFAULTS`] they do not name; without
+/// `--out`, a job other than the default one writes into its own folder ([`job_folder`]).
 fn sweep_with(bin: &Path, args: &[String]) -> Result<()> {
     let mut cmd = Command::new(bin);
     cmd.current_dir(root()).arg("sweep");
     for (flag, value) in SWEEP_DEFAULTS {
         if !has_flag(args, flag) {
-            cmd.args([flag, value]);
+            let value = if flag == "--out" {
+                job_folder(value, args)
+            } else {
+                value.to_string()
+            };
+            cmd.args([flag, &value]);
         }
     }
     cmd.args(args);
     run(cmd)
+}
+
+/// Options that do not change a sweep's results, left out of its folder's name.
+const NOT_IN_FOLDER_NAME: [&str; 2] = ["--threads", "--resume"];
+
+/// The folder of the sweep job `args`: `base` for the default job, else `base` followed by
+/// the options that change the results, e.g. `results/sweep-s-c-0.7,0.8-mu-0.2,0.3`.
+fn job_folder(base: &str, args: &[String]) -> String {
+    let mut parts = Vec::new();
+    let mut skip_value = false;
+    for a in args {
+        if std::mem::take(&mut skip_value) {
+            continue;
+        }
+        let flag = a.split('=').next().unwrap_or(a);
+        if NOT_IN_FOLDER_NAME.contains(&flag) {
+            skip_value = !a.contains('=') && flag == "--threads";
+            continue;
+        }
+        let cleaned: String = a
+            .trim_start_matches('-')
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || ".,-".contains(c) { c } else { '-' })
+            .collect();
+        parts.push(cleaned);
+    }
+    if parts.is_empty() {
+        base.to_string()
+    } else {
+        format!("{base}-{}", parts.join("-"))
+    }
 }
 
 fn sweep(task: &SweepTask) -> Result<()> {
@@ -224,5 +269,32 @@ fn main() -> Result<()> {
         Task::Sweep(t) => sweep(t),
         Task::Figures(t) => figures(t),
         Task::Bench(t) => bench(t),
+        Task::DocCommands(t) => doc_commands::run(t, &root()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::job_folder;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn each_sweep_job_has_its_own_folder() {
+        assert_eq!(job_folder("results/sweep", &[]), "results/sweep");
+        assert_eq!(
+            job_folder("results/sweep", &args(&["--threads", "2"])),
+            "results/sweep"
+        );
+        assert_eq!(
+            job_folder("results/sweep", &args(&["--s-c", "0.7,0.8", "--mu", "0.2,0.3"])),
+            "results/sweep-s-c-0.7,0.8-mu-0.2,0.3"
+        );
+        assert_eq!(
+            job_folder("results/sweep", &args(&["--count=21", "--resume"])),
+            "results/sweep-count-21"
+        );
     }
 }

@@ -310,6 +310,8 @@ fn the_console_shows_the_real_end_speeds() {
         ));
         let err = String::from_utf8_lossy(&res.stderr);
         assert!(res.status.success(), "{err}");
-        assert!(err.contains(line), "{boundary}: {err}");
+        // The report is on standard output.
+        let report = String::from_utf8_lossy(&res.stdout);
+        assert!(report.contains(line), "{boundary}: {report}");
     }
 }
