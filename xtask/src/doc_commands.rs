@@ -109,7 +109,10 @@ fn strip_comment(line: &str) -> &str {
 /// The small budgets of the commands that take long as documented: each documented text
 /// and what runs instead.
 pub const BUDGETS: [(&str, &str); 3] = [
-    ("STRIDE_ROBUSTNESS_CASES=10000", "STRIDE_ROBUSTNESS_CASES=20"),
+    (
+        "STRIDE_ROBUSTNESS_CASES=10000",
+        "STRIDE_ROBUSTNESS_CASES=20",
+    ),
     ("-max_total_time=300", "-max_total_time=10"),
     (
         "cargo xtask bench",

@@ -185,7 +185,13 @@ fn job_folder(base: &str, args: &[String]) -> String {
         let cleaned: String = a
             .trim_start_matches('-')
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || ".,-".contains(c) { c } else { '-' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || ".,-".contains(c) {
+                    c
+                } else {
+                    '-'
+                }
+            })
             .collect();
         parts.push(cleaned);
     }
@@ -289,7 +295,10 @@ mod tests {
             "results/sweep"
         );
         assert_eq!(
-            job_folder("results/sweep", &args(&["--s-c", "0.7,0.8", "--mu", "0.2,0.3"])),
+            job_folder(
+                "results/sweep",
+                &args(&["--s-c", "0.7,0.8", "--mu", "0.2,0.3"])
+            ),
             "results/sweep-s-c-0.7,0.8-mu-0.2,0.3"
         );
         assert_eq!(

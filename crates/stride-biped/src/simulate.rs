@@ -37,11 +37,11 @@
 //! `h` apart the torque error is at most `h^2 / 8 |tau''|`, so the drift shrinks like `h^2`
 //! when the sampling is refined. That convergence is the test of consistency.
 
-use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector2};
+use nalgebra::{SMatrix, SVector, Vector2};
 use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::kinematics::{self, BodyPoint};
-use stride_dynamics::{actuation, contact, Coords, Robot};
+use stride_dynamics::{actuation, contact, Coords, MassMatrix, Robot};
 use stride_gait::{Gait, Phase};
 
 use crate::trajectory::ContactForces;
@@ -101,80 +101,107 @@ pub struct Simulation {
 /// The state `(q, qd)`.
 type State = (Coords, Coords);
 
-/// The contact Jacobian `J(q)` (rows) and `Jdot(q, qd) qd` of `phase`.
-fn contact_terms(
-    robot: &Robot,
-    phase: Phase,
-    q: &Coords,
-    qd: &Coords,
-) -> (DMatrix<f64>, DVector<f64>) {
-    match phase {
-        Phase::Ssp => {
-            let j: SMatrix<f64, 3, 9> = contact::jacobian_ssp(robot, q);
-            let a: SVector<f64, 3> = contact::jdot_qd_ssp(robot, q, qd);
-            (
-                DMatrix::from_fn(3, 9, |r, c| j[(r, c)]),
-                DVector::from_column_slice(a.as_slice()),
-            )
-        }
-        Phase::Dsp => {
-            let j: SMatrix<f64, 4, 9> = contact::jacobian_dsp(robot, q);
-            let a: SVector<f64, 4> = contact::jdot_qd_dsp(robot, q, qd);
-            (
-                DMatrix::from_fn(4, 9, |r, c| j[(r, c)]),
-                DVector::from_column_slice(a.as_slice()),
-            )
-        }
-    }
+/// `qdd` and the contact forces `F` of the KKT system (module documentation) by its Schur
+/// complement: with `f = B tau - H`, `qdd = M^-1 (f + J^T F)` and
+/// `(J M^-1 J^T) F = -Jdot qd - J M^-1 f`; `M` factored once (fixed-size LU) for the
+/// right-hand sides `f` and `J^T`, the `C x C` complement (symmetric positive definite for
+/// independent contacts) by Cholesky ([`spd_solve`]). `None` if either is singular.
+fn schur_solve<const C: usize>(
+    m: &MassMatrix,
+    f: &Coords,
+    j: &SMatrix<f64, C, 9>,
+    jdot_qd: &SVector<f64, C>,
+) -> Option<(Coords, SVector<f64, C>)> {
+    let lu = m.lu();
+    let minv_f = lu.solve(f)?;
+    let minv_jt = lu.solve(&j.transpose())?;
+    let complement = j * minv_jt;
+    let forces = spd_solve(&complement, &(-jdot_qd - j * minv_f))?;
+    Some((minv_f + minv_jt * forces, forces))
 }
 
-/// `qdd` and the contact forces `F` of the constrained dynamics (module documentation) at
-/// the state `(q, qd)` with joint torques `tau`; `None` if the system is singular.
+/// `x` with `a x = b` for a small symmetric positive definite `a`, by Cholesky
+/// (`a = L L^T`, forward and back substitution); `None` when `a` is not numerically
+/// positive definite (dependent contact rows).
+fn spd_solve<const C: usize>(
+    a: &SMatrix<f64, C, C>,
+    b: &SVector<f64, C>,
+) -> Option<SVector<f64, C>> {
+    let mut l = SMatrix::<f64, C, C>::zeros();
+    for i in 0..C {
+        for k in 0..=i {
+            let dot: f64 = (0..k).map(|m| l[(i, m)] * l[(k, m)]).sum();
+            if i == k {
+                let d = a[(i, i)] - dot;
+                if d <= f64::EPSILON * a[(i, i)].abs() {
+                    return None;
+                }
+                l[(i, i)] = d.sqrt();
+            } else {
+                l[(i, k)] = (a[(i, k)] - dot) / l[(k, k)];
+            }
+        }
+    }
+    let mut y = SVector::<f64, C>::zeros();
+    for i in 0..C {
+        let dot: f64 = (0..i).map(|m| l[(i, m)] * y[m]).sum();
+        y[i] = (b[i] - dot) / l[(i, i)];
+    }
+    let mut x = SVector::<f64, C>::zeros();
+    for i in (0..C).rev() {
+        let dot: f64 = (i + 1..C).map(|m| l[(m, i)] * x[m]).sum();
+        x[i] = (y[i] - dot) / l[(i, i)];
+    }
+    Some(x)
+}
+
+/// `qdd` and the contact forces of the constrained dynamics (module documentation) at the
+/// state `(q, qd)` with joint torques `tau`; `None` if the system is singular.
 fn constrained_dynamics(
     robot: &Robot,
     phase: Phase,
     (q, qd): &State,
     tau: &[f64; 6],
-) -> Option<(Coords, DVector<f64>)> {
+) -> Option<(Coords, ContactForces)> {
     let eom = EquationsOfMotion::new(robot, q, qd);
-    let (j, jdot_qd) = contact_terms(robot, phase, q, qd);
-    let c = j.nrows();
-    let n = 9 + c;
-    let mut kkt = DMatrix::<f64>::zeros(n, n);
-    let mut rhs = DVector::<f64>::zeros(n);
-    let force =
-        actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
-    for r in 0..9 {
-        for col in 0..9 {
-            kkt[(r, col)] = eom.mass_matrix[(r, col)];
+    let f = actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
+    let m = &eom.mass_matrix;
+    let (qdd, forces) = match phase {
+        Phase::Ssp => {
+            let j = contact::jacobian_ssp(robot, q);
+            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_ssp(robot, q, qd))?;
+            (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
-        for k in 0..c {
-            kkt[(r, 9 + k)] = -j[(k, r)];
-            kkt[(9 + k, r)] = j[(k, r)];
+        Phase::Dsp => {
+            let j = contact::jacobian_dsp(robot, q);
+            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_dsp(robot, q, qd))?;
+            (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
-        rhs[r] = force[r];
-    }
-    for k in 0..c {
-        rhs[9 + k] = -jdot_qd[k];
-    }
-    let x = kkt.lu().solve(&rhs)?;
-    let qdd = Coords::from_fn(|i, _| x[i]);
-    Some((qdd, x.rows(9, c).into_owned()))
+    };
+    Some((qdd, forces))
 }
 
-/// The M-orthogonal projection of `qd` onto `J(q) qd = 0` for `phase`'s contacts (a
-/// plastic impact): `qd - M^-1 J^T (J M^-1 J^T)^-1 J qd`, and `|J qd|` before it.
+/// The M-orthogonal projection of `qd` onto `J qd = 0`: `qd - M^-1 J^T (J M^-1 J^T)^-1 J qd`,
+/// and `|J qd|` before it.
+fn project_onto<const C: usize>(
+    m: &MassMatrix,
+    j: &SMatrix<f64, C, 9>,
+    qd: &Coords,
+) -> Option<(Coords, f64)> {
+    let minv_jt = m.lu().solve(&j.transpose())?;
+    let jv = j * qd;
+    let impulse = spd_solve(&(j * minv_jt), &jv)?;
+    Some((qd - minv_jt * impulse, jv.norm()))
+}
+
+/// The projection of `qd` onto the contacts of `phase` at `q` (a plastic impact,
+/// [`project_onto`]), and `|J qd|` before it.
 fn project_velocity(robot: &Robot, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
     let m = EquationsOfMotion::new(robot, q, qd).mass_matrix;
-    let (j, _) = contact_terms(robot, phase, q, qd);
-    let m_inv = m.try_inverse()?;
-    let m_inv = DMatrix::from_fn(9, 9, |r, c| m_inv[(r, c)]);
-    let v = DVector::from_column_slice(qd.as_slice());
-    let jv = &j * &v;
-    let schur = &j * &m_inv * j.transpose();
-    let impulse = schur.lu().solve(&jv)?;
-    let corrected = &v - &m_inv * j.transpose() * impulse;
-    Some((Coords::from_fn(|i, _| corrected[i]), jv.norm()))
+    match phase {
+        Phase::Ssp => project_onto(&m, &contact::jacobian_ssp(robot, q), qd),
+        Phase::Dsp => project_onto(&m, &contact::jacobian_dsp(robot, q), qd),
+    }
 }
 
 /// Normal forces of the contacts in use, and `(|F_x|, F_z)` pairs of the friction cones.
@@ -273,9 +300,8 @@ pub fn simulate(
                 state = integrate(robot, phase, state, prev, row, substeps)?;
             }
         }
-        let (_, f) =
+        let (_, forces) =
             constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
-        let forces = ContactForces::from_phase_vector(phase, f.as_slice());
         let point = SimulatedPoint {
             phase,
             state: &state,

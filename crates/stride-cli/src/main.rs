@@ -229,8 +229,7 @@ fn inspect(inputs: &Inputs, s: f64, after: bool) -> Result<()> {
     print_json(&report)
 }
 
-/// Print `value` as pretty JSON on standard output; a closed pipe is an error, not a panic.
-/// `value` as pretty JSON on standard output; a reader that closes the pipe early (`| head`)
+/// Print `value` as pretty JSON on standard output; a reader that closes the pipe early (`| head`)
 /// is not an error.
 fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     use std::io::Write as _;

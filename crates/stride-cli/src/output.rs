@@ -59,15 +59,22 @@ impl Csv {
 
     /// Append one row; its length must match the header.
     pub fn row(&mut self, values: &[f64]) {
-        debug_assert_eq!(values.len(), self.columns);
-        let mut first = true;
-        for v in values {
-            if !first {
-                self.text.push(',');
+        self.row_with(|r| {
+            for &v in values {
+                r.num(v);
             }
-            first = false;
-            let _ = write!(self.text, "{v}");
-        }
+        });
+    }
+
+    /// Append one row written cell by cell into the table's buffer by `cells` (no string
+    /// per cell); the number of cells must match the header.
+    pub fn row_with(&mut self, cells: impl FnOnce(&mut CsvRow)) {
+        let mut row = CsvRow {
+            text: &mut self.text,
+            cells: 0,
+        };
+        cells(&mut row);
+        debug_assert_eq!(row.cells, self.columns);
         self.text.push('\n');
     }
 
@@ -82,6 +89,44 @@ impl Csv {
     /// Write the table atomically.
     pub fn write(&self, path: &Path) -> Result<()> {
         write_atomic(path, self.text.as_bytes())
+    }
+}
+
+/// One row of a [`Csv`] being written ([`Csv::row_with`]).
+#[derive(Debug)]
+pub struct CsvRow<'a> {
+    text: &'a mut String,
+    cells: usize,
+}
+
+impl CsvRow<'_> {
+    fn separate(&mut self) {
+        if self.cells > 0 {
+            self.text.push(',');
+        }
+        self.cells += 1;
+    }
+
+    /// A number, in Rust's shortest positional representation that reads back.
+    pub fn num(&mut self, v: f64) -> &mut Self {
+        self.separate();
+        let _ = write!(self.text, "{v}");
+        self
+    }
+
+    /// A number, or an empty cell for `None`.
+    pub fn opt(&mut self, v: Option<f64>) -> &mut Self {
+        match v {
+            Some(v) => self.num(v),
+            None => self.text(""),
+        }
+    }
+
+    /// A cell of text (it must not hold a comma or a line break).
+    pub fn text(&mut self, cell: &str) -> &mut Self {
+        self.separate();
+        self.text.push_str(cell);
+        self
     }
 }
 

@@ -227,36 +227,29 @@ fn profile_csv(export: &Trajectory) -> Csv {
     let mut csv = Csv::new(&header);
     for (p, piece) in export.samples.iter().zip(verify::pieces_of(export)) {
         let f = &p.forces;
-        let mut cells: Vec<String> = [p.t, p.s, p.sdot, p.sddot]
-            .iter()
-            .chain(p.tau.iter())
-            .chain(
-                [
-                    f.stance_heel_z,
-                    f.stance_toe_z,
-                    f.stance_x,
-                    f.swing_heel_z,
-                    f.swing_x,
-                ]
-                .iter(),
-            )
-            .map(|v| v.to_string())
-            .collect();
-        cells.push(p.zmp_x.map_or_else(String::new, |z| z.to_string()));
-        cells.push(p.phase.to_string());
-        for v in [&p.q, &p.qd, &p.qdd] {
-            cells.extend(v.iter().map(|x| x.to_string()));
-        }
         let names = lambda_names(p.phase);
-        cells.push(
-            p.saturated
-                .iter()
-                .map(|&j| names[j])
-                .collect::<Vec<_>>()
-                .join(";"),
-        );
-        cells.push(piece.to_string());
-        csv.row_text(&cells);
+        csv.row_with(|row| {
+            for v in [p.t, p.s, p.sdot, p.sddot].iter().chain(p.tau.iter()) {
+                row.num(*v);
+            }
+            for v in [
+                f.stance_heel_z,
+                f.stance_toe_z,
+                f.stance_x,
+                f.swing_heel_z,
+                f.swing_x,
+            ] {
+                row.num(v);
+            }
+            row.opt(p.zmp_x).text(&p.phase.to_string());
+            for v in [&p.q, &p.qd, &p.qdd] {
+                for x in v.iter() {
+                    row.num(*x);
+                }
+            }
+            let saturated: Vec<&str> = p.saturated.iter().map(|&j| names[j]).collect();
+            row.text(&saturated.join(";")).text(&piece.to_string());
+        });
     }
     csv
 }
