@@ -1,31 +1,114 @@
 //! The paper's figures (Figs. 9-19) drawn from a solved step or a sweep. Each function
-//! writes `<dir>/<name>.svg` and `.png` and returns the stem written.
+//! writes `<dir>/<name>.svg` and `.png` and returns the figure written with its caption
+//! ([`CAPTIONS`]).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use stride_biped::{Step, Trajectory};
-use stride_dynamics::kinematics;
+use stride_dynamics::{kinematics, Num};
 use stride_gait::projection::lambda_names;
 use stride_gait::Phase;
+use stride_sweep::{Best, SweepPoint};
 
+use crate::plot::palette::{BLACK, BLUE, BROWN, CYAN, GREEN, GREY, ORANGE, PINK, PURPLE, RED};
 use crate::plot::{render, Chart, Series, Style};
+
+/// The figures the tool draws: file stem (without `.svg` / `.png`) and caption, "Fig. N —
+/// what it shows".
+pub const CAPTIONS: [(&str, &str); 11] = [
+    (
+        "fig09_phase_plane",
+        "Fig. 9 — The phase plane (s, sdot) of the step: no motion is admissible above the \
+         NFB (the highest admissible speed sdot_max at each s) or below the lower boundary. \
+         The minimum-time solution (bold) follows maximum and minimum acceleration and \
+         changes between them at the switch points; it runs along the switching-curve \
+         branches (started at the critical points of the NFB) and the start and end branches \
+         (from the prescribed speeds at s = 0 and s = 1).",
+    ),
+    (
+        "fig10_sink_source",
+        "Fig. 10 — The sink/source function along the NFB: positive where trajectories run \
+         into the NFB (a sink), negative where they leave it (a source). Its zeros are the \
+         critical points, where a switching-curve branch starts.",
+    ),
+    (
+        "fig11_ankle_torques",
+        "Fig. 11 — Ankle torques of the stance leg (bold) and the swing leg over the step, \
+         against their limits (dashed grey). Heel strike (dashed vertical line) ends the \
+         single support (SSP, one foot on the ground) and starts the double support (DSP).",
+    ),
+    (
+        "fig12_knee_torques",
+        "Fig. 12 — Knee torques of the stance leg (bold) and the swing leg over the step, \
+         against their limits (dashed grey). Heel strike (dashed vertical line) ends the \
+         single support (SSP) and starts the double support (DSP).",
+    ),
+    (
+        "fig13_hip_torques",
+        "Fig. 13 — Hip torques of the stance leg (bold) and the swing leg over the step, \
+         against their limits (dashed grey). Heel strike (dashed vertical line) ends the \
+         single support (SSP) and starts the double support (DSP).",
+    ),
+    (
+        "fig14_normal_forces",
+        "Fig. 14 — Normal ground reaction forces at the stance heel, the stance toe and the \
+         front heel, their total (wide pale line) and the weight m g. Each must stay at or \
+         above 0. The front (swing) heel carries load only in double support, after heel \
+         strike.",
+    ),
+    (
+        "fig15_non_slip",
+        "Fig. 15 — Friction margins mu N - |F_x| of the stance foot and, in double support, \
+         of the front heel: a foot would slip where its margin fell below 0.",
+    ),
+    (
+        "fig16_zmp",
+        "Fig. 16 — The zero-moment point (ZMP) between the rear and the front edge of the \
+         support region: heel to toe of the stance foot in single support, stance toe to \
+         front heel in double support.",
+    ),
+    (
+        "fig17_saturation",
+        "Fig. 17 — When each constraint is saturated (at its limit): one row per constraint \
+         that saturates somewhere in the step, blue in single support (SSP), red in double \
+         support (DSP).",
+    ),
+    (
+        "fig18_stick_diagram",
+        "Fig. 18 — Stick diagram of the step: the posture at equal time intervals, blue in \
+         single support (SSP, the stance foot alone on the ground), red in double support \
+         (DSP, after heel strike, both feet on the ground).",
+    ),
+    (
+        "speed_vs_step_length",
+        "Fig. 19 — Walking speed of the fastest periodic step against the step length, one \
+         line per (s_c, mu) of the sweep through its certified points. Step lengths without a \
+         certified step are crosses under the axis, a row per line; the refined fastest step \
+         of each line is a triangle, the fastest of the sweep is ringed.",
+    ),
+];
+
+/// The caption of the tool's figure with file stem `stem`, if it is one.
+pub fn caption(stem: &str) -> Option<&'static str> {
+    CAPTIONS.iter().find(|(s, _)| *s == stem).map(|(_, c)| *c)
+}
 
 /// A figure written to disk: its file stem and caption.
 #[derive(Debug, Clone)]
 pub struct Figure {
     /// Path without extension (`.svg` and `.png` exist beside it).
     pub stem: PathBuf,
-    /// One-line caption for the index page.
+    /// Caption for the index page ("Fig. N — what it shows").
     pub caption: String,
 }
 
-fn write(dir: &Path, name: &str, caption: &str, chart: &Chart) -> Result<Figure> {
+fn write(dir: &Path, name: &str, chart: &Chart) -> Result<Figure> {
     let stem = dir.join(name);
     render(chart, &stem)?;
     Ok(Figure {
         stem,
-        caption: caption.to_string(),
+        caption: caption(name).unwrap_or(name).to_string(),
     })
 }
 
@@ -33,19 +116,20 @@ fn series_t(traj: &Trajectory, f: impl Fn(&stride_biped::Sample) -> f64) -> Vec<
     traj.samples.iter().map(|p| (p.t, f(p))).collect()
 }
 
-fn limit_lines(t_end: f64, limit: f64, color: usize) -> [Series; 2] {
+fn limit_lines(t_end: f64, limit: f64) -> [Series; 2] {
+    let label = format!("limit ±{} N m", Num(limit));
     [
         Series::new(
-            "limit",
+            &label,
             vec![(0.0, limit), (t_end, limit)],
             Style::Dashed,
-            color,
+            GREY,
         ),
         Series::new(
-            "",
+            &label,
             vec![(0.0, -limit), (t_end, -limit)],
             Style::Dashed,
-            color,
+            GREY,
         ),
     ]
 }
@@ -73,38 +157,39 @@ fn torque_figure(dir: &Path, traj: &Trajectory, step: &Step, j: &JointFigure) ->
         &format!("stance {joint}"),
         series_t(traj, |p| p.tau[j.stance]),
         Style::Bold,
-        0,
+        BLUE,
     ))
     .with(Series::new(
         &format!("swing {joint}"),
         series_t(traj, |p| p.tau[j.swing]),
         Style::Line,
-        1,
+        RED,
     ));
-    for l in limit_lines(t_end, limit, 6) {
+    for l in limit_lines(t_end, limit) {
         chart = chart.with(l);
     }
     chart = chart.with(heel_strike_marker(traj, step, -limit, limit));
-    write(
-        dir,
-        &format!("fig{}_{joint}_torques", j.fig),
-        &format!(
-            "Fig. {}: stance and swing {joint} torques against ±{limit} N m",
-            j.fig
-        ),
-        &chart,
-    )
+    write(dir, &format!("fig{}_{joint}_torques", j.fig), &chart)
+}
+
+/// The time of heel strike (`s = s_c`), where double support begins.
+fn heel_strike_time(traj: &Trajectory, step: &Step) -> f64 {
+    let s_c = step.pattern().s_c();
+    traj.samples
+        .iter()
+        .find(|p| p.s >= s_c)
+        .map_or(0.0, |p| p.t)
 }
 
 /// A dashed vertical line at the time of heel strike (`s = s_c`).
 fn heel_strike_marker(traj: &Trajectory, step: &Step, y0: f64, y1: f64) -> Series {
-    let s_c = step.pattern().s_c();
-    let t = traj
-        .samples
-        .iter()
-        .find(|p| p.s >= s_c)
-        .map_or(0.0, |p| p.t);
-    Series::new("heel strike", vec![(t, y0), (t, y1)], Style::Dashed, 7)
+    let t = heel_strike_time(traj, step);
+    Series::new(
+        "heel strike (DSP begins)",
+        vec![(t, y0), (t, y1)],
+        Style::Dashed,
+        CYAN,
+    )
 }
 
 /// Figs. 11-18 from the trajectory of a solved step.
@@ -129,56 +214,57 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
     out.push(normal_force_figure(dir, step, traj)?);
     out.push(non_slip_figure(dir, step, traj)?);
     out.push(zmp_figure(dir, step, traj)?);
-    out.push(saturation_figure(dir, traj)?);
+    out.push(saturation_figure(dir, step, traj)?);
     out.push(stick_figure(dir, step, traj)?);
     Ok(out)
 }
 
-/// Fig. 14: the normal forces at heel and toe, their total and the weight.
+/// Fig. 14: the normal forces at heel and toe, their total (a pale band beneath, so the
+/// force it equals stays visible) and the weight.
 fn normal_force_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let weight = step.robot().total_mass() * step.robot().gravity;
+    let top = traj
+        .samples
+        .iter()
+        .map(|p| p.forces.normal())
+        .fold(weight, f64::max);
     let forces = Chart::new(
         "Fig. 14: normal ground reaction forces",
         "time t (s)",
         "normal force (N)",
     )
     .with(Series::new(
-        "stance heel",
-        series_t(traj, |p| p.forces.stance_heel_z),
-        Style::Line,
-        0,
-    ))
-    .with(Series::new(
-        "stance toe",
-        series_t(traj, |p| p.forces.stance_toe_z),
-        Style::Line,
-        1,
-    ))
-    .with(Series::new(
-        "swing heel",
-        series_t(traj, |p| p.forces.swing_heel_z),
-        Style::Line,
-        2,
-    ))
-    .with(Series::new(
         "total",
         series_t(traj, |p| p.forces.normal()),
-        Style::Bold,
-        3,
+        Style::Band,
+        ORANGE,
     ))
     .with(Series::new(
         "weight m g",
         series_t(traj, |_| weight),
         Style::Dashed,
-        6,
+        GREY,
     ))
-    .with(heel_strike_marker(traj, step, 0.0, weight));
-    write(
-        dir,
-        "fig14_normal_forces",
-        "Fig. 14: normal forces at heel and toe (must stay >= 0)",
-        &forces,
-    )
+    .with(Series::new(
+        "stance heel",
+        series_t(traj, |p| p.forces.stance_heel_z),
+        Style::Line,
+        BLUE,
+    ))
+    .with(Series::new(
+        "stance toe",
+        series_t(traj, |p| p.forces.stance_toe_z),
+        Style::Line,
+        RED,
+    ))
+    .with(Series::new(
+        "front (swing) heel",
+        series_t(traj, |p| p.forces.swing_heel_z),
+        Style::Line,
+        GREEN,
+    ))
+    .with(heel_strike_marker(traj, step, 0.0, top));
+    write(dir, "fig14_normal_forces", &forces)
 }
 
 /// Fig. 15: the friction margins `mu N - |F_x|` of the stance foot and the front heel.
@@ -194,35 +280,38 @@ fn non_slip_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure>
         Phase::Ssp => f64::NAN,
         Phase::Dsp => mu * p.forces.swing_heel_z - p.forces.swing_x.abs(),
     };
+    let top = traj
+        .samples
+        .iter()
+        .map(stance_margin)
+        .chain(traj.samples.iter().map(swing_margin))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
     let slip = Chart::new(
         "Fig. 15: non-slip margins mu N - |F_x|",
         "time t (s)",
         "margin (N)",
     )
     .with(Series::new(
+        "0: slipping below",
+        series_t(traj, |_| 0.0),
+        Style::Dashed,
+        GREY,
+    ))
+    .with(Series::new(
         "stance foot",
         series_t(traj, stance_margin),
         Style::Bold,
-        0,
+        BLUE,
     ))
     .with(Series::new(
         "front heel (DSP)",
         series_t(traj, swing_margin),
         Style::Line,
-        1,
+        RED,
     ))
-    .with(Series::new(
-        "zero",
-        series_t(traj, |_| 0.0),
-        Style::Dashed,
-        6,
-    ));
-    write(
-        dir,
-        "fig15_non_slip",
-        "Fig. 15: friction margins (must stay >= 0)",
-        &slip,
-    )
+    .with(heel_strike_marker(traj, step, 0.0, top));
+    write(dir, "fig15_non_slip", &slip)
 }
 
 /// An edge of the support polygon.
@@ -244,80 +333,146 @@ fn zmp_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
             (Phase::Dsp, SupportEdge::Front) => pts.swing_heel.x,
         }
     };
+    let rear = series_t(traj, |p| support(p, SupportEdge::Rear));
+    let front = series_t(traj, |p| support(p, SupportEdge::Front));
+    let lo = rear.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let hi = front.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let zmp = Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
+        .with(Series::new(
+            "rear edge of support",
+            rear,
+            Style::Dashed,
+            RED,
+        ))
+        .with(Series::new(
+            "front edge of support",
+            front,
+            Style::Dashed,
+            GREEN,
+        ))
         .with(Series::new(
             "ZMP",
             series_t(traj, |p| p.zmp_x.unwrap_or(f64::NAN)),
             Style::Bold,
-            0,
+            BLUE,
         ))
-        .with(Series::new(
-            "rear edge of support",
-            series_t(traj, |p| support(p, SupportEdge::Rear)),
-            Style::Dashed,
-            1,
-        ))
-        .with(Series::new(
-            "front edge of support",
-            series_t(traj, |p| support(p, SupportEdge::Front)),
-            Style::Dashed,
-            2,
-        ));
-    write(
-        dir,
-        "fig16_zmp",
-        "Fig. 16: ZMP within the support polygon",
-        &zmp,
-    )
+        .with(heel_strike_marker(traj, step, lo, hi));
+    write(dir, "fig16_zmp", &zmp)
 }
 
-/// Fig. 17: intervals of time in which each constraint is saturated, one labelled row per
-/// constraint that saturates somewhere.
-fn saturation_figure(dir: &Path, traj: &Trajectory) -> Result<Figure> {
+/// The constraints of `phase` saturated somewhere in the step: index and name.
+fn saturated_rows(traj: &Trajectory, phase: Phase) -> Vec<(usize, &'static str)> {
+    lambda_names(phase)
+        .into_iter()
+        .enumerate()
+        .filter(|(j, _)| {
+            traj.samples
+                .iter()
+                .any(|p| p.phase == phase && p.saturated.contains(j))
+        })
+        .collect()
+}
+
+/// Polyline points at height `y` over the time each sample where `on` holds stands for
+/// (from the midpoint with the sample before to the midpoint with the one after, at least
+/// 0.4 % of the step wide, about 3 pixels), broken by NaN elsewhere: a constraint
+/// saturated for an instant still shows.
+fn bars(traj: &Trajectory, y: f64, on: impl Fn(&stride_biped::Sample) -> bool) -> Vec<(f64, f64)> {
+    let s = &traj.samples;
+    let half = 0.002 * s.last().map_or(0.0, |p| p.t);
+    let mut spans: Vec<(f64, f64)> = Vec::new();
+    for (i, p) in s.iter().enumerate().filter(|(_, p)| on(p)) {
+        let before = s.get(i.wrapping_sub(1)).map_or(p.t, |q| 0.5 * (q.t + p.t));
+        let after = s.get(i + 1).map_or(p.t, |q| 0.5 * (q.t + p.t));
+        let span = (before.min(p.t - half), after.max(p.t + half));
+        match spans.last_mut() {
+            Some(last) if span.0 <= last.1 => last.1 = last.1.max(span.1),
+            _ => spans.push(span),
+        }
+    }
+    spans
+        .into_iter()
+        .flat_map(|(a, b)| [(a, y), (b, y), (b, f64::NAN)])
+        .collect()
+}
+
+/// Fig. 17: intervals of time in which each constraint is saturated, one row per
+/// constraint that saturates somewhere, named on the axis, the first at the top.
+fn saturation_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let mut chart = Chart::new(
         "Fig. 17: intervals of constraint saturation",
         "time t (s)",
-        "saturated constraint (row)",
+        "",
     );
-    let mut row = 0usize;
-    for phase in [Phase::Ssp, Phase::Dsp] {
-        let names = lambda_names(phase);
-        for (j, name) in names.iter().enumerate() {
-            let on = |p: &stride_biped::Sample| p.phase == phase && p.saturated.contains(&j);
-            if !traj.samples.iter().any(on) {
-                continue;
-            }
-            let y = row as f64;
-            let pts: Vec<(f64, f64)> = traj
-                .samples
-                .iter()
-                .map(|p| (p.t, if on(p) { y } else { f64::NAN }))
-                .collect();
-            chart = chart.with(Series::new("", pts, Style::Bold, row));
-            chart
-                .annotations
-                .push((0.0, y + 0.45, format!("{phase}: {name}"), row));
-            row += 1;
-        }
+    let rows: Vec<(Phase, usize, &str)> = [Phase::Ssp, Phase::Dsp]
+        .into_iter()
+        .flat_map(|phase| {
+            saturated_rows(traj, phase)
+                .into_iter()
+                .map(move |(j, name)| (phase, j, name))
+        })
+        .collect();
+    let n = rows.len();
+    let top = n as f64 - 0.5;
+    chart = chart.with(heel_strike_marker(traj, step, -0.5, top));
+    for (row, (phase, j, name)) in rows.into_iter().enumerate() {
+        let y = (n - 1 - row) as f64;
+        let pts = bars(traj, y, |p| p.phase == phase && p.saturated.contains(&j));
+        let (label, color, tag) = match phase {
+            Phase::Ssp => ("single support (SSP)", BLUE, "SSP"),
+            Phase::Dsp => ("double support (DSP)", RED, "DSP"),
+        };
+        chart = chart.with(Series::new(label, pts, Style::Bold, color));
+        chart.rows.push((y, format!("{tag}: {name}")));
     }
     let t_end = traj.samples.last().map_or(1.0, |p| p.t);
     chart.x_range = Some((-0.01 * t_end, 1.02 * t_end));
-    chart.y_range = Some((-0.5, row as f64 + 0.2));
-    write(
-        dir,
-        "fig17_saturation",
-        "Fig. 17: which constraint is saturated when",
-        &chart,
-    )
+    chart.y_range = Some((-0.6, top + 0.1));
+    write(dir, "fig17_saturation", &chart)
+}
+
+/// The posture of one sample as a polyline: stance foot, stance leg, trunk, swing leg and
+/// swing foot.
+fn posture(step: &Step, p: &stride_biped::Sample) -> Vec<(f64, f64)> {
+    let robot = step.robot();
+    let pts = kinematics::points(robot, &p.q);
+    let trunk_top =
+        pts.hip + nalgebra::Vector2::new(p.q[3].sin(), p.q[3].cos()) * robot.links.trunk.length;
+    [
+        pts.stance_toe,
+        pts.stance_heel,
+        pts.stance_ankle,
+        pts.stance_toe,
+        pts.stance_ankle,
+        pts.stance_knee,
+        pts.hip,
+        trunk_top,
+        pts.hip,
+        pts.swing_knee,
+        pts.swing_ankle,
+        pts.swing_heel,
+        pts.swing_toe,
+        pts.swing_ankle,
+    ]
+    .iter()
+    .map(|v| (v.x, v.y))
+    .collect()
 }
 
 /// Fig. 18: stick diagram of the step at equal time intervals.
 fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
-    let robot = step.robot();
-    let mut chart = Chart::new("Fig. 18: stick diagram of the step", "x (m)", "z (m)");
+    let frames = 12;
+    let mut chart = Chart::new(
+        &format!(
+            "Fig. 18: stick diagram, {} postures at equal time intervals",
+            frames + 1
+        ),
+        "x (m)",
+        "z (m)",
+    );
     chart.equal_aspect = true;
     let t_end = traj.samples.last().map_or(0.0, |p| p.t);
-    let frames = 12;
+    let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..=frames {
         let target = t_end * k as f64 / frames as f64;
         let Some(p) = traj
@@ -327,111 +482,181 @@ fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
         else {
             continue;
         };
-        let pts = kinematics::points(robot, &p.q);
-        let trunk_top =
-            pts.hip + nalgebra::Vector2::new(p.q[3].sin(), p.q[3].cos()) * robot.links.trunk.length;
-        let chain = [
-            pts.stance_toe,
-            pts.stance_heel,
-            pts.stance_ankle,
-            pts.stance_toe,
-            pts.stance_ankle,
-            pts.stance_knee,
-            pts.hip,
-            trunk_top,
-            pts.hip,
-            pts.swing_knee,
-            pts.swing_ankle,
-            pts.swing_heel,
-            pts.swing_toe,
-            pts.swing_ankle,
-        ];
-        let label = if k == 0 { "posture" } else { "" };
+        let line = posture(step, p);
+        for &(x, _) in &line {
+            (x_lo, x_hi) = (x_lo.min(x), x_hi.max(x));
+        }
+        let (label, color) = match p.phase {
+            Phase::Ssp => ("single support (SSP)", BLUE),
+            Phase::Dsp => ("double support (DSP)", RED),
+        };
+        chart = chart.with(Series::new(label, line, Style::Line, color));
+    }
+    if x_lo.is_finite() {
+        let pad = 0.05 * (x_hi - x_lo);
         chart = chart.with(Series::new(
-            label,
-            chain.iter().map(|v| (v.x, v.y)).collect(),
-            Style::Line,
-            if p.phase == Phase::Ssp { 0 } else { 1 },
+            "ground",
+            vec![(x_lo - pad, 0.0), (x_hi + pad, 0.0)],
+            Style::Dashed,
+            GREY,
         ));
     }
-    chart = chart.with(Series::new(
-        "ground",
-        vec![(-0.6, 0.0), (0.8, 0.0)],
-        Style::Dashed,
-        6,
-    ));
-    write(
-        dir,
-        "fig18_stick_diagram",
-        "Fig. 18: stick diagram (blue: SSP, red: DSP)",
-        &chart,
-    )
+    write(dir, "fig18_stick_diagram", &chart)
 }
 
-/// Fig. 19: walking speed against step length from a sweep (`None` speeds are infeasible).
+/// Colours of the lines of a sweep, one per `(s_c, mu)`, in grid order.
+const SERIES_COLORS: [usize; 8] = [BLUE, ORANGE, GREEN, PURPLE, BROWN, PINK, CYAN, RED];
+
+/// The `(s_c, mu)` values of `points` in order of first appearance.
+fn series_keys(points: &[SweepPoint]) -> Vec<(f64, f64)> {
+    let mut keys: Vec<(f64, f64)> = Vec::new();
+    for p in points {
+        if !keys.contains(&(p.s_c, p.mu)) {
+            keys.push((p.s_c, p.mu));
+        }
+    }
+    keys
+}
+
+/// The series of one line of Fig. 19, the points of `key = (s_c, mu)`: the line through
+/// its certified points and their markers, crosses at `fail_y` for the others, and a
+/// triangle at each refined fastest step.
+fn sweep_line(
+    points: &[SweepPoint],
+    refined: &[Best],
+    key: (f64, f64),
+    color: usize,
+    fail_y: f64,
+) -> [Series; 4] {
+    let mut mine: Vec<&SweepPoint> = points.iter().filter(|p| (p.s_c, p.mu) == key).collect();
+    mine.sort_by(|a, b| a.step_length_m.total_cmp(&b.step_length_m));
+    let ok: Vec<(f64, f64)> = mine
+        .iter()
+        .filter_map(|p| p.certified_speed().map(|v| (p.step_length_m, v)))
+        .collect();
+    let failed = mine
+        .iter()
+        .filter(|p| p.certified_speed().is_none())
+        .map(|p| (p.step_length_m, fail_y))
+        .collect();
+    let fastest = refined
+        .iter()
+        .map(|b| &b.fastest)
+        .filter(|f| (f.s_c, f.mu) == key)
+        .filter_map(|f| f.certified_speed().map(|v| (f.step_length_m, v)))
+        .collect();
+    let label = format!("s_c = {}, mu = {}", Num(key.0), Num(key.1));
+    [
+        Series::new(&label, ok.clone(), Style::Line, color),
+        Series::new(&label, ok, Style::Points, color),
+        Series::new("", failed, Style::Crosses, color),
+        Series::new("", fastest, Style::Triangles, color),
+    ]
+}
+
+/// Fig. 19: walking speed against step length from a sweep, one line per `(s_c, mu)`
+/// through its certified points; the other points are crosses under the axis, a row per
+/// line (so that lines failing at the same step length do not hide each other), each
+/// refined fastest step a triangle and the fastest of the sweep ringed.
 pub fn speed_figure(
     dir: &Path,
-    points: &[(f64, Option<f64>)],
-    best: Option<(f64, f64)>,
+    points: &[SweepPoint],
+    refined: &[Best],
+    best: Option<&SweepPoint>,
 ) -> Result<Figure> {
-    let ok: Vec<(f64, f64)> = points
-        .iter()
-        .filter_map(|&(d, v)| v.map(|v| (d, v)))
-        .collect();
     let mut chart = Chart::new(
         "Fig. 19: walking speed vs step length",
         "step length D_s (m)",
         "speed (km/h)",
-    )
-    .with(Series::new(
-        "fastest periodic step",
-        ok.clone(),
-        Style::Line,
-        0,
-    ))
-    .with(Series::new("", ok, Style::Points, 0));
-    let bad: Vec<(f64, f64)> = points
+    );
+    let top = points
         .iter()
-        .filter(|p| p.1.is_none())
-        .map(|p| (p.0, 0.0))
+        .chain(refined.iter().map(|b| &b.fastest))
+        .filter_map(SweepPoint::certified_speed)
+        .fold(0.0, f64::max)
+        .max(0.5);
+    let row = 0.04 * top;
+    let keys = series_keys(points);
+    let mut markers = Vec::new();
+    for (i, &key) in keys.iter().enumerate() {
+        let color = SERIES_COLORS[i % SERIES_COLORS.len()];
+        let [line, dots, failed, fastest] =
+            sweep_line(points, refined, key, color, -row * (i + 1) as f64);
+        chart = chart.with(line).with(dots);
+        markers.extend([failed, fastest]);
+    }
+    let legend_only = |label: &str, style: Style| Series::new(label, vec![], style, BLACK);
+    if markers
+        .iter()
+        .any(|s| s.style == Style::Crosses && !s.points.is_empty())
+    {
+        chart = chart.with(legend_only("no certified step (under 0)", Style::Crosses));
+    }
+    if !refined.is_empty() {
+        chart = chart.with(legend_only("fastest, refined to 1 mm", Style::Triangles));
+    }
+    chart.series.extend(markers);
+    if let Some(v) = best.and_then(|b| b.certified_speed().map(|v| (b.step_length_m, v))) {
+        chart = chart.with(Series::new(
+            "fastest of the sweep",
+            vec![v],
+            Style::Rings,
+            BLACK,
+        ));
+    }
+    chart.y_range = Some((-row * (keys.len() as f64 + 0.7), 1.05 * top));
+    chart.y_floor = Some(0.0);
+    write(dir, "speed_vs_step_length", &chart)
+}
+
+/// The highest `sdot` Fig. 9 shows: the top of every curve, unless the NFB runs beyond
+/// five times the higher of the solution's top and the NFB's median (an NFB bounded only by
+/// the solver's box); `true` if some of the NFB is above it.
+fn phase_plane_top(sol: &stride_biped::Solution) -> (f64, bool) {
+    let pp = &sol.phase_plane;
+    let mut nfb: Vec<f64> = pp
+        .nfb
+        .iter()
+        .map(|n| n.b_max.max(0.0).sqrt())
+        .filter(|v| v.is_finite())
         .collect();
-    if !bad.is_empty() {
-        chart = chart.with(Series::new(
-            "infeasible (plotted at 0)",
-            bad,
-            Style::Points,
-            1,
-        ));
+    nfb.sort_by(f64::total_cmp);
+    let solution = sol
+        .trajectory
+        .samples
+        .iter()
+        .map(|p| p.sdot)
+        .fold(0.0_f64, f64::max);
+    let median = nfb.get(nfb.len() / 2).copied().unwrap_or(0.0);
+    let cap = 5.0 * solution.max(median).max(0.2);
+    let highest = nfb.last().copied().unwrap_or(0.0).max(solution);
+    if highest > cap {
+        (cap, true)
+    } else {
+        (1.05 * highest.max(0.2), false)
     }
-    if let Some((d, v)) = best {
-        chart = chart.with(Series::new(
-            "best (refined)",
-            vec![(d, v)],
-            Style::Points,
-            2,
-        ));
-    }
-    write(
-        dir,
-        "speed_vs_step_length",
-        "Fig. 19: speed against step length",
-        &chart,
-    )
 }
 
 /// Fig. 9: the phase plane — NFB, lower boundary, critical points, branches, switching
-/// curve and the solution, in `(s, sdot)`.
+/// curve and the solution, in `(s, sdot)`. The branches are drawn dashed over the
+/// solution, so a branch the solution runs along stays visible.
 pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Figure> {
     let pp = &sol.phase_plane;
+    let (top, cut) = phase_plane_top(sol);
+    let nfb_label = if cut {
+        "NFB sdot_max(s) (beyond the top in places)"
+    } else {
+        "NFB sdot_max(s)"
+    };
     let mut chart = Chart::new("Fig. 9: phase plane", "path parameter s", "sdot (1/s)")
         .with(Series::new(
-            "NFB sdot_max(s)",
+            nfb_label,
             pp.nfb
                 .iter()
                 .map(|n| (n.s, n.b_max.max(0.0).sqrt()))
                 .collect(),
             Style::Line,
-            6,
+            BLACK,
         ))
         .with(Series::new(
             "lower boundary sdot_min(s)",
@@ -440,26 +665,24 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
                 .map(|n| (n.s, n.b_min.max(0.0).sqrt()))
                 .collect(),
             Style::Dashed,
-            6,
+            BROWN,
+        ))
+        .with(Series::new(
+            "minimum-time solution",
+            sol.trajectory
+                .samples
+                .iter()
+                .map(|p| (p.s, p.sdot))
+                .collect(),
+            Style::Bold,
+            BLUE,
         ));
-    for series in branch_series(pp) {
-        chart = chart.with(series);
-    }
-    chart = chart.with(Series::new(
-        "minimum-time solution",
-        sol.trajectory
-            .samples
-            .iter()
-            .map(|p| (p.s, p.sdot))
-            .collect(),
-        Style::Bold,
-        0,
-    ));
+    chart.series.extend(branch_series(pp));
     chart = chart.with(Series::new(
         "critical points",
         pp.critical_points.iter().map(|c| (c.s, c.sdot)).collect(),
         Style::Points,
-        1,
+        RED,
     ));
     chart = chart.with(Series::new(
         "switch points",
@@ -468,49 +691,43 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
             .iter()
             .map(|c| (c.s, c.sdot))
             .collect(),
-        Style::Points,
-        2,
+        Style::Triangles,
+        BLACK,
     ));
-    let top = sol
-        .trajectory
-        .samples
-        .iter()
-        .map(|p| p.sdot)
-        .fold(0.0_f64, f64::max);
     chart.x_range = Some((0.0, 1.0));
-    chart.y_range = Some((0.0, (2.0 * top).max(1.0)));
-    write(
-        dir,
-        "fig09_phase_plane",
-        "Fig. 9: NFB, critical points, branches and the solution",
-        &chart,
-    )
+    chart.y_range = Some((0.0, top));
+    write(dir, "fig09_phase_plane", &chart)
 }
 
 /// The branches of the switching curve and the start and end branches, one legend entry
-/// for each role.
+/// for each role; a branch of a single point (a start or end speed that meets another
+/// branch at once) is a marker.
 fn branch_series(pp: &stride_phase::PhasePlane) -> Vec<Series> {
-    let mut labelled = [false; 3];
-    let mut out = Vec::with_capacity(pp.branches.len());
-    for br in &pp.branches {
-        let (label, color, idx) = match br.role {
-            stride_phase::BranchRole::Switching => ("switching-curve branches", 3, 0),
-            stride_phase::BranchRole::Start => ("start branch", 2, 1),
-            stride_phase::BranchRole::End => ("end branch", 4, 2),
-        };
-        let l = if labelled[idx] { "" } else { label };
-        labelled[idx] = true;
-        out.push(Series::new(
-            l,
-            br.nodes
+    pp.branches
+        .iter()
+        .map(|br| {
+            let (label, color) = match br.role {
+                stride_phase::BranchRole::Switching => ("switching-curve branches", ORANGE),
+                stride_phase::BranchRole::Start => ("start branch, from sdot(0)", GREEN),
+                stride_phase::BranchRole::End => ("end branch, to sdot(1)", PINK),
+            };
+            let points = br
+                .nodes
                 .iter()
                 .map(|n| (n.s, n.b.max(0.0).sqrt()))
-                .collect(),
-            Style::Dashed,
-            color,
-        ));
-    }
-    out
+                .collect();
+            if br.has_length() {
+                Series::new(label, points, Style::Dashed, color)
+            } else {
+                Series::new(
+                    &format!("{label} (one point)"),
+                    points,
+                    Style::Points,
+                    color,
+                )
+            }
+        })
+        .collect()
 }
 
 /// Fig. 10: the sink/source function along the NFB in the paper's form,
@@ -535,32 +752,32 @@ pub fn sink_source_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
         .unwrap_or(1.0)
         .max(1.0)
         * 1.5;
+    let label = if vals.last().is_some_and(|&v| v > clip) {
+        format!("on the NFB (beyond ±{} in places)", Num(clip.round()))
+    } else {
+        "on the NFB".to_string()
+    };
     let mut chart = Chart::new(
         "Fig. 10: sink (f > 0) and source (f < 0) along the NFB",
         "path parameter s",
         "sddot/sdot - d sdot_max/ds (1/s)",
     )
-    .with(Series::new("on the NFB", f, Style::Line, 0))
     .with(Series::new(
         "0",
         vec![(0.0, 0.0), (1.0, 0.0)],
         Style::Dashed,
-        6,
+        GREY,
     ))
+    .with(Series::new(&label, f, Style::Line, BLUE))
     .with(Series::new(
         "critical points",
         pp.critical_points.iter().map(|c| (c.s, 0.0)).collect(),
         Style::Points,
-        1,
+        RED,
     ));
     chart.x_range = Some((0.0, 1.0));
     chart.y_range = Some((-clip, clip));
-    write(
-        dir,
-        "fig10_sink_source",
-        "Fig. 10: sink/source function of the NFB",
-        &chart,
-    )
+    write(dir, "fig10_sink_source", &chart)
 }
 
 /// Every figure of a solved step (Figs. 9-18); Figs. 11-18 only when it is feasible.

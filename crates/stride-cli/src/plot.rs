@@ -1,6 +1,7 @@
 //! A small line-chart toolkit over `plotters`: every figure of the tool is a [`Chart`] of
 //! [`Series`], written as SVG and PNG. The bundled DejaVu Sans font is registered once, so no
-//! system font library is needed.
+//! system font library is needed. The legend stands to the right of the plot, so it never
+//! hides a curve, with one entry per distinct label, drawn in the style of its series.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -8,6 +9,8 @@ use std::sync::Once;
 use anyhow::{anyhow, Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use stride_dynamics::Num;
 
 use crate::output::temp_sibling;
 
@@ -22,29 +25,80 @@ fn register_font() {
     });
 }
 
-/// How a series is drawn.
+/// How a series is drawn (and its legend glyph).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Style {
     /// A solid polyline.
     Line,
-    /// A dashed polyline (limits, reference values).
+    /// A dashed polyline (limits, reference values, branches over the solution).
     Dashed,
-    /// Markers only (critical points, switch points).
-    Points,
     /// A thick solid polyline (the solution).
     Bold,
+    /// A wide pale polyline, drawn first so the curves over it stay visible (a total).
+    Band,
+    /// Filled circles (critical points, grid points).
+    Points,
+    /// Filled triangles (switch points, refined optima).
+    Triangles,
+    /// Crosses (points without a result).
+    Crosses,
+    /// Large hollow circles around a point (the best of a sweep).
+    Rings,
+}
+
+/// Palette indices for [`Series::color`]: ten colours that differ in hue or lightness.
+pub mod palette {
+    /// Blue.
+    pub const BLUE: usize = 0;
+    /// Red.
+    pub const RED: usize = 1;
+    /// Green.
+    pub const GREEN: usize = 2;
+    /// Orange.
+    pub const ORANGE: usize = 3;
+    /// Purple.
+    pub const PURPLE: usize = 4;
+    /// Brown.
+    pub const BROWN: usize = 5;
+    /// Mid grey.
+    pub const GREY: usize = 6;
+    /// Cyan.
+    pub const CYAN: usize = 7;
+    /// Black.
+    pub const BLACK: usize = 8;
+    /// Pink.
+    pub const PINK: usize = 9;
+}
+
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(127, 127, 127),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 0),
+    RGBColor(227, 119, 194),
+];
+
+fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
 }
 
 /// One named curve of a chart.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend text; an empty label keeps the series out of the legend.
+    /// Legend text; an empty label keeps the series out of the legend, and series with the
+    /// same label share the entry of the first. A labelled series without points is a
+    /// legend entry only.
     pub label: String,
     /// `(x, y)` points in drawing order; a NaN `y` breaks the polyline.
     pub points: Vec<(f64, f64)>,
     /// Drawing style.
     pub style: Style,
-    /// Index into the palette.
+    /// Index into the palette ([`palette`]).
     pub color: usize,
 }
 
@@ -69,7 +123,7 @@ pub struct Chart {
     pub x_label: String,
     /// y-axis label, with units.
     pub y_label: String,
-    /// The curves.
+    /// The curves, drawn in this order (a later one over an earlier one).
     pub series: Vec<Series>,
     /// Fixed x range, or `None` to fit the data.
     pub x_range: Option<(f64, f64)>,
@@ -77,8 +131,10 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
     /// Keep one unit of x as long as one unit of y (stick diagrams).
     pub equal_aspect: bool,
-    /// Text labels at data coordinates `(x, y)`, drawn in the palette colour given.
-    pub annotations: Vec<(f64, f64, String, usize)>,
+    /// Named rows `(y, name)` labelling the y axis in place of numbers (empty: numbers).
+    pub rows: Vec<(f64, String)>,
+    /// No number is written on the y axis below this value (a band of markers beneath).
+    pub y_floor: Option<f64>,
 }
 
 impl Chart {
@@ -92,7 +148,8 @@ impl Chart {
             x_range: None,
             y_range: None,
             equal_aspect: false,
-            annotations: Vec::new(),
+            rows: Vec::new(),
+            y_floor: None,
         }
     }
 
@@ -101,21 +158,17 @@ impl Chart {
         self.series.push(s);
         self
     }
-}
 
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(127, 127, 127),
-    RGBColor(23, 190, 207),
-];
-
-fn color(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
+    /// The legend: the first series of each distinct non-empty label, in drawing order.
+    pub fn legend(&self) -> Vec<&Series> {
+        let mut out: Vec<&Series> = Vec::new();
+        for s in &self.series {
+            if !s.label.is_empty() && !out.iter().any(|e| e.label == s.label) {
+                out.push(s);
+            }
+        }
+        out
+    }
 }
 
 fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
@@ -148,70 +201,192 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     (xr, yr)
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Result<()>
+/// A tick label: the value to 12 significant digits, shortest form, a value within 1e-9 of
+/// the axis span of zero written `0` (never `-0.0` or `1e-17`).
+fn tick(v: f64, span: f64) -> String {
+    let v = if v.abs() <= 1e-9 * span.abs() {
+        0.0
+    } else {
+        stride_dynamics::error::significant(v, 12)
+    };
+    Num(v + 0.0).to_string()
+}
+
+const LABEL_FONT: u32 = 14;
+const LEGEND_ROW: i32 = 22;
+const GLYPH_W: i32 = 30;
+const TITLE_H: i32 = 34;
+
+/// Width in pixels of `text` in the label font (an estimate if the font cannot lay it out).
+fn text_width(text: &str) -> i32 {
+    ("sans-serif", LABEL_FONT)
+        .into_font()
+        .box_size(text)
+        .map_or(8 * text.len() as i32, |(w, _)| w as i32)
+}
+
+/// Width of the legend strip (0 without a legend).
+fn legend_width(chart: &Chart) -> i32 {
+    let widest = chart.legend().iter().map(|s| text_width(&s.label)).max();
+    widest.map_or(0, |w| w + GLYPH_W + 48)
+}
+
+/// Width of the area left of the plot: the numbers or the row names, and the axis label.
+fn y_area_width(chart: &Chart) -> i32 {
+    let rows = chart.rows.iter().map(|(_, t)| text_width(t)).max();
+    rows.map_or(64, |w| {
+        w + 20 + if chart.y_label.is_empty() { 0 } else { 28 }
+    })
+}
+
+type Area<DB> = DrawingArea<DB, Shift>;
+
+fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("{e:?}")
+}
+
+fn draw<DB: DrawingBackend>(root: Area<DB>, chart: &Chart) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
+    root.fill(&WHITE).map_err(err)?;
+    let body = root.titled(&chart.title, ("sans-serif", 22)).map_err(err)?;
+    let (w, _) = body.dim_in_pixel();
+    let (plot, legend) = body.split_horizontally(w as i32 - legend_width(chart));
     let ((x0, x1), (y0, y1)) = data_range(chart);
-    let mut cc = ChartBuilder::on(&root)
-        .caption(&chart.title, ("sans-serif", 22))
+    let mut cc = ChartBuilder::on(&plot)
         .margin(12)
         .x_label_area_size(48)
-        .y_label_area_size(64)
+        .y_label_area_size(y_area_width(chart))
         .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| anyhow!("{e:?}"))?;
-    cc.configure_mesh()
-        .x_desc(&chart.x_label)
-        .y_desc(&chart.y_label)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| anyhow!("{e:?}"))?;
-    for s in &chart.series {
-        let c = color(s.color);
-        let segments = split_at_nan(&s.points);
-        let mut first = true;
-        for seg in segments {
-            let anno = match s.style {
-                Style::Line => cc.draw_series(LineSeries::new(seg, c.stroke_width(2))),
-                Style::Bold => cc.draw_series(LineSeries::new(seg, c.stroke_width(4))),
-                Style::Dashed => {
-                    cc.draw_series(DashedLineSeries::new(seg, 8, 5, c.stroke_width(2)))
-                }
-                Style::Points => {
-                    cc.draw_series(seg.into_iter().map(|p| Circle::new(p, 5, c.filled())))
-                }
-            }
-            .map_err(|e| anyhow!("{e:?}"))?;
-            if first && !s.label.is_empty() {
-                anno.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(3))
-                });
-            }
-            first = false;
+        .map_err(err)?;
+    let floor = chart.y_floor.unwrap_or(f64::NEG_INFINITY);
+    let fx = |v: &f64| tick(*v, x1 - x0);
+    let fy = |v: &f64| {
+        if *v < floor - 1e-9 * (y1 - y0) {
+            String::new()
+        } else {
+            tick(*v, y1 - y0)
         }
+    };
+    let mut mesh = cc.configure_mesh();
+    mesh.x_desc(&chart.x_label)
+        .y_desc(&chart.y_label)
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style(("sans-serif", LABEL_FONT))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235));
+    if !chart.rows.is_empty() {
+        mesh.y_labels(0);
     }
-    for (x, y, text, c) in &chart.annotations {
-        cc.draw_series(std::iter::once(Text::new(
-            text.clone(),
-            (*x, *y),
-            ("sans-serif", 13).into_font().color(&color(*c)),
-        )))
-        .map_err(|e| anyhow!("{e:?}"))?;
+    mesh.draw().map_err(err)?;
+    for (y, name) in &chart.rows {
+        cc.draw_series(LineSeries::new(
+            [(x0, *y), (x1, *y)],
+            RGBColor(215, 215, 215),
+        ))
+        .map_err(err)?;
+        let (px, py) = cc.backend_coord(&(x0, *y));
+        let style = ("sans-serif", LABEL_FONT)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Right, VPos::Center));
+        root.draw_text(name, &style, (px - 8, py)).map_err(err)?;
     }
-    if chart.series.iter().any(|s| !s.label.is_empty()) {
-        cc.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| anyhow!("{e:?}"))?;
+    for s in &chart.series {
+        draw_series(&mut cc, s)?;
     }
-    root.present().map_err(|e| anyhow!("{e:?}"))?;
+    draw_legend(&legend, chart)?;
+    root.present().map_err(err)?;
     Ok(())
+}
+
+type Cartesian<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn draw_series<DB: DrawingBackend>(cc: &mut Cartesian<'_, DB>, s: &Series) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let c = color(s.color);
+    for seg in split_at_nan(&s.points) {
+        match s.style {
+            Style::Line => cc.draw_series(LineSeries::new(seg, c.stroke_width(2))),
+            Style::Bold => cc.draw_series(LineSeries::new(seg, c.stroke_width(4))),
+            Style::Band => cc.draw_series(LineSeries::new(seg, c.mix(0.35).stroke_width(9))),
+            Style::Dashed => cc.draw_series(DashedLineSeries::new(seg, 8, 5, c.stroke_width(2))),
+            Style::Points => cc.draw_series(seg.into_iter().map(|p| Circle::new(p, 5, c.filled()))),
+            Style::Triangles => cc.draw_series(
+                seg.into_iter()
+                    .map(|p| TriangleMarker::new(p, 7, c.filled())),
+            ),
+            Style::Crosses => {
+                cc.draw_series(seg.into_iter().map(|p| Cross::new(p, 6, c.stroke_width(2))))
+            }
+            Style::Rings => cc.draw_series(
+                seg.into_iter()
+                    .map(|p| Circle::new(p, 10, c.stroke_width(2))),
+            ),
+        }
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The legend entries in a column, each its series' glyph and label.
+fn draw_legend<DB: DrawingBackend>(area: &Area<DB>, chart: &Chart) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let font = ("sans-serif", LABEL_FONT)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, s) in chart.legend().into_iter().enumerate() {
+        let y = 24 + i as i32 * LEGEND_ROW;
+        glyph(area, s.style, color(s.color), (6, y))?;
+        area.draw_text(&s.label, &font, (6 + GLYPH_W + 8, y))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The legend glyph of `style` from `(x, y)` to `(x + GLYPH_W, y)`.
+fn glyph<DB: DrawingBackend>(
+    area: &Area<DB>,
+    style: Style,
+    c: RGBColor,
+    (x, y): (i32, i32),
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let line = |width: u32| PathElement::new(vec![(x, y), (x + GLYPH_W, y)], c.stroke_width(width));
+    let mid = (x + GLYPH_W / 2, y);
+    match style {
+        Style::Line => area.draw(&line(2)),
+        Style::Bold => area.draw(&line(4)),
+        Style::Band => area.draw(&Rectangle::new(
+            [(x, y - 4), (x + GLYPH_W, y + 4)],
+            c.mix(0.35).filled(),
+        )),
+        Style::Dashed => (0..3).try_for_each(|k| {
+            let x = x + 12 * k;
+            area.draw(&PathElement::new(
+                vec![(x, y), (x + 7, y)],
+                c.stroke_width(2),
+            ))
+        }),
+        Style::Points => area.draw(&Circle::new(mid, 5, c.filled())),
+        Style::Triangles => area.draw(&TriangleMarker::new(mid, 7, c.filled())),
+        Style::Crosses => area.draw(&Cross::new(mid, 6, c.stroke_width(2))),
+        Style::Rings => area.draw(&Circle::new(mid, 9, c.stroke_width(2))),
+    }
+    .map_err(err)
 }
 
 fn split_at_nan(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
@@ -229,21 +404,25 @@ fn split_at_nan(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-/// Pixel size of a chart: 900x560, or square-ish units for an equal-aspect chart.
+/// Pixel size of a chart: a 900x560 plot, or one as high as its units need for an
+/// equal-aspect chart, with the legend strip beside it, high enough for every entry.
 fn size(chart: &Chart) -> (u32, u32) {
-    if chart.equal_aspect {
+    let legend = legend_width(chart);
+    let entries = chart.legend().len() as i32;
+    let (w, h) = if chart.equal_aspect {
         let ((x0, x1), (y0, y1)) = data_range(chart);
         let w = 1100.0;
-        let h = (w - 80.0) * (y1 - y0) / (x1 - x0) + 100.0;
-        (w as u32, h.clamp(200.0, 1400.0) as u32)
+        let h = (w - 100.0) * (y1 - y0) / (x1 - x0) + 100.0 + f64::from(TITLE_H);
+        (w as i32, h.clamp(200.0, 1400.0) as i32)
     } else {
         (900, 560)
-    }
+    };
+    let h = h.max(TITLE_H + 40 + entries * LEGEND_ROW);
+    ((w + legend) as u32, h as u32)
 }
 
 /// Write `stem.svg` and `stem.png` (written to temporary names that carry the process id,
-/// then renamed). Returns the
-/// two paths.
+/// then renamed). Returns the two paths.
 pub fn render(chart: &Chart, stem: &Path) -> Result<(PathBuf, PathBuf)> {
     register_font();
     let (w, h) = size(chart);
@@ -261,4 +440,29 @@ pub fn render(chart: &Chart, stem: &Path) -> Result<(PathBuf, PathBuf)> {
     std::fs::rename(&tmp_svg, &svg).with_context(|| format!("writing {}", svg.display()))?;
     std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
     Ok((svg, png))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_short_and_never_negative_zero() {
+        assert_eq!(tick(-1e-17, 0.4), "0");
+        assert_eq!(tick(-0.0, 1.0), "0");
+        assert_eq!(tick(0.15000000000000002, 0.5), "0.15");
+        assert_eq!(tick(-0.05, 0.5), "-0.05");
+        assert_eq!(tick(80.0, 160.0), "80");
+    }
+
+    #[test]
+    fn the_legend_has_one_entry_per_label_in_order() {
+        let chart = Chart::new("t", "x", "y")
+            .with(Series::new("a", vec![(0.0, 0.0)], Style::Line, 0))
+            .with(Series::new("", vec![(0.0, 1.0)], Style::Line, 1))
+            .with(Series::new("b", vec![], Style::Crosses, 2))
+            .with(Series::new("a", vec![(1.0, 0.0)], Style::Dashed, 3));
+        let labels: Vec<&str> = chart.legend().iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["a", "b"]);
+    }
 }

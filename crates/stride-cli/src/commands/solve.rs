@@ -135,7 +135,11 @@ fn write_run(
     )?;
     if run.draw {
         let figs = figures::step_figures(dir, step, sol)?;
-        write_index(&dir.join("index.html"), "stride solve", &figs)?;
+        write_index(
+            &dir.join("index.html"),
+            "stride solve",
+            &[(std::path::PathBuf::new(), figs)],
+        )?;
     }
     let manifest = Manifest::of_folder(dir, run.id.clone(), PROGRAM.to_string(), run.spacing)?;
     write_json(&dir.join(MANIFEST), &manifest)?;

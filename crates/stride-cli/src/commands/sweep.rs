@@ -20,6 +20,7 @@ use stride_sweep::{
     SweepPoint, SweepResult, SweepSolver, LOG_FILE, MAX_COUNT, MAX_POINTS, MAX_THREADS,
 };
 
+use crate::commands::index::write_sweep_index;
 use crate::figures;
 use crate::output::{write_atomic, write_json, Csv};
 use crate::{InputFiles, SolverArgs};
@@ -69,11 +70,12 @@ pub struct SweepArgs {
 }
 
 /// The files a finished sweep writes beside its log.
-const RESULTS: [&str; 4] = [
+const RESULTS: [&str; 5] = [
     "sweep.json",
     "sweep.csv",
     "speed_vs_step_length.svg",
     "speed_vs_step_length.png",
+    "index.html",
 ];
 
 /// The log at `path`, with a note for each line that is not a complete record (cut short
@@ -392,21 +394,13 @@ fn csv(points: &[SweepPoint]) -> Csv {
     csv
 }
 
-/// Write `sweep.json`, `sweep.csv`, the plot, and print the table.
+/// Write `sweep.json`, `sweep.csv`, the plot and the page, and print the table.
 fn finish(out: &Path, result: SweepResult) -> Result<()> {
     print!("{}", table(&result.points, &result.refined));
-    let speeds: Vec<(f64, Option<f64>)> = result
-        .points
-        .iter()
-        .map(|p| (p.step_length_m, p.speed_kmh))
-        .collect();
-    let best_xy = result
-        .best
-        .as_ref()
-        .and_then(|b| b.speed_kmh.map(|v| (b.step_length_m, v)));
-    figures::speed_figure(out, &speeds, best_xy)?;
+    let figure = figures::speed_figure(out, &result.points, &result.refined, result.best.as_ref())?;
     csv(&result.points).write(&out.join("sweep.csv"))?;
     write_json(&out.join("sweep.json"), &result)?;
+    write_sweep_index(&out.join("index.html"), &result, &figure)?;
     Ok(())
 }
 
