@@ -1,6 +1,6 @@
-//! The paper's figures (Figs. 9-19) drawn from a solved step or a sweep. Each function
-//! writes `<dir>/<name>.svg` and `.png` and returns the figure written with its caption
-//! ([`CAPTIONS`]).
+//! The paper's figures (Figs. 9-19) drawn from a solved step or a sweep. Each [`Chart`] is
+//! built from the results alone, then written as `<dir>/<name>.svg` and `.png` with its
+//! caption ([`CAPTIONS`]).
 
 use std::path::{Path, PathBuf};
 
@@ -145,7 +145,7 @@ struct JointFigure {
 }
 
 /// Figs. 11-13: stance and swing torques of one joint kind against the limit.
-fn torque_figure(dir: &Path, traj: &Trajectory, step: &Step, j: &JointFigure) -> Result<Figure> {
+fn torque_chart(traj: &Trajectory, step: &Step, j: &JointFigure) -> Chart {
     let (joint, limit) = (j.joint, j.limit);
     let t_end = traj.samples.last().map_or(1.0, |p| p.t);
     let mut chart = Chart::new(
@@ -169,7 +169,7 @@ fn torque_figure(dir: &Path, traj: &Trajectory, step: &Step, j: &JointFigure) ->
         chart = chart.with(l);
     }
     chart = chart.with(heel_strike_marker(traj, step, -limit, limit));
-    write(dir, &format!("fig{}_{joint}_torques", j.fig), &chart)
+    chart
 }
 
 /// The time of heel strike (`s = s_c`), where double support begins.
@@ -192,8 +192,8 @@ fn heel_strike_marker(traj: &Trajectory, step: &Step, y0: f64, y1: f64) -> Serie
     )
 }
 
-/// Figs. 11-18 from the trajectory of a solved step.
-pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Vec<Figure>> {
+/// Figs. 11-18 from the trajectory of a solved step: file stem and chart.
+fn trajectory_charts(step: &Step, traj: &Trajectory) -> Vec<(String, Chart)> {
     let lim = step.robot().torque_limits;
     let joint = |joint, stance, swing, limit, fig| JointFigure {
         joint,
@@ -207,28 +207,34 @@ pub fn trajectory_figures(dir: &Path, step: &Step, traj: &Trajectory) -> Result<
         joint("knee", 1, 4, lim.knee, 12),
         joint("hip", 2, 3, lim.hip, 13),
     ];
-    let mut out = joints
+    let mut out: Vec<(String, Chart)> = joints
         .iter()
-        .map(|j| torque_figure(dir, traj, step, j))
-        .collect::<Result<Vec<_>>>()?;
-    out.push(normal_force_figure(dir, step, traj)?);
-    out.push(non_slip_figure(dir, step, traj)?);
-    out.push(zmp_figure(dir, step, traj)?);
-    out.push(saturation_figure(dir, step, traj)?);
-    out.push(stick_figure(dir, step, traj)?);
-    Ok(out)
+        .map(|j| {
+            let name = format!("fig{}_{}_torques", j.fig, j.joint);
+            (name, torque_chart(traj, step, j))
+        })
+        .collect();
+    let named = |name: &str, chart| (name.to_string(), chart);
+    out.extend([
+        named("fig14_normal_forces", normal_force_chart(step, traj)),
+        named("fig15_non_slip", non_slip_chart(step, traj)),
+        named("fig16_zmp", zmp_chart(step, traj)),
+        named("fig17_saturation", saturation_chart(step, traj)),
+        named("fig18_stick_diagram", stick_chart(step, traj)),
+    ]);
+    out
 }
 
 /// Fig. 14: the normal forces at heel and toe, their total (a pale band beneath, so the
 /// force it equals stays visible) and the weight.
-fn normal_force_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+fn normal_force_chart(step: &Step, traj: &Trajectory) -> Chart {
     let weight = step.robot().total_mass() * step.robot().gravity;
     let top = traj
         .samples
         .iter()
         .map(|p| p.forces.normal())
         .fold(weight, f64::max);
-    let forces = Chart::new(
+    Chart::new(
         "Fig. 14: normal ground reaction forces",
         "time t (s)",
         "normal force (N)",
@@ -263,12 +269,11 @@ fn normal_force_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Fig
         Style::Line,
         GREEN,
     ))
-    .with(heel_strike_marker(traj, step, 0.0, top));
-    write(dir, "fig14_normal_forces", &forces)
+    .with(heel_strike_marker(traj, step, 0.0, top))
 }
 
 /// Fig. 15: the friction margins `mu N - |F_x|` of the stance foot and the front heel.
-fn non_slip_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+fn non_slip_chart(step: &Step, traj: &Trajectory) -> Chart {
     let mu = step.pattern().mu();
     let stance_margin = |p: &stride_biped::Sample| match p.phase {
         Phase::Ssp => {
@@ -287,7 +292,7 @@ fn non_slip_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure>
         .chain(traj.samples.iter().map(swing_margin))
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
-    let slip = Chart::new(
+    Chart::new(
         "Fig. 15: non-slip margins mu N - |F_x|",
         "time t (s)",
         "margin (N)",
@@ -310,8 +315,7 @@ fn non_slip_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure>
         Style::Line,
         RED,
     ))
-    .with(heel_strike_marker(traj, step, 0.0, top));
-    write(dir, "fig15_non_slip", &slip)
+    .with(heel_strike_marker(traj, step, 0.0, top))
 }
 
 /// An edge of the support polygon.
@@ -322,7 +326,7 @@ enum SupportEdge {
 }
 
 /// Fig. 16: the ZMP between the rear and the front edge of the support polygon.
-fn zmp_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+fn zmp_chart(step: &Step, traj: &Trajectory) -> Chart {
     let robot = step.robot();
     let support = |p: &stride_biped::Sample, edge: SupportEdge| {
         let pts = kinematics::points(robot, &p.q);
@@ -337,7 +341,7 @@ fn zmp_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
     let front = series_t(traj, |p| support(p, SupportEdge::Front));
     let lo = rear.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
     let hi = front.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-    let zmp = Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
+    Chart::new("Fig. 16: ZMP and the support region", "time t (s)", "x (m)")
         .with(Series::new(
             "rear edge of support",
             rear,
@@ -356,8 +360,7 @@ fn zmp_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
             Style::Bold,
             BLUE,
         ))
-        .with(heel_strike_marker(traj, step, lo, hi));
-    write(dir, "fig16_zmp", &zmp)
+        .with(heel_strike_marker(traj, step, lo, hi))
 }
 
 /// The constraints of `phase` saturated somewhere in the step: index and name.
@@ -398,7 +401,7 @@ fn bars(traj: &Trajectory, y: f64, on: impl Fn(&stride_biped::Sample) -> bool) -
 
 /// Fig. 17: intervals of time in which each constraint is saturated, one row per
 /// constraint that saturates somewhere, named on the axis, the first at the top.
-fn saturation_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+fn saturation_chart(step: &Step, traj: &Trajectory) -> Chart {
     let mut chart = Chart::new(
         "Fig. 17: intervals of constraint saturation",
         "time t (s)",
@@ -428,7 +431,7 @@ fn saturation_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figur
     let t_end = traj.samples.last().map_or(1.0, |p| p.t);
     chart.x_range = Some((-0.01 * t_end, 1.02 * t_end));
     chart.y_range = Some((-0.6, top + 0.1));
-    write(dir, "fig17_saturation", &chart)
+    chart
 }
 
 /// The posture of one sample as a polyline: stance foot, stance leg, trunk, swing leg and
@@ -460,7 +463,7 @@ fn posture(step: &Step, p: &stride_biped::Sample) -> Vec<(f64, f64)> {
 }
 
 /// Fig. 18: stick diagram of the step at equal time intervals.
-fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
+fn stick_chart(step: &Step, traj: &Trajectory) -> Chart {
     let frames = 12;
     let mut chart = Chart::new(
         &format!(
@@ -501,7 +504,7 @@ fn stick_figure(dir: &Path, step: &Step, traj: &Trajectory) -> Result<Figure> {
             GREY,
         ));
     }
-    write(dir, "fig18_stick_diagram", &chart)
+    chart
 }
 
 /// Colours of the lines of a sweep, one per `(s_c, mu)`, in grid order.
@@ -554,16 +557,25 @@ fn sweep_line(
     ]
 }
 
-/// Fig. 19: walking speed against step length from a sweep, one line per `(s_c, mu)`
-/// through its certified points; the other points are crosses under the axis, a row per
-/// line (so that lines failing at the same step length do not hide each other), each
-/// refined fastest step a triangle and the fastest of the sweep ringed.
+/// Fig. 19 of a sweep, written into `dir`.
 pub fn speed_figure(
     dir: &Path,
     points: &[SweepPoint],
     refined: &[Best],
     best: Option<&SweepPoint>,
 ) -> Result<Figure> {
+    write(
+        dir,
+        "speed_vs_step_length",
+        &speed_chart(points, refined, best),
+    )
+}
+
+/// Fig. 19: walking speed against step length from a sweep, one line per `(s_c, mu)`
+/// through its certified points; the other points are crosses under the axis, a row per
+/// line (so that lines failing at the same step length do not hide each other), each
+/// refined fastest step a triangle and the fastest of the sweep ringed.
+pub fn speed_chart(points: &[SweepPoint], refined: &[Best], best: Option<&SweepPoint>) -> Chart {
     let mut chart = Chart::new(
         "Fig. 19: walking speed vs step length",
         "step length D_s (m)",
@@ -606,7 +618,7 @@ pub fn speed_figure(
     }
     chart.y_range = Some((-row * (keys.len() as f64 + 0.7), 1.05 * top));
     chart.y_floor = Some(0.0);
-    write(dir, "speed_vs_step_length", &chart)
+    chart
 }
 
 /// The highest `sdot` Fig. 9 shows: the top of every curve, unless the NFB runs beyond
@@ -640,7 +652,7 @@ fn phase_plane_top(sol: &stride_biped::Solution) -> (f64, bool) {
 /// Fig. 9: the phase plane — NFB, lower boundary, critical points, branches, switching
 /// curve and the solution, in `(s, sdot)`. The branches are drawn dashed over the
 /// solution, so a branch the solution runs along stays visible.
-pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Figure> {
+fn phase_plane_chart(sol: &stride_biped::Solution) -> Chart {
     let pp = &sol.phase_plane;
     let (top, cut) = phase_plane_top(sol);
     let nfb_label = if cut {
@@ -692,11 +704,11 @@ pub fn phase_plane_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
             .map(|c| (c.s, c.sdot))
             .collect(),
         Style::Triangles,
-        BLACK,
+        PURPLE,
     ));
     chart.x_range = Some((0.0, 1.0));
     chart.y_range = Some((0.0, top));
-    write(dir, "fig09_phase_plane", &chart)
+    chart
 }
 
 /// The branches of the switching curve and the start and end branches, one legend entry
@@ -733,7 +745,7 @@ fn branch_series(pp: &stride_phase::PhasePlane) -> Vec<Series> {
 /// Fig. 10: the sink/source function along the NFB in the paper's form,
 /// `sddot/sdot - d sdot_max/ds = f / (2 sdot_max)` with `f = 2 a* - b_max'` (same sign as
 /// `f`: positive at a sink, negative at a source).
-pub fn sink_source_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Figure> {
+fn sink_source_chart(sol: &stride_biped::Solution) -> Chart {
     let pp = &sol.phase_plane;
     let f: Vec<(f64, f64)> = pp
         .nfb
@@ -777,14 +789,261 @@ pub fn sink_source_figure(dir: &Path, sol: &stride_biped::Solution) -> Result<Fi
     ));
     chart.x_range = Some((0.0, 1.0));
     chart.y_range = Some((-clip, clip));
-    write(dir, "fig10_sink_source", &chart)
+    chart
 }
 
-/// Every figure of a solved step (Figs. 9-18); Figs. 11-18 only when it is feasible.
-pub fn step_figures(dir: &Path, step: &Step, sol: &stride_biped::Solution) -> Result<Vec<Figure>> {
-    let mut out = vec![phase_plane_figure(dir, sol)?, sink_source_figure(dir, sol)?];
+/// The charts of a solved step (Figs. 9-18; Figs. 11-18 only when it is feasible), each
+/// with its file stem.
+pub fn step_charts(step: &Step, sol: &stride_biped::Solution) -> Vec<(String, Chart)> {
+    let mut out = vec![
+        ("fig09_phase_plane".to_string(), phase_plane_chart(sol)),
+        ("fig10_sink_source".to_string(), sink_source_chart(sol)),
+    ];
     if !sol.trajectory.samples.is_empty() {
-        out.extend(trajectory_figures(dir, step, &sol.trajectory)?);
+        out.extend(trajectory_charts(step, &sol.trajectory));
     }
-    Ok(out)
+    out
+}
+
+/// Every figure of a solved step (Figs. 9-18) written into `dir`; Figs. 11-18 only when it
+/// is feasible.
+pub fn step_figures(dir: &Path, step: &Step, sol: &stride_biped::Solution) -> Result<Vec<Figure>> {
+    step_charts(step, sol)
+        .iter()
+        .map(|(name, chart)| write(dir, name, chart))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::collections::BTreeSet;
+    use std::sync::OnceLock;
+
+    use stride_biped::{solve_step, Solution, SolveOptions};
+    use stride_dynamics::Robot;
+    use stride_gait::Gait;
+    use stride_sweep::PointStatus;
+
+    use super::*;
+
+    /// Example 1 (Table II robot, Table I pattern) and its solution, solved once.
+    fn example1() -> &'static (Step, Solution) {
+        static RUN: OnceLock<(Step, Solution)> = OnceLock::new();
+        RUN.get_or_init(|| {
+            let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
+            let robot = Robot::from_path(&data.join("robots/table2.json")).unwrap();
+            let gait = Gait::from_path(&data.join("gaits/example1.json")).unwrap();
+            let step = Step::new(robot, gait).unwrap();
+            let sol = solve_step(&step, &SolveOptions::default()).unwrap();
+            (step, sol)
+        })
+    }
+
+    fn charts() -> Vec<(String, Chart)> {
+        let (step, sol) = example1();
+        step_charts(step, sol)
+    }
+
+    fn chart(name: &str) -> Chart {
+        charts().into_iter().find(|(n, _)| n == name).unwrap().1
+    }
+
+    fn point(d: f64, s_c: f64, mu: f64, v: Option<f64>) -> SweepPoint {
+        SweepPoint {
+            step_length_m: d,
+            s_c,
+            mu,
+            step_time_s: v.map(|v| d / v * 3.6),
+            speed_kmh: v,
+            sdot_start: v.map(|_| 1.0),
+            status: if v.is_some() {
+                PointStatus::Ok
+            } else {
+                PointStatus::Infeasible
+            },
+            reason: None,
+        }
+    }
+
+    /// A 3 x 2 x 2 grid: in grid order (`mu` slowest, step length fastest), the longest
+    /// step infeasible for `s_c = 0.7`.
+    fn grid() -> Vec<SweepPoint> {
+        let mut out = Vec::new();
+        for mu in [0.2, 0.3] {
+            for s_c in [0.7, 0.8] {
+                for (i, d) in [0.3, 0.4, 0.5].into_iter().enumerate() {
+                    let v = 2.0 + d + s_c + mu;
+                    let ok = !(s_c == 0.7 && i == 2);
+                    out.push(point(d, s_c, mu, ok.then_some(v)));
+                }
+            }
+        }
+        out
+    }
+
+    fn all_charts() -> Vec<(String, Chart)> {
+        let mut out = charts();
+        out.push(("speed".to_string(), speed_chart(&grid(), &[], None)));
+        out
+    }
+
+    #[test]
+    fn every_series_drawn_is_explained_by_the_legend() {
+        for (name, chart) in all_charts() {
+            let legend = chart.legend();
+            for s in chart.series.iter().filter(|s| !s.points.is_empty()) {
+                if s.label.is_empty() {
+                    assert!(
+                        legend.iter().any(|e| e.color == s.color)
+                            && legend.iter().any(|e| e.style == s.style),
+                        "{name}: an unlabelled {:?} series of colour {} has no legend entry of \
+                         its colour and of its style",
+                        s.style,
+                        s.color
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn distinct_legend_entries_look_distinct() {
+        for (name, chart) in all_charts() {
+            let legend = chart.legend();
+            let looks: BTreeSet<(usize, String)> = legend
+                .iter()
+                .map(|e| (e.color, format!("{:?}", e.style)))
+                .collect();
+            assert_eq!(looks.len(), legend.len(), "{name}: two entries look alike");
+        }
+        let fig9 = chart("fig09_phase_plane");
+        let colours: BTreeSet<usize> = fig9.legend().iter().map(|e| e.color).collect();
+        assert_eq!(colours.len(), fig9.legend().len(), "Fig. 9 reuses a colour");
+    }
+
+    #[test]
+    fn fig9_shows_the_whole_nfb_and_every_kind_of_curve() {
+        let (_, sol) = example1();
+        let nfb_top = sol
+            .phase_plane
+            .nfb
+            .iter()
+            .map(|n| n.b_max.sqrt())
+            .fold(0.0, f64::max);
+        let fig9 = chart("fig09_phase_plane");
+        let (_, top) = fig9.y_range.unwrap();
+        assert!(top > nfb_top, "the NFB reaches {nfb_top}, the axis {top}");
+        let labels: Vec<&str> = fig9.legend().iter().map(|e| e.label.as_str()).collect();
+        for kind in [
+            "NFB",
+            "lower boundary",
+            "solution",
+            "switching-curve",
+            "start branch",
+            "end branch",
+            "critical points",
+            "switch points",
+        ] {
+            assert!(
+                labels.iter().any(|l| l.contains(kind)),
+                "no {kind} in {labels:?}"
+            );
+        }
+        // The branches come after the solution, so one it runs along is drawn over it.
+        let at = |label: &str| fig9.series.iter().position(|s| s.label.contains(label));
+        assert!(at("end branch") > at("solution"));
+    }
+
+    #[test]
+    fn fig17_names_a_row_for_each_saturated_constraint() {
+        let (_, sol) = example1();
+        let mut expected = BTreeSet::new();
+        for p in &sol.trajectory.samples {
+            for &j in &p.saturated {
+                let tag = if p.phase == Phase::Ssp { "SSP" } else { "DSP" };
+                expected.insert(format!("{tag}: {}", lambda_names(p.phase)[j]));
+            }
+        }
+        let fig17 = chart("fig17_saturation");
+        let rows: BTreeSet<String> = fig17.rows.iter().map(|(_, n)| n.clone()).collect();
+        assert_eq!(rows, expected);
+        let ys: BTreeSet<u64> = fig17.rows.iter().map(|(y, _)| y.to_bits()).collect();
+        assert_eq!(ys.len(), fig17.rows.len(), "two rows at one height");
+    }
+
+    #[test]
+    fn fig18_explains_single_and_double_support() {
+        let fig18 = chart("fig18_stick_diagram");
+        let colour_of = |label: &str| {
+            fig18
+                .legend()
+                .iter()
+                .find(|e| e.label == label)
+                .map(|e| e.color)
+        };
+        let ssp = colour_of("single support (SSP)").unwrap();
+        let dsp = colour_of("double support (DSP)").unwrap();
+        assert_ne!(ssp, dsp);
+        for s in fig18.series.iter().filter(|s| s.label.contains("support")) {
+            let want = if s.label.contains("SSP") { ssp } else { dsp };
+            assert_eq!(s.color, want);
+        }
+    }
+
+    #[test]
+    fn fig14_draws_the_total_beneath_the_forces() {
+        let fig14 = chart("fig14_normal_forces");
+        let at = |label: &str| fig14.series.iter().position(|s| s.label == label).unwrap();
+        let total = at("total");
+        assert_eq!(fig14.series[total].style, Style::Band);
+        for force in ["stance heel", "stance toe", "front (swing) heel"] {
+            assert!(at(force) > total, "{force} is drawn beneath the total");
+        }
+    }
+
+    #[test]
+    fn fig19_draws_one_line_per_series_with_its_own_points() {
+        let points = grid();
+        let chart = speed_chart(&points, &[], None);
+        let lines: Vec<&Series> = chart
+            .series
+            .iter()
+            .filter(|s| s.style == Style::Line)
+            .collect();
+        assert_eq!(lines.len(), 4);
+        let colours: BTreeSet<usize> = lines.iter().map(|s| s.color).collect();
+        assert_eq!(colours.len(), 4);
+        for line in lines {
+            let mine: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| line.label == format!("s_c = {}, mu = {}", p.s_c, p.mu))
+                .filter_map(|p| p.speed_kmh.map(|v| (p.step_length_m, v)))
+                .collect();
+            assert!(!mine.is_empty(), "{} names no series", line.label);
+            assert_eq!(line.points, mine);
+        }
+        let labels: Vec<&str> = chart.legend().iter().map(|e| e.label.as_str()).collect();
+        assert!(labels.contains(&"no certified step (under 0)"));
+    }
+
+    #[test]
+    fn every_figure_has_a_numbered_caption() {
+        let names: Vec<String> = charts().into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names.len(), 10);
+        for (stem, text) in CAPTIONS {
+            let number = stem
+                .strip_prefix("fig")
+                .and_then(|r| r.get(..2))
+                .map_or(19, |n| n.parse::<u32>().unwrap());
+            assert!(
+                text.starts_with(&format!("Fig. {number} — ")),
+                "{stem}: {text}"
+            );
+        }
+        for name in names {
+            assert!(caption(&name).is_some(), "{name} has no caption");
+        }
+    }
 }
