@@ -597,7 +597,7 @@ pub fn speed_chart(points: &[SweepPoint], refined: &[Best], best: Option<&SweepP
         chart = chart.with(line).with(dots);
         markers.extend([failed, fastest]);
     }
-    let legend_only = |label: &str, style: Style| Series::new(label, vec![], style, BLACK);
+    let legend_only = |label: &str, style: Style| Series::key(label, style, BLACK);
     if markers
         .iter()
         .any(|s| s.style == Style::Crosses && !s.points.is_empty())
@@ -706,6 +706,14 @@ fn phase_plane_chart(sol: &stride_biped::Solution) -> Chart {
         Style::Triangles,
         PURPLE,
     ));
+    if let Some(inf) = &sol.summary.infeasible {
+        chart = chart.with(Series::new(
+            &format!("no step: the band closes at s = {:.4}", inf.s),
+            vec![(inf.s, 0.0), (inf.s, top)],
+            Style::Dashed,
+            GREY,
+        ));
+    }
     chart.x_range = Some((0.0, 1.0));
     chart.y_range = Some((0.0, top));
     chart

@@ -91,8 +91,8 @@ fn color(i: usize) -> RGBColor {
 #[derive(Debug, Clone)]
 pub struct Series {
     /// Legend text; an empty label keeps the series out of the legend, and series with the
-    /// same label share the entry of the first. A labelled series without points is a
-    /// legend entry only.
+    /// same label share the entry of the first. A series without points has no entry
+    /// (nothing of it is drawn) unless it is a legend entry only ([`Series::key`]).
     pub label: String,
     /// `(x, y)` points in drawing order; a NaN `y` breaks the polyline.
     pub points: Vec<(f64, f64)>,
@@ -100,6 +100,8 @@ pub struct Series {
     pub style: Style,
     /// Index into the palette ([`palette`]).
     pub color: usize,
+    /// A legend entry only, explaining marks drawn by unlabelled series.
+    pub key_only: bool,
 }
 
 impl Series {
@@ -110,6 +112,16 @@ impl Series {
             points,
             style,
             color,
+            key_only: false,
+        }
+    }
+
+    /// A legend entry without points: what marks of `style` mean (drawn by other,
+    /// unlabelled series in their own colours).
+    pub fn key(label: &str, style: Style, color: usize) -> Series {
+        Series {
+            key_only: true,
+            ..Series::new(label, Vec::new(), style, color)
         }
     }
 }
@@ -159,10 +171,13 @@ impl Chart {
         self
     }
 
-    /// The legend: the first series of each distinct non-empty label, in drawing order.
+    /// The legend: the first series of each distinct non-empty label that draws something
+    /// or is a key, in drawing order.
     pub fn legend(&self) -> Vec<&Series> {
         let mut out: Vec<&Series> = Vec::new();
-        for s in &self.series {
+        let drawn =
+            |s: &Series| s.key_only || s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite());
+        for s in self.series.iter().filter(|s| drawn(s)) {
             if !s.label.is_empty() && !out.iter().any(|e| e.label == s.label) {
                 out.push(s);
             }
@@ -456,11 +471,13 @@ mod tests {
     }
 
     #[test]
-    fn the_legend_has_one_entry_per_label_in_order() {
+    fn the_legend_has_one_entry_per_label_drawn_in_order() {
         let chart = Chart::new("t", "x", "y")
             .with(Series::new("a", vec![(0.0, 0.0)], Style::Line, 0))
             .with(Series::new("", vec![(0.0, 1.0)], Style::Line, 1))
-            .with(Series::new("b", vec![], Style::Crosses, 2))
+            .with(Series::key("b", Style::Crosses, 2))
+            .with(Series::new("c", vec![], Style::Line, 4))
+            .with(Series::new("d", vec![(f64::NAN, 1.0)], Style::Line, 5))
             .with(Series::new("a", vec![(1.0, 0.0)], Style::Dashed, 3));
         let labels: Vec<&str> = chart.legend().iter().map(|s| s.label.as_str()).collect();
         assert_eq!(labels, ["a", "b"]);
