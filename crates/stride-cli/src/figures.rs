@@ -726,10 +726,22 @@ fn branch_series(pp: &stride_phase::PhasePlane) -> Vec<Series> {
     pp.branches
         .iter()
         .map(|br| {
-            let (label, color) = match br.role {
-                stride_phase::BranchRole::Switching => ("switching-curve branches", ORANGE),
-                stride_phase::BranchRole::Start => ("start branch, from sdot(0)", GREEN),
-                stride_phase::BranchRole::End => ("end branch, to sdot(1)", PINK),
+            let (label, point, color) = match br.role {
+                stride_phase::BranchRole::Switching => (
+                    "switching-curve branches",
+                    "switching-curve branch (a point)",
+                    ORANGE,
+                ),
+                stride_phase::BranchRole::Start => (
+                    "start branch, from sdot(0)",
+                    "start branch (a point at s = 0)",
+                    GREEN,
+                ),
+                stride_phase::BranchRole::End => (
+                    "end branch, to sdot(1)",
+                    "end branch (a point at s = 1)",
+                    PINK,
+                ),
             };
             let points = br
                 .nodes
@@ -739,12 +751,7 @@ fn branch_series(pp: &stride_phase::PhasePlane) -> Vec<Series> {
             if br.has_length() {
                 Series::new(label, points, Style::Dashed, color)
             } else {
-                Series::new(
-                    &format!("{label} (one point)"),
-                    points,
-                    Style::Points,
-                    color,
-                )
+                Series::new(point, points, Style::Points, color)
             }
         })
         .collect()
