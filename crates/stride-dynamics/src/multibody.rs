@@ -377,7 +377,7 @@ impl Model {
         m[(z, z)] = total[(2, 2)];
     }
 
-    /// `M = T^T M_r T`: with `T = I - sum_k e_k e_p(k)^T` over the non-base links, column
+    /// `M = T^T M_r T` (made exactly symmetric): with `T = I - sum_k e_k e_p(k)^T` over the non-base links, column
     /// `p` of `M_r T` is column `p` of `M_r` minus the columns of `p`'s children, and the
     /// same for the rows.
     fn to_absolute_matrix(&self, data: &mut Data) {
@@ -396,6 +396,12 @@ impl Model {
                 for c in 0..dof {
                     data.mass[(p, c)] -= data.scratch[(k, c)];
                 }
+            }
+        }
+        // The two triangles agree to round-off; take one so that M is exactly symmetric.
+        for c in 0..dof {
+            for r in c + 1..dof {
+                data.mass[(c, r)] = data.mass[(r, c)];
             }
         }
     }

@@ -8,6 +8,8 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
+pub mod tree;
+
 use stride_dynamics::{Coords, Robot};
 
 /// Path of a data file of the repository.
