@@ -261,6 +261,8 @@ pub struct Data {
     mass: DMatrix<f64>,
     relative_force: DVector<f64>,
     generalized: DVector<f64>,
+    /// `c`, `d`, `e` of the last [`Model::path_dynamics`].
+    path: [DVector<f64>; 3],
 }
 
 impl Data {
@@ -283,6 +285,7 @@ impl Data {
             mass: DMatrix::zeros(dof, dof),
             relative_force: DVector::zeros(dof),
             generalized: DVector::zeros(dof),
+            path: std::array::from_fn(|_| DVector::zeros(dof)),
         }
     }
 
@@ -291,7 +294,13 @@ impl Data {
         &self.mass
     }
 
-    /// The generalised forces of the last [`Model::bias`] or [`Model::inverse_dynamics`].
+    /// `(c, d, e)` of the last [`Model::path_dynamics`].
+    pub fn path_terms(&self) -> (&DVector<f64>, &DVector<f64>, &DVector<f64>) {
+        (&self.path[0], &self.path[1], &self.path[2])
+    }
+
+    /// The generalised forces of the last [`Model::bias`], [`Model::inverse_dynamics`] or
+    /// [`Model::dynamics`].
     pub fn generalized_forces(&self) -> &DVector<f64> {
         &self.generalized
     }
@@ -406,6 +415,38 @@ impl Model {
         }
     }
 
+    /// `M(q)` and `h(q, qd)` at one state, sharing one [`Model::kinematics`]: afterwards
+    /// [`Data::mass_matrix`] is [`Model::mass_matrix`] and [`Data::generalized_forces`] is
+    /// [`Model::bias`].
+    pub fn dynamics(&self, data: &mut Data, q: &[f64], qd: &[f64]) {
+        assert_eq!(qd.len(), self.dof(), "qd has {} coordinates", self.dof());
+        self.kinematics(data, q);
+        self.composite_rigid_body(data);
+        self.to_absolute_matrix(data);
+        self.forward_pass(data, Some(qd), None);
+        self.link_forces(data, true);
+        self.backward_pass(data);
+    }
+
+    /// The equations of motion along a path `q(s)` with `q' = dq`, `q'' = ddq`
+    /// (docs/model.md, "Path projection"): `c = M q'`, `d = M q'' + C(q, q') q'` and
+    /// `e = G(q)`, three recursive Newton-Euler passes on one [`Model::kinematics`]
+    /// (zero rates with accelerations `q'`; rates `q'` with accelerations `q''`, no gravity;
+    /// gravity alone). Read them with [`Data::path_terms`].
+    pub fn path_dynamics(&self, data: &mut Data, q: &[f64], dq: &[f64], ddq: &[f64]) {
+        assert_eq!(dq.len(), self.dof(), "q' has {} coordinates", self.dof());
+        assert_eq!(ddq.len(), self.dof(), "q'' has {} coordinates", self.dof());
+        self.kinematics(data, q);
+        let passes: [(Option<&[f64]>, Option<&[f64]>, bool); 3] =
+            [(None, Some(dq), false), (Some(dq), Some(ddq), false), (None, None, true)];
+        for (k, (rates, accelerations, gravity)) in passes.into_iter().enumerate() {
+            self.forward_pass(data, rates, accelerations);
+            self.link_forces(data, gravity);
+            self.backward_pass(data);
+            data.path[k].copy_from(&data.generalized);
+        }
+    }
+
     /// `h(q, qd) = C(q, qd) qd + G(q)` by the recursive Newton-Euler algorithm (the
     /// generalised forces that hold the robot at `qdd = 0`), in absolute coordinates.
     pub fn bias<'a>(&self, data: &'a mut Data, q: &[f64], qd: &[f64]) -> &'a DVector<f64> {
@@ -426,7 +467,15 @@ impl Model {
     ) -> &'a DVector<f64> {
         assert_eq!(qd.len(), self.dof(), "qd has {} coordinates", self.dof());
         self.kinematics(data, q);
-        self.forward_pass(data, qd, qdd);
+        self.forward_pass(data, Some(qd), qdd);
+        self.link_forces(data, gravity);
+        self.backward_pass(data);
+        &data.generalized
+    }
+
+    /// The net force `f_k = I_k (a_k - a_g) + v_k ×* I_k v_k` on each link, with gravity as
+    /// the uniform acceleration field `a_g = [0, 0, -g]` (or none).
+    fn link_forces(&self, data: &mut Data, gravity: bool) {
         let g = if gravity { self.gravity } else { 0.0 };
         for &k in &self.order {
             let i = &data.body_inertia[k];
@@ -434,19 +483,19 @@ impl Model {
             a[2] += g;
             data.force[k] = i * a + cross_force(&data.velocity[k], &(i * data.velocity[k]));
         }
-        self.backward_pass(data);
-        &data.generalized
     }
 
-    /// Spatial velocities and accelerations of the links (the latter with `qdd`, or its
-    /// velocity-product part for `None`).
-    fn forward_pass(&self, data: &mut Data, qd: &[f64], qdd: Option<&[f64]>) {
+    /// Spatial velocities and accelerations of the links for the rates `qd` and the
+    /// accelerations `qdd` (`None`: zero; with `qdd = None` the accelerations are the
+    /// velocity-product part).
+    fn forward_pass(&self, data: &mut Data, qd: Option<&[f64]>, qdd: Option<&[f64]>) {
         let n = self.link_count();
+        let vel = |i: usize| qd.map_or(0.0, |v| v[i]);
         let acc = |i: usize| qdd.map_or(0.0, |a| a[i]);
         for &k in &self.order {
             let (v, a) = match self.parent[k] {
                 None => {
-                    let (w, vx, vz) = (qd[k], qd[n], qd[n + 1]);
+                    let (w, vx, vz) = (vel(k), vel(n), vel(n + 1));
                     // The base angle turns about the base origin, which moves at (vx, vz).
                     let s_dot = cross_motion(&Vector3::new(0.0, vx, vz), &data.subspace[k]);
                     (
@@ -459,7 +508,7 @@ impl Model {
                     let s = data.subspace[k];
                     // The joint axis is fixed in the parent: dS/dt = v_p × S.
                     let s_dot = cross_motion(&vp, &s);
-                    let (rate, rel_acc) = (qd[k] - qd[p], acc(k) - acc(p));
+                    let (rate, rel_acc) = (vel(k) - vel(p), acc(k) - acc(p));
                     (
                         vp + s * rate,
                         data.acceleration[p] + s_dot * rate + s * rel_acc,
@@ -597,7 +646,7 @@ impl Model {
     /// Kinetic energy `sum_k v_k^T I_k v_k / 2` of the spatial velocities at `(q, qd)`.
     pub fn kinetic_energy(&self, data: &mut Data, q: &[f64], qd: &[f64]) -> f64 {
         self.kinematics(data, q);
-        self.forward_pass(data, qd, None);
+        self.forward_pass(data, Some(qd), None);
         self.order
             .iter()
             .map(|&k| 0.5 * data.velocity[k].dot(&(data.body_inertia[k] * data.velocity[k])))

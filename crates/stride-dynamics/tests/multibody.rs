@@ -327,3 +327,30 @@ fn a_passive_simulation_conserves_energy_with_the_fourth_order_drift_of_rk4() {
         }
     }
 }
+
+#[test]
+fn path_dynamics_and_the_combined_evaluation_equal_the_hand_written_ones() {
+    let mut worst: f64 = 0.0;
+    for (k, name) in ROBOTS.iter().enumerate() {
+        let r = robot(name);
+        let model = Model::from_robot(&r).unwrap();
+        let mut data = Data::new(&model);
+        let mut rng = Rng::new(30 + k as u64);
+        for _ in 0..200 {
+            let (q, dq, ddq): (Coords, Coords, Coords) =
+                (rng.coords(1.5), rng.velocity(3.0), rng.velocity(3.0));
+            model.path_dynamics(&mut data, q.as_slice(), dq.as_slice(), ddq.as_slice());
+            let p = stride_dynamics::PathDynamics::new(&r, &q, &dq, &ddq);
+            let (c, d, e) = data.path_terms();
+            for (got, want) in [(c, p.c), (d, p.d), (e, p.e)] {
+                worst = worst.max(scaled(got, &dyn_of(&want)));
+            }
+            model.dynamics(&mut data, q.as_slice(), dq.as_slice());
+            let eom = stride_dynamics::EquationsOfMotion::new(&r, &q, &dq);
+            worst = worst.max(scaled(data.mass_matrix(), &dyn_of(&eom.mass_matrix)));
+            worst = worst.max(scaled(data.generalized_forces(), &dyn_of(&eom.bias())));
+        }
+    }
+    println!("max scaled difference of c, d, e, M, h from the hand-written: {worst:.1e}");
+    assert!(worst < 1e-12, "{worst:e}");
+}
