@@ -76,7 +76,12 @@ fn hand_written_block(robot: &Robot, states: &[(Coords, Coords)], n: usize) -> f
 }
 
 #[inline(never)]
-fn generic_path_block(model: &Model, data: &mut Data, states: &[(Coords, Coords)], n: usize) -> f64 {
+fn generic_path_block(
+    model: &Model,
+    data: &mut Data,
+    states: &[(Coords, Coords)],
+    n: usize,
+) -> f64 {
     let mut acc = 0.0;
     for k in 0..n {
         let (q, dq) = &states[k % POOL];

@@ -421,7 +421,10 @@ impl Description {
 
     /// The links in an order with every parent before its children (the base first), or
     /// the error naming the second base or a link on a cycle. The parents are known to exist.
-    pub(crate) fn tree_order(&self, index: &HashMap<&str, usize>) -> Result<Vec<usize>, ModelError> {
+    pub(crate) fn tree_order(
+        &self,
+        index: &HashMap<&str, usize>,
+    ) -> Result<Vec<usize>, ModelError> {
         let bases: Vec<usize> = (0..self.links.len())
             .filter(|&k| self.links[k].parent.is_none())
             .collect();

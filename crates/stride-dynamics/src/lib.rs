@@ -28,8 +28,8 @@ pub mod zmp;
 
 pub use contact::ContactSet;
 pub use coords::{Coords, MassMatrix, Segment};
-pub use eom::{EquationsOfMotion, PathDynamics};
 pub use description::Description;
+pub use eom::{EquationsOfMotion, PathDynamics};
 pub use error::{ModelError, Num};
 pub use kinematics::Angles;
 pub use multibody::{Data, Model};

@@ -437,14 +437,25 @@ impl Model {
         assert_eq!(dq.len(), self.dof(), "q' has {} coordinates", self.dof());
         assert_eq!(ddq.len(), self.dof(), "q'' has {} coordinates", self.dof());
         self.kinematics(data, q);
-        let passes: [(Option<&[f64]>, Option<&[f64]>, bool); 3] =
-            [(None, Some(dq), false), (Some(dq), Some(ddq), false), (None, None, true)];
-        for (k, (rates, accelerations, gravity)) in passes.into_iter().enumerate() {
-            self.forward_pass(data, rates, accelerations);
-            self.link_forces(data, gravity);
-            self.backward_pass(data);
-            data.path[k].copy_from(&data.generalized);
-        }
+        self.newton_euler_into(data, None, Some(dq), false, 0);
+        self.newton_euler_into(data, Some(dq), Some(ddq), false, 1);
+        self.newton_euler_into(data, None, None, true, 2);
+    }
+
+    /// One Newton-Euler pass (rates, accelerations, gravity) after [`Model::kinematics`],
+    /// its result copied to `data.path[slot]`.
+    fn newton_euler_into(
+        &self,
+        data: &mut Data,
+        rates: Option<&[f64]>,
+        accelerations: Option<&[f64]>,
+        gravity: bool,
+        slot: usize,
+    ) {
+        self.forward_pass(data, rates, accelerations);
+        self.link_forces(data, gravity);
+        self.backward_pass(data);
+        data.path[slot].copy_from(&data.generalized);
     }
 
     /// `h(q, qd) = C(q, qd) qd + G(q)` by the recursive Newton-Euler algorithm (the

@@ -65,7 +65,10 @@ fn malformed_json_names_the_field() {
         &edited("\"inertia\": 0.01}", "\"inertia\": 0.01, \"colour\": 1}"),
         &["links[0]", "colour"],
     );
-    assert_rejected(&edited("\"mass\": 3.3", "\"mass\": \"heavy\""), &["links[0].mass"]);
+    assert_rejected(
+        &edited("\"mass\": 3.3", "\"mass\": \"heavy\""),
+        &["links[0].mass"],
+    );
     assert_rejected(&edited("\"mass\": 3.3", "\"mass\": NaN"), &["NaN"]);
     assert_rejected(
         &edited("\"sense\": \"parent\"", "\"sense\": \"sideways\""),
@@ -73,7 +76,10 @@ fn malformed_json_names_the_field() {
     );
     assert_rejected(&edited("\"gravity\": 9.81,", ""), &["gravity"]);
     assert_rejected(
-        &edited("{\"name\": \"stance_heel\", \"link\": \"stance_foot\", \"position\": [-0.1, -0.1]}", "[\"stance_heel\", \"stance_foot\", [-0.1, -0.1]]"),
+        &edited(
+            "{\"name\": \"stance_heel\", \"link\": \"stance_foot\", \"position\": [-0.1, -0.1]}",
+            "[\"stance_heel\", \"stance_foot\", [-0.1, -0.1]]",
+        ),
         &["contacts[0]", "named keys"],
     );
 }
@@ -82,10 +88,17 @@ fn malformed_json_names_the_field() {
 fn the_tree_must_have_one_base_and_no_cycle() {
     assert_rejected(
         &edited("\"parent\": \"stance_shin\", \"joint\": [0, -0.3], ", ""),
-        &["links[3].parent", "only one link may be the base", "stance_foot"],
+        &[
+            "links[3].parent",
+            "only one link may be the base",
+            "stance_foot",
+        ],
     );
     assert_rejected(
-        &edited("{\"name\": \"trunk\", ", "{\"name\": \"trunk\", \"parent\": \"swing_thigh\", \"joint\": [0, 0], "),
+        &edited(
+            "{\"name\": \"trunk\", ",
+            "{\"name\": \"trunk\", \"parent\": \"swing_thigh\", \"joint\": [0, 0], ",
+        ),
         &["no base"],
     );
     assert_rejected(
@@ -93,7 +106,10 @@ fn the_tree_must_have_one_base_and_no_cycle() {
         &["links[0].parent", "cycle"],
     );
     assert_rejected(
-        &edited("\"parent\": \"stance_shin\"", "\"parent\": \"stance_shinn\""),
+        &edited(
+            "\"parent\": \"stance_shin\"",
+            "\"parent\": \"stance_shinn\"",
+        ),
         &["links[0].parent", "no link is named `stance_shinn`"],
     );
     assert_rejected(
@@ -101,11 +117,17 @@ fn the_tree_must_have_one_base_and_no_cycle() {
         &["links[0].parent", "its own parent"],
     );
     assert_rejected(
-        &edited("\"parent\": \"stance_shin\", \"joint\": [0, -0.3], ", "\"parent\": \"stance_shin\", "),
+        &edited(
+            "\"parent\": \"stance_shin\", \"joint\": [0, -0.3], ",
+            "\"parent\": \"stance_shin\", ",
+        ),
         &["links[0].joint", "missing"],
     );
     assert_rejected(
-        &edited("{\"name\": \"trunk\", ", "{\"name\": \"trunk\", \"joint\": [0, 0], "),
+        &edited(
+            "{\"name\": \"trunk\", ",
+            "{\"name\": \"trunk\", \"joint\": [0, 0], ",
+        ),
         &["links[3].joint", "the base `trunk`"],
     );
     assert_rejected(
@@ -120,12 +142,18 @@ fn the_tree_must_have_one_base_and_no_cycle() {
 
 #[test]
 fn physical_values_are_checked() {
-    assert_rejected(&edited("\"mass\": 3.3", "\"mass\": -3.3"), &["links[0].mass", "positive"]);
+    assert_rejected(
+        &edited("\"mass\": 3.3", "\"mass\": -3.3"),
+        &["links[0].mass", "positive"],
+    );
     assert_rejected(
         &edited("\"inertia\": 0.01}", "\"inertia\": 0}"),
         &["links[0].inertia", "positive"],
     );
-    assert_rejected(&edited("\"length\": 0.23", "\"length\": 0"), &["links[0].length"]);
+    assert_rejected(
+        &edited("\"length\": 0.23", "\"length\": 0"),
+        &["links[0].length"],
+    );
     assert_rejected(
         &edited("\"com\": [0, 0]", "\"com\": [0, 1e5]"),
         &["links[0].com[1]", "between -100 and 100 m"],
@@ -134,7 +162,10 @@ fn physical_values_are_checked() {
         &edited("\"joint\": [0, -0.3]", "\"joint\": [-1e300, -0.3]"),
         &["links[0].joint[0]"],
     );
-    assert_rejected(&edited("\"gravity\": 9.81", "\"gravity\": 0"), &["gravity", "positive"]);
+    assert_rejected(
+        &edited("\"gravity\": 9.81", "\"gravity\": 0"),
+        &["gravity", "positive"],
+    );
     assert_rejected(
         &edited("\"torque_limit\": 70", "\"torque_limit\": 0"),
         &["actuators[0].torque_limit", "positive"],
@@ -148,15 +179,24 @@ fn physical_values_are_checked() {
 #[test]
 fn actuators_and_contacts_must_refer_to_links() {
     assert_rejected(
-        &edited("\"link\": \"stance_foot\", \"torque_limit\"", "\"link\": \"trunk\", \"torque_limit\""),
+        &edited(
+            "\"link\": \"stance_foot\", \"torque_limit\"",
+            "\"link\": \"trunk\", \"torque_limit\"",
+        ),
         &["actuators[0].link", "`trunk` is the base"],
     );
     assert_rejected(
-        &edited("\"link\": \"stance_shin\", \"torque_limit\"", "\"link\": \"stance_foot\", \"torque_limit\""),
+        &edited(
+            "\"link\": \"stance_shin\", \"torque_limit\"",
+            "\"link\": \"stance_foot\", \"torque_limit\"",
+        ),
         &["actuators[1].link", "already driven by actuators[0]"],
     );
     assert_rejected(
-        &edited("\"link\": \"stance_foot\", \"torque_limit\"", "\"link\": \"foot\", \"torque_limit\""),
+        &edited(
+            "\"link\": \"stance_foot\", \"torque_limit\"",
+            "\"link\": \"foot\", \"torque_limit\"",
+        ),
         &["actuators[0].link", "no link is named `foot`"],
     );
     assert_rejected(
@@ -164,7 +204,10 @@ fn actuators_and_contacts_must_refer_to_links() {
         &["actuators[1].name", "already"],
     );
     assert_rejected(
-        &edited("\"link\": \"stance_foot\", \"position\"", "\"link\": \"heel\", \"position\""),
+        &edited(
+            "\"link\": \"stance_foot\", \"position\"",
+            "\"link\": \"heel\", \"position\"",
+        ),
         &["contacts[0].link", "no link is named `heel`"],
     );
     assert_rejected(

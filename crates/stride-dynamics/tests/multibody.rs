@@ -27,13 +27,16 @@ fn tree_model(name: &str) -> Model {
 }
 
 /// `max |a - b| / max(1, max |b|)` over the entries of two arrays of the same size.
-fn scaled<'a>(
-    a: impl IntoIterator<Item = &'a f64>,
-    b: impl IntoIterator<Item = &'a f64>,
-) -> f64 {
-    let (a, b): (Vec<f64>, Vec<f64>) = (a.into_iter().copied().collect(), b.into_iter().copied().collect());
+fn scaled<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a f64>) -> f64 {
+    let (a, b): (Vec<f64>, Vec<f64>) = (
+        a.into_iter().copied().collect(),
+        b.into_iter().copied().collect(),
+    );
     assert_eq!(a.len(), b.len());
-    let diff = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
     diff / b.iter().fold(1.0_f64, |m, y| m.max(y.abs()))
 }
 
@@ -78,7 +81,10 @@ fn worst_against_hand_written(
     let mut data = Data::new(model);
     let mut rng = Rng::new(seed);
     let mut worst = [0.0_f64; 5];
-    assert_eq!(scaled(model.actuation_matrix(), &dyn_of(&actuation_matrix())), 0.0);
+    assert_eq!(
+        scaled(model.actuation_matrix(), &dyn_of(&actuation_matrix())),
+        0.0
+    );
     for _ in 0..n {
         let (q, qd): (Coords, Coords) = (rng.coords(1.5), rng.velocity(3.0));
         let m = model.mass_matrix(&mut data, q.as_slice()).clone();
@@ -161,11 +167,18 @@ fn mass_matrix_is_the_hessian_of_the_independent_kinetic_energy() {
         for (q, qd) in tree_samples(&tree, 50, 21) {
             let m = model.mass_matrix(&mut data, &q).clone();
             assert_eq!(m, m.transpose(), "{name}: M not symmetric");
-            assert!(m.clone().cholesky().is_some(), "{name}: M not positive definite");
+            assert!(
+                m.clone().cholesky().is_some(),
+                "{name}: M not positive definite"
+            );
             worst = worst.max(scaled(&m, &tree.mass_matrix(&q)));
-            let t = 0.5 * DVector::from_column_slice(&qd).dot(&(&m * DVector::from_column_slice(&qd)));
+            let t =
+                0.5 * DVector::from_column_slice(&qd).dot(&(&m * DVector::from_column_slice(&qd)));
             let t_lib = model.kinetic_energy(&mut data, &q, &qd);
-            assert!((t - t_lib).abs() < 1e-12 * (1.0 + t), "{name}: kinetic energy");
+            assert!(
+                (t - t_lib).abs() < 1e-12 * (1.0 + t),
+                "{name}: kinetic energy"
+            );
             model.kinematics(&mut data, &q);
             let v = tree.potential(&q);
             assert!((model.potential_energy(&data) - v).abs() < 1e-12 * (1.0 + v.abs()));
@@ -189,12 +202,19 @@ fn bias_equals_the_euler_lagrange_terms_of_the_independent_energies() {
             let qdd: Vec<f64> = qd.iter().map(|v| 0.7 * v - 0.3).collect();
             let m = model.mass_matrix(&mut data, &q).clone();
             let want = &m * DVector::from_column_slice(&qdd) + &h;
-            let got = model.inverse_dynamics(&mut data, &q, &qd, Some(&qdd), true).clone();
+            let got = model
+                .inverse_dynamics(&mut data, &q, &qd, Some(&qdd), true)
+                .clone();
             assert!(scaled(&got, &want) < 1e-12, "{name}: inverse dynamics");
             let zero = vec![0.0; q.len()];
             let g = model.bias(&mut data, &q, &zero).clone();
-            let no_g = model.inverse_dynamics(&mut data, &q, &qd, Some(&qdd), false).clone();
-            assert!(scaled(&no_g, &(want - g)) < 1e-12, "{name}: inverse dynamics without gravity");
+            let no_g = model
+                .inverse_dynamics(&mut data, &q, &qd, Some(&qdd), false)
+                .clone();
+            assert!(
+                scaled(&no_g, &(want - g)) < 1e-12,
+                "{name}: inverse dynamics without gravity"
+            );
         }
         println!("{name}: max scaled |h - Euler-Lagrange(FD)| = {worst:.1e}");
         assert!(worst < 1e-6, "{name}: |h - EL| = {worst:e}");
@@ -252,7 +272,8 @@ fn contact_jacobians_and_jdot_qd_agree_with_dual_numbers_and_finite_differences(
                 }
                 // Jdot qd = d/dt (J qd) at qdd = 0: the velocity along qd, differentiated.
                 let eps = 1e-5;
-                let moved = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
+                let moved =
+                    |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
                 let fd = (tree.contact_velocity(&moved(eps), &qd, c)
                     - tree.contact_velocity(&moved(-eps), &qd, c))
                     / (2.0 * eps);
@@ -271,7 +292,14 @@ fn contact_jacobians_and_jdot_qd_agree_with_dual_numbers_and_finite_differences(
 
 /// Passive flight `qdd = -M^-1 h` by RK4 for `duration` with step `dt`: the largest
 /// `|E - E0|` over the run, relative to the largest kinetic energy.
-fn energy_drift(model: &Model, tree: &Tree, q0: &[f64], qd0: &[f64], dt: f64, duration: f64) -> f64 {
+fn energy_drift(
+    model: &Model,
+    tree: &Tree,
+    q0: &[f64],
+    qd0: &[f64],
+    dt: f64,
+    duration: f64,
+) -> f64 {
     let mut data = Data::new(model);
     let n = model.dof();
     let mut accel = |q: &DVector<f64>, qd: &DVector<f64>| {
@@ -279,7 +307,10 @@ fn energy_drift(model: &Model, tree: &Tree, q0: &[f64], qd0: &[f64], dt: f64, du
         let m = model.mass_matrix(&mut data, q.as_slice()).clone();
         m.cholesky().unwrap().solve(&(-h))
     };
-    let (mut q, mut qd) = (DVector::from_column_slice(q0), DVector::from_column_slice(qd0));
+    let (mut q, mut qd) = (
+        DVector::from_column_slice(q0),
+        DVector::from_column_slice(qd0),
+    );
     let energy = |q: &DVector<f64>, qd: &DVector<f64>| {
         tree.kinetic(q.as_slice(), qd.as_slice()) + tree.potential(q.as_slice())
     };
@@ -321,9 +352,16 @@ fn a_passive_simulation_conserves_energy_with_the_fourth_order_drift_of_rk4() {
             "{name}: energy drift over 1 s at dt 8, 4, 2 ms: {:.2e}, {:.2e}, {:.2e} (ratios {:.1}, {:.1}; dt^4 gives 16)",
             drifts[0], drifts[1], drifts[2], ratios[0], ratios[1]
         );
-        assert!(drifts[2] < 1e-8, "{name}: drift {:e} at dt = 2 ms", drifts[2]);
+        assert!(
+            drifts[2] < 1e-8,
+            "{name}: drift {:e} at dt = 2 ms",
+            drifts[2]
+        );
         for r in ratios {
-            assert!((12.0..21.0).contains(&r), "{name}: halving dt divides the drift by {r}, not about 16");
+            assert!(
+                (12.0..21.0).contains(&r),
+                "{name}: halving dt divides the drift by {r}, not about 16"
+            );
         }
     }
 }

@@ -37,12 +37,8 @@ impl Tree {
         let text = std::fs::read_to_string(data_path(name)).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         let links_json = v["links"].as_array().unwrap();
-        let index = |n: &serde_json::Value| {
-            links_json
-                .iter()
-                .position(|l| l["name"] == *n)
-                .unwrap()
-        };
+        let index =
+            |n: &serde_json::Value| links_json.iter().position(|l| l["name"] == *n).unwrap();
         let links = links_json
             .iter()
             .map(|l| TreeLink {
@@ -111,7 +107,13 @@ impl Tree {
     }
 
     /// Position and velocity of the point `u` of link `k` (dual numbers).
-    pub fn point_velocity(&self, q: &[f64], qd: &[f64], k: usize, u: (f64, f64)) -> (Vector2<f64>, Vector2<f64>) {
+    pub fn point_velocity(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        k: usize,
+        u: (f64, f64),
+    ) -> (Vector2<f64>, Vector2<f64>) {
         let qa: Vec<Dual> = q.iter().zip(qd).map(|(&v, &d)| Dual { v, d }).collect();
         let (x, z) = self.point(&qa, k, u);
         (Vector2::new(x.v, z.v), Vector2::new(x.d, z.d))
@@ -166,7 +168,8 @@ impl Tree {
         let shift = |x: &[f64], d: &[f64], s: f64| -> Vec<f64> {
             x.iter().zip(d).map(|(a, b)| a + s * b).collect()
         };
-        let unit = |i: usize| -> Vec<f64> { (0..n).map(|r| if r == i { 1.0 } else { 0.0 }).collect() };
+        let unit =
+            |i: usize| -> Vec<f64> { (0..n).map(|r| if r == i { 1.0 } else { 0.0 }).collect() };
         let p = |q: &[f64], i: usize| {
             let e = unit(i);
             (self.kinetic(q, &shift(qd, &e, 1.0)) - self.kinetic(q, &shift(qd, &e, -1.0))) / 2.0
