@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::{named_fields, read_text, ModelError, Num, TextError};
-use crate::params::{Range, Robot, RobotRanges};
+use crate::params::{FootGeometry, Range, Robot, RobotRanges, TorqueLimits};
 
 /// One rigid link of the tree.
 ///
@@ -220,7 +220,6 @@ impl Description {
     /// `stance_toe`, `swing_heel`, `swing_toe`.
     pub fn from_robot(robot: &Robot) -> Description {
         let l = &robot.links;
-        let g = &robot.foot_geometry;
         let (forward, below) = l.foot.com.offsets();
         let (th, sh, tr, ft) = (&l.thigh, &l.shin, &l.trunk, &l.foot);
         let foot = |name: &str, parent: &str| LinkSpec {
@@ -268,39 +267,12 @@ impl Description {
             shin("swing_shin", "swing_thigh"),
             foot("swing_foot", "swing_shin"),
         ];
-        let t = &robot.torque_limits;
-        let actuator = |name: &str, link: &str, limit: f64, sense: TorqueSense| ActuatorSpec {
-            name: name.to_string(),
-            link: link.to_string(),
-            torque_limit: limit,
-            sense,
-        };
-        let actuators = vec![
-            actuator("stance_ankle", "stance_foot", t.ankle, TorqueSense::Parent),
-            actuator("stance_knee", "stance_shin", t.knee, TorqueSense::Parent),
-            actuator("stance_hip", "stance_thigh", t.hip, TorqueSense::Parent),
-            actuator("swing_hip", "swing_thigh", t.hip, TorqueSense::Child),
-            actuator("swing_knee", "swing_shin", t.knee, TorqueSense::Child),
-            actuator("swing_ankle", "swing_foot", t.ankle, TorqueSense::Child),
-        ];
-        let contact = |name: &str, link: &str, position: [f64; 2]| ContactSpec {
-            name: name.to_string(),
-            link: link.to_string(),
-            position,
-        };
-        let (heel, toe) = ([-g.heel, -g.height], [g.toe, -g.height]);
-        let contacts = vec![
-            contact("stance_heel", "stance_foot", heel),
-            contact("stance_toe", "stance_foot", toe),
-            contact("swing_heel", "swing_foot", heel),
-            contact("swing_toe", "swing_foot", toe),
-        ];
         Description {
             name: robot.name.clone(),
             gravity: robot.gravity,
             links,
-            actuators,
-            contacts,
+            actuators: seven_link_actuators(&robot.torque_limits),
+            contacts: seven_link_contacts(&robot.foot_geometry),
         }
     }
 
@@ -487,6 +459,41 @@ impl Description {
             .map(|(k, l)| (l.name.as_str(), k))
             .collect()
     }
+}
+
+/// The six actuators of the 7-link biped in the order and with the signs of
+/// [`crate::actuation::actuation_matrix`].
+fn seven_link_actuators(t: &TorqueLimits) -> Vec<ActuatorSpec> {
+    let actuator = |name: &str, link: &str, limit: f64, sense: TorqueSense| ActuatorSpec {
+        name: name.to_string(),
+        link: link.to_string(),
+        torque_limit: limit,
+        sense,
+    };
+    vec![
+        actuator("stance_ankle", "stance_foot", t.ankle, TorqueSense::Parent),
+        actuator("stance_knee", "stance_shin", t.knee, TorqueSense::Parent),
+        actuator("stance_hip", "stance_thigh", t.hip, TorqueSense::Parent),
+        actuator("swing_hip", "swing_thigh", t.hip, TorqueSense::Child),
+        actuator("swing_knee", "swing_shin", t.knee, TorqueSense::Child),
+        actuator("swing_ankle", "swing_foot", t.ankle, TorqueSense::Child),
+    ]
+}
+
+/// The heels and toes of the 7-link biped's feet.
+fn seven_link_contacts(g: &FootGeometry) -> Vec<ContactSpec> {
+    let contact = |name: &str, link: &str, position: [f64; 2]| ContactSpec {
+        name: name.to_string(),
+        link: link.to_string(),
+        position,
+    };
+    let (heel, toe) = ([-g.heel, -g.height], [g.toe, -g.height]);
+    vec![
+        contact("stance_heel", "stance_foot", heel),
+        contact("stance_toe", "stance_foot", toe),
+        contact("swing_heel", "swing_foot", heel),
+        contact("swing_toe", "swing_foot", toe),
+    ]
 }
 
 fn unknown_link(field: &str, name: &str) -> ModelError {
