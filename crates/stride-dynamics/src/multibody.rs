@@ -5,7 +5,10 @@
 //! "Generic planar multibody model").
 //!
 //! In the style of Pinocchio, a [`Model`] is constant and a [`Data`] holds every buffer one
-//! state needs, allocated once by [`Data::new`]: the evaluations do not allocate.
+//! state needs, allocated once by [`Data::new`]: the evaluations do not allocate. They panic
+//! when a state vector does not have [`Model::dof`] entries or a `Data` belongs to another
+//! model (programming errors; a robot file's errors are [`ModelError`]s of
+//! [`Description::validate`]).
 //!
 //! Coordinates: `q = [θ_1 .. θ_n, x, z]`, the absolute angles of the links in the order of
 //! the description, then the base origin `(x, z)`. For the 7-link biped of
