@@ -750,12 +750,23 @@ pub fn verify_step(
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
 ) -> Result<Verification, VerifyError> {
-    let mut v = verify(robot, gait, profile)?;
+    let v = verify(robot, gait, profile)?;
+    Ok(with_whole_step(v, profile, summary, spacing))
+}
+
+/// The certificate `v` that [`verify`] gave for `profile`, completed with the whole-step
+/// check against `summary` and `spacing` ([`check_whole_step`]), as [`verify_step`] does.
+pub fn with_whole_step(
+    mut v: Verification,
+    profile: &Profile,
+    summary: &SummaryRecord,
+    spacing: &ExportSpacing,
+) -> Verification {
     let whole = check_whole_step(profile, summary, spacing);
     if !whole.passed() {
         v.failed.push(Check::WholeStep);
     }
     v.whole_step = Some(whole);
     v.passed = v.failed.is_empty();
-    Ok(v)
+    v
 }

@@ -4,14 +4,16 @@ use std::path::Path;
 
 use anyhow::Result;
 use stride_biped::verify::run::Stamped;
-use stride_biped::verify::{self, ExportSpacing, Manifest, RunId, SummaryRecord, MANIFEST};
+use stride_biped::verify::{
+    self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, MANIFEST,
+};
 use stride_biped::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
 use stride_biped::{Trajectory, Verification};
 use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
 
 use super::index::write_index;
-use super::verify::{check, report, verdict};
+use super::verify::{check, report, verdict, Certified};
 use super::StatusExit;
 use crate::figures;
 use crate::output::{write_json, Csv, RunFolder};
@@ -108,12 +110,17 @@ fn write_run(
         None
     } else {
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
+        let known = sol.summary.verification.as_ref().map(|v| Certified {
+            profile: Profile::from_trajectory(export),
+            verification: v,
+        });
         Some(check(
             step.robot(),
             step.gait(),
             &profile_path,
             &record,
             &run.spacing,
+            known.as_ref(),
         )?)
     };
     if let Some((v, sim)) = &checked {

@@ -29,19 +29,36 @@ impl std::fmt::Display for VerificationFailed {
 
 impl std::error::Error for VerificationFailed {}
 
+/// A time series certified in memory ([`verify::verify`]) before it was written.
+pub(crate) struct Certified<'a> {
+    /// The series as exported.
+    pub profile: Profile,
+    /// Its certificate.
+    pub verification: &'a Verification,
+}
+
 /// The certificate of the whole solution and the forward simulation of the time series in
-/// `profile` (a `profile.csv`) against its `summary`, as `stride verify` computes them.
+/// `profile` (a `profile.csv`) against its `summary`, as `stride verify` computes them. When
+/// the file reads back bit for bit to a series already certified in memory (`known`), that
+/// certificate is the file's (it is a function of the rows alone) and only the whole-step
+/// check is added; otherwise the file's rows are checked.
 pub(crate) fn check(
     robot: &Robot,
     gait: &Gait,
     profile: &Path,
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
+    known: Option<&Certified>,
 ) -> Result<(Verification, Simulation)> {
     let text = std::fs::read_to_string(profile)
         .with_context(|| format!("cannot read {}", profile.display()))?;
     let series = Profile::from_csv_str(&text).with_context(|| profile.display().to_string())?;
-    let v = verify::verify_step(robot, gait, &series, summary, spacing)?;
+    let v = match known {
+        Some(k) if k.profile == series => {
+            verify::with_whole_step(k.verification.clone(), &series, summary, spacing)
+        }
+        _ => verify::verify_step(robot, gait, &series, summary, spacing)?,
+    };
     let sim = simulate(robot, gait, &series, SUBSTEPS)?;
     Ok((v, sim))
 }
@@ -222,6 +239,7 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
         &dir.join("profile.csv"),
         &summary,
         &manifest.export,
+        None,
     )?;
     eprint!("{}{}", report(&v, &sim), folder_report(&folder));
     eprint!("{}", verdict(&v, Some(&folder)));
