@@ -45,6 +45,7 @@ mod integrate;
 mod nfb;
 mod profile;
 mod reach;
+mod reach_time;
 mod root;
 mod search;
 mod solver;

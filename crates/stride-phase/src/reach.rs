@@ -33,7 +33,7 @@ use crate::boundary::Boundary;
 use crate::error::SolveError;
 use crate::field::{region_of, segments, RegionField};
 use crate::infeasible::{Infeasible, InfeasibleReason};
-use crate::profile::linear_b_time;
+use crate::reach_time::NodeProfile;
 use crate::search::GoldenSection;
 use crate::solver::Outcome;
 use crate::unbounded::{beyond_bounds, end_speed, first_on_bounds, Unbounded};
@@ -107,20 +107,22 @@ pub struct ReachabilityProfile {
     pub sdot_f_max: f64,
 }
 
-/// A grid node: the region used on the interval after it and the admissible band of `b`
-/// there (of both one-sided regions at a breakpoint).
+/// A grid node: its region (after a breakpoint) and the admissible band of `b` there (of
+/// both one-sided regions at a breakpoint).
 struct Node {
     s: f64,
     region: Region,
     lo: f64,
     hi: f64,
+    /// Whether the node is a breakpoint of the field (the acceleration may jump there).
+    joint: bool,
 }
 
 /// A closed interval of `b`.
 type Interval = (f64, f64);
 
 /// Relative widening of the target set of a prescribed end speed (round-off of the
-/// controllable sets).
+/// controllable sets), and of the line of the greedy pass where it misses a region.
 const CLIP: f64 = 1.0e-12;
 
 /// Highest lower boundary `b_min` at which an end can be at rest.
@@ -156,66 +158,100 @@ fn intersect((a, b): Interval, (c, d): Interval) -> Option<Interval> {
     (lo <= hi).then_some((lo, hi))
 }
 
+/// What a region of the grid is evaluated for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Job {
+    /// The region before a breakpoint (its band only).
+    Before,
+    /// A node.
+    Node,
+    /// The middle of an interval.
+    Mid,
+}
+
+/// The grid: its nodes and the regions at the middles of its intervals.
 struct Grid {
     nodes: Vec<Node>,
+    mids: Vec<Region>,
+}
+
+/// Where on the grid a step fails: at a node or in the middle of an interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    Node(usize),
+    Mid(usize),
 }
 
 impl Grid {
+    /// The regions to evaluate, in grid order: every node (and the side before each
+    /// breakpoint) and the middle of every interval.
+    fn jobs(ends: &[(f64, f64)], intervals: usize) -> Vec<(f64, Side, Job)> {
+        let mut jobs = Vec::new();
+        for (k, &(s0, s1)) in ends.iter().enumerate() {
+            let n = ((intervals as f64) * (s1 - s0)).round().max(1.0) as usize;
+            let node = |j: usize| match j {
+                0 => s0,
+                j if j == n => s1,
+                j => s0 + (s1 - s0) * (j as f64 / n as f64),
+            };
+            for j in 0..n {
+                if j == 0 && k > 0 {
+                    jobs.push((s0, Side::Before, Job::Before));
+                }
+                jobs.push((node(j), Side::After, Job::Node));
+                jobs.push((0.5 * (node(j) + node(j + 1)), Side::After, Job::Mid));
+            }
+        }
+        jobs.push((1.0, Side::Before, Job::Node));
+        jobs
+    }
+
     fn build<F: RegionField + ?Sized>(
         field: &F,
         intervals: usize,
         bounds: RegionBounds,
     ) -> Result<Self, SolveError> {
-        let ends = segments(field.breakpoints())?;
-        let mut jobs: Vec<(f64, Side, bool)> = Vec::new();
-        for (k, &(s0, s1)) in ends.iter().enumerate() {
-            let n = ((intervals as f64) * (s1 - s0)).round().max(1.0) as usize;
-            for j in 0..n {
-                let s = if j == 0 {
-                    s0
-                } else {
-                    s0 + (s1 - s0) * (j as f64 / n as f64)
-                };
-                if j == 0 && k > 0 {
-                    jobs.push((s, Side::Before, true));
-                }
-                jobs.push((s, Side::After, false));
-            }
-        }
-        jobs.push((1.0, Side::Before, false));
+        let jobs = Self::jobs(&segments(field.breakpoints())?, intervals);
         // The first error in grid order, whatever the order of the threads.
         let regions: Vec<Result<Region, SolveError>> = jobs
             .par_iter()
             .map(|&(s, side, _)| region_of(field, s, side, bounds))
             .collect();
         let regions = regions.into_iter().collect::<Result<Vec<Region>, _>>()?;
-        let mut nodes = Vec::new();
+        let mut grid = Grid {
+            nodes: Vec::new(),
+            mids: Vec::new(),
+        };
         let mut pending: Option<Region> = None;
-        for (&(s, _, before), r) in jobs.iter().zip(regions) {
+        for (&(s, _, job), r) in jobs.iter().zip(regions) {
             if r.vertices()
                 .iter()
                 .any(|v| !v.a.is_finite() || !v.b.is_finite())
             {
                 return Err(SolveError::NonFiniteRegion { s });
             }
-            if before {
-                pending = Some(r);
-                continue;
+            match job {
+                Job::Before => pending = Some(r),
+                Job::Mid => grid.mids.push(r),
+                Job::Node => {
+                    let mut lo = r.b_min().unwrap_or(f64::INFINITY);
+                    let mut hi = r.b_max().unwrap_or(f64::NEG_INFINITY);
+                    let joint = pending.is_some();
+                    if let Some(p) = pending.take() {
+                        lo = lo.max(p.b_min().unwrap_or(f64::INFINITY));
+                        hi = hi.min(p.b_max().unwrap_or(f64::NEG_INFINITY));
+                    }
+                    grid.nodes.push(Node {
+                        s,
+                        region: r,
+                        lo,
+                        hi,
+                        joint,
+                    });
+                }
             }
-            let mut lo = r.b_min().unwrap_or(f64::INFINITY);
-            let mut hi = r.b_max().unwrap_or(f64::NEG_INFINITY);
-            if let Some(p) = pending.take() {
-                lo = lo.max(p.b_min().unwrap_or(f64::INFINITY));
-                hi = hi.min(p.b_max().unwrap_or(f64::NEG_INFINITY));
-            }
-            nodes.push(Node {
-                s,
-                region: r,
-                lo,
-                hi,
-            });
         }
-        Ok(Grid { nodes })
+        Ok(grid)
     }
 
     fn delta(&self, i: usize) -> f64 {
@@ -223,7 +259,8 @@ impl Grid {
     }
 
     /// Backward controllable sets for the target `target` at the last node; `Err(i)` if the
-    /// set at node `i` is empty.
+    /// set at node `i` is empty. On interval `i` the middle state `(a, beta)` lies in the
+    /// middle's region, and `b_i = beta - Delta a`, `b_{i+1} = beta + Delta a`.
     fn controllable(&self, target: Interval) -> Result<Vec<Interval>, usize> {
         let n = self.nodes.len();
         let last = &self.nodes[n - 1];
@@ -231,8 +268,8 @@ impl Grid {
         k[n - 1] = intersect(target, (last.lo, last.hi)).ok_or(n - 1)?;
         for i in (0..n - 1).rev() {
             let node = &self.nodes[i];
-            let d = 2.0 * self.delta(i);
-            let e = extent(&node.region, (d, 1.0), k[i + 1], (0.0, 1.0)).ok_or(i)?;
+            let h = self.delta(i);
+            let e = extent(&self.mids[i], (h, 1.0), k[i + 1], (-h, 1.0)).ok_or(i)?;
             k[i] = intersect(e, (node.lo, node.hi)).ok_or(i)?;
         }
         Ok(k)
@@ -243,12 +280,23 @@ impl Grid {
         let n = self.nodes.len();
         let mut l = intersect(start, (self.nodes[0].lo, self.nodes[0].hi))?;
         for i in 0..n - 1 {
-            let d = 2.0 * self.delta(i);
-            let e = extent(&self.nodes[i].region, (0.0, 1.0), l, (d, 1.0))?;
+            let h = self.delta(i);
+            let e = extent(&self.mids[i], (-h, 1.0), l, (h, 1.0))?;
             let next = &self.nodes[i + 1];
             l = intersect(e, (next.lo, next.hi))?;
         }
         Some(l)
+    }
+
+    /// The highest `b_{i+1}` an admissible middle state of interval `i` reaches from `b_i`
+    /// (the line `beta - Delta a = b_i` widened by [`CLIP`] where round-off makes it miss
+    /// the region), or `b_i` if none does.
+    fn highest_next(&self, i: usize, bi: f64) -> f64 {
+        let h = self.delta(i);
+        let line = |e: f64| extent(&self.mids[i], (-h, 1.0), (bi - e, bi + e), (h, 1.0));
+        line(0.0)
+            .or_else(|| line(CLIP * (1.0 + bi.abs())))
+            .map_or(bi, |e| e.1)
     }
 
     /// The greedy forward pass from `b0` inside the controllable sets `k`.
@@ -257,13 +305,9 @@ impl Grid {
         let mut b = vec![b0.clamp(k[0].0, k[0].1)];
         let mut a = Vec::with_capacity(n - 1);
         for i in 0..n - 1 {
-            let r = &self.nodes[i].region;
             let bi = b[i];
-            let d = 2.0 * self.delta(i);
-            let (lo, hi) = (r.b_min().unwrap_or(bi), r.b_max().unwrap_or(bi));
-            let a_max = r.slice(bi.clamp(lo, hi)).map_or(0.0, |sl| sl.a_max);
-            let next = (bi + d * a_max).min(k[i + 1].1).max(k[i + 1].0);
-            a.push((next - bi) / d);
+            let next = self.highest_next(i, bi).min(k[i + 1].1).max(k[i + 1].0);
+            a.push((next - bi) / (2.0 * self.delta(i)));
             b.push(next);
         }
         (b, a)
@@ -314,14 +358,14 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
     Ok(grid.profile(opts).unwrap_or_else(|failure| {
         // A node's region empty only because it lies beyond the bounds is unbounded there.
         let beyond = (failure.1 == InfeasibleReason::EmptyRegion)
-            .then(|| beyond_bounds(field, grid.nodes[failure.0].s, &opts.bounds))
+            .then(|| beyond_bounds(field, grid.place_s(failure.0), &opts.bounds))
             .flatten();
         beyond.map_or_else(|| grid.infeasible(failure), Outcome::Unbounded)
     }))
 }
 
-/// The node where no step passes, and why.
-type Failure = (usize, InfeasibleReason);
+/// Where no step passes, and why.
+type Failure = (Place, InfeasibleReason);
 
 /// The largest end speeds of a [`ReachabilityProfile`].
 struct EndSpeeds {
@@ -339,7 +383,10 @@ impl Grid {
         let (b0, target) = self.prescribed(opts.boundary, k0)?;
         let (b0, k) = self.towards(b0, target)?;
         let (b, a) = self.greedy(b0, &k);
-        let unbounded = [self.on_bounds(&b, &a, &opts.bounds), self.unlimited(&b, &k)];
+        let unbounded = [
+            self.on_bounds(&b, &a, &opts.bounds),
+            self.unlimited(&b, &a, &k),
+        ];
         if let Some(u) = unbounded
             .into_iter()
             .flatten()
@@ -358,14 +405,25 @@ impl Grid {
 
     /// No step passes node `i`, for `reason`: with the constraints at the top and bottom of
     /// its region.
-    fn infeasible(&self, (i, reason): Failure) -> Outcome<ReachabilityProfile> {
-        let r = &self.nodes[i].region;
+    fn infeasible(&self, (place, reason): Failure) -> Outcome<ReachabilityProfile> {
+        let r = match place {
+            Place::Node(i) => &self.nodes[i].region,
+            Place::Mid(i) => &self.mids[i],
+        };
         Outcome::Infeasible(Infeasible {
-            s: self.nodes[i].s,
+            s: self.place_s(place),
             reason,
             upper: r.top_sources(),
             lower: r.bottom_sources(),
         })
+    }
+
+    /// The path parameter of `place`.
+    fn place_s(&self, place: Place) -> f64 {
+        match place {
+            Place::Node(i) => self.nodes[i].s,
+            Place::Mid(i) => 0.5 * (self.nodes[i].s + self.nodes[i + 1].s),
+        }
     }
 
     /// The whole band at the last node.
@@ -374,17 +432,25 @@ impl Grid {
         (last.lo, last.hi)
     }
 
-    /// The controllable sets for a free end, where every node's band is non-empty.
+    /// The controllable sets for a free end, where every node's band and every middle's
+    /// region is non-empty.
     fn free_sets(&self) -> Result<Vec<Interval>, Failure> {
-        if let Some(i) = self
-            .nodes
-            .iter()
-            .position(|x| x.region.is_empty() || x.lo > x.hi)
-        {
-            return Err((i, InfeasibleReason::EmptyRegion));
+        let empty = (0..self.nodes.len()).find_map(|i| {
+            let x = &self.nodes[i];
+            if x.region.is_empty() || x.lo > x.hi {
+                Some(Place::Node(i))
+            } else {
+                self.mids
+                    .get(i)
+                    .is_some_and(Region::is_empty)
+                    .then_some(Place::Mid(i))
+            }
+        });
+        if let Some(place) = empty {
+            return Err((place, InfeasibleReason::EmptyRegion));
         }
         self.controllable(self.full())
-            .map_err(|i| (i, InfeasibleReason::NotControllable))
+            .map_err(|i| (Place::Node(i), InfeasibleReason::NotControllable))
     }
 
     /// Rest is admissible at the ends where `boundary` prescribes it.
@@ -397,7 +463,7 @@ impl Grid {
             } else {
                 n - 1
             };
-            return Err((i, InfeasibleReason::BoundaryNotAdmissible));
+            return Err((Place::Node(i), InfeasibleReason::BoundaryNotAdmissible));
         }
         Ok(())
     }
@@ -408,7 +474,7 @@ impl Grid {
         Ok(match boundary {
             Boundary::Periodic => match periodic(self, k0) {
                 Some(w) => (w, (w, w)),
-                None => return Err((0, InfeasibleReason::NoPeriodicSpeed)),
+                None => return Err((Place::Node(0), InfeasibleReason::NoPeriodicSpeed)),
             },
             Boundary::FromRest => (0.0, self.full()),
             Boundary::ToRest => (f64::INFINITY, (0.0, 0.0)),
@@ -425,7 +491,7 @@ impl Grid {
         };
         let mut k = self
             .controllable(widen(target))
-            .map_err(|i| (i, InfeasibleReason::NotControllable))?;
+            .map_err(|i| (Place::Node(i), InfeasibleReason::NotControllable))?;
         // The greedy pass ends exactly on a prescribed speed (at rest, a widening `e` of the
         // target would add `sqrt(e) / |a|` to the step time); its last acceleration may then
         // exceed its limit by `e / (2 Delta)`, the round-off the widening stands for.
@@ -434,7 +500,7 @@ impl Grid {
         }
         let b0 = b0.min(k[0].1);
         if b0 < k[0].0 - CLIP * (1.0 + b0.abs()) {
-            return Err((0, InfeasibleReason::NotControllable));
+            return Err((Place::Node(0), InfeasibleReason::NotControllable));
         }
         Ok((b0, k))
     }
@@ -443,15 +509,18 @@ impl Grid {
     /// no constraint limits, although it stays inside the box: a jump over one interval,
     /// whose limit as the grid is refined is an infinite acceleration (the NI solver's
     /// profile rides the box there). Below the top of the band at node `i`, the greedy pass
-    /// takes `a_max(b_i)`: if that is an edge of the box, the acceleration above is
+    /// takes the largest acceleration of the middle's region at the middle state
+    /// `beta = b_i + Delta a_i`: if that is an edge of the box, the acceleration above is
     /// unlimited. Where the pass is held below the top of the band at node `i + 1` by the
-    /// controllable set (braking for what follows) and `a_min(b_i)` is an edge of the box,
-    /// the deceleration is.
-    fn unlimited(&self, b: &[f64], k: &[Interval]) -> Option<Unbounded> {
+    /// controllable set (braking for what follows) and the least acceleration at `beta` is
+    /// an edge of the box, the deceleration is.
+    fn unlimited(&self, b: &[f64], a: &[f64], k: &[Interval]) -> Option<Unbounded> {
         let tol = |x: f64| TOP_TOL * (1.0 + x.abs());
         (0..self.nodes.len() - 1).find_map(|i| {
             let node = &self.nodes[i];
-            let slice = node.region.slice(b[i].clamp(node.lo, node.hi))?;
+            let mid = &self.mids[i];
+            let beta = b[i] + self.delta(i) * a[i];
+            let slice = mid.slice(beta.clamp(mid.b_min()?, mid.b_max()?))?;
             let below_top = b[i] < node.hi - tol(node.hi);
             let next = &self.nodes[i + 1];
             let braking =
@@ -483,13 +552,19 @@ impl Grid {
         first_on_bounds(points.chain(last), bounds)
     }
 
-    /// The step of the profile `(b, a)`: `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))`.
+    /// The step of the profile `(b, a)`, its time over the profile rebuilt from the nodes
+    /// (`reach_time.rs`).
     fn step(&self, b: Vec<f64>, a: Vec<f64>, ends: EndSpeeds) -> ReachabilityProfile {
         let n = self.nodes.len();
         let s: Vec<f64> = self.nodes.iter().map(|x| x.s).collect();
-        let step_time = (0..n - 1)
-            .map(|i| linear_b_time(s[i], b[i], s[i + 1], b[i + 1]))
-            .sum();
+        let joints: Vec<bool> = self.nodes.iter().map(|x| x.joint).collect();
+        let step_time = NodeProfile {
+            s: &s,
+            b: &b,
+            a: &a,
+            joints: &joints,
+        }
+        .step_time();
         let sdot = |x: f64| x.max(0.0).sqrt();
         ReachabilityProfile {
             sdot_start: sdot(b[0]),
