@@ -1,12 +1,15 @@
 //! The cross-check of the NI solver by the reachability solver, refined until its own grid
 //! error is below the agreement bound.
 //!
-//! The reachability solver keeps `sddot` constant on each grid interval and checks the
-//! constraints at the nodes: its step time converges to the exact one at first order in the
-//! interval `h`, `T(h) = T + c h + O(h^2)`. Its step time on one grid is therefore compared
-//! after Richardson extrapolation of two grids, `T_0 = 2 T(N) - T(N / 2)` for `N` intervals;
-//! where that is not within the bound the next finer pair is tried, up to
-//! [`CrossCheckOptions::finest_grid`] (docs/robustness.md shows the convergence).
+//! The reachability solver keeps `sddot` constant on each grid interval and imposes the
+//! constraints at the middle of each interval: its step time converges to the exact one at
+//! second order in the interval `h` (higher where the profile is smooth),
+//! `T(h) = T + c h^2 + ...`. Its step time is therefore compared after Richardson
+//! extrapolation of two grids, `T_0 = (4 T(N) - T(N / 2)) / 3` for `N` intervals, and only
+//! where the difference of the two grids, `|T(N) - T(N / 2)|` (a bound of the finer grid's
+//! own error for any order of convergence of at least one), is within the agreement bound
+//! too; otherwise the next finer pair is tried, up to [`CrossCheckOptions::finest_grid`]
+//! (docs/robustness.md shows the convergence).
 
 use serde::{Deserialize, Serialize};
 use stride_phase::{solve_reachability, Boundary, Outcome, ReachOptions, RegionField, SolveError};
@@ -52,8 +55,8 @@ impl Default for CrossCheckOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum CrossCheck {
-    /// Both solvers find a step, and the extrapolated reachability step time is within the
-    /// bound of the NI solver's.
+    /// Both solvers find a step, the extrapolated reachability step time is within the
+    /// bound of the NI solver's, and so is the difference of the two grids it comes from.
     Agree {
         /// Relative difference `|T_0 - T_NI| / T_NI` of the extrapolation.
         relative: f64,
@@ -176,8 +179,9 @@ pub fn coarse_answer<F: RegionField + ?Sized>(
 
 /// Cross-check the NI solver's answer `ni` on `field` with `boundary`, given the
 /// reachability solver's answer `coarse` on the first grid ([`coarse_answer`]): for a
-/// step, the extrapolations `2 T(2N) - T(N)` of the grids `N = first_grid, 2 first_grid,
-/// ...` up to `finest_grid`, until one is within `bound` relative; for an infeasible step,
+/// step, the extrapolations `(4 T(2N) - T(N)) / 3` of the grids `N = first_grid,
+/// 2 first_grid, ...` up to `finest_grid`, until one is within `bound` relative to the NI
+/// step time and `|T(2N) - T(N)|` is too; for an infeasible step,
 /// no reachability step on the first grid or on the infeasible grid; for an unbounded one,
 /// an unbounded reachability answer on the first grid.
 pub fn cross_check<F: RegionField + ?Sized>(
@@ -214,9 +218,9 @@ fn refine<F: RegionField + ?Sized>(
         grid = (2 * grid).min(options.finest_grid);
         let current = reachability(field, boundary, grid, options.bounds)?.step_time();
         if let (Some(p), Some(c)) = (previous, current) {
-            let extrapolated = 2.0 * c - p;
+            let extrapolated = (4.0 * c - p) / 3.0;
             let d = rel(extrapolated);
-            if d <= options.bound {
+            if d <= options.bound && (c - p).abs() <= options.bound * t {
                 return Ok(CrossCheck::Agree {
                     relative: d,
                     extrapolated_s: extrapolated,

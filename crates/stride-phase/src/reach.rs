@@ -52,6 +52,12 @@ pub struct ReachOptions {
     /// The box every region is clipped to; a profile that reaches it is
     /// [`Outcome::Unbounded`]. Default [`RegionBounds::DEFAULT`].
     pub bounds: RegionBounds,
+    /// Whether a second pass moves the middle states by the deferred corrections of the
+    /// first pass's profile (the mean acceleration of an interval against the one at its
+    /// middle, `h^2 a'' / 24`, and `b` at the middle against the mean of the ends',
+    /// `-h^2 a' / 4`): fourth order where the profile is smooth instead of second. Default
+    /// `true`.
+    pub deferred_correction: bool,
 }
 
 impl ReachOptions {
@@ -64,6 +70,12 @@ impl ReachOptions {
     /// These options with the end conditions `boundary`.
     pub fn with_boundary(mut self, boundary: Boundary) -> ReachOptions {
         self.boundary = boundary;
+        self
+    }
+
+    /// These options with the deferred correction on or off.
+    pub fn with_deferred_correction(mut self, on: bool) -> ReachOptions {
+        self.deferred_correction = on;
         self
     }
 
@@ -80,6 +92,7 @@ impl Default for ReachOptions {
             intervals: 2000,
             boundary: Boundary::Periodic,
             bounds: RegionBounds::default(),
+            deferred_correction: true,
         }
     }
 }
@@ -169,10 +182,12 @@ enum Job {
     Mid,
 }
 
-/// The grid: its nodes and the regions at the middles of its intervals.
+/// The grid: its nodes, the regions at the middles of its intervals and the deferred
+/// corrections `(c_i, e_i)` of the middle states (zero on the first pass).
 struct Grid {
     nodes: Vec<Node>,
     mids: Vec<Region>,
+    corrections: Vec<(f64, f64)>,
 }
 
 /// Where on the grid a step fails: at a node or in the middle of an interval.
@@ -221,6 +236,7 @@ impl Grid {
         let mut grid = Grid {
             nodes: Vec::new(),
             mids: Vec::new(),
+            corrections: Vec::new(),
         };
         let mut pending: Option<Region> = None;
         for (&(s, _, job), r) in jobs.iter().zip(regions) {
@@ -251,6 +267,7 @@ impl Grid {
                 }
             }
         }
+        grid.corrections = vec![(0.0, 0.0); grid.mids.len()];
         Ok(grid)
     }
 
@@ -258,9 +275,19 @@ impl Grid {
         self.nodes[i + 1].s - self.nodes[i].s
     }
 
+    /// Interval `i`: its length `h` and the offsets `(o_0, o_1)` of its ends,
+    /// `b_i = beta - h alpha + o_0` and `b_{i+1} = beta + h alpha + o_1` for the middle
+    /// state `(alpha, beta)`: with the corrections `(c, e)`, `o_0 = -(e + h c)` and
+    /// `o_1 = h c - e` (then `a_i = alpha + c` and `beta = (b_i + b_{i+1}) / 2 + e`).
+    fn span(&self, i: usize) -> (f64, f64, f64) {
+        let h = self.delta(i);
+        let (c, e) = self.corrections[i];
+        (h, -(e + h * c), h * c - e)
+    }
+
     /// Backward controllable sets for the target `target` at the last node; `Err(i)` if the
-    /// set at node `i` is empty. On interval `i` the middle state `(a, beta)` lies in the
-    /// middle's region, and `b_i = beta - Delta a`, `b_{i+1} = beta + Delta a`.
+    /// set at node `i` is empty. On interval `i` the middle state `(alpha, beta)` lies in
+    /// the middle's region, and the ends are as [`Grid::span`] says.
     fn controllable(&self, target: Interval) -> Result<Vec<Interval>, usize> {
         let n = self.nodes.len();
         let last = &self.nodes[n - 1];
@@ -268,9 +295,10 @@ impl Grid {
         k[n - 1] = intersect(target, (last.lo, last.hi)).ok_or(n - 1)?;
         for i in (0..n - 1).rev() {
             let node = &self.nodes[i];
-            let h = self.delta(i);
-            let e = extent(&self.mids[i], (h, 1.0), k[i + 1], (-h, 1.0)).ok_or(i)?;
-            k[i] = intersect(e, (node.lo, node.hi)).ok_or(i)?;
+            let (h, o0, o1) = self.span(i);
+            let target = (k[i + 1].0 - o1, k[i + 1].1 - o1);
+            let e = extent(&self.mids[i], (h, 1.0), target, (-h, 1.0)).ok_or(i)?;
+            k[i] = intersect((e.0 + o0, e.1 + o0), (node.lo, node.hi)).ok_or(i)?;
         }
         Ok(k)
     }
@@ -280,10 +308,10 @@ impl Grid {
         let n = self.nodes.len();
         let mut l = intersect(start, (self.nodes[0].lo, self.nodes[0].hi))?;
         for i in 0..n - 1 {
-            let h = self.delta(i);
-            let e = extent(&self.mids[i], (-h, 1.0), l, (h, 1.0))?;
+            let (h, o0, o1) = self.span(i);
+            let e = extent(&self.mids[i], (-h, 1.0), (l.0 - o0, l.1 - o0), (h, 1.0))?;
             let next = &self.nodes[i + 1];
-            l = intersect(e, (next.lo, next.hi))?;
+            l = intersect((e.0 + o1, e.1 + o1), (next.lo, next.hi))?;
         }
         Some(l)
     }
@@ -292,11 +320,12 @@ impl Grid {
     /// (the line `beta - Delta a = b_i` widened by [`CLIP`] where round-off makes it miss
     /// the region), or `b_i` if none does.
     fn highest_next(&self, i: usize, bi: f64) -> f64 {
-        let h = self.delta(i);
-        let line = |e: f64| extent(&self.mids[i], (-h, 1.0), (bi - e, bi + e), (h, 1.0));
+        let (h, o0, o1) = self.span(i);
+        let x = bi - o0;
+        let line = |e: f64| extent(&self.mids[i], (-h, 1.0), (x - e, x + e), (h, 1.0));
         line(0.0)
             .or_else(|| line(CLIP * (1.0 + bi.abs())))
-            .map_or(bi, |e| e.1)
+            .map_or(bi, |e| e.1 + o1)
     }
 
     /// The greedy forward pass from `b0` inside the controllable sets `k`.
@@ -340,7 +369,7 @@ impl Grid {
 ///     Outcome::Feasible(profile) => profile,
 ///     other => panic!("no motion: {other:?}"),
 /// };
-/// assert!((profile.step_time - 2.0).abs() < 1e-3);
+/// assert!((profile.step_time - 2.0).abs() < 1e-9);
 /// # Ok::<(), SolveError>(())
 /// ```
 pub fn solve_reachability<F: RegionField + ?Sized>(
@@ -354,8 +383,12 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
             expected: ">= 2",
         });
     }
-    let grid = Grid::build(field, opts.intervals, opts.bounds)?;
-    Ok(grid.profile(opts).unwrap_or_else(|failure| {
+    let mut grid = Grid::build(field, opts.intervals, opts.bounds)?;
+    let first = match grid.profile(opts) {
+        Ok(Outcome::Feasible(p)) if opts.deferred_correction => Ok(grid.corrected(p, opts)),
+        other => other,
+    };
+    Ok(first.unwrap_or_else(|failure| {
         // A node's region empty only because it lies beyond the bounds is unbounded there.
         let beyond = (failure.1 == InfeasibleReason::EmptyRegion)
             .then(|| beyond_bounds(field, grid.place_s(failure.0), &opts.bounds))
@@ -374,6 +407,27 @@ struct EndSpeeds {
 }
 
 impl Grid {
+    /// The step of a second pass with the deferred corrections of the first pass's
+    /// profile `p`, or `p` itself where that pass finds no step.
+    fn corrected(
+        &mut self,
+        p: ReachabilityProfile,
+        opts: &ReachOptions,
+    ) -> Outcome<ReachabilityProfile> {
+        let joints: Vec<bool> = self.nodes.iter().map(|x| x.joint).collect();
+        self.corrections = NodeProfile {
+            s: &p.s,
+            b: &p.b,
+            a: &p.a,
+            joints: &joints,
+        }
+        .corrections();
+        match self.profile(opts) {
+            Ok(Outcome::Feasible(q)) => Outcome::Feasible(q),
+            _ => Outcome::Feasible(p),
+        }
+    }
+
     /// The outcome on the grid, unless no step passes a node.
     fn profile(&self, opts: &ReachOptions) -> Result<Outcome<ReachabilityProfile>, Failure> {
         let free = self.free_sets()?;
@@ -519,7 +573,7 @@ impl Grid {
         (0..self.nodes.len() - 1).find_map(|i| {
             let node = &self.nodes[i];
             let mid = &self.mids[i];
-            let beta = b[i] + self.delta(i) * a[i];
+            let beta = b[i] + self.delta(i) * a[i] + self.corrections[i].1;
             let slice = mid.slice(beta.clamp(mid.b_min()?, mid.b_max()?))?;
             let below_top = b[i] < node.hi - tol(node.hi);
             let next = &self.nodes[i + 1];

@@ -56,10 +56,9 @@ impl NodeProfile<'_> {
         (0..self.a.len()).map(|i| self.interval_time(i)).sum()
     }
 
-    /// The time over interval `i`.
-    fn interval_time(&self, i: usize) -> f64 {
-        let (s0, s1, b0, b1) = (self.s[i], self.s[i + 1], self.b[i], self.b[i + 1]);
-        let h = s1 - s0;
+    /// The shape of the profile over interval `i`.
+    fn shape(&self, i: usize) -> Shape {
+        let h = self.s[i + 1] - self.s[i];
         let before = self.near(i, -1);
         let after = self.near(i, 1);
         if let (Some(l), Some(r)) = (before, after) {
@@ -69,25 +68,126 @@ impl NodeProfile<'_> {
             if jump != 0.0 && jump.abs() > KINK * own {
                 let tk = (self.a[i] - r) / (l - r);
                 if (0.0..=1.0).contains(&tk) {
-                    let (sk, bk) = (s0 + tk * h, b0 + 2.0 * l * tk * h);
-                    return linear_b_time(s0, b0, sk, bk) + linear_b_time(sk, bk, s1, b1);
+                    return Shape::Switch { tk, before: l };
                 }
             }
         }
-        let d = limited_difference(before.map(|x| self.a[i] - x), after.map(|x| x - self.a[i]));
-        parabola_time(h, b0, b1, h * d)
+        Shape::Smooth {
+            r: h * self.slope(i),
+        }
+    }
+
+    /// `h a'` at the middle of interval `i`: the limited central difference
+    /// ([`limited_difference`]) inside a segment, the one-sided difference of second order
+    /// ([`one_sided`]) at its ends.
+    fn slope(&self, i: usize) -> f64 {
+        let a = self.a[i];
+        match (self.near(i, -1), self.near(i, 1)) {
+            (Some(l), Some(r)) => limited_difference(a - l, r - a),
+            (None, Some(r)) => one_sided(r - a, self.near(i, 2).map(|x| x - r)),
+            (Some(l), None) => one_sided(a - l, self.near(i, -2).map(|x| l - x)),
+            (None, None) => 0.0,
+        }
+    }
+
+    /// The time over interval `i`.
+    fn interval_time(&self, i: usize) -> f64 {
+        let (s0, s1, b0, b1) = (self.s[i], self.s[i + 1], self.b[i], self.b[i + 1]);
+        let h = s1 - s0;
+        match self.shape(i) {
+            Shape::Switch { tk, before } => {
+                let (sk, bk) = (s0 + tk * h, b0 + 2.0 * before * tk * h);
+                linear_b_time(s0, b0, sk, bk) + linear_b_time(sk, bk, s1, b1)
+            }
+            Shape::Smooth { r } => parabola_time(h, b0, b1, r),
+        }
+    }
+
+    /// The second difference `a_{i+1} - 2 a_i + a_{i-1}` of the mean accelerations, if
+    /// both neighbours are in the segment of `i`.
+    fn second_difference(&self, i: usize) -> Option<f64> {
+        Some(self.near(i, 1)? - 2.0 * self.a[i] + self.near(i, -1)?)
+    }
+
+    /// The deferred corrections `(c_i, e_i)` of every interval: the mean acceleration
+    /// exceeds the one at the middle by `c_i = h^2 a'' / 24`, and `b` at the middle exceeds
+    /// the mean of the ends' by `e_i = -r_i / 4` (the parabola's); `h^2 a''` is the minmod
+    /// of the second differences at `i - 1`, `i` and `i + 1` that lie in the segment (at
+    /// its ends, `i + 2` or `i - 2` instead of the missing one; zero unless two exist and
+    /// all agree in sign), and both are zero on an interval that holds a switch.
+    pub(crate) fn corrections(&self) -> Vec<(f64, f64)> {
+        (0..self.a.len())
+            .map(|i| match self.shape(i) {
+                Shape::Switch { .. } => (0.0, 0.0),
+                Shape::Smooth { r } => {
+                    let mut d: Vec<f64> = [-1, 0, 1]
+                        .into_iter()
+                        .filter_map(|k| self.near_difference(i, k))
+                        .collect();
+                    if d.len() == 2 {
+                        d.extend(
+                            [-2, 2]
+                                .into_iter()
+                                .filter_map(|k| self.near_difference(i, k)),
+                        );
+                    }
+                    let c = if d.len() >= 2 { minmod(&d) } else { 0.0 } / 24.0;
+                    (c, -0.25 * r)
+                }
+            })
+            .collect()
+    }
+
+    /// The second difference at interval `i + k`, if that lies in the segment of `i`.
+    fn near_difference(&self, i: usize, k: isize) -> Option<f64> {
+        self.near(i, k)?;
+        self.second_difference(i.checked_add_signed(k)?)
     }
 }
 
-/// The monotonised central difference of the one-sided differences `dm`, `dp` (either may
-/// be missing): zero where they differ in sign, else their mean, at most twice either.
-fn limited_difference(dm: Option<f64>, dp: Option<f64>) -> f64 {
-    match (dm, dp) {
-        (Some(m), Some(p)) if m * p > 0.0 => {
-            m.signum() * (0.5 * (m + p)).abs().min(2.0 * m.abs()).min(2.0 * p.abs())
+/// The profile over one interval (module documentation).
+enum Shape {
+    /// Piecewise linear with a kink at `tk`, the slope `2 before` ahead of it.
+    Switch { tk: f64, before: f64 },
+    /// The parabola of coefficient `r`.
+    Smooth { r: f64 },
+}
+
+/// The value of least magnitude of `d` if all have the same sign, else zero.
+fn minmod(d: &[f64]) -> f64 {
+    if d.iter().all(|&x| x > 0.0) || d.iter().all(|&x| x < 0.0) {
+        d.iter()
+            .copied()
+            .fold(d[0], |m, x| if x.abs() < m.abs() { x } else { m })
+    } else {
+        0.0
+    }
+}
+
+/// The monotonised central difference of the one-sided differences `m`, `p`: zero where
+/// they differ in sign, else their mean, at most twice either.
+fn limited_difference(m: f64, p: f64) -> f64 {
+    if m * p > 0.0 {
+        m.signum() * (0.5 * (m + p)).abs().min(2.0 * m.abs()).min(2.0 * p.abs())
+    } else {
+        0.0
+    }
+}
+
+/// The difference at the end of a segment from the nearest one, `d0`, and the next, `d1`:
+/// `(3 d0 - d1) / 2` (second order) between zero and `2 d0` where both have the same sign,
+/// else `d0`.
+fn one_sided(d0: f64, d1: Option<f64>) -> f64 {
+    match d1 {
+        Some(d1) if d0 * d1 > 0.0 => {
+            let x = 1.5 * d0 - 0.5 * d1;
+            if x * d0 <= 0.0 {
+                0.0
+            } else {
+                d0.signum() * x.abs().min(2.0 * d0.abs())
+            }
         }
-        (Some(_), Some(_)) | (None, None) => 0.0,
-        (Some(x), None) | (None, Some(x)) => x,
+        _ => d0,
     }
 }
 

@@ -46,7 +46,7 @@ fn check_time(
         rel(r.step_time, step.step_time)
     );
     assert!(e_ni < 1e-8, "{name}: NI error {e_ni:e}");
-    assert!(e_r < 1e-4, "{name}: reachability error {e_r:e}");
+    assert!(e_r < 1e-6, "{name}: reachability error {e_r:e}");
     (step, r)
 }
 

@@ -1,27 +1,23 @@
 //! Both solvers against closed forms on every grid: 200, 1000, 2000, 4000 and 20 000
-//! intervals (the NI solver with the step `1 / N`), each to `1e-6` relative, or, where the
-//! reachability solver's order makes that impossible on a coarse grid, with its order of
-//! convergence measured and its Richardson extrapolation to `1e-6`.
+//! intervals (the NI solver with the step `1 / N`), each to `1e-6` relative.
 //!
 //! - A point mass on a path of length 1 under `|sddot| <= a`, rest to rest:
 //!   `T = 2 sqrt(1 / a)`, for `a = 0.1, 1` and `3e6` (beyond the default bounds of the
 //!   regions, so with the bounds raised to `1e7`).
 //! - The same with a speed cap `sdot^2 <= c` (the trapezoid): `T = 2 sqrt(c) / a +
-//!   (1 - c / a) / sqrt(c)`. With the switches at nodes of every grid (`c / (2 a) = 1/4`)
-//!   the reachability solver is exact; at `c / (2 a) = 1/6`, off the nodes, the interval
-//!   that contains a switch costs `O(Delta^2)` (second order).
+//!   (1 - c / a) / sqrt(c)`, with the switches at nodes of every grid (`c / (2 a) = 1/4`)
+//!   and off the nodes (`c / (2 a) = 1/6`): the reachability solver's step time over an
+//!   interval that holds a switch is exact for constant accelerations.
 //! - A pendulum `I theta'' + m g l sin(theta) = tau`, `|tau| <= tau_max`, swung along
 //!   `theta = theta_0 + Theta s` from rest to rest, against the energy integral: with
 //!   `a(s)` constant in `b`, `b(s) = 2 / (I Theta) (tau_max s - (m g l / Theta)
 //!   (cos theta_0 - cos theta(s)))` forward and the mirror image backward, and
 //!   `T = integral ds / sqrt(b)` by adaptive quadrature after `s = s* u^2` (which removes
-//!   the `1 / sqrt(s)` singularities at rest). The reachability solver takes the
-//!   acceleration limits at the left node of every interval: first order, its error
-//!   `e(N) ~ 0.038 / N` (1.4e-4 at N = 200, 1.9e-6 at N = 20 000: never 1e-6 on these
-//!   grids). Its measured order tends to 1 (0.82 at N = 200, 0.99 at N = 20 000), and the
-//!   extrapolation `2 T(2N) - T(N)` leaves a term of order 3/2 from the rest ends
-//!   (1.8e-5 at N = 200, 1.4e-6 at 1000, 4.8e-7 at 2000, 1.4e-8 at 20 000): within 1e-6 from
-//!   N = 2000 on, which is what is tested.
+//!   the `1 / sqrt(s)` singularities at rest). The reachability solver imposes the torque
+//!   limit at the middle of each interval with the deferred correction (docs/algorithm.md):
+//!   its error is of order 2.5 (the parabola of the step time next to rest), 3.7e-7 at
+//!   N = 200 and 6.7e-9 at N = 1000; without the correction (second order) it is 1.5e-6 at
+//!   N = 200, which [`pendulum_without_the_deferred_correction_is_second_order`] measures.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -74,7 +70,7 @@ fn point_mass(force: f64, cap: Option<f64>) -> Field {
     }
 }
 
-/// Both solvers on every grid to [`TOL`] (the reachability solver exact for the problem).
+/// Both solvers on every grid to [`TOL`].
 fn every_grid_exact(name: &str, field: &Field, bounds: RegionBounds, exact: f64) {
     for n in GRIDS {
         let (t_ni, t_r) = (ni(field, n, bounds), reach(field, n, bounds));
@@ -83,77 +79,6 @@ fn every_grid_exact(name: &str, field: &Field, bounds: RegionBounds, exact: f64)
         assert!(e_ni < TOL, "{name}: NI at N = {n}: {e_ni:e}");
         assert!(e_r < TOL, "{name}: reachability at N = {n}: {e_r:e}");
     }
-}
-
-/// One grid of [`every_grid_of_order`]: the relative errors of the NI solver, of the
-/// reachability solver, and of its extrapolation, and its measured order.
-struct Row {
-    n: usize,
-    ni: f64,
-    reach: f64,
-    extrapolated: f64,
-    order: f64,
-}
-
-/// The NI solver on every grid to [`TOL`]; the reachability solver of order `order`: on
-/// every grid `N` (with `2 N`), the measured order `log2(e(N) / e(2N))` within `slack` of
-/// `order`, and the Richardson extrapolation `(2^p T(2N) - T(N)) / (2^p - 1)` to [`TOL`]
-/// from `extrapolated_from` intervals on; `T(N)` itself to [`TOL`] from `direct_from` on.
-fn every_grid_of_order(name: &str, field: &Field, exact: f64, order: Order) {
-    let bounds = RegionBounds::default();
-    let rows: Vec<Row> = GRIDS
-        .iter()
-        .map(|&n| {
-            let (t1, t2) = (reach(field, n, bounds), reach(field, 2 * n, bounds));
-            let w = 2f64.powf(order.p);
-            let extrapolated = (w * t2 - t1) / (w - 1.0);
-            let row = Row {
-                n,
-                ni: rel(ni(field, n, bounds), exact),
-                reach: rel(t1, exact),
-                extrapolated: rel(extrapolated, exact),
-                order: ((t1 - exact) / (t2 - exact)).log2(),
-            };
-            println!(
-                "{name}, N = {n}: exact {exact:.12}, errors: NI {:.1e}, reachability {:.1e} \
-                 (order {:.3}), extrapolated with 2N {:.1e}",
-                row.ni, row.reach, row.order, row.extrapolated
-            );
-            row
-        })
-        .collect();
-    for r in &rows {
-        let n = r.n;
-        assert!(r.ni < TOL, "{name}: NI at N = {n}: {:e}", r.ni);
-        assert!(
-            (r.order - order.p).abs() < order.slack,
-            "{name}: order {} at N = {n}",
-            r.order
-        );
-        if n >= order.extrapolated_from {
-            assert!(
-                r.extrapolated < TOL,
-                "{name}: extrapolated at N = {n}: {:e}",
-                r.extrapolated
-            );
-        }
-        if n >= order.direct_from {
-            assert!(
-                r.reach < TOL,
-                "{name}: reachability at N = {n}: {:e}",
-                r.reach
-            );
-        }
-    }
-}
-
-/// The reachability solver's convergence on a problem: its order `p` (within `slack`), and
-/// the grids from which its extrapolation and its own step time are within [`TOL`].
-struct Order {
-    p: f64,
-    slack: f64,
-    extrapolated_from: usize,
-    direct_from: usize,
 }
 
 #[test]
@@ -196,19 +121,14 @@ fn point_mass_with_a_speed_cap_switching_at_nodes() {
 
 #[test]
 fn point_mass_with_a_speed_cap_switching_between_nodes() {
-    // Switches at s = 1/6 and 5/6, between the nodes of every grid: the reachability
-    // solver's error is 0.5 Delta^2 (1.3e-5 at N = 200, 5e-7 at N = 1000).
+    // Switches at s = 1/6 and 5/6, between the nodes of every grid (a step time linear in
+    // `b` over the interval that holds a switch was 0.5 Delta^2 off: 1.3e-5 at N = 200).
     let (a, c) = (1.5, 0.5);
-    every_grid_of_order(
+    every_grid_exact(
         "trapezoid, switches at s = 1/6, 5/6",
         &point_mass(a, Some(c)),
+        RegionBounds::default(),
         trapezoid(a, c),
-        Order {
-            p: 2.0,
-            slack: 0.25,
-            extrapolated_from: 200,
-            direct_from: 1000,
-        },
     );
 }
 
@@ -276,29 +196,53 @@ impl Pendulum {
     }
 }
 
-#[test]
-fn pendulum_under_a_torque_limit() {
-    let p = Pendulum {
+/// The pendulum of the tests: `I = 1`, `m g l = 9.81`, `theta` from -1 to 1.2,
+/// `|tau| <= 12`.
+fn swing() -> Pendulum {
+    Pendulum {
         inertia: 1.0,
         mgl: 9.81,
         theta0: -1.0,
         theta1: 1.2,
         tau: 12.0,
-    };
+    }
+}
+
+#[test]
+fn pendulum_under_a_torque_limit() {
+    let p = swing();
     let exact = p.time(1e-13);
     // The quadrature against a coarser tolerance of its own.
     let coarse = p.time(1e-11);
     println!("pendulum: T = {exact:.14} (quadrature to 1e-13; to 1e-11: {coarse:.14})");
     assert!(rel(coarse, exact) < 1e-10);
-    every_grid_of_order(
-        "pendulum",
-        &p.field(),
-        exact,
-        Order {
-            p: 1.0,
-            slack: 0.2,
-            extrapolated_from: 2000,
-            direct_from: usize::MAX,
-        },
-    );
+    every_grid_exact("pendulum", &p.field(), RegionBounds::default(), exact);
+}
+
+/// The pendulum of [`pendulum_under_a_torque_limit`] without the deferred correction: the
+/// implicit midpoint rule, second order, its measured order within 0.3 of 2 from N = 200
+/// to 4000 (against `2 N`), and within [`TOL`] from N = 1000 on.
+#[test]
+fn pendulum_without_the_deferred_correction_is_second_order() {
+    let p = swing();
+    let exact = p.time(1e-13);
+    let time = |n: usize| {
+        let opts = ReachOptions::default()
+            .with_intervals(n)
+            .with_boundary(Boundary::RestToRest)
+            .with_deferred_correction(false);
+        match solve_reachability(&p.field(), &opts).unwrap() {
+            stride_phase::Outcome::Feasible(step) => step.step_time,
+            other => panic!("reachability at N = {n}: {other:?}"),
+        }
+    };
+    for n in [200, 1000, 2000, 4000] {
+        let (e1, e2) = (rel(time(n), exact), rel(time(2 * n), exact));
+        let order = (e1 / e2).log2();
+        println!("pendulum without the correction, N = {n}: error {e1:.2e}, order {order:.3}");
+        assert!((order - 2.0).abs() < 0.3, "order {order} at N = {n}");
+        if n >= 1000 {
+            assert!(e1 < TOL, "N = {n}: {e1:e}");
+        }
+    }
 }
