@@ -104,12 +104,22 @@ fn convergence() {
                 rel(t, reference)
             );
         }
-        let errors: Vec<f64> = reach.iter().map(|&(_, t)| (t - reference).abs()).collect();
+        // Second order and more: at most 3.5e-8 on these grids (periodic; 2.3e-9 rest to
+        // rest), where the error no longer falls monotonically (switches inside intervals,
+        // whose position relative to the nodes changes with N, leave terms of both signs of
+        // 1e-9 to 1e-8).
+        let errors: Vec<f64> = reach
+            .iter()
+            .map(|&(_, t)| (t - reference).abs() / reference)
+            .collect();
         assert!(
-            errors.windows(2).all(|w| w[1] < w[0]),
+            errors.iter().all(|&e| e < 1e-7),
+            "reachability errors {errors:?}"
+        );
+        assert!(
+            errors[errors.len() - 1] < errors[0],
             "reachability does not converge: {errors:?}"
         );
-        assert!(errors[errors.len() - 1] / reference < 2e-3);
     }
 }
 
