@@ -1,7 +1,8 @@
 //! Steps the robustness suite (`tests/robustness.rs`, docs/robustness.md) once found the NI
 //! solver or the export failing on, each solved end to end and certified (`Status::Ok`: the
 //! exact check, the independent check of the export, and the reachability solver
-//! extrapolated to a zero grid interval, `2 T(2N) - T(N)`, within 0.2 %), or, if infeasible,
+//! extrapolated to a zero grid interval, `(4 T(2N) - T(N)) / 3`, within 0.2 %), or, if
+//! infeasible,
 //! with the reachability solver finding no step either.
 //! The robots and gaits are in `tests/cases/` (`caseN` is case `N` of the default seed).
 

@@ -1,13 +1,16 @@
 //! The second, independent solver: reachability analysis in the manner of TOPP-RA (Pham and
 //! Pham 2018) on the same [`RegionField`].
 //!
-//! Grid `s_0 = 0 < ... < s_N = 1` with the breakpoints among the nodes. On interval `i` the
-//! acceleration is constant: `b_{i+1} = b_i + 2 (s_{i+1} - s_i) a_i` with `(a_i, b_i)` in the
-//! region at `s_i` (the region after a breakpoint), and at a breakpoint `b_i` must also be in
-//! the band of the region before it. All constraints are linear in `(a_i, b_i)`, so:
+//! Grid `s_0 = 0 < ... < s_N = 1` with the breakpoints among the nodes. On interval `i`
+//! (length `Delta`) the acceleration is constant, `b_{i+1} = b_i + 2 Delta a_i`, and the
+//! constraints are imposed at its middle `m_i`: the middle state `(a_i, beta_i)`,
+//! `beta_i = (b_i + b_{i+1}) / 2 = b_i + Delta a_i`, lies in the region at `m_i` (the
+//! implicit midpoint rule for `b' = 2 a`, second order), and every `b_i` lies in the band of
+//! the node's region (of both one-sided regions at a breakpoint). All constraints are linear
+//! in `(a_i, b_i)`, so:
 //! - the backward controllable sets `K_i` (the `b_i` from which some admissible sequence
-//!   reaches the target set at `s_N`) are intervals, each the projection on `b` of the region
-//!   clipped by the strip `b + 2 Delta a in K_{i+1}`;
+//!   reaches the target set at `s_N`) are intervals, each the projection of the middle's
+//!   region on `b_i = beta - Delta a`, clipped by the strip `beta + Delta a in K_{i+1}`;
 //! - the greedy forward pass that takes the largest `b_{i+1}` in `K_{i+1}` is time-optimal;
 //! - the set of feasible pairs `(b_0, b_N)` is a convex polygon, so the periodic speeds `v`
 //!   with `v^2` reachable from `v^2` form an interval.
@@ -24,7 +27,15 @@
 //! that reaches the bounds of the regions is [`Outcome::Unbounded`] (see
 //! `unbounded.rs`).
 //!
-//! The discretisation is first order in the interval length.
+//! With [`ReachOptions::deferred_correction`] a second pass moves each middle state by the
+//! first pass's estimate of what it misses (the mean acceleration against the one at the
+//! middle, `c_i = Delta^2 a'' / 24`, and `b` at the middle against the mean of the ends',
+//! `e_i`): the middle state is `(a_i - c_i, (b_i + b_{i+1}) / 2 + e_i)`, still linear.
+//! The step time is `integral ds / sqrt(b)` over a profile rebuilt from the nodes
+//! (`reach_time.rs`): exact across a switch inside an interval where the accelerations are
+//! constant, second order elsewhere. The solver is second order in the interval length,
+//! order 2.5 with the correction where an end is at rest, more on smooth stretches
+//! (docs/algorithm.md).
 
 use rayon::prelude::*;
 use stride_polygon::{Direction, HalfPlane, Region, RegionBounds, Side, Source};
@@ -104,9 +115,13 @@ pub struct ReachabilityProfile {
     pub s: Vec<f64>,
     /// `b_i = sdot^2` at the nodes.
     pub b: Vec<f64>,
-    /// The constant acceleration on each interval (one fewer than nodes).
+    /// The constant acceleration on each interval, `(b_{i+1} - b_i) / (2 Delta_i)` (one fewer
+    /// than nodes).
     pub a: Vec<f64>,
-    /// `T = sum 2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))` (exact for constant `a`).
+    /// `T = integral ds / sqrt(b)` over the profile rebuilt from the nodes: on each interval
+    /// `b` piecewise linear through a switch, or the parabola through `b_i`, `b_{i+1}` with
+    /// `b'' = 2 a'` from the neighbouring intervals' accelerations (with `b'' = 0`,
+    /// `2 Delta_i / (sqrt(b_i) + sqrt(b_{i+1}))`).
     pub step_time: f64,
     /// `sdot(0)`.
     pub sdot_start: f64,
@@ -344,8 +359,8 @@ impl Grid {
 }
 
 /// Solves the minimum-time motion on `field` by reachability analysis on a grid of
-/// `opts.intervals` intervals (first order in the interval length; see the crate
-/// documentation), independently of [`crate::solve`].
+/// `opts.intervals` intervals (second order in the interval length, more with the deferred
+/// correction; see the module documentation), independently of [`crate::solve`].
 ///
 /// ```
 /// use std::convert::Infallible;
