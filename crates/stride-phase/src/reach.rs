@@ -66,7 +66,9 @@ pub struct ReachOptions {
     /// Whether a second pass moves the middle states by the deferred corrections of the
     /// first pass's profile (the mean acceleration of an interval against the one at its
     /// middle, `h^2 a'' / 24`, and `b` at the middle against the mean of the ends',
-    /// `-h^2 a' / 4`): fourth order where the profile is smooth instead of second. Default
+    /// `-h^2 a' / 4`): higher order where the profile is smooth (the pendulum of
+    /// `tests/grids.rs`: `3.7e-7` instead of `1.1e-6` at 200 intervals). Where the second
+    /// pass finds no step (its middle states moved), the first pass's is returned. Default
     /// `true`.
     pub deferred_correction: bool,
 }
@@ -404,7 +406,7 @@ pub fn solve_reachability<F: RegionField + ?Sized>(
         other => other,
     };
     Ok(first.unwrap_or_else(|failure| {
-        // A node's region empty only because it lies beyond the bounds is unbounded there.
+        // A region empty only because it lies beyond the bounds is unbounded there.
         let beyond = (failure.1 == InfeasibleReason::EmptyRegion)
             .then(|| beyond_bounds(field, grid.place_s(failure.0), &opts.bounds))
             .flatten();
