@@ -101,3 +101,62 @@ pub enum SweepError {
         total: usize,
     },
 }
+
+/// An error in the request of an optimization (`stride optimize`): a varied key, its
+/// bounds, or an option. Candidates that cannot be walked are never errors: they are the
+/// constraints of the search.
+#[derive(Debug, Error)]
+pub enum OptimizeError {
+    /// A `--vary` that is not `KEY=LO..HI`.
+    #[error("--vary must be KEY=LO..HI (e.g. step_length=0.3..0.6), got {text:?}")]
+    BoundSyntax {
+        /// The text.
+        text: String,
+    },
+    /// A key that cannot be varied.
+    #[error("`{key}` cannot be varied: the keys are {} (mu is the ground's, not the gait's)", crate::optimize::Key::NAMES.join(", "))]
+    UnknownKey {
+        /// The key given.
+        key: String,
+    },
+    /// A range that is not one: `LO` not below `HI`, or not finite.
+    #[error("the range of `{key}` must have LO < HI, both finite, got {lo}..{hi}")]
+    EmptyRange {
+        /// The key.
+        key: String,
+        /// Its lower bound.
+        lo: f64,
+        /// Its upper bound.
+        hi: f64,
+    },
+    /// A bound the gait file does not accept for its key.
+    #[error("the bound {value} of `{key}` is not a valid gait value: {source}")]
+    OutOfRange {
+        /// The key.
+        key: String,
+        /// The bound.
+        value: f64,
+        /// Why the gait refuses it.
+        #[source]
+        source: stride_gait::GaitError,
+    },
+    /// A key varied twice, or `x_s` and `x_e` together (`x_e = 1 + x_s`, one key).
+    #[error("`{key}` is varied twice (x_s and x_e are one key: x_e = 1 + x_s)")]
+    Duplicate {
+        /// The key.
+        key: String,
+    },
+    /// Nothing to vary.
+    #[error("at least one key must be varied")]
+    NoKeys,
+    /// An option out of its range.
+    #[error("{option} must be {range}, got {value}")]
+    Option {
+        /// The option.
+        option: &'static str,
+        /// Its accepted range.
+        range: &'static str,
+        /// The value given.
+        value: String,
+    },
+}

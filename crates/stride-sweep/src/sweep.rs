@@ -17,7 +17,7 @@ use stride_gait::{Gait, Pattern};
 use stride_phase::NiOptions;
 use stride_polygon::Method;
 
-use stride_biped::{solve_step, Check, SolveOptions, Status, Step, StepError};
+use stride_biped::{solve_step, Check, Solution, SolveOptions, Status, Step, StepError};
 
 use crate::error::SweepError;
 
@@ -435,30 +435,39 @@ pub struct Provenance {
 
 /// Solve one point: the gait of `at` with the shared `inputs`.
 pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
+    let gait = inputs.gait(at);
+    point_of(&gait, &solve_gait(inputs, gait))
+}
+
+/// Solve and certify the step of `gait` (its own pattern, not `inputs.pattern`) on the
+/// inputs' robot with their solver options, as every point of a sweep is solved.
+pub fn solve_gait(inputs: &SweepInputs, gait: Gait) -> Result<(Step, Solution), StepError> {
+    let step = Step::new(inputs.robot.clone(), gait)?.with_method(inputs.solver.method);
+    let solution = solve_step(&step, &inputs.solve_options())?;
+    Ok((step, solution))
+}
+
+/// The point record of the solve `solved` of `gait`: its status, and its speed and times
+/// or the reason why there are none.
+pub fn point_of(gait: &Gait, solved: &Result<(Step, Solution), StepError>) -> SweepPoint {
     let mut point = SweepPoint {
-        step_length_m: at.step_length,
-        s_c: at.s_c,
-        mu: at.mu,
+        step_length_m: gait.step_length,
+        s_c: gait.s_c,
+        mu: gait.mu,
         step_time_s: None,
         speed_kmh: None,
         sdot_start: None,
         status: PointStatus::Ok,
         reason: None,
     };
-    let solved = Step::new(inputs.robot.clone(), inputs.gait(at)).and_then(|step| {
-        solve_step(
-            &step.with_method(inputs.solver.method),
-            &inputs.solve_options(),
-        )
-    });
     match solved {
-        Ok(sol) => {
-            let s = sol.summary;
+        Ok((_, sol)) => {
+            let s = &sol.summary;
             point.status = s.status.into();
-            if let Some(inf) = s.infeasible {
-                point.reason = Some(inf.message);
-            } else if let Some(u) = s.unbounded {
-                point.reason = Some(u.message);
+            if let Some(inf) = &s.infeasible {
+                point.reason = Some(inf.message.clone());
+            } else if let Some(u) = &s.unbounded {
+                point.reason = Some(u.message.clone());
             } else {
                 if !s.status.is_ok() {
                     point.reason = Some(s.status.to_string());

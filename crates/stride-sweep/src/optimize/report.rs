@@ -1,0 +1,155 @@
+//! What the summary of an optimization says about its best gait: the constraints saturated
+//! along the optimal step, the bounds it rests on, and its neighbours along each key.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use stride_biped::Trajectory;
+use stride_gait::projection::lambda_names;
+
+use super::keys::Key;
+use crate::sweep::{PointStatus, SweepPoint};
+
+/// A constraint saturated somewhere along the optimal step (from the solver's samples:
+/// `Sample::saturated`, within `stride_biped::trajectory::SATURATION_TOL` of its bound).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Saturation {
+    /// The constraint, as `profile.csv`'s `saturated` column names it.
+    pub constraint: String,
+    /// The phase it belongs to (`ssp` or `dsp`).
+    pub phase: String,
+    /// The share of the step time during which it is saturated (between consecutive
+    /// samples that are both saturated).
+    pub time_share: f64,
+    /// The intervals of `s` over which it is saturated, `[from, to]` (a single sample
+    /// gives `from = to`).
+    pub s_ranges: Vec<[f64; 2]>,
+}
+
+/// The saturated constraints of `trajectory`, longest saturated first.
+pub fn saturation(trajectory: &Trajectory) -> Vec<Saturation> {
+    let samples = &trajectory.samples;
+    let total = match (samples.first(), samples.last()) {
+        (Some(a), Some(b)) if b.t > a.t => b.t - a.t,
+        _ => return Vec::new(),
+    };
+    // (phase, index into Lambda) -> (time saturated, ranges, last sample saturated).
+    let mut found: BTreeMap<(String, usize), (f64, Vec<[f64; 2]>, usize)> = BTreeMap::new();
+    for (k, p) in samples.iter().enumerate() {
+        for &j in &p.saturated {
+            let entry = found
+                .entry((p.phase.to_string(), j))
+                .or_insert((0.0, Vec::new(), usize::MAX));
+            match entry.1.last_mut() {
+                Some(range) if entry.2 + 1 == k => {
+                    range[1] = p.s;
+                    entry.0 += p.t - samples[k - 1].t;
+                }
+                _ => entry.1.push([p.s, p.s]),
+            }
+            entry.2 = k;
+        }
+    }
+    let mut out: Vec<Saturation> = found
+        .into_iter()
+        .map(|((phase, j), (time, ranges, _))| {
+            let names = lambda_names(if phase == "ssp" {
+                stride_gait::Phase::Ssp
+            } else {
+                stride_gait::Phase::Dsp
+            });
+            Saturation {
+                constraint: names[j].to_string(),
+                phase,
+                time_share: time / total,
+                s_ranges: ranges,
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| b.time_share.total_cmp(&a.time_share));
+    out
+}
+
+/// Which bound of its range a key rests on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActiveBound {
+    /// The lower bound.
+    Lower,
+    /// The upper bound.
+    Upper,
+}
+
+/// A neighbour of the best gait along one key: the key moved by the probe step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// The key's value.
+    pub value: f64,
+    /// Its certified speed, km/h (`None` unless certified).
+    pub speed_kmh: Option<f64>,
+    /// Its status.
+    pub status: PointStatus,
+    /// Why it is not certified, as a sweep point says it.
+    pub reason: Option<String>,
+}
+
+impl Probe {
+    /// The probe at `value` solved as `point`.
+    pub fn new(value: f64, point: &SweepPoint) -> Probe {
+        Probe {
+            value,
+            speed_kmh: point.certified_speed(),
+            status: point.status,
+            reason: point.reason.clone(),
+        }
+    }
+}
+
+/// One varied key at the best gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyReport {
+    /// The key.
+    pub key: Key,
+    /// Its range's lower bound.
+    pub lo: f64,
+    /// Its range's upper bound.
+    pub hi: f64,
+    /// Its value in the best gait.
+    pub value: f64,
+    /// The bound it rests on (within the active tolerance of the range), if any.
+    pub active_bound: Option<ActiveBound>,
+    /// The key lowered by the probe step, the others at the best gait (`None` below the
+    /// range).
+    pub below: Option<Probe>,
+    /// The key raised by the probe step (`None` above the range).
+    pub above: Option<Probe>,
+}
+
+/// A point of the 1-D slice through the best gait along one key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlicePoint {
+    /// The key varied.
+    pub key: Key,
+    /// Its value.
+    pub value: f64,
+    /// The point solved there, the other keys at the best gait.
+    pub point: SweepPoint,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_key_serializes_under_its_name() {
+        for k in Key::ALL {
+            assert_eq!(
+                serde_json::to_value(k).unwrap_or_default(),
+                serde_json::Value::String(k.name().to_string())
+            );
+        }
+    }
+}
