@@ -3,6 +3,7 @@
 
 mod commands;
 mod figures;
+mod optimize_figures;
 mod output;
 mod plot;
 
@@ -172,6 +173,10 @@ enum Command {
     },
     /// Sweep step length (x s_c x mu), in parallel; write sweep.json, sweep.csv and the plot.
     Sweep(commands::SweepArgs),
+    /// The fastest certified gait within bounds on step length, s_c and the walking
+    /// pattern's keys (multi-start Nelder-Mead); write optimize.json, best_gait.json, the
+    /// best step certified in best_step/, evaluations, slices and figures.
+    Optimize(commands::OptimizeArgs),
     /// Merge shard folders (their points.jsonl) into one sweep, refined as the unsharded
     /// sweep is; refused unless the shards share robot, gait, solver options and grid and
     /// every shard is complete.
@@ -253,6 +258,7 @@ fn run(cli: Cli) -> Result<()> {
             solver,
         } => commands::solve(&inputs, &out, !no_figures, !no_cross_check, &solver),
         Command::Sweep(args) => commands::sweep(&args),
+        Command::Optimize(args) => commands::optimize(&args),
         Command::Verify { dir, robot, gait } => {
             commands::verify_dir(&dir, robot.as_deref(), gait.as_deref())
         }

@@ -84,6 +84,22 @@ pub fn solve(
     StatusExit::of(summary.status).map_or(Ok(()), |e| Err(e.into()))
 }
 
+/// Write the run of `step`, solved as `sol` with `options`, into the new folder `dir`: the
+/// files of `stride solve` (figures if `draw`), so that `stride verify dir` checks it.
+/// Returns the summary written.
+pub(crate) fn write_solved(
+    dir: &Path,
+    step: &Step,
+    options: &SolveOptions,
+    sol: &Solution,
+    draw: bool,
+) -> Result<Summary> {
+    let run = Run::new(step, options, sol.summary.ni_step, draw)?;
+    std::fs::create_dir_all(dir)?;
+    let (summary, _) = write_run(dir, &run, step, sol, &sol.export)?;
+    Ok(summary)
+}
+
 /// Write every file of `run` into `dir`, the manifest last; returns the summary written and
 /// the certificate of the time series as written.
 fn write_run(

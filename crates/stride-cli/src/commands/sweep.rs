@@ -180,7 +180,7 @@ fn grid(args: &SweepArgs, gait: &Gait) -> Result<SweepGrid> {
 }
 
 /// The worker pool of `--threads`.
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let threads = threads.unwrap_or(0);
     if threads > MAX_THREADS {
         bail!("--threads must be between 0 (all cores) and {MAX_THREADS}, got {threads}");

@@ -41,7 +41,7 @@ pub const MAX_STARTS: usize = 1024;
 #[serde(deny_unknown_fields)]
 pub struct OptimizeOptions {
     /// The search: starts, budget, seed, simplex and tolerances ([`SearchOptions`]'s
-    /// defaults: 4 starts, 600 evaluations, seed 1).
+    /// defaults: 4 starts, 1000 evaluations, seed 1).
     pub search: SearchOptions,
     /// Points of each 1-D slice, evenly spaced over the key's range (default 21).
     pub slice_points: usize,

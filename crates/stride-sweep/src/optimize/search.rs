@@ -31,7 +31,7 @@ use super::rng::SplitMix64;
 pub struct SearchOptions {
     /// Number of starts (default 4).
     pub starts: usize,
-    /// Evaluations of the objective for all starts together (default 600), shared evenly
+    /// Evaluations of the objective for all starts together (default 1000), shared evenly
     /// (the first starts take the remainder); a point already evaluated by its start is
     /// not evaluated again and costs nothing.
     pub budget: usize,
@@ -45,7 +45,7 @@ pub struct SearchOptions {
     pub x_tolerance: f64,
     /// ... and within this of the best value (default 1e-6, in the objective's unit).
     pub f_tolerance: f64,
-    /// Most random points a start draws to find a defined first point (default 10).
+    /// Most random points a start draws to find a defined first point (default 40).
     pub probes: usize,
     /// The value of a point whose objective is undefined (default 0: a speed of 0 km/h).
     pub worst: f64,
@@ -57,12 +57,12 @@ impl Default for SearchOptions {
     fn default() -> SearchOptions {
         SearchOptions {
             starts: 4,
-            budget: 600,
+            budget: 1000,
             seed: 1,
             initial_step: 0.1,
             x_tolerance: 1e-4,
             f_tolerance: 1e-6,
-            probes: 10,
+            probes: 40,
             worst: 0.0,
             penalty: 1.0,
         }
