@@ -9,6 +9,10 @@
 //!   `results/figures/example2` with every figure, sweeps into `results/figures/sweep`, and
 //!   writes `results/figures/index.html` showing them all; with `--update-docs` the
 //!   Example 1 stick diagram also becomes `docs/model.svg`.
+//! - `optimize`: builds the optimised binary and runs `stride optimize` (Table II robot,
+//!   Example 1 gait, the default keys and ranges, output `results/optimize`); options of
+//!   `stride optimize` pass on (`cargo xtask optimize --robot data/robots/table3.json --gait
+//!   data/gaits/example2.json --out results/optimize3`).
 //! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots.
 
 use std::path::{Path, PathBuf};
@@ -34,6 +38,8 @@ struct Cli {
 enum Task {
     /// The main job: the step-length sweep (Fig. 19) with the optimised `stride` binary.
     Sweep(SweepTask),
+    /// The fastest gait within bounds (`stride optimize`) with the optimised binary.
+    Optimize(OptimizeTask),
     /// Both examples with every figure, the default sweep, and an index page of them all.
     Figures(FiguresTask),
     /// The criterion benchmarks of every crate, without plots.
@@ -59,6 +65,33 @@ struct SweepTask {
     )]
     rest: Vec<String>,
 }
+
+/// `cargo xtask optimize`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Every option of `stride optimize` is accepted, in any order (see \
+                        `stride optimize --help`: --vary, --budget, --starts, --seed, \
+                        --threads, --no-figures, --ds, --boundary, --subsets); these have \
+                        defaults here: --robot data/robots/table2.json, --gait \
+                        data/gaits/example1.json, --out results/optimize."
+)]
+struct OptimizeTask {
+    /// Options for `stride optimize`.
+    #[arg(
+        trailing_var_arg = true,
+        allow_hyphen_values = true,
+        num_args = 0..,
+        value_name = "STRIDE OPTIMIZE OPTIONS"
+    )]
+    rest: Vec<String>,
+}
+
+/// The defaults `cargo xtask optimize` supplies when its options do not name them.
+const OPTIMIZE_DEFAULTS: [(&str, &str); 3] = [
+    ("--robot", "data/robots/table2.json"),
+    ("--gait", "data/gaits/example1.json"),
+    ("--out", "results/optimize"),
+];
 
 /// The defaults `cargo xtask sweep` supplies when its options do not name them.
 const SWEEP_DEFAULTS: [(&str, &str); 3] = [
@@ -140,9 +173,19 @@ fn stride_binary() -> Result<PathBuf> {
 
 /// `stride sweep` with `args`, and the [`SWEEP_DEFAULTS`] they do not name.
 fn sweep_with(bin: &Path, args: &[String]) -> Result<()> {
+    stride_with(bin, "sweep", &SWEEP_DEFAULTS, args)
+}
+
+/// `stride COMMAND` with `args`, and the `defaults` they do not name.
+fn stride_with(
+    bin: &Path,
+    command: &str,
+    defaults: &[(&str, &str)],
+    args: &[String],
+) -> Result<()> {
     let mut cmd = Command::new(bin);
-    cmd.current_dir(root()).arg("sweep");
-    for (flag, value) in SWEEP_DEFAULTS {
+    cmd.current_dir(root()).arg(command);
+    for &(flag, value) in defaults {
         if !has_flag(args, flag) {
             cmd.args([flag, value]);
         }
@@ -154,6 +197,11 @@ fn sweep_with(bin: &Path, args: &[String]) -> Result<()> {
 fn sweep(task: &SweepTask) -> Result<()> {
     let bin = stride_binary()?;
     sweep_with(&bin, &task.rest)
+}
+
+fn optimize(task: &OptimizeTask) -> Result<()> {
+    let bin = stride_binary()?;
+    stride_with(&bin, "optimize", &OPTIMIZE_DEFAULTS, &task.rest)
 }
 
 /// The paper's two examples: folder name, robot and gait.
@@ -222,6 +270,7 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     match &cli.task {
         Task::Sweep(t) => sweep(t),
+        Task::Optimize(t) => optimize(t),
         Task::Figures(t) => figures(t),
         Task::Bench(t) => bench(t),
     }

@@ -134,13 +134,19 @@ fn leaf_paths(value: &Value, prefix: &str, into: &mut BTreeSet<String>) {
 /// named there by its name or its stem (a figure's `.svg` and `.png`), each name there the
 /// name or the stem of a file (names starting with `.` are the extensions of the row).
 fn assert_folder(dir: &Path, heading: &str) {
+    assert_folder_as(dir, heading, &|name| name.to_string());
+}
+
+/// [`assert_folder`] with each file's name first mapped by `as_documented` (a name made
+/// of a key, such as `slice_s_c.svg`, to its documented pattern `slice_KEY.svg`).
+fn assert_folder_as(dir: &Path, heading: &str, as_documented: &dyn Fn(&str) -> String) {
     let listed: BTreeSet<String> = documented(heading)
         .into_iter()
         .filter(|n| !n.starts_with('.'))
         .collect();
     let present: BTreeSet<String> = std::fs::read_dir(dir)
         .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .map(|e| as_documented(&e.unwrap().file_name().to_string_lossy()))
         .collect();
     let stem = |name: &str| name.rsplit_once('.').map_or(name, |(s, _)| s).to_string();
     let undocumented: Vec<_> = present
@@ -429,4 +435,100 @@ fn sweep_statuses_are_documented_in_json_and_text() {
         seen,
         BTreeSet::from(["ok".to_string(), "infeasible".to_string()])
     );
+}
+
+/// A small `stride optimize` of Example 1 over step length x `s_c`, with its figures: the
+/// folder, the exit code and standard output.
+fn optimization() -> &'static (PathBuf, i32) {
+    static RUN: OnceLock<(PathBuf, i32)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = scratch("formats-optimize").join("opt");
+        let out = stride(&[
+            "optimize",
+            "--robot",
+            "data/robots/table2.json",
+            "--gait",
+            "data/gaits/example1.json",
+            "--vary",
+            "step_length=0.40..0.50",
+            "--vary",
+            "s_c=0.7..0.9",
+            "--budget",
+            "6",
+            "--starts",
+            "1",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        (dir, out.status.code().unwrap())
+    })
+}
+
+#[test]
+fn the_files_of_an_optimization_have_the_documented_keys_and_columns() {
+    let (dir, code) = optimization();
+    assert_eq!(*code, 0);
+    let slice = |name: &str| match name.strip_prefix("slice_") {
+        Some(rest) => format!("slice_KEY.{}", rest.rsplit_once('.').unwrap().1),
+        None => name.to_string(),
+    };
+    assert_folder_as(dir, "`stride optimize --out DIR`", &slice);
+    let summary = json(&dir.join("optimize.json"));
+    assert_lists("`optimize.json`", &keys(&summary));
+    assert_all_keys_named("optimize.json", &summary);
+    assert_lists("`evaluations.csv`", &columns(&dir.join("evaluations.csv")));
+    assert_lists("`slices.csv`", &columns(&dir.join("slices.csv")));
+    assert_folder(&dir.join("best_step"), "`stride solve --out DIR`");
+}
+
+#[test]
+fn the_best_gait_of_an_optimization_is_a_gait_file_and_its_step_verifies() {
+    let (dir, _) = optimization();
+    let out = stride(&["verify", dir.join("best_step").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let solved = scratch("formats-best-gait").join("run");
+    let gait = dir.join("best_gait.json");
+    let out = stride(&[
+        "solve",
+        "--robot",
+        "data/robots/table2.json",
+        "--gait",
+        gait.to_str().unwrap(),
+        "--no-figures",
+        "--out",
+        solved.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let summary = json(&dir.join("optimize.json"));
+    let again = json(&solved.join("summary.json"));
+    assert_eq!(again["speed_kmh"], summary["best"]["speed_kmh"]);
+}
+
+#[test]
+fn an_optimization_without_a_certified_candidate_exits_3_without_a_best_gait() {
+    let dir = scratch("formats-optimize-none").join("opt");
+    let out = stride(&[
+        "optimize",
+        "--robot",
+        "data/robots/table2.json",
+        "--gait",
+        "data/gaits/example1.json",
+        "--vary",
+        "step_length=0.60..0.65",
+        "--budget",
+        "2",
+        "--starts",
+        "1",
+        "--no-figures",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let exits = table("Exit codes");
+    assert!(exits
+        .iter()
+        .any(|r| r[0] == "3" && r[4].contains("no candidate")));
+    let summary = json(&dir.join("optimize.json"));
+    assert!(summary["best"].is_null() && summary["baseline"].is_null());
+    assert!(!dir.join("best_gait.json").exists() && !dir.join("best_step").exists());
 }

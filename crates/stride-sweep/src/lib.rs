@@ -17,9 +17,9 @@ pub use log::{
 };
 pub use merge::{check_shards, merge_shards, Merged, ShardLog};
 pub use sweep::{
-    difference, point_of, refine, refine_grid, solve_gait, solve_point, sweep, Best, Difference, GridPoint, PointStatus,
-    Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver, MAX_COUNT, MAX_POINTS,
-    MAX_THREADS,
+    difference, point_of, refine, refine_grid, solve_gait, solve_point, sweep, Best, Difference,
+    GridPoint, PointStatus, Provenance, Shard, SweepGrid, SweepInputs, SweepPoint, SweepSolver,
+    MAX_COUNT, MAX_POINTS, MAX_THREADS,
 };
 
 /// The examples of the crate's README, compiled as doc-tests.

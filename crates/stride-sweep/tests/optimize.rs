@@ -16,8 +16,8 @@ use stride_sweep::{
 
 fn example1() -> (SweepInputs, Gait) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let robot = Robot::from_path(&root.join("data/robots/table2.json"))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let robot =
+        Robot::from_path(&root.join("data/robots/table2.json")).unwrap_or_else(|e| panic!("{e}"));
     let gait =
         Gait::from_path(&root.join("data/gaits/example1.json")).unwrap_or_else(|e| panic!("{e}"));
     (SweepInputs::new(robot, &gait, SweepSolver::default()), gait)
@@ -36,7 +36,12 @@ fn small(starts: usize, budget: usize) -> OptimizeOptions {
     }
 }
 
-fn run(inputs: &SweepInputs, gait: &Gait, bounds: &[Bound], options: &OptimizeOptions) -> Optimized {
+fn run(
+    inputs: &SweepInputs,
+    gait: &Gait,
+    bounds: &[Bound],
+    options: &OptimizeOptions,
+) -> Optimized {
     optimize(inputs, gait, bounds, options, &|_, _| {}).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -58,7 +63,11 @@ fn varying_the_step_length_alone_finds_the_sweeps_refined_best_to_1_mm() {
         hi: 0.55,
     }];
     let result = run(&inputs, &gait, &bounds, &small(2, 60));
-    let best = result.report.best.as_ref().unwrap_or_else(|| panic!("no best gait"));
+    let best = result
+        .report
+        .best
+        .as_ref()
+        .unwrap_or_else(|| panic!("no best gait"));
     let found = best.gait.step_length;
     assert!(
         (found - reference.step_length_m).abs() <= 1e-3,
@@ -68,7 +77,10 @@ fn varying_the_step_length_alone_finds_the_sweeps_refined_best_to_1_mm() {
     assert!(result.report.evaluations <= 60);
     // The paper-pattern optimum of the report is the sweep's, over the same range.
     assert_eq!(result.report.baseline.as_ref(), Some(reference));
-    assert!(result.best.as_ref().is_some_and(|(_, s)| s.summary.status.is_ok()));
+    assert!(result
+        .best
+        .as_ref()
+        .is_some_and(|(_, s)| s.summary.status.is_ok()));
 }
 
 #[test]
@@ -99,7 +111,11 @@ fn varying_step_length_and_s_c_finds_the_best_point_of_a_fine_grid() {
         },
     ];
     let result = run(&inputs, &gait, &bounds, &small(2, 160));
-    let best = result.report.best.as_ref().unwrap_or_else(|| panic!("no best gait"));
+    let best = result
+        .report
+        .best
+        .as_ref()
+        .unwrap_or_else(|| panic!("no best gait"));
     let (d, s_c) = (best.gait.step_length, best.gait.s_c);
     assert!(
         best.speed_kmh >= top.0 - 1e-3,

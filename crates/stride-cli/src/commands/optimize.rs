@@ -239,7 +239,8 @@ fn table(report: &OptimizeReport) -> String {
             k.value,
             k.lo,
             k.hi,
-            k.active_bound.map_or("-".to_string(), |b| format!("{b:?}").to_lowercase()),
+            k.active_bound
+                .map_or("-".to_string(), |b| format!("{b:?}").to_lowercase()),
             side(&k.below),
             side(&k.above)
         ));

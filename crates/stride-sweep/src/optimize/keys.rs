@@ -287,14 +287,21 @@ mod tests {
 
     #[test]
     fn bounds_read_from_text_and_name_what_is_wrong() {
-        let b: Bound = "step_length=0.3..0.6".parse().unwrap_or_else(|e| panic!("{e}"));
+        let b: Bound = "step_length=0.3..0.6"
+            .parse()
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!((b.key, b.lo, b.hi), (Key::StepLength, 0.3, 0.6));
-        let b: Bound = " pattern.hip_bob = 0 .. 0.05".parse().unwrap_or_else(|e| panic!("{e}"));
+        let b: Bound = " pattern.hip_bob = 0 .. 0.05"
+            .parse()
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(b.key, Key::HipBob);
         for bad in ["step_length", "step_length=0.3", "s_c=a..0.9", "=0..1"] {
             let e = bad.parse::<Bound>().map(|_| ()).err();
             assert!(
-                matches!(e, Some(OptimizeError::BoundSyntax { .. } | OptimizeError::UnknownKey { .. })),
+                matches!(
+                    e,
+                    Some(OptimizeError::BoundSyntax { .. } | OptimizeError::UnknownKey { .. })
+                ),
                 "{bad}: {e:?}"
             );
         }
@@ -307,13 +314,31 @@ mod tests {
         let g = gait();
         let ok = |text: &str| text.parse::<Bound>().and_then(|b| b.check(&g));
         assert!(ok("s_c=0.6..0.9").is_ok());
-        assert!(matches!(ok("s_c=0.6..1.0"), Err(OptimizeError::OutOfRange { .. })));
-        assert!(matches!(ok("s_c=0.9..0.6"), Err(OptimizeError::EmptyRange { .. })));
-        assert!(matches!(ok("theta=0.2..0.2"), Err(OptimizeError::EmptyRange { .. })));
-        assert!(matches!(ok("apex_height=0..0.3"), Err(OptimizeError::OutOfRange { .. })));
+        assert!(matches!(
+            ok("s_c=0.6..1.0"),
+            Err(OptimizeError::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            ok("s_c=0.9..0.6"),
+            Err(OptimizeError::EmptyRange { .. })
+        ));
+        assert!(matches!(
+            ok("theta=0.2..0.2"),
+            Err(OptimizeError::EmptyRange { .. })
+        ));
+        assert!(matches!(
+            ok("apex_height=0..0.3"),
+            Err(OptimizeError::OutOfRange { .. })
+        ));
         let both = ["x_s=-0.6..-0.4", "x_e=0.4..0.6"].map(|t| t.parse::<Bound>());
-        let both: Vec<Bound> = both.into_iter().collect::<Result<_, _>>().unwrap_or_default();
-        assert!(matches!(check_bounds(&both, &g), Err(OptimizeError::Duplicate { .. })));
+        let both: Vec<Bound> = both
+            .into_iter()
+            .collect::<Result<_, _>>()
+            .unwrap_or_default();
+        assert!(matches!(
+            check_bounds(&both, &g),
+            Err(OptimizeError::Duplicate { .. })
+        ));
         assert!(matches!(check_bounds(&[], &g), Err(OptimizeError::NoKeys)));
         assert!(check_bounds(&default_bounds(&g), &g).is_ok());
     }

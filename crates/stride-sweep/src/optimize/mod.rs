@@ -74,18 +74,32 @@ impl OptimizeOptions {
     /// 10000 baseline step lengths, the fractions in `(0, 1)`.
     pub fn check(&self) -> Result<(), OptimizeError> {
         let s = &self.search;
-        let fail = |option, range, value: String| Err(OptimizeError::Option { option, range, value });
+        let fail = |option, range, value: String| {
+            Err(OptimizeError::Option {
+                option,
+                range,
+                value,
+            })
+        };
         if !(1..=MAX_STARTS).contains(&s.starts) {
             return fail("--starts", "1 to 1024", s.starts.to_string());
         }
         if !(s.starts..=MAX_BUDGET).contains(&s.budget) {
-            return fail("--budget", "at least --starts and at most 1000000", s.budget.to_string());
+            return fail(
+                "--budget",
+                "at least --starts and at most 1000000",
+                s.budget.to_string(),
+            );
         }
         if !(2..=10_000).contains(&self.slice_points) {
             return fail("slice_points", "2 to 10000", self.slice_points.to_string());
         }
         if !(2..=10_000).contains(&self.baseline_count) {
-            return fail("baseline_count", "2 to 10000", self.baseline_count.to_string());
+            return fail(
+                "baseline_count",
+                "2 to 10000",
+                self.baseline_count.to_string(),
+            );
         }
         for (option, v) in [
             ("initial_step", s.initial_step),
@@ -380,8 +394,15 @@ fn explore(
     let h = options.probe_step;
     let mut jobs = Vec::new();
     for (i, &ui) in trial.u.iter().enumerate() {
-        let near = [ui - h, ui + h].into_iter().filter(|x| (0.0..=1.0).contains(x));
-        jobs.extend(grid.iter().copied().chain(near).map(|u| SliceJob { key: i, u }));
+        let near = [ui - h, ui + h]
+            .into_iter()
+            .filter(|x| (0.0..=1.0).contains(x));
+        jobs.extend(
+            grid.iter()
+                .copied()
+                .chain(near)
+                .map(|u| SliceJob { key: i, u }),
+        );
     }
     let solved: Vec<SweepPoint> = jobs
         .par_iter()

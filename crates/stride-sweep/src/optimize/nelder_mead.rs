@@ -207,7 +207,10 @@ mod tests {
         let m = minimize(&mut f, &[-1.2, 1.0], &[0.1, 0.1], &TIGHT)
             .unwrap_or_else(|| panic!("stopped"));
         assert!(m.converged);
-        assert!((m.x[0] - 1.0).abs() < 1e-6 && (m.x[1] - 1.0).abs() < 1e-6, "{m:?}");
+        assert!(
+            (m.x[0] - 1.0).abs() < 1e-6 && (m.x[1] - 1.0).abs() < 1e-6,
+            "{m:?}"
+        );
         assert!(m.f < 1e-12, "{m:?}");
     }
 

@@ -38,9 +38,10 @@ pub fn saturation(trajectory: &Trajectory) -> Vec<Saturation> {
     let mut found: BTreeMap<(String, usize), (f64, Vec<[f64; 2]>, usize)> = BTreeMap::new();
     for (k, p) in samples.iter().enumerate() {
         for &j in &p.saturated {
-            let entry = found
-                .entry((p.phase.to_string(), j))
-                .or_insert((0.0, Vec::new(), usize::MAX));
+            let entry =
+                found
+                    .entry((p.phase.to_string(), j))
+                    .or_insert((0.0, Vec::new(), usize::MAX));
             match entry.1.last_mut() {
                 Some(range) if entry.2 + 1 == k => {
                     range[1] = p.s;
@@ -142,6 +143,58 @@ pub struct SlicePoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use stride_biped::Sample;
+    use stride_dynamics::Coords;
+    use stride_gait::Phase;
+
+    fn sample(t: f64, s: f64, phase: Phase, saturated: Vec<usize>) -> Sample {
+        Sample {
+            t,
+            s,
+            phase,
+            sdot: 1.0,
+            sddot: 0.0,
+            q: Coords::zeros(),
+            qd: Coords::zeros(),
+            qdd: Coords::zeros(),
+            tau: [0.0; 6],
+            forces: Default::default(),
+            lambda: [0.0; 10],
+            zmp_x: None,
+            saturated,
+            eom_residual: 0.0,
+            bound_violation: 0.0,
+        }
+    }
+
+    #[test]
+    fn saturated_time_and_ranges_are_summed_between_saturated_samples() {
+        // The stance knee torque (1) saturated over [0, 0.2] and at 0.6 alone; friction
+        // (backward, 8) of the double support over [0.8, 1]; step time 1 s.
+        let ssp = Phase::Ssp;
+        let dsp = Phase::Dsp;
+        let t = Trajectory {
+            samples: vec![
+                sample(0.0, 0.0, ssp, vec![1]),
+                sample(0.1, 0.1, ssp, vec![1]),
+                sample(0.25, 0.2, ssp, vec![1]),
+                sample(0.4, 0.4, ssp, vec![]),
+                sample(0.6, 0.6, ssp, vec![1]),
+                sample(0.7, 0.8, dsp, vec![8]),
+                sample(1.0, 1.0, dsp, vec![8]),
+            ],
+        };
+        let found = saturation(&t);
+        assert_eq!(found.len(), 2);
+        assert_eq!(found[0].constraint, "front heel friction (backward)");
+        assert_eq!(found[0].phase, "dsp");
+        assert!((found[0].time_share - 0.3).abs() < 1e-12);
+        assert_eq!(found[0].s_ranges, vec![[0.8, 1.0]]);
+        assert_eq!(found[1].constraint, "stance knee torque");
+        assert!((found[1].time_share - 0.25).abs() < 1e-12);
+        assert_eq!(found[1].s_ranges, vec![[0.0, 0.2], [0.6, 0.6]]);
+        assert!(saturation(&Trajectory::empty()).is_empty());
+    }
 
     #[test]
     fn a_key_serializes_under_its_name() {

@@ -125,8 +125,8 @@ pub fn search<T: Send>(
     (0..options.starts)
         .into_par_iter()
         .map(|k| {
-            let budget = options.budget / options.starts
-                + usize::from(k < options.budget % options.starts);
+            let budget =
+                options.budget / options.starts + usize::from(k < options.budget % options.starts);
             let given = (k == 0).then(|| first.to_vec());
             run_start(objective, (k, first.len()), given, budget, options)
         })
@@ -344,7 +344,13 @@ mod tests {
         let one = on(1, &options);
         assert_eq!(one, on(2, &options));
         assert_eq!(one, on(1, &options));
-        let other = on(1, &SearchOptions { seed: 43, ..options });
+        let other = on(
+            1,
+            &SearchOptions {
+                seed: 43,
+                ..options
+            },
+        );
         assert_eq!(one[0], other[0], "start 0 begins at the given point");
         assert_ne!(one[1], other[1], "another seed, other random starts");
         let spent: usize = one.iter().map(|r| r.trials.len()).sum();
@@ -373,7 +379,10 @@ mod tests {
             ..options
         };
         let runs = search(&corner, &[0.1, 0.1], &more);
-        let first = runs[0].first.clone().unwrap_or_else(|| panic!("no first point"));
+        let first = runs[0]
+            .first
+            .clone()
+            .unwrap_or_else(|| panic!("no first point"));
         assert!(first[0] > 0.5 && first[1] > 0.5);
         assert_eq!(runs[0].trials[0].u, vec![0.1, 0.1]);
     }
