@@ -4,9 +4,11 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
+use stride_dynamics::error::significant;
 use stride_gait::Gait;
 
 use crate::error::OptimizeError;
+use crate::sweep::GRID_DIGITS;
 
 /// A numeric key of the gait file that can be varied: the step length, `s_c`, or a key of
 /// the walking pattern (`x_s` and `x_e` are one key: setting either sets the other by
@@ -160,13 +162,15 @@ pub struct Bound {
 }
 
 impl Bound {
-    /// The value at the fraction `u` of the range, `u` clamped to `[0, 1]`.
+    /// The value at the fraction `u` of the range, `u` clamped to `[0, 1]`, rounded to
+    /// [`GRID_DIGITS`] significant digits as the sweep's grid values are (`0.585`, not
+    /// `0.5850000000000001`).
     pub fn at(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
         if u == 1.0 {
             self.hi
         } else {
-            self.lo + u * (self.hi - self.lo)
+            significant(self.lo + u * (self.hi - self.lo), GRID_DIGITS)
         }
     }
 
@@ -232,8 +236,8 @@ pub fn default_bounds(gait: &Gait) -> Vec<Bound> {
     vec![
         b(
             Key::StepLength,
-            0.5 * gait.step_length,
-            1.5 * gait.step_length,
+            significant(0.5 * gait.step_length, GRID_DIGITS),
+            significant(1.5 * gait.step_length, GRID_DIGITS),
         ),
         b(Key::SC, 0.5, 0.95),
         b(Key::XS, -0.9, -0.1),

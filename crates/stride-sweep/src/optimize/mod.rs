@@ -1,7 +1,7 @@
 //! The fastest gait within bounds (`stride optimize`): the walking speed maximized over
 //! the step length, `s_c` and any numeric key of the walking pattern, every candidate
 //! solved and certified as a sweep point is ([`solve_gait`], [`point_of`]), by multi-start
-//! Nelder–Mead ([`search`]); then what limits the best gait (the saturated constraints,
+//! Nelder–Mead ([`search()`]); then what limits the best gait (the saturated constraints,
 //! the active bounds, its neighbours along each key), a 1-D slice through it along each
 //! key, and the paper-pattern optimum it is compared with: the gait's own pattern at its
 //! best step length, by the sweep's grid and refinement ([`sweep`], [`refine`]).

@@ -27,6 +27,14 @@ pub struct Saturation {
     pub s_ranges: Vec<[f64; 2]>,
 }
 
+/// One constraint's saturation gathered along the samples.
+struct Gathered {
+    constraint: &'static str,
+    time: f64,
+    ranges: Vec<[f64; 2]>,
+    last: usize,
+}
+
 /// The saturated constraints of `trajectory`, longest saturated first.
 pub fn saturation(trajectory: &Trajectory) -> Vec<Saturation> {
     let samples = &trajectory.samples;
@@ -34,38 +42,35 @@ pub fn saturation(trajectory: &Trajectory) -> Vec<Saturation> {
         (Some(a), Some(b)) if b.t > a.t => b.t - a.t,
         _ => return Vec::new(),
     };
-    // (phase, index into Lambda) -> (time saturated, ranges, last sample saturated).
-    let mut found: BTreeMap<(String, usize), (f64, Vec<[f64; 2]>, usize)> = BTreeMap::new();
+    // By (phase, index into Lambda).
+    let mut found: BTreeMap<(String, usize), Gathered> = BTreeMap::new();
     for (k, p) in samples.iter().enumerate() {
         for &j in &p.saturated {
-            let entry =
-                found
-                    .entry((p.phase.to_string(), j))
-                    .or_insert((0.0, Vec::new(), usize::MAX));
-            match entry.1.last_mut() {
-                Some(range) if entry.2 + 1 == k => {
+            let g = found
+                .entry((p.phase.to_string(), j))
+                .or_insert_with(|| Gathered {
+                    constraint: lambda_names(p.phase)[j],
+                    time: 0.0,
+                    ranges: Vec::new(),
+                    last: usize::MAX,
+                });
+            match g.ranges.last_mut() {
+                Some(range) if g.last.wrapping_add(1) == k => {
                     range[1] = p.s;
-                    entry.0 += p.t - samples[k - 1].t;
+                    g.time += p.t - samples[k - 1].t;
                 }
-                _ => entry.1.push([p.s, p.s]),
+                _ => g.ranges.push([p.s, p.s]),
             }
-            entry.2 = k;
+            g.last = k;
         }
     }
     let mut out: Vec<Saturation> = found
         .into_iter()
-        .map(|((phase, j), (time, ranges, _))| {
-            let names = lambda_names(if phase == "ssp" {
-                stride_gait::Phase::Ssp
-            } else {
-                stride_gait::Phase::Dsp
-            });
-            Saturation {
-                constraint: names[j].to_string(),
-                phase,
-                time_share: time / total,
-                s_ranges: ranges,
-            }
+        .map(|((phase, _), g)| Saturation {
+            constraint: g.constraint.to_string(),
+            phase,
+            time_share: g.time / total,
+            s_ranges: g.ranges,
         })
         .collect();
     out.sort_by(|a, b| b.time_share.total_cmp(&a.time_share));

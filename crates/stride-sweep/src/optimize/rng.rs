@@ -6,7 +6,8 @@
 /// The increment of the generator's state (the odd integer closest to `2^64 / phi`).
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
-/// SplitMix64: a 64-bit state advanced by [`GAMMA`] and mixed on output.
+/// SplitMix64: a 64-bit state advanced by the odd constant `0x9E3779B97F4A7C15` and mixed
+/// on output.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SplitMix64 {
     state: u64,
