@@ -113,7 +113,8 @@ pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     let n = solves.load(Ordering::Relaxed);
     eprintln!(
         "{n} steps solved and certified ({} by the search, the rest for the paper-pattern \
-         optimum and the slices) in {elapsed:.1} s on {} threads: {:.1} per second; wrote {}",
+         grid and the slices; its refinement's not counted) in {elapsed:.1} s on {} threads: \
+         {:.1} per second; wrote {}",
         result.report.evaluations,
         pool.current_num_threads(),
         n as f64 / elapsed.max(1e-9),
