@@ -580,6 +580,57 @@ fn bad_sweep_grids_and_shards_are_rejected() {
     sweep_rejects(&["--count", "-3"], &["'-3'"]);
 }
 
+/// `stride optimize` with extra arguments; asserts the rejection and no output folder.
+fn optimize_rejects(extra: &[&str], needles: &[&str]) {
+    let dir = scratch();
+    let out_dir = dir.join("out");
+    let mut args = vec![
+        "optimize",
+        "--robot",
+        ROBOT,
+        "--gait",
+        GAIT,
+        "--no-figures",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    assert_rejected(&stride(&args), needles);
+    assert!(!out_dir.exists(), "a rejected optimization left its folder");
+}
+
+#[test]
+fn bad_optimization_requests_are_rejected() {
+    optimize_rejects(
+        &["--vary", "step_length=0.3"],
+        &["--vary must be KEY=LO..HI (e.g. step_length=0.3..0.6), got \"step_length=0.3\""],
+    );
+    optimize_rejects(
+        &["--vary", "mu=0.1..0.3"],
+        &["`mu` cannot be varied: the keys are step_length, s_c, x_s, x_e, theta"],
+    );
+    optimize_rejects(
+        &["--vary", "s_c=0.5..1.5"],
+        &[
+            "the bound 1.5 of `s_c` is not a valid gait value",
+            "must lie strictly between 0 and 1",
+        ],
+    );
+    optimize_rejects(
+        &["--vary", "theta=0.4..0.2"],
+        &["the range of `theta` must have LO < HI, both finite, got 0.4..0.2"],
+    );
+    optimize_rejects(
+        &["--vary", "x_s=-0.6..-0.4", "--vary", "x_e=0.4..0.6"],
+        &["`x_e` is varied twice (x_s and x_e are one key: x_e = 1 + x_s)"],
+    );
+    optimize_rejects(
+        &["--budget", "0"],
+        &["--budget must be at least --starts and at most 1000000, got 0"],
+    );
+    optimize_rejects(&["--starts", "0"], &["--starts must be 1 to 1024, got 0"]);
+}
+
 #[test]
 fn bad_solver_steps_are_rejected() {
     for ds in ["0", "0.2", "NaN"] {

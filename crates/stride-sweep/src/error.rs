@@ -130,7 +130,7 @@ pub enum OptimizeError {
         hi: f64,
     },
     /// A bound the gait file does not accept for its key.
-    #[error("the bound {value} of `{key}` is not a valid gait value: {source}")]
+    #[error("the bound {value} of `{key}` is not a valid gait value")]
     OutOfRange {
         /// The key.
         key: String,
