@@ -65,8 +65,17 @@ impl Key {
 
     /// The key's name (the gait file's key without `pattern.`).
     pub fn name(self) -> &'static str {
-        let i = Key::ALL.iter().position(|&k| k == self).unwrap_or(0);
-        Key::NAMES[i]
+        match self {
+            Key::StepLength => "step_length",
+            Key::SC => "s_c",
+            Key::XS => "x_s",
+            Key::XE => "x_e",
+            Key::Theta => "theta",
+            Key::ApexX => "apex_x",
+            Key::ApexHeight => "apex_height",
+            Key::HipMargin => "hip_margin",
+            Key::HipBob => "hip_bob",
+        }
     }
 
     /// The key's unit (`m` or empty).
@@ -345,6 +354,15 @@ mod tests {
         ));
         assert!(matches!(check_bounds(&[], &g), Err(OptimizeError::NoKeys)));
         assert!(check_bounds(&default_bounds(&g), &g).is_ok());
+    }
+
+    #[test]
+    fn every_key_reads_back_from_its_name() {
+        for (k, name) in Key::ALL.iter().zip(Key::NAMES) {
+            assert_eq!(k.name(), name);
+            assert_eq!(name.parse::<Key>().ok(), Some(*k));
+            assert_eq!(format!("pattern.{name}").parse::<Key>().ok(), Some(*k));
+        }
     }
 
     #[test]
