@@ -546,10 +546,18 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     };
     let lo = points[k.saturating_sub(1)].step_length_m;
     let hi = points[(k + 1).min(points.len() - 1)].step_length_m;
-    let fastest = golden_section(&eval, (lo, hi), points[k].clone());
-    let longest = (k..points.len())
-        .find(|&j| points[j].certified_speed().is_none())
-        .map(|j| longest_feasible(&eval, points[j - 1].step_length_m, points[j].step_length_m));
+    // The two searches are independent: run side by side (each stays sequential, so the
+    // points evaluated, and the answers, are those of running them one after the other).
+    let (fastest, longest) = rayon::join(
+        || golden_section(&eval, (lo, hi), points[k].clone()),
+        || {
+            (k..points.len())
+                .find(|&j| points[j].certified_speed().is_none())
+                .map(|j| {
+                    longest_feasible(&eval, points[j - 1].step_length_m, points[j].step_length_m)
+                })
+        },
+    );
     Some(Best {
         fastest,
         longest_feasible_m: longest,
@@ -559,7 +567,7 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
 /// The fastest point of `eval` in the bracket `(lo, hi)` by golden-section search to
 /// [`REFINE_TOL`], starting from the grid's best point `best`.
 fn golden_section(
-    eval: &dyn Fn(f64) -> SweepPoint,
+    eval: &(dyn Fn(f64) -> SweepPoint + Sync),
     (lo, hi): (f64, f64),
     mut best: SweepPoint,
 ) -> SweepPoint {
@@ -594,7 +602,7 @@ fn golden_section(
 
 /// The longest feasible step length between the feasible `ok` and the infeasible `bad`, by
 /// bisection to [`REFINE_TOL`].
-fn longest_feasible(eval: &dyn Fn(f64) -> SweepPoint, mut ok: f64, mut bad: f64) -> f64 {
+fn longest_feasible(eval: &(dyn Fn(f64) -> SweepPoint + Sync), mut ok: f64, mut bad: f64) -> f64 {
     while bad - ok > REFINE_TOL {
         let mid = 0.5 * (ok + bad);
         if eval(mid).certified_speed().is_some() {
@@ -609,19 +617,24 @@ fn longest_feasible(eval: &dyn Fn(f64) -> SweepPoint, mut ok: f64, mut bad: f64)
 /// [`refine`] on every line of `grid` (each `s_c` and `mu`, in the grid's order) of the
 /// solved `points`; lines without a solved point give nothing.
 pub fn refine_grid(inputs: &SweepInputs, grid: &SweepGrid, points: &[SweepPoint]) -> Vec<Best> {
-    let mut out = Vec::new();
-    for &mu in &grid.mu {
-        for &s_c in &grid.s_c {
+    let lines: Vec<(f64, f64)> = grid
+        .mu
+        .iter()
+        .flat_map(|&mu| grid.s_c.iter().map(move |&s_c| (mu, s_c)))
+        .collect();
+    // Lines are refined in parallel; `collect` keeps the grid's order.
+    lines
+        .par_iter()
+        .filter_map(|&(mu, s_c)| {
             let mut line: Vec<SweepPoint> = points
                 .iter()
                 .filter(|p| p.mu == mu && p.s_c == s_c)
                 .cloned()
                 .collect();
             line.sort_by(|a, b| a.step_length_m.total_cmp(&b.step_length_m));
-            out.extend(refine(inputs, &line));
-        }
-    }
-    out
+            refine(inputs, &line)
+        })
+        .collect()
 }
 
 #[cfg(test)]

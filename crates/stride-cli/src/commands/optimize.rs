@@ -158,7 +158,11 @@ fn write_folder(
     if draw {
         let mut figs = vec![optimize_figures::convergence_figure(dir, result)?];
         figs.extend(optimize_figures::slice_figures(dir, result)?);
-        write_index(&dir.join("index.html"), "stride optimize", &figs)?;
+        write_index(
+            &dir.join("index.html"),
+            "stride optimize",
+            &[(std::path::PathBuf::new(), figs)],
+        )?;
     }
     write_json(&dir.join(SUMMARY), &result.report)?;
     Ok(status)
