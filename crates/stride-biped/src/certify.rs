@@ -198,7 +198,7 @@ fn export_and_verify(
         Ok(export) => {
             let v = verify(
                 step.robot(),
-                step.gait(),
+                step.terms(),
                 &Profile::from_trajectory(&export),
             )
             .ok();

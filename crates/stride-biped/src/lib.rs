@@ -26,7 +26,10 @@ pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
-pub use verify::{dense_trajectory, verify, Profile, SolvedInputs, Verification, VerifyError};
+pub use verify::{
+    dense_trajectory, verify, KnotTerms, Profile, SolvedGait, SolvedInputs, Verification,
+    VerifyError,
+};
 
 /// The examples of the crate's README, compiled as doc-tests.
 #[doc = include_str!("../README.md")]

@@ -42,7 +42,7 @@ use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::kinematics::{self, BodyPoint};
 use stride_dynamics::{actuation, contact, Coords, MassMatrix, Robot};
-use stride_gait::{Gait, Phase};
+use stride_gait::{Phase, StepTerms};
 
 use crate::trajectory::ContactForces;
 use crate::verify::{derivatives, Profile, ProfileRow, VerifyError};
@@ -239,14 +239,16 @@ fn singular(t: f64) -> VerifyError {
 
 /// Integrate the constrained dynamics of `robot` from the first sample of `profile` with
 /// its torques interpolated linearly in time, `substeps` RK4 steps per sample interval,
-/// SSP then DSP (module documentation); `gait` supplies `mu`. Errors if the time series has
+/// SSP then DSP (module documentation); `gait` (a [`stride_gait::Gait`] or its
+/// [`StepTerms`]) supplies `mu`. Errors if the time series has
 /// fewer than 3 samples, does not start in SSP, or the dynamics are singular.
 pub fn simulate(
     robot: &Robot,
-    gait: &Gait,
+    gait: impl Into<StepTerms>,
     profile: &Profile,
     substeps: usize,
 ) -> Result<Simulation, VerifyError> {
+    let gait: StepTerms = gait.into();
     let rows: &[ProfileRow] = &profile.rows;
     if rows.len() < 3 || substeps == 0 {
         return Err(VerifyError::Profile(format!(
@@ -309,7 +311,7 @@ pub fn simulate(
             forces,
             pinned: &pinned,
         };
-        record(&mut sim, robot, gait, &point);
+        record(&mut sim, robot, &gait, &point);
     }
     if let Some(last) = sim.samples.last() {
         sim.hip_drift_end_m = distance(last.hip, last.planned_hip);
@@ -336,7 +338,7 @@ struct SimulatedPoint<'a> {
 }
 
 /// Record the simulated sample at `point`'s time and update the running extremes.
-fn record(sim: &mut Simulation, robot: &Robot, gait: &Gait, point: &SimulatedPoint) {
+fn record(sim: &mut Simulation, robot: &Robot, gait: &StepTerms, point: &SimulatedPoint) {
     let SimulatedPoint {
         phase,
         state: (q, _),

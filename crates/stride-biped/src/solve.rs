@@ -46,7 +46,7 @@ impl<'a> BipedField<'a> {
 /// The `s` in `(0, s_c)` at which the swing ankle passes its apex, `x_a(s) = d` (Eq 23), by
 /// bisection on the increasing quintic `x_a(s)`; `None` unless it lies strictly inside.
 fn apex_s(step: &Step) -> Option<f64> {
-    let pattern = step.pattern();
+    let pattern = step.pattern().table_i()?;
     let (d, s_c) = (pattern.table_i().d, pattern.s_c());
     let x_a = |s: f64| pattern.trajectories().x_a.jet(s).value - d;
     let (mut lo, mut hi) = (0.0, s_c);
@@ -434,7 +434,7 @@ fn solve_certified(
 
 /// The summary of `phase_plane` before certification and before its outcome is filled in.
 fn blank_summary(step: &Step, phase_plane: &PhasePlane, options: &NiOptions) -> Summary {
-    let gait = step.gait();
+    let gait = step.terms();
     Summary {
         status: Status::Infeasible,
         step_length_m: gait.step_length,

@@ -4,7 +4,7 @@
 use faer::Mat;
 use stride_dynamics::Robot;
 use stride_gait::projection::{self, ConstraintRows, DspRows, SspRows};
-use stride_gait::{Gait, PathPoint, Phase, WalkingPattern};
+use stride_gait::{AnyPath, Gait, GaitSpec, PathPoint, Phase, StepTerms};
 use stride_polygon::{
     Constraints, FamilyView, Method, ParallelRows, Region, RegionBounds, SerialRows, SerialView,
     Side,
@@ -12,25 +12,31 @@ use stride_polygon::{
 
 use crate::error::StepError;
 
-/// A biped step: constant robot and gait, the walking pattern computed from them, and the
-/// construction used for the DSP region.
+/// A biped step: constant robot and gait, the walking pattern computed from them (the Table
+/// I pattern or a knot path, [`AnyPath`]), and the construction used for the DSP region.
 #[derive(Debug, Clone)]
 pub struct Step {
     robot: Robot,
-    gait: Gait,
-    pattern: WalkingPattern,
+    gait: GaitSpec,
+    pattern: AnyPath,
     method: Method,
 }
 
 impl Step {
-    /// Assemble a step; fails if the gait is invalid for this robot, out of reach
-    /// ([`StepError::is_out_of_reach`]) or geometrically impossible
+    /// Assemble a step of a Table I gait; fails if the gait is invalid for this robot, out
+    /// of reach ([`StepError::is_out_of_reach`]) or geometrically impossible
     /// ([`StepError::is_impossible_pattern`]): the walking pattern is checked along the
-    /// whole step by [`WalkingPattern::new`].
+    /// whole step by [`stride_gait::WalkingPattern::new`].
     pub fn new(robot: Robot, gait: Gait) -> Result<Step, StepError> {
-        robot.validate()?;
         gait.validate()?;
-        let pattern = WalkingPattern::new(&robot, &gait)?;
+        Step::from_spec(robot, GaitSpec::Pattern(gait))
+    }
+
+    /// Assemble a step of a gait file of either kind; the path is built and checked by
+    /// [`AnyPath::new`] (for a knot path, [`stride_gait::KnotPath::new`]).
+    pub fn from_spec(robot: Robot, gait: GaitSpec) -> Result<Step, StepError> {
+        robot.validate()?;
+        let pattern = AnyPath::new(&robot, &gait)?;
         Ok(Step {
             robot,
             gait,
@@ -50,13 +56,18 @@ impl Step {
         &self.robot
     }
 
-    /// The gait.
-    pub fn gait(&self) -> &Gait {
+    /// The gait, as read from its file.
+    pub fn gait(&self) -> &GaitSpec {
         &self.gait
     }
 
-    /// The walking pattern.
-    pub fn pattern(&self) -> &WalkingPattern {
+    /// Step length, `s_c` and `mu` of the gait.
+    pub fn terms(&self) -> StepTerms {
+        self.gait.terms()
+    }
+
+    /// The walking pattern (the path interface of either producer).
+    pub fn pattern(&self) -> &AnyPath {
         &self.pattern
     }
 

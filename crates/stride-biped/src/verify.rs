@@ -41,7 +41,7 @@ use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::kinematics::{self, Points};
 use stride_dynamics::{actuation, Coords, Robot};
 use stride_gait::projection::lambda_names;
-use stride_gait::{Gait, Phase};
+use stride_gait::{Gait, Phase, StepTerms};
 use thiserror::Error;
 
 use crate::trajectory::{ContactForces, Trajectory};
@@ -120,8 +120,61 @@ pub enum VerifyError {
 pub struct SolvedInputs {
     /// The robot (the robot file of README.md "Inputs").
     pub robot: Robot,
-    /// The gait, with the step length actually solved (the gait file of README.md "Inputs").
-    pub gait: Gait,
+    /// The gait, with the step length actually solved (the gait file of README.md
+    /// "Inputs"), or for a knot gait its terms.
+    pub gait: SolvedGait,
+}
+
+/// The gait of `inputs.json`: a Table I gait file's content, or the terms of a knot gait
+/// (all the checks need: the front heel's place and the friction cones).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SolvedGait {
+    /// A Table I gait.
+    Pattern(Gait),
+    /// A knot gait.
+    Knots(KnotTerms),
+}
+
+/// The terms of a knot gait in `inputs.json`: `{"knot_path": {"step_length", "s_c", "mu"}}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnotTerms {
+    /// Step length, `s_c` and `mu` of the knot gait.
+    pub knot_path: StepTerms,
+}
+
+impl SolvedGait {
+    /// Step length, `s_c` and `mu`.
+    pub fn terms(&self) -> StepTerms {
+        match self {
+            SolvedGait::Pattern(g) => g.into(),
+            SolvedGait::Knots(k) => k.knot_path,
+        }
+    }
+
+    /// The Table I gait's [`Gait::validate`]; a knot gait's terms in the ranges of
+    /// [`stride_gait::GaitRanges::MODEL`] and `0 < s_c < 1`, each error naming its field.
+    pub fn validate(&self) -> Result<(), stride_gait::GaitError> {
+        match self {
+            SolvedGait::Pattern(g) => g.validate(),
+            SolvedGait::Knots(k) => {
+                let (t, r) = (k.knot_path, stride_gait::GaitRanges::MODEL);
+                let invalid = stride_gait::GaitError::invalid;
+                r.step_length
+                    .check(t.step_length)
+                    .map_err(|e| invalid("knot_path.step_length", e))?;
+                r.mu.check(t.mu).map_err(|e| invalid("knot_path.mu", e))?;
+                if !(t.s_c > 0.0 && t.s_c < 1.0) {
+                    return Err(invalid(
+                        "knot_path.s_c",
+                        format!("must lie strictly between 0 and 1, got {}", t.s_c),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
 }
 
 impl SolvedInputs {
@@ -582,7 +635,7 @@ fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
 /// running maxima.
 struct Inequalities<'a> {
     robot: &'a Robot,
-    gait: &'a Gait,
+    gait: StepTerms,
     torque: Violation,
     normal: Violation,
     friction: Violation,
@@ -682,7 +735,12 @@ impl Inequalities<'_> {
 /// (module documentation): the equations-of-motion residual with its resolution, and the
 /// largest violation of every inequality. Errors if the time series has fewer than 3 rows
 /// or its times decrease.
-pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verification, VerifyError> {
+pub fn verify(
+    robot: &Robot,
+    gait: impl Into<StepTerms>,
+    profile: &Profile,
+) -> Result<Verification, VerifyError> {
+    let gait: StepTerms = gait.into();
     let rows = &profile.rows;
     if rows.len() < 3 {
         return Err(VerifyError::Profile(format!(
@@ -745,7 +803,7 @@ pub fn verify(robot: &Robot, gait: &Gait, profile: &Profile) -> Result<Verificat
 /// ([`check_whole_step`]): the certificate of the whole solution. Errors as [`verify`].
 pub fn verify_step(
     robot: &Robot,
-    gait: &Gait,
+    gait: impl Into<StepTerms>,
     profile: &Profile,
     summary: &SummaryRecord,
     spacing: &ExportSpacing,

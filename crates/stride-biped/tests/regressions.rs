@@ -198,7 +198,7 @@ fn huge_torque_limits_keep_the_friction_cones() {
     let sol = certified("limits1e9");
     let step = case("limits1e9");
     let (mu, weight) = (
-        step.gait().mu,
+        step.terms().mu,
         step.robot().total_mass() * step.robot().gravity,
     );
     for p in &sol.export.samples {

@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use stride_biped::{SolveOptions, Step};
 use stride_dynamics::{Num, Robot};
-use stride_gait::Gait;
+use stride_gait::{Gait, GaitSpec};
 use stride_phase::Boundary;
 use stride_polygon::{Method, Side};
 
@@ -33,14 +33,33 @@ struct InputFiles {
     #[arg(long)]
     robot: PathBuf,
     /// Gait file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
-    /// data/gaits/example1.json; every value within the model's range.
+    /// data/gaits/example1.json (a Table I pattern) or data/gaits/example1_knots.json (a
+    /// knot path); every value within the model's range.
     #[arg(long)]
     gait: PathBuf,
 }
 
 impl InputFiles {
-    fn load(&self) -> Result<(Robot, Gait)> {
-        Ok((Robot::from_path(&self.robot)?, Gait::from_path(&self.gait)?))
+    fn load(&self) -> Result<(Robot, GaitSpec)> {
+        Ok((
+            Robot::from_path(&self.robot)?,
+            GaitSpec::from_path(&self.gait)?,
+        ))
+    }
+
+    /// The robot and a Table I gait; a knot gait is refused (the sweep varies the step
+    /// length, `s_c` and `mu` of a Table I pattern).
+    fn load_table_i(&self) -> Result<(Robot, Gait)> {
+        let (robot, spec) = self.load()?;
+        match spec.table_i() {
+            Some(g) => Ok((robot, *g)),
+            None => bail!(
+                "{}: a knot gait (\"path\") cannot be swept: the sweep varies the step length, \
+                 s_c and mu of a Table I pattern (\"pattern\"); solve the knot gait with \
+                 `stride solve`",
+                self.gait.display()
+            ),
+        }
     }
 }
 
@@ -56,7 +75,7 @@ struct Inputs {
 }
 
 impl Inputs {
-    fn load(&self) -> Result<(Robot, Gait)> {
+    fn load(&self) -> Result<(Robot, GaitSpec)> {
         let (robot, mut gait) = self.files.load()?;
         if let Some(d) = self.step_length {
             gait = gait.with_step_length(d)?;
@@ -66,7 +85,7 @@ impl Inputs {
 
     fn step(&self) -> Result<Step> {
         let (robot, gait) = self.load()?;
-        Ok(Step::new(robot, gait)?)
+        Ok(Step::from_spec(robot, gait)?)
     }
 
     fn step_with(&self, method: Method) -> Result<Step> {

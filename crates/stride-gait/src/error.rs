@@ -139,6 +139,74 @@ pub enum GaitError {
         /// End of the single support phase.
         s_c: f64,
     },
+    /// A knot file is malformed: its header, a value, the order of `s`, or the knots a
+    /// phase needs.
+    #[error("{origin}, line {line}: {message}")]
+    Knots {
+        /// The knot file.
+        origin: String,
+        /// The line (1-based; 0 for the whole file).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A knot's contact point is farther from its place on the ground than the tolerance.
+    #[error(
+        "{origin}, line {line}: in the {phase} phase the {point} is {} m off its ground point \
+         at s = {} (tolerance {} m)",
+        Num(*offset),
+        Num(*s),
+        Num(*tolerance)
+    )]
+    KnotOffContact {
+        /// The knot file.
+        origin: String,
+        /// The knot's line.
+        line: usize,
+        /// The phase whose contact it is.
+        phase: Phase,
+        /// The contact point, e.g. `front heel`.
+        point: String,
+        /// The knot's `s`.
+        s: f64,
+        /// Its distance from its place, m.
+        offset: f64,
+        /// The admissible distance, m.
+        tolerance: f64,
+    },
+    /// `q` or `q'` of a knot path jumps at a phase boundary.
+    #[error(
+        "the knot path's {order} of {coordinate} jumps by {} at the phase boundary s = {} \
+         (tolerance {})",
+        Num(*jump),
+        Num(*s),
+        Num(*tolerance)
+    )]
+    PhaseJump {
+        /// The boundary.
+        s: f64,
+        /// The coordinate (`q1` .. `z`).
+        coordinate: String,
+        /// `q` or `q'`.
+        order: String,
+        /// The size of the jump (m or rad, per unit `s` for `q'`).
+        jump: f64,
+        /// The admissible jump.
+        tolerance: f64,
+    },
+    /// Along a knot path a point is off its contact, below the ground, or a knee off the
+    /// model's branch (the checks of [`crate::check`]).
+    #[error("in the {phase} phase of the knot path the {point} by {} at s = {}", Num(*size), Num(*s))]
+    KnotPathViolation {
+        /// The phase.
+        phase: Phase,
+        /// What is violated, with its unit.
+        point: String,
+        /// Where the violation is largest.
+        s: f64,
+        /// Its size (m or rad).
+        size: f64,
+    },
 }
 
 impl GaitError {

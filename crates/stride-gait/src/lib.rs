@@ -10,9 +10,12 @@ pub mod error;
 pub mod extremum;
 pub mod gait;
 pub mod jet;
+pub mod knots;
 pub mod path_point;
 pub mod polynomial;
 pub mod projection;
+pub mod source;
+pub mod spline;
 pub mod two_link;
 pub mod walking_pattern;
 
@@ -20,9 +23,12 @@ pub use check::{CheckOptions, Landmark, Margin, Quantity};
 pub use error::{Change, GaitError, KeyChange, Leg, PatternCheck, PatternFailure, PatternKey};
 pub use gait::{Gait, GaitRanges, Pattern};
 pub use jet::{Jet, PointJet};
+pub use knots::{ContactPoint, KnotGait, KnotMove, KnotPath, KnotTable, PathSpec, SchedulePhase};
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
 pub use projection::{
     lambda_names, rows, rows_at, ConstraintRows, DspFamily, DspRows, SspRows, FAMILY_RANK_TOL,
 };
+pub use source::{AnyPath, GaitSpec, KnotSpec, StepPath, StepTerms};
+pub use spline::CubicSpline;
 pub use walking_pattern::{TableI, Trajectories, WalkingPattern, REACH_MARGIN};

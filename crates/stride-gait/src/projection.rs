@@ -25,7 +25,7 @@ use stride_dynamics::{actuation, contact, Angles, Coords, PathDynamics, Robot};
 
 use crate::error::GaitError;
 use crate::path_point::{PathPoint, Phase};
-use crate::walking_pattern::WalkingPattern;
+use crate::source::StepPath;
 
 /// The ten serial rows of the SSP (Eq 29): `Lambda_i = cbar_i a + dbar_i b + ebar_i`, with
 /// bounds `lo_i <= Lambda_i <= hi_i` (Eq 14), in the order of [`lambda_names`].
@@ -268,24 +268,24 @@ pub fn lambda_names(phase: Phase) -> [&'static str; 10] {
 }
 
 /// The path-projected constraint rows at `point` (docs/model.md, Eqs 29-30) for `robot` walking
-/// `pattern` (which supplies `mu`).
+/// `pattern` (any [`StepPath`]; it supplies `mu`).
 ///
 /// Errors with [`GaitError::SingularContact`] if `A = [B J^T]` (SSP) or `D` (DSP) cannot be
 /// inverted, which does not happen for a validated robot (heel and toe distinct) and gait
 /// (`mu > 0`).
-pub fn rows(
+pub fn rows<P: StepPath + ?Sized>(
     robot: &Robot,
-    pattern: &WalkingPattern,
+    pattern: &P,
     point: &PathPoint,
 ) -> Result<ConstraintRows, GaitError> {
     rows_at(robot, pattern, point, &Angles::new(&point.q))
 }
 
 /// [`rows`] with the sines and cosines of `point.q` already known (from
-/// [`WalkingPattern::point_and_angles`]).
-pub fn rows_at(
+/// [`StepPath::point_and_angles`]).
+pub fn rows_at<P: StepPath + ?Sized>(
     robot: &Robot,
-    pattern: &WalkingPattern,
+    pattern: &P,
     point: &PathPoint,
     angles: &Angles,
 ) -> Result<ConstraintRows, GaitError> {

@@ -74,17 +74,17 @@ pub struct Trajectories {
 
 /// Lengths of the leg and foot that the pattern needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Geometry {
-    thigh: f64,
-    shin: f64,
-    heel: f64,
-    toe: f64,
-    height: f64,
+pub(crate) struct Geometry {
+    pub(crate) thigh: f64,
+    pub(crate) shin: f64,
+    pub(crate) heel: f64,
+    pub(crate) toe: f64,
+    pub(crate) height: f64,
 }
 
 impl Geometry {
     /// The leg and foot lengths of `robot`.
-    fn of(robot: &Robot) -> Geometry {
+    pub(crate) fn of(robot: &Robot) -> Geometry {
         Geometry {
             thigh: robot.links.thigh.length,
             shin: robot.links.shin.length,
@@ -224,7 +224,7 @@ pub struct WalkingPattern {
 /// relative to the ankle) is pinned at `pivot`: `ankle = pivot - R(angle) contact`, with
 /// `d/dq R v = (w_z, -w_x)` and `d^2/dq^2 R v = -R v` for `w = R v`; with `(sin, cos)` of the
 /// angle.
-fn pivoting_ankle(
+pub(crate) fn pivoting_ankle(
     pivot: Vector2<f64>,
     contact: Vector2<f64>,
     angle: Jet,
@@ -241,6 +241,43 @@ fn pivoting_ankle(
         d2: w * (angle.d1 * angle.d1) - dw * angle.d2,
     };
     (jet, (sin, cos))
+}
+
+/// The two-link inverse kinematics of `leg` at `s` for a robot of geometry `g`, its failure
+/// as [`GaitError::TooFolded`] or [`GaitError::OutOfReach`] with the admissible `reach`.
+pub(crate) fn leg_angles(
+    g: &Geometry,
+    reach: (f64, f64),
+    (s, leg): (f64, Leg),
+    hip: &PointJet,
+    ankle: &PointJet,
+) -> Result<LegAngles, GaitError> {
+    two_link::solve(g.thigh, g.shin, hip, ankle).map_err(|e| {
+        if e.distance < 0.5 * (g.thigh + g.shin) {
+            GaitError::TooFolded {
+                s,
+                leg,
+                distance: e.distance,
+                min: reach.0,
+            }
+        } else {
+            GaitError::OutOfReach {
+                s,
+                leg,
+                distance: e.distance,
+                reach: reach.1,
+            }
+        }
+    })
+}
+
+/// The hip-ankle distances `(min, max)` a leg of geometry `g` may take ([`REACH_MARGIN`]).
+pub(crate) fn reach_of(g: &Geometry) -> (f64, f64) {
+    let leg = g.thigh + g.shin;
+    (
+        (g.thigh - g.shin).abs() + REACH_MARGIN * leg,
+        leg * (1.0 - REACH_MARGIN),
+    )
 }
 
 impl WalkingPattern {
@@ -285,7 +322,6 @@ impl WalkingPattern {
             z_a_rise: ankle.z_rise,
             z_a_fall: ankle.z_fall,
         };
-        let leg = geometry.thigh + geometry.shin;
         Ok(WalkingPattern {
             step_length: ds,
             s_c,
@@ -294,10 +330,7 @@ impl WalkingPattern {
             geometry,
             table,
             trajectories,
-            reach: (
-                (geometry.thigh - geometry.shin).abs() + REACH_MARGIN * leg,
-                leg * (1.0 - REACH_MARGIN),
-            ),
+            reach: reach_of(&geometry),
         })
     }
 
@@ -482,24 +515,7 @@ impl WalkingPattern {
         hip: &PointJet,
         ankle: &PointJet,
     ) -> Result<LegAngles, GaitError> {
-        let g = &self.geometry;
-        two_link::solve(g.thigh, g.shin, hip, ankle).map_err(|e| {
-            if e.distance < 0.5 * (g.thigh + g.shin) {
-                GaitError::TooFolded {
-                    s,
-                    leg,
-                    distance: e.distance,
-                    min: self.reach.0,
-                }
-            } else {
-                GaitError::OutOfReach {
-                    s,
-                    leg,
-                    distance: e.distance,
-                    reach: self.reach.1,
-                }
-            }
-        })
+        leg_angles(&self.geometry, self.reach, (s, leg), hip, ankle)
     }
 
     /// The posture `q(s)` and its exact derivatives `q'(s)`, `q''(s)` in `phase`

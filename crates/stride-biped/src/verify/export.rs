@@ -559,6 +559,11 @@ fn unwrap_angles(samples: &mut [Sample]) {
 pub fn inputs_of(step: &Step) -> SolvedInputs {
     SolvedInputs {
         robot: step.robot().clone(),
-        gait: *step.gait(),
+        gait: match step.gait().table_i() {
+            Some(g) => super::SolvedGait::Pattern(*g),
+            None => super::SolvedGait::Knots(super::KnotTerms {
+                knot_path: step.terms(),
+            }),
+        },
     }
 }

@@ -110,7 +110,7 @@ fn write_run(
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
         Some(check(
             step.robot(),
-            step.gait(),
+            step.terms(),
             &profile_path,
             &record,
             &run.spacing,

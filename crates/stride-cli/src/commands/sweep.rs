@@ -195,7 +195,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 
 /// The provenance of the sweep the arguments describe.
 fn provenance(args: &SweepArgs) -> Result<Provenance> {
-    let (robot, gait) = args.inputs.load()?;
+    let (robot, gait) = args.inputs.load_table_i()?;
     let grid = grid(args, &gait)?;
     let shard = match &args.shard {
         Some(s) => s.parse::<Shard>().context("--shard")?,

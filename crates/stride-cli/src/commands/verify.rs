@@ -12,7 +12,7 @@ use stride_biped::verify::{
 };
 use stride_biped::{simulate, Simulation, Status, Verification};
 use stride_dynamics::Robot;
-use stride_gait::Gait;
+use stride_gait::{GaitSpec, StepTerms};
 
 use super::StatusExit;
 use crate::output::interrupted_sets;
@@ -33,7 +33,7 @@ impl std::error::Error for VerificationFailed {}
 /// `profile` (a `profile.csv`) against its `summary`, as `stride verify` computes them.
 pub(crate) fn check(
     robot: &Robot,
-    gait: &Gait,
+    gait: StepTerms,
     profile: &Path,
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
@@ -218,7 +218,7 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
     }
     let (v, sim) = check(
         &robot,
-        &gait,
+        gait,
         &dir.join("profile.csv"),
         &summary,
         &manifest.export,
@@ -263,7 +263,7 @@ fn read(path: &Path, what: &str) -> Result<String> {
 }
 
 /// The robot and gait to check against: the files given, else those of `DIR/inputs.json`.
-fn inputs(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<(Robot, Gait)> {
+fn inputs(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<(Robot, StepTerms)> {
     let inputs_path = dir.join("inputs.json");
     let saved = if robot.is_some() && gait.is_some() {
         None
@@ -280,8 +280,8 @@ fn inputs(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<(Robo
         (None, None) => bail!("no robot: pass --robot"),
     };
     let gait = match (gait, &saved) {
-        (Some(p), _) => Gait::from_path(p)?,
-        (None, Some(s)) => s.gait,
+        (Some(p), _) => GaitSpec::from_path(p)?.terms(),
+        (None, Some(s)) => s.gait.terms(),
         (None, None) => bail!("no gait: pass --gait"),
     };
     Ok((robot, gait))
