@@ -17,7 +17,9 @@
 //! within [`PathSpec::tolerance`] of their places (the projection then moves the knot by that
 //! order, reported per knot in [`KnotPath::moves`]); `q` and `q'` continuous at `s_c` to the
 //! same tolerance; and along the whole path the checks of [`crate::check`] (contact points
-//! in place, knees bent forward, every other point above the ground).
+//! in place, knees bent forward, every other point above the ground), to the same tolerance
+//! (the spline may dip a point that touches down tangentially, as the swing heel at heel
+//! strike, by its interpolation error: 1.3e-10 m for Example 1 at `h = 0.01`).
 
 use std::path::{Path, PathBuf};
 
@@ -30,6 +32,7 @@ use crate::check::{self, CheckOptions, Margin, Quantity};
 use crate::error::{GaitError, Leg};
 use crate::jet::{Jet, PointJet};
 use crate::path_point::{PathPoint, Phase};
+use crate::source::StepPath;
 use crate::spline::{CubicSpline, SplineJets, COORDINATES};
 use crate::walking_pattern::{leg_angles, pivoting_ankle, reach_of, Geometry};
 
@@ -252,6 +255,38 @@ impl KnotTable {
         KnotTable::from_csv_str(&text, &origin)
     }
 
+    /// Knots sampled from any path (e.g. the Table I pattern): `intervals.0` uniform
+    /// intervals on `[0, s_c]` and `intervals.1` on `[s_c, 1]`, with `q'`; the knot at
+    /// `s_c` from single support (the path is continuous there). Lines are numbered as
+    /// [`KnotTable::to_csv`] writes them after `comments` comment lines.
+    ///
+    /// Errors: the path's, where it cannot be evaluated.
+    pub fn sample<P: StepPath + ?Sized>(
+        path: &P,
+        intervals: (usize, usize),
+        comments: usize,
+    ) -> Result<Vec<Knot>, GaitError> {
+        let s_c = path.s_c();
+        let mut out = Vec::with_capacity(intervals.0 + intervals.1 + 1);
+        let phases = [
+            (Phase::Ssp, 0.0, s_c, intervals.0, 0),
+            (Phase::Dsp, s_c, 1.0, intervals.1, 1),
+        ];
+        for (phase, from, to, n, skip) in phases {
+            for k in skip..=n {
+                let s = if k == n { to } else { from + (to - from) * k as f64 / n as f64 };
+                let (p, _) = path.point_and_angles(s, phase)?;
+                out.push(Knot {
+                    line: comments + 2 + out.len(),
+                    s,
+                    q: std::array::from_fn(|i| p.q[i]),
+                    dq: Some(std::array::from_fn(|i| p.dq[i])),
+                });
+            }
+        }
+        Ok(out)
+    }
+
     /// The knot file's text for `knots` (with the `q'` columns when every knot has them),
     /// after the comment lines `comments`; full precision, so that reading it back gives
     /// the same numbers.
@@ -419,11 +454,21 @@ impl KnotPath {
     /// for an inconsistent path; [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] where a
     /// leg in contact cannot reach.
     pub fn new(robot: &Robot, gait: &KnotGait, table: &KnotTable) -> Result<KnotPath, GaitError> {
+        let mut path = KnotPath::unchecked(robot, gait, table)?;
+        path.moves = path.project_knots(robot, table)?;
+        path.check_boundary()?;
+        path.check_along(robot)?;
+        Ok(path)
+    }
+
+    /// The splines of `gait` with knots `table` for `robot`, without any check of the
+    /// knots' consistency (for [`KnotPath::project`]).
+    fn unchecked(robot: &Robot, gait: &KnotGait, table: &KnotTable) -> Result<KnotPath, GaitError> {
         robot.validate()?;
         gait.validate()?;
         let s_c = gait.s_c()?;
         let geometry = Geometry::of(robot);
-        let mut path = KnotPath {
+        Ok(KnotPath {
             ssp: phase_spline(table, (0.0, s_c))?,
             dsp: phase_spline(table, (s_c, 1.0))?,
             s_c,
@@ -433,11 +478,80 @@ impl KnotPath {
             geometry,
             reach: reach_of(&geometry),
             moves: Vec::new(),
+        })
+    }
+
+    /// The projection of a nearly consistent knot table onto the contacts: every knot
+    /// replaced by the projected posture at its `s` (module documentation; the knot at
+    /// `s_c` by its double-support projection, where both feet are on the ground), its
+    /// `q'` (if the table has them) by the projected path's, with how far each knot moved.
+    /// The result passes the contact check of [`KnotPath::new`] by construction; the other
+    /// checks still apply.
+    ///
+    /// Errors: those of [`KnotGait::validate`], [`GaitError::Knots`] for too few knots, and
+    /// a leg that cannot reach a knot's contacts.
+    pub fn project(
+        robot: &Robot,
+        gait: &KnotGait,
+        table: &KnotTable,
+    ) -> Result<(KnotTable, Vec<KnotMove>), GaitError> {
+        let path = KnotPath::unchecked(robot, gait, table)?;
+        let mut knots = Vec::with_capacity(table.knots.len());
+        let mut moves = Vec::with_capacity(table.knots.len());
+        for knot in &table.knots {
+            let phase = if knot.s < path.s_c {
+                Phase::Ssp
+            } else {
+                Phase::Dsp
+            };
+            let p = path.point(knot.s, phase)?;
+            let q: [f64; COORDINATES] = std::array::from_fn(|i| p.q[i]);
+            let moved = (0..COORDINATES)
+                .map(|i| (q[i] - knot.q[i]).abs())
+                .fold(0.0, f64::max);
+            moves.push(KnotMove {
+                line: knot.line,
+                s: knot.s,
+                phase,
+                moved,
+                contact_offset: path.knot_offset(robot, &knot.q, phase),
+            });
+            knots.push(Knot {
+                q,
+                dq: knot.dq.map(|_| std::array::from_fn(|i| p.dq[i])),
+                ..*knot
+            });
+        }
+        let table = KnotTable {
+            origin: table.origin.clone(),
+            knots,
         };
-        path.moves = path.project_knots(robot, table)?;
-        path.check_boundary()?;
-        path.check_along(robot)?;
-        Ok(path)
+        Ok((table, moves))
+    }
+
+    /// The largest distance of a contact point of `phase` from its place, for posture `q`.
+    fn knot_offset(&self, robot: &Robot, q: &[f64; COORDINATES], phase: Phase) -> f64 {
+        self.contact_offsets(robot, q, phase)
+            .iter()
+            .fold(0.0, |m, (_, o)| m.max(*o))
+    }
+
+    /// The distance of each contact point of `phase` from its place, for posture `q`.
+    fn contact_offsets(
+        &self,
+        robot: &Robot,
+        q: &[f64; COORDINATES],
+        phase: Phase,
+    ) -> [(&'static str, f64); 2] {
+        let p = kinematics::points(robot, &Coords::from_column_slice(q));
+        self.contacts(phase).map(|(name, place)| {
+            let at = match name {
+                "stance heel" => p.stance_heel,
+                "stance toe" | "rear toe" => p.stance_toe,
+                _ => p.swing_heel,
+            };
+            (name, (at - place).norm())
+        })
     }
 
     /// The places on the ground of the contact points of `phase`.
@@ -466,16 +580,8 @@ impl KnotPath {
                 {
                     continue;
                 }
-                let q = Coords::from_column_slice(&knot.q);
-                let p = kinematics::points(robot, &q);
-                let at = |name: &str| match name {
-                    "stance heel" => p.stance_heel,
-                    "stance toe" | "rear toe" => p.stance_toe,
-                    _ => p.swing_heel,
-                };
                 let mut offset = 0.0_f64;
-                for (name, place) in self.contacts(phase) {
-                    let off = (at(name) - place).norm();
+                for (name, off) in self.contact_offsets(robot, &knot.q, phase) {
                     if off > self.tolerance || off.is_nan() {
                         return Err(GaitError::KnotOffContact {
                             origin: table.origin.clone(),
@@ -532,12 +638,12 @@ impl KnotPath {
     /// The geometric checks of [`crate::check`] along both phases.
     fn check_along(&self, robot: &Robot) -> Result<(), GaitError> {
         let posture = |s: f64, phase: Phase| self.point(s, phase).map(|p| p.q);
-        let margins = check::margins(
-            robot,
-            &posture,
-            (self.s_c, self.step_length),
-            &CheckOptions::default(),
-        )?;
+        let options = CheckOptions {
+            length_tolerance: self.tolerance / check::leg_length(robot),
+            angle_tolerance: self.tolerance,
+            ..CheckOptions::default()
+        };
+        let margins = check::margins(robot, &posture, (self.s_c, self.step_length), &options)?;
         let worst = margins
             .iter()
             .filter(|m| m.fails())
