@@ -112,48 +112,89 @@ fn example1_through_knots_has_the_table_i_step_time() {
     assert!(rel < 5e-4, "T = {t1} via knots against {t0}");
     // The committed knots are consistent: the projection moves none beyond round-off.
     let moved = step.pattern().knots().unwrap().moves();
-    assert!(moved.iter().all(|m| m.moved < 1e-12 && m.contact_offset < 1e-12));
+    assert!(moved
+        .iter()
+        .all(|m| m.moved < 1e-12 && m.contact_offset < 1e-12));
+}
+
+/// Where the swing ankle of `pattern` passes its apex, `x_a(s) = d` (bisection): there the
+/// two cubics of Eq 23 meet with a jump of the third derivative, so the interpolated `q` is
+/// only C2 at that `s`.
+fn apex_s(pattern: &WalkingPattern) -> f64 {
+    let d = pattern.table_i().d;
+    let (mut lo, mut hi) = (0.0, pattern.s_c());
+    while hi - lo > 1e-14 {
+        let mid = 0.5 * (lo + hi);
+        if pattern.trajectories().x_a.jet(mid).value < d {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// The largest error of the knot path of Example 1 sampled with `intervals` against the
-/// Table I pattern, on 2000 points per phase: `(q, q'')` over all coordinates.
-fn interpolation_error(intervals: (usize, usize)) -> (f64, f64) {
+/// Table I pattern, on 2000 points per phase, over all coordinates: `[q, q'']` away from
+/// the apex (more than two knot spacings) and `[q, q'']` within two spacings of it.
+fn interpolation_error(intervals: (usize, usize)) -> [[f64; 2]; 2] {
     let (robot, gait) = example1();
     let pattern = WalkingPattern::new(&robot, &gait).unwrap();
     let knots = KnotTable::sample(&pattern, intervals, 0).unwrap();
     let path = KnotPath::new(&robot, &knot_gait(&gait, gait.s_c, "-"), &table(knots)).unwrap();
-    let (mut e0, mut e2) = (0.0_f64, 0.0_f64);
+    let (apex, h) = (apex_s(&pattern), gait.s_c / intervals.0 as f64);
+    let mut e = [[0.0_f64; 2]; 2];
     for (phase, from, to) in [(Phase::Ssp, 0.0, gait.s_c), (Phase::Dsp, gait.s_c, 1.0)] {
         for k in 0..=2000 {
             let s = from + (to - from) * k as f64 / 2000.0;
-            let (a, b) = (path.point(s, phase).unwrap(), pattern.point(s, phase).unwrap());
-            e0 = e0.max((a.q - b.q).amax());
-            e2 = e2.max((a.ddq - b.ddq).amax());
+            let (a, b) = (
+                path.point(s, phase).unwrap(),
+                pattern.point(s, phase).unwrap(),
+            );
+            let near = usize::from(phase == Phase::Ssp && (s - apex).abs() < 2.0 * h);
+            e[near][0] = e[near][0].max((a.q - b.q).amax());
+            e[near][1] = e[near][1].max((a.ddq - b.ddq).amax());
         }
     }
-    (e0, e2)
+    e
 }
 
-/// The clamped cubic spline's error against the knot spacing: halving `h` divides the
-/// error in `q` by about 16 (`h^4`) and in `q''` by about 4 (`h^2`).
+/// The clamped cubic spline's error against the knot spacing: away from the swing apex
+/// (where Table I's `q` is smooth) halving `h` divides the error in `q` by about 16 (`h^4`)
+/// and in `q''` by about 4 (`h^2`); next to the apex, where `q'''` jumps between knots, the
+/// error falls more slowly and irregularly (it depends on where the apex falls between two
+/// knots), and it is the largest error at `h = 0.01`.
 #[test]
 fn interpolation_error_falls_with_the_knot_spacing_at_the_splines_orders() {
-    let e: Vec<(f64, f64)> = [1, 2, 4]
+    let e: Vec<[[f64; 2]; 2]> = [1, 2, 4]
         .iter()
         .map(|&k| interpolation_error((40 * k, 10 * k)))
         .collect();
-    for (h, (e0, e2)) in [0.02, 0.01, 0.005].iter().zip(&e) {
-        eprintln!("h = {h}: max |q - q_TableI| = {e0:.3e}, max |q'' - q''_TableI| = {e2:.3e}");
+    for (h, [away, near]) in [0.02, 0.01, 0.005].iter().zip(&e) {
+        eprintln!(
+            "h = {h}: away from the apex |dq| = {:.3e}, |dq''| = {:.3e}; \
+             near it |dq| = {:.3e}, |dq''| = {:.3e}",
+            away[0], away[1], near[0], near[1]
+        );
     }
     for w in e.windows(2) {
-        let (r0, r2) = (w[0].0 / w[1].0, w[0].1 / w[1].1);
-        assert!((10.0..24.0).contains(&r0), "q error ratio {r0}");
-        assert!((2.8..5.5).contains(&r2), "q'' error ratio {r2}");
+        let (r0, r2) = (w[0][0][0] / w[1][0][0], w[0][0][1] / w[1][0][1]);
+        assert!((12.0..20.0).contains(&r0), "q error ratio {r0}");
+        assert!((3.0..5.0).contains(&r2), "q'' error ratio {r2}");
+        assert!(
+            w[1][1][1] < w[0][1][1],
+            "the error next to the apex does not fall"
+        );
     }
+    assert!(
+        e[1][1][1] > e[1][0][1],
+        "at h = 0.01 the largest q'' error is at the apex"
+    );
 }
 
-/// Knot intervals of the leaning gait: h = 0.01 in both phases.
-const LEAN_INTERVALS: (usize, usize) = (70, 30);
+/// Knot intervals of the leaning gait: h = 0.005 in both phases (at h = 0.01 the solver
+/// misses a critical point near s = 0.03, docs/own_gait.md).
+const LEAN_INTERVALS: (usize, usize) = (140, 60);
 
 /// End of single support of the leaning gait (Example 1's is 0.8).
 const LEAN_S_C: f64 = 0.7;
@@ -161,19 +202,28 @@ const LEAN_S_C: f64 = 0.7;
 /// Trunk lean of the leaning gait, rad.
 const LEAN: f64 = 0.05;
 
+/// How much lower the leaning gait's hip is at mid-step, m.
+const LEAN_DROP: f64 = 0.01;
+
 const LEAN_COMMENTS: [&str; 3] = [
     "A 7-link gait that is no Table I pattern: the trunk leaning 0.05 rad, the hip lowered",
-    "by 0.01 sin^2(pi s) m, single support ending at s_c = 0.7, feet as in Table I",
+    "by 0.01 sin^2(pi s) m, single support ending at s_c = 0.7, feet as in Table I, h = 0.005",
     "(generated by crates/stride-biped/tests/knots.rs)",
 ];
 
 /// The leaning gait's posture at `s` in `phase`: the feet of the Table I pattern with
 /// `s_c = 0.7`, the hip lowered by `0.01 sin^2(pi s)`, the trunk at [`LEAN`], both legs by
 /// inverse kinematics from the hip to the ankles.
-fn lean_posture(robot: &Robot, pattern: &WalkingPattern, s: f64, phase: Phase) -> [f64; 9] {
+fn lean_posture(
+    robot: &Robot,
+    pattern: &WalkingPattern,
+    s: f64,
+    phase: Phase,
+    (lean, bob): (f64, f64),
+) -> [f64; 9] {
     let q = pattern.point(s, phase).unwrap().q;
     let p = kinematics::points(robot, &q);
-    let drop = 0.01 * (std::f64::consts::PI * s).sin().powi(2);
+    let drop = bob * (std::f64::consts::PI * s).sin().powi(2);
     let mut hip = PointJet::fixed(p.hip);
     hip.value.y -= drop;
     let (thigh, shin) = (robot.links.thigh.length, robot.links.shin.length);
@@ -183,7 +233,7 @@ fn lean_posture(robot: &Robot, pattern: &WalkingPattern, s: f64, phase: Phase) -
         q[0],
         stance.shin.value,
         stance.thigh.value,
-        LEAN,
+        lean,
         swing.thigh.value,
         swing.shin.value,
         q[6],
@@ -207,7 +257,7 @@ fn derivative(f: &dyn Fn(f64) -> [f64; 9], s: f64, (from, to): (f64, f64)) -> [f
 }
 
 /// The leaning gait's knots ([`lean_posture`] with its derivative).
-fn lean_knots(robot: &Robot, gait: &Gait) -> Vec<Knot> {
+fn lean_knots(robot: &Robot, gait: &Gait, shape: (f64, f64)) -> Vec<Knot> {
     let base = Gait {
         s_c: LEAN_S_C,
         ..*gait
@@ -221,7 +271,7 @@ fn lean_knots(robot: &Robot, gait: &Gait) -> Vec<Knot> {
             } else {
                 (Phase::Dsp, (LEAN_S_C, 1.0))
             };
-            let f = |s: f64| lean_posture(robot, &pattern, s, phase);
+            let f = |s: f64| lean_posture(robot, &pattern, s, phase, shape);
             Knot {
                 q: f(k.s),
                 dq: Some(derivative(&f, k.s, span)),
@@ -237,7 +287,11 @@ fn lean_knots(robot: &Robot, gait: &Gait) -> Vec<Knot> {
 #[test]
 fn a_leaning_gait_from_knots_is_solved_and_certified() {
     let (robot, gait) = example1();
-    write_or_compare("lean_knots.csv", &lean_knots(&robot, &gait), &LEAN_COMMENTS);
+    write_or_compare(
+        "lean_knots.csv",
+        &lean_knots(&robot, &gait, (LEAN, LEAN_DROP)),
+        &LEAN_COMMENTS,
+    );
     let spec = GaitSpec::from_path(&root().join("data/gaits/lean_knots.json")).unwrap();
     let step = Step::from_spec(robot, spec).unwrap();
     let q = step.pattern().point(0.5, Phase::Ssp).unwrap().q;
@@ -268,14 +322,21 @@ fn a_knot_off_its_contact_is_refused_and_the_projection_makes_it_exact() {
     let text = e.to_string();
     match e {
         GaitError::KnotOffContact {
-            phase, s, offset, line, ..
+            phase,
+            s,
+            offset,
+            line,
+            ..
         } => {
             assert_eq!((phase, s, line), (Phase::Ssp, 0.3, 32), "{text}");
             assert!(offset > 1e-4 && offset < 1e-3, "{text}");
         }
         other => panic!("{other}"),
     }
-    assert!(text.contains("line 32") && text.contains("stance"), "{text}");
+    assert!(
+        text.contains("line 32") && text.contains("stance"),
+        "{text}"
+    );
     let (robot, gait) = example1();
     let pattern = WalkingPattern::new(&robot, &gait).unwrap();
     let mut knots = KnotTable::sample(&pattern, EXAMPLE1_INTERVALS, 0).unwrap();
@@ -283,7 +344,10 @@ fn a_knot_off_its_contact_is_refused_and_the_projection_makes_it_exact() {
     let kg = knot_gait(&gait, gait.s_c, "-");
     let (fixed, moves) = KnotPath::project(&robot, &kg, &table(knots)).unwrap();
     assert!((moves[30].moved - 1e-3).abs() < 1e-9, "{:?}", moves[30]);
-    assert!(moves.iter().enumerate().all(|(k, m)| k == 30 || m.moved < 1e-12));
+    assert!(moves
+        .iter()
+        .enumerate()
+        .all(|(k, m)| k == 30 || m.moved < 1e-12));
     let path = KnotPath::new(&robot, &kg, &fixed).unwrap();
     let q = path.point(0.3, Phase::Ssp).unwrap().q;
     let want = pattern.point(0.3, Phase::Ssp).unwrap().q;
@@ -311,16 +375,21 @@ fn a_velocity_jump_at_the_phase_boundary_is_refused() {
 #[test]
 fn a_swing_foot_below_the_ground_is_refused() {
     let e = edited(|knots| {
-        for k in knots.iter_mut().filter(|k| k.s > 0.3 && k.s < 0.5) {
-            k.q[5] -= 0.3 * (std::f64::consts::PI * (k.s - 0.3) / 0.2).sin();
+        for k in knots.iter_mut().filter(|k| k.s > 0.03 && k.s < 0.13) {
+            k.q[6] -= 0.8 * (std::f64::consts::PI * (k.s - 0.03) / 0.1).sin();
         }
     })
     .unwrap_err();
     match &e {
-        GaitError::KnotPathViolation { phase, point, s, size } => {
+        GaitError::KnotPathViolation {
+            phase,
+            point,
+            s,
+            size,
+        } => {
             assert_eq!(*phase, Phase::Ssp, "{e}");
             assert!(point.contains("below the ground"), "{e}");
-            assert!(*s > 0.3 && *s < 0.5 && *size > 0.0, "{e}");
+            assert!(*s > 0.03 && *s < 0.13 && *size > 0.0, "{e}");
         }
         other => panic!("{other}"),
     }
@@ -354,13 +423,30 @@ fn malformed_knot_files_name_the_line() {
     let row = |s: &str| format!("{s},0,0,0,0,0,0,0,0,1\n");
     let cases = [
         ("s,q1\n".to_string(), "line 1", "header"),
-        (format!("{head}{}0.5,0,x,0,0,0,0,0,0,1\n", row("0")), "line 3", "`q2`"),
-        (format!("{head}{}{}", row("0"), row("0")), "line 3", "does not increase"),
-        (format!("# c\n{head}{}{}", row("0"), row("0.9")), "line 4", "last s = 1"),
+        (
+            format!("{head}{}0.5,0,x,0,0,0,0,0,0,1\n", row("0")),
+            "line 3",
+            "`q2`",
+        ),
+        (
+            format!("{head}{}{}", row("0"), row("0")),
+            "line 3",
+            "does not increase",
+        ),
+        (
+            format!("# c\n{head}{}{}", row("0"), row("0.9")),
+            "line 4",
+            "last s = 1",
+        ),
     ];
     for (text, line, what) in cases {
-        let e = KnotTable::from_csv_str(&text, "k.csv").unwrap_err().to_string();
-        assert!(e.contains("k.csv") && e.contains(line) && e.contains(what), "{e}");
+        let e = KnotTable::from_csv_str(&text, "k.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("k.csv") && e.contains(line) && e.contains(what),
+            "{e}"
+        );
     }
     let gait = root().join("data/gaits/example1_knots.json");
     let text = std::fs::read_to_string(&gait).unwrap();

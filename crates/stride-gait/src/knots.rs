@@ -274,7 +274,11 @@ impl KnotTable {
         ];
         for (phase, from, to, n, skip) in phases {
             for k in skip..=n {
-                let s = if k == n { to } else { from + (to - from) * k as f64 / n as f64 };
+                let s = if k == n {
+                    to
+                } else {
+                    from + (to - from) * k as f64 / n as f64
+                };
                 let (p, _) = path.point_and_angles(s, phase)?;
                 out.push(Knot {
                     line: comments + 2 + out.len(),
