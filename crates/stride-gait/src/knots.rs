@@ -153,6 +153,32 @@ fn header(with_slopes: bool) -> Vec<String> {
     h
 }
 
+/// One row of the knot file at `line` with the header's `columns`, or what is wrong.
+fn parse_row(line: usize, row: &str, columns: &[&str]) -> Result<Knot, String> {
+    let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+    if fields.len() != columns.len() {
+        return Err(format!(
+            "{} values, the header has {}",
+            fields.len(),
+            columns.len()
+        ));
+    }
+    let mut v = Vec::with_capacity(fields.len());
+    for (f, name) in fields.iter().zip(columns) {
+        match f.parse::<f64>() {
+            Ok(x) if x.is_finite() => v.push(x),
+            _ => return Err(format!("column `{name}`: `{f}` is not a finite number")),
+        }
+    }
+    let with_slopes = columns.len() > 1 + COORDINATES;
+    Ok(Knot {
+        line,
+        s: v[0],
+        q: std::array::from_fn(|i| v[1 + i]),
+        dq: with_slopes.then(|| std::array::from_fn(|i| v[1 + COORDINATES + i])),
+    })
+}
+
 impl KnotTable {
     /// Parse knot-file text: `#` comment lines and blank lines skipped, a header
     /// `s,q1,...,q7,x,z` optionally followed by `dq1,...,dz`, then one row per knot with `s`
@@ -187,31 +213,7 @@ impl KnotTable {
         }
         let mut knots: Vec<Knot> = Vec::new();
         for (line, row) in lines {
-            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
-            if fields.len() != columns.len() {
-                return Err(err(
-                    line,
-                    format!("{} values, the header has {}", fields.len(), columns.len()),
-                ));
-            }
-            let mut v = Vec::with_capacity(fields.len());
-            for (f, name) in fields.iter().zip(&columns) {
-                match f.parse::<f64>() {
-                    Ok(x) if x.is_finite() => v.push(x),
-                    _ => {
-                        return Err(err(
-                            line,
-                            format!("column `{name}`: `{f}` is not a finite number"),
-                        ))
-                    }
-                }
-            }
-            let knot = Knot {
-                line,
-                s: v[0],
-                q: std::array::from_fn(|i| v[1 + i]),
-                dq: with_slopes.then(|| std::array::from_fn(|i| v[1 + COORDINATES + i])),
-            };
+            let knot = parse_row(line, row, &columns).map_err(|m| err(line, m))?;
             if let Some(prev) = knots.last() {
                 if knot.s <= prev.s {
                     return Err(err(
@@ -619,7 +621,7 @@ impl KnotPath {
     fn check_boundary(&self) -> Result<(), GaitError> {
         let before = self.point(self.s_c, Phase::Ssp)?;
         let after = self.point(self.s_c, Phase::Dsp)?;
-        for i in 0..COORDINATES {
+        for (i, name) in COORDINATE_NAMES.iter().enumerate() {
             for (order, a, b) in [
                 ("q", before.q[i], after.q[i]),
                 ("q'", before.dq[i], after.dq[i]),
@@ -628,7 +630,7 @@ impl KnotPath {
                 if jump > self.tolerance || jump.is_nan() {
                     return Err(GaitError::PhaseJump {
                         s: self.s_c,
-                        coordinate: COORDINATE_NAMES[i].to_string(),
+                        coordinate: name.to_string(),
                         order: order.to_string(),
                         jump,
                         tolerance: self.tolerance,
@@ -698,12 +700,9 @@ impl KnotPath {
         Ok(self.point_and_angles(s, phase)?.0)
     }
 
-    /// The projected posture and its path derivatives at `s` in `phase` (module
-    /// documentation), with the sines and cosines of its angles. No allocation.
-    ///
-    /// Errors: [`GaitError::OutsideStep`], [`GaitError::WrongPhase`], and
-    /// [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] where a leg cannot reach.
-    pub fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
+    /// [`GaitError::OutsideStep`] unless `s` is in `[0, 1]`, [`GaitError::WrongPhase`]
+    /// unless it is in `phase`.
+    fn in_phase(&self, s: f64, phase: Phase) -> Result<(), GaitError> {
         if !(0.0..=1.0).contains(&s) {
             return Err(GaitError::OutsideStep { s });
         }
@@ -714,6 +713,16 @@ impl KnotPath {
                 s_c: self.s_c,
             });
         }
+        Ok(())
+    }
+
+    /// The projected posture and its path derivatives at `s` in `phase` (module
+    /// documentation), with the sines and cosines of its angles. No allocation.
+    ///
+    /// Errors: [`GaitError::OutsideStep`], [`GaitError::WrongPhase`], and
+    /// [`GaitError::OutOfReach`] / [`GaitError::TooFolded`] where a leg cannot reach.
+    pub fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
+        self.in_phase(s, phase)?;
         let g = &self.geometry;
         let j = match phase {
             Phase::Ssp => self.ssp.eval(s),

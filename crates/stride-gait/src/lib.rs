@@ -4,6 +4,9 @@
 //!
 //! Read a [`Gait`] (the gait file of README.md "Inputs"), build a [`WalkingPattern`] for a robot,
 //! evaluate [`WalkingPattern::point`] at any `s`, project the dynamics with [`projection::rows`].
+//! A walking pattern from data is a [`KnotPath`] (knots of `q` over `s` and a contact
+//! schedule, docs/own_gait.md); both implement the path interface [`StepPath`], and
+//! [`GaitSpec`] reads a gait file of either kind.
 
 pub mod check;
 pub mod error;
