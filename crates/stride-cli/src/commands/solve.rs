@@ -132,7 +132,7 @@ fn write_run(
         });
         Some(check(
             step.robot(),
-            step.gait(),
+            step.terms(),
             &profile_path,
             &record,
             &run.spacing,
