@@ -48,16 +48,16 @@ impl InputFiles {
         ))
     }
 
-    /// The robot and a Table I gait; a knot gait is refused (the sweep varies the step
-    /// length, `s_c` and `mu` of a Table I pattern).
+    /// The robot and a Table I gait; a knot gait is refused (the sweep and the optimizer
+    /// vary the step length, `s_c`, `mu` and the keys of a Table I pattern).
     fn load_table_i(&self) -> Result<(Robot, Gait)> {
         let (robot, spec) = self.load()?;
         match spec.table_i() {
             Some(g) => Ok((robot, *g)),
             None => bail!(
-                "{}: a knot gait (\"path\") cannot be swept: the sweep varies the step length, \
-                 s_c and mu of a Table I pattern (\"pattern\"); solve the knot gait with \
-                 `stride solve`",
+                "{}: a knot gait (\"path\") cannot be swept or optimized: those vary the step \
+                 length, s_c, mu and the keys of a Table I pattern (\"pattern\"); solve the \
+                 knot gait with `stride solve`",
                 self.gait.display()
             ),
         }

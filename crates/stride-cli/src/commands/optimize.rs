@@ -76,7 +76,7 @@ fn progress(len: usize) -> ProgressBar {
 
 /// `stride optimize`.
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
-    let (robot, gait) = args.inputs.load()?;
+    let (robot, gait) = args.inputs.load_table_i()?;
     let bounds = if args.vary.is_empty() {
         default_bounds(&gait)
     } else {
