@@ -11,7 +11,10 @@ of K in-process solves of `stride_biped::solve_uncertified`: the NI solver, the 
 its exact check, computing its own regions), alternating which goes first, so both see the
 same load; the ratio is the median of the per-round ratios.
 
-Usage: toppra_example1.py UNCERTIFIED_BINARY [--rounds R] [--inner K] [--n N]
+With --baseline OTHER_BINARY (the same example built from another commit), each round also
+times that binary, so a before/after ratio comes from the same run.
+
+Usage: toppra_example1.py UNCERTIFIED_BINARY [--baseline BINARY] [--rounds R] [--inner K] [--n N]
 Exits with status 2 and a message when toppra cannot be imported.
 """
 
@@ -84,6 +87,7 @@ def main():
     p.add_argument("--rounds", type=int, default=15)
     p.add_argument("--inner", type=int, default=20, help="stride solves per round")
     p.add_argument("--n", type=int, default=1000, help="toppra's number of grid intervals")
+    p.add_argument("--baseline", help="the same example of another commit, timed alongside")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         csv = os.path.join(tmp, "polygons.csv")
@@ -100,10 +104,17 @@ def main():
     if sd is None:
         sys.exit(f"toppra found no parameterization at sdot = {v}")
     t_toppra = step_time(grid, sd)
-    stride_time(args.binary, 2)  # warm-up
-    tops, strides, ratios = [], [], []
+    binaries = {"stride": args.binary}
+    if args.baseline:
+        binaries["baseline"] = args.baseline
+    for binary in binaries.values():
+        stride_time(binary, 2)  # warm-up
+    names = ["toppra"] + list(binaries)
+    times = {who: [] for who in names}
+    ratios = []
     for r in range(args.rounds):
-        order = ("toppra", "stride") if r % 2 == 0 else ("stride", "toppra")
+        # Rotate which goes first, so that no one always runs after the same neighbour.
+        order = names[r % len(names):] + names[:r % len(names)]
         got = {}
         for who in order:
             if who == "toppra":
@@ -111,18 +122,26 @@ def main():
                 algo.compute_parameterization(v, v)
                 got[who] = time.perf_counter() - start
             else:
-                got[who] = stride_time(args.binary, args.inner)
-        tops.append(got["toppra"])
-        strides.append(got["stride"])
-        ratios.append(got["toppra"] / got["stride"])
+                got[who] = stride_time(binaries[who], args.inner)
+            times[who].append(got[who])
+        ratios.append({who: got["toppra"] / got[who] for who in binaries})
+    tops, strides = times["toppra"], times["stride"]
     print(f"Example 1, {args.rounds} interleaved rounds (toppra {args.n} intervals, seidel; "
           f"stride median of {args.inner} solves per round)")
     print(f"  toppra compute_parameterization: median {1e3 * statistics.median(tops):.2f} ms, "
           f"T = {t_toppra:.6f} s at sdot(0) = sdot(1) = {v:.6f}")
     print(f"  stride solve_uncertified:        median {1e3 * statistics.median(strides):.3f} ms, "
           f"T = {t_stride:.6f} s (relative difference {abs(t_toppra / t_stride - 1):.2e})")
-    print(f"  toppra / stride: median of the per-round ratios {statistics.median(ratios):.1f}x "
-          f"(min {min(ratios):.1f}x, max {max(ratios):.1f}x)")
+    if args.baseline:
+        print(f"  baseline solve_uncertified:      median "
+              f"{1e3 * statistics.median(times['baseline']):.3f} ms ({args.baseline})")
+    for who in binaries:
+        rs = [r[who] for r in ratios]
+        print(f"  toppra / {who}: median of the per-round ratios {statistics.median(rs):.1f}x "
+              f"(min {min(rs):.1f}x, max {max(rs):.1f}x)")
+    if args.baseline:
+        rs = [r["stride"] / r["baseline"] for r in ratios]
+        print(f"  baseline / stride: median of the per-round ratios {statistics.median(rs):.2f}x")
 
 
 if __name__ == "__main__":

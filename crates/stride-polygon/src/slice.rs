@@ -47,11 +47,30 @@ struct TBound {
     g1: f64,
 }
 
-/// The largest number of rows [`FamilyView::a_range`] takes without allocating (more rows
-/// are accepted and allocate).
-const INLINE_ROWS: usize = 16;
-
 impl FamilyView<'_> {
+    /// The lower and the upper bound on `t` of row `j` at `b` (`n_j != 0`), each `None`
+    /// where the row's bound is infinite.
+    fn t_bounds(&self, j: usize, b: f64) -> (Option<TBound>, Option<TBound>) {
+        let [p0, pa, pb] = self.particular[j];
+        let (n, p, lo, hi) = (self.null[j], p0 + pb * b, self.lo[j], self.hi[j]);
+        // n t >= lo - p - pa a and n t <= hi - p - pa a, divided by |n| in sign.
+        let (w, sign) = (n.abs(), n.signum());
+        let bound = |c: f64| TBound {
+            w,
+            g0: sign * (c - p),
+            g1: -sign * pa,
+        };
+        let (from_lo, from_hi) = (
+            lo.is_finite().then(|| bound(lo)),
+            hi.is_finite().then(|| bound(hi)),
+        );
+        if n > 0.0 {
+            (from_lo, from_hi)
+        } else {
+            (from_hi, from_lo)
+        }
+    }
+
     /// `[a_min(b), a_max(b)]` of the region of this family at `b`, not clipped to any box
     /// (an unbounded end is infinite); `None` when no `(a, t)` obeys every row there (to
     /// round-off: a `b` at the region's top or bottom may come out empty).
@@ -60,95 +79,47 @@ impl FamilyView<'_> {
     /// `(a, t)`; its extent in `a` is that of the Fourier-Motzkin elimination of `t` (every
     /// lower bound on `t` below every upper one, and the rows free of `t` as they are), the
     /// same pairs [`FamilyView::region`] clips, here evaluated at one `b`: `O(rows^2)`
-    /// operations.
+    /// operations and no allocation.
     pub fn a_range(&self, b: f64) -> Option<(f64, f64)> {
         let (mut a_lo, mut a_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut lower: stack::Bounds = stack::Bounds::new(self.null.len());
-        let mut upper: stack::Bounds = stack::Bounds::new(self.null.len());
-        for (j, &[p0, pa, pb]) in self.particular.iter().enumerate() {
-            let (n, p, lo, hi) = (self.null[j], p0 + pb * b, self.lo[j], self.hi[j]);
-            if n == 0.0 {
-                let (l, h) = row_a_interval(pa, p, lo, hi)?;
-                a_lo = a_lo.max(l);
-                a_hi = a_hi.min(h);
-                continue;
-            }
-            // n t >= lo - p - pa a and n t <= hi - p - pa a, divided by |n| in sign.
-            let (w, sign) = (n.abs(), n.signum());
-            let (from_lo, from_hi) = (lo.is_finite(), hi.is_finite());
-            let bound = |c: f64| TBound {
-                w,
-                g0: sign * (c - p),
-                g1: -sign * pa,
-            };
-            let (as_lower, as_upper) = if n > 0.0 {
-                (from_lo.then(|| bound(lo)), from_hi.then(|| bound(hi)))
-            } else {
-                (from_hi.then(|| bound(hi)), from_lo.then(|| bound(lo)))
-            };
-            lower.extend(as_lower);
-            upper.extend(as_upper);
+        let m = self.particular.len();
+        for j in (0..m).filter(|&j| self.null[j] == 0.0) {
+            let [p0, pa, pb] = self.particular[j];
+            let (l, h) = row_a_interval(pa, p0 + pb * b, self.lo[j], self.hi[j])?;
+            a_lo = a_lo.max(l);
+            a_hi = a_hi.min(h);
         }
-        for l in lower.as_slice() {
-            for u in upper.as_slice() {
-                // l.g0 / l.w + l.g1 / l.w a <= u.g0 / u.w + u.g1 / u.w a, times l.w u.w.
-                let k = u.w * l.g1 - l.w * u.g1;
-                let r = l.w * u.g0 - u.w * l.g0;
-                let (lo_k, hi_k) = row_a_interval(k, 0.0, f64::NEG_INFINITY, r)?;
-                a_lo = a_lo.max(lo_k);
-                a_hi = a_hi.min(hi_k);
+        // The upper bounds of CHUNK rows at a time on the stack, against every lower bound.
+        let mut upper = [None; CHUNK];
+        for from in (0..m).step_by(CHUNK) {
+            let rows = from..m.min(from + CHUNK);
+            for (slot, k) in upper.iter_mut().zip(rows.clone()) {
+                *slot = (self.null[k] != 0.0)
+                    .then(|| self.t_bounds(k, b).1)
+                    .flatten();
+            }
+            let chunk = &upper[..rows.len()];
+            for j in (0..m).filter(|&j| self.null[j] != 0.0) {
+                let Some(l) = self.t_bounds(j, b).0 else {
+                    continue;
+                };
+                for u in chunk.iter().flatten() {
+                    // l.g0 / l.w + l.g1 / l.w a <= u.g0 / u.w + u.g1 / u.w a, times l.w u.w.
+                    let coef = u.w * l.g1 - l.w * u.g1;
+                    let rhs = l.w * u.g0 - u.w * l.g0;
+                    let (lo_k, hi_k) = row_a_interval(coef, 0.0, f64::NEG_INFINITY, rhs)?;
+                    a_lo = a_lo.max(lo_k);
+                    a_hi = a_hi.min(hi_k);
+                }
             }
         }
         (a_lo <= a_hi).then_some((a_lo, a_hi))
     }
 }
 
-/// A short list of [`TBound`]s on the stack (up to [`INLINE_ROWS`]), on the heap beyond.
-mod stack {
-    use super::{TBound, INLINE_ROWS};
-
-    /// The bounds collected so far.
-    pub(super) enum Bounds {
-        Inline([TBound; INLINE_ROWS], usize),
-        Heap(Vec<TBound>),
-    }
-
-    impl Bounds {
-        /// Room for `rows` bounds.
-        pub(super) fn new(rows: usize) -> Bounds {
-            let zero = TBound {
-                w: 0.0,
-                g0: 0.0,
-                g1: 0.0,
-            };
-            if rows <= INLINE_ROWS {
-                Bounds::Inline([zero; INLINE_ROWS], 0)
-            } else {
-                Bounds::Heap(Vec::with_capacity(rows))
-            }
-        }
-
-        /// Append the bound, if any.
-        pub(super) fn extend(&mut self, bound: Option<TBound>) {
-            let Some(bound) = bound else { return };
-            match self {
-                Bounds::Inline(items, len) => {
-                    items[*len] = bound;
-                    *len += 1;
-                }
-                Bounds::Heap(items) => items.push(bound),
-            }
-        }
-
-        /// The bounds.
-        pub(super) fn as_slice(&self) -> &[TBound] {
-            match self {
-                Bounds::Inline(items, len) => &items[..*len],
-                Bounds::Heap(items) => items,
-            }
-        }
-    }
-}
+/// The number of rows whose upper bounds on `t` [`FamilyView::a_range`] keeps on the stack
+/// at a time (a family of more rows is taken in chunks).
+const CHUNK: usize = 16;
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
