@@ -2,7 +2,7 @@
 //! hold together, and how far each would have to move.
 //!
 //! At a sample the ten constrained quantities are affine in `a = sddot`, `b = sdot^2` (and,
-//! in double support, the internal force `t` of the closed chain, [`DspFamily`]):
+//! in double support, the internal force `t` of the closed chain, [`DspFamily`](stride_gait::projection::DspFamily)):
 //! `Lambda_j = c_j a + d_j b + e_j + n_j t`, with `lo_j <= Lambda_j <= hi_j` and `b >= 0`.
 //! When no `(a, b, t)` satisfies them all, a *deletion filter* (Chinneck and Dravnieks,
 //! ORSA J. Computing 3(2), 1991) finds an irreducible infeasible subset: drop each limit in
