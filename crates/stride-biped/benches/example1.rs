@@ -1,13 +1,11 @@
-//! Benchmarks on the paper's Example 1: the uncertified solve (`solve_uncertified`: NI solver,
-//! trajectory and exact check, the figure compared with toppra by `cargo xtask bench`), the
-//! certified `solve_step`, each solver, the NFB construction (exact elimination against the
-//! subset polygons, sequential against `rayon`), and no sweep (stride-sweep's benchmark). Run
-//! with `cargo xtask bench` (criterion without plots).
+//! Benchmarks on the paper's Example 1: the whole solve, each solver, the NFB construction
+//! (exact elimination against the subset polygons, sequential against `rayon`), and no
+//! sweep (stride-sweep's benchmark). Run with `cargo xtask bench` (criterion without plots).
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use stride_biped::{solve_step, solve_uncertified, BipedField, SolveOptions, Step};
+use stride_biped::{solve_step, BipedField, SolveOptions, Step};
 use stride_dynamics::Robot;
 use stride_gait::Gait;
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
@@ -31,14 +29,10 @@ fn solves(c: &mut Criterion) {
         .expect("pool");
     let mut g = c.benchmark_group("example1");
     g.sample_size(20);
-    g.bench_function(
-        "solve_uncertified (NI + trajectory + exact check), 1 thread",
-        |b| b.iter(|| one.install(|| solve_uncertified(&step, &NiOptions::default()))),
-    );
-    g.bench_function("solve_step (certified), 1 thread", |b| {
+    g.bench_function("solve_step (NI + trajectory), 1 thread", |b| {
         b.iter(|| one.install(|| solve_step(&step, &SolveOptions::default())))
     });
-    g.bench_function("solve_step (certified), 2 threads", |b| {
+    g.bench_function("solve_step (NI + trajectory), 2 threads", |b| {
         b.iter(|| solve_step(&step, &SolveOptions::default()))
     });
     g.bench_function("NI solver only, 1 thread", |b| {

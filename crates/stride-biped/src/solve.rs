@@ -483,13 +483,8 @@ fn profile_points(step: &Step, samples: &[stride_phase::ProfileSample]) -> Vec<P
 }
 
 /// The NI solver's step of `step` with its trajectory and exact check, not yet certified:
-/// the part of [`solve_step`] that finds the answer, without the certification
-/// ([`certify`]: the exported time series, its independent check and the cross-check) or
-/// the refinement of the NI step. The summary's status is [`Status::Infeasible`] until
-/// [`certify`] sets it (read [`Summary::step_time_s`], [`Summary::infeasible`] and
-/// [`Summary::unbounded`] for the outcome), and [`Solution::export`] is empty. Used by the
-/// benchmarks (`benches/example1.rs`, the comparison with toppra of `cargo xtask bench`).
-pub fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
+/// its status is set by [`certify`].
+fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);
     // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
     // curve it cannot close, docs/robustness.md K2), not the user's input.

@@ -155,45 +155,6 @@ impl Step {
         };
         Ok(region)
     }
-
-    /// `[a_min(b), a_max(b)]` of the region of `rows` (rows of this step, [`Step::rows`]) at
-    /// `b`, without building the polygon where the rows allow it: the SSP rows by
-    /// [`SerialView::a_range`], the exact DSP region from its family by
-    /// [`FamilyView::a_range`] (not clipped to a box); otherwise the slice of the region of
-    /// the canonical form within the default [`RegionBounds`]. `None` when `b` is outside
-    /// the region (to round-off at its top and bottom).
-    pub fn a_range(&self, rows: &ConstraintRows, b: f64) -> Result<Option<(f64, f64)>, StepError> {
-        let family = match (rows, self.method) {
-            (ConstraintRows::Ssp(r), _) => {
-                let view = SerialView {
-                    c: &r.cbar,
-                    d: &r.dbar,
-                    e: &r.ebar,
-                    lo: &r.lo,
-                    hi: &r.hi,
-                };
-                return Ok(view.a_range(b));
-            }
-            (ConstraintRows::Dsp(r), Method::Exact) => r.family(),
-            (ConstraintRows::Dsp(_), Method::Subsets) => None,
-        };
-        if let (Some(f), ConstraintRows::Dsp(r)) = (family, rows) {
-            let particular: [[f64; 3]; 10] =
-                std::array::from_fn(|j| [f.lambda_e[j], f.lambda_c[j], f.lambda_d[j]]);
-            let view = FamilyView {
-                particular: &particular,
-                null: &f.null,
-                lo: &r.lo,
-                hi: &r.hi,
-            };
-            return Ok(view.a_range(b));
-        }
-        let region = canonical(rows).region(self.method, RegionBounds::default())?;
-        Ok(region
-            .slice(b)
-            .filter(|sl| sl.a_min <= sl.a_max)
-            .map(|sl| (sl.a_min, sl.a_max)))
-    }
 }
 
 /// The biped's rows in the generic canonical form of `stride-polygon`.

@@ -272,9 +272,9 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
     // The admissible acceleration nearest to it is used, so the recovered efforts are
     // admissible and consistent with the motion.
-    let a = match step.a_range(&rows, b)? {
-        Some((a_min, a_max)) => p.a.clamp(a_min, a_max),
-        None => p.a,
+    let a = match step.region(p.s, p.side)?.slice(b) {
+        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
+        _ => p.a,
     };
     let sdot = b.sqrt();
     let qd = point.dq * sdot;

@@ -12,8 +12,7 @@
 //! - [`sample_regions`]: the regions and their bands on a grid of samples ([`sample_grid`]), sequential or parallel.
 //! - [`SerialView`] and [`FamilyView`]: the same regions from borrowed slices (e.g. a
 //!   caller's fixed-size arrays), the parallel one from a null-space family the caller
-//!   already knows, so that `Abar` is not factored; and their slice at one speed straight
-//!   from the rows ([`SerialView::a_range`], [`FamilyView::a_range`]), without the polygon.
+//!   already knows, so that `Abar` is not factored.
 //!
 //! The serial and exact constructions allocate nothing but the region's vertex list: their
 //! working buffers are kept per thread and reused.
@@ -37,7 +36,6 @@ mod region;
 mod sampling;
 mod serial;
 mod side;
-mod slice;
 mod subsets;
 #[cfg(test)]
 mod test_support;
