@@ -8,6 +8,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
 
 /// Write `bytes` to `path` atomically (write a sibling temporary file, flush, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -328,4 +329,20 @@ fn create_parents(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
         .collect();
     std::fs::create_dir_all(dir)?;
     Ok(missing.into_iter().rev().collect())
+}
+
+/// A progress bar of `len` items counted as `unit` ("solves", "step lengths") on a terminal
+/// standard error, hidden otherwise.
+pub fn progress_bar(len: usize, unit: &str) -> ProgressBar {
+    use std::io::IsTerminal as _;
+    let bar = if std::io::stderr().is_terminal() {
+        ProgressBar::new(len as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}  {{elapsed_precise}}  {{msg}}");
+    bar.set_style(
+        ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::error::{named_fields, read_text, ModelError, Num, TextError};
+use crate::error::{named_fields, read_model_file, ModelError, Num};
 use crate::params::{FootGeometry, Range, Robot, RobotRanges, TorqueLimits};
 
 /// One rigid link of the tree.
@@ -183,17 +183,7 @@ impl Description {
     /// 7-link [`Robot`] file (its `links` is an object), which is read by
     /// [`Robot::from_json_str`] and converted by [`Description::from_robot`].
     pub fn from_path(path: &Path) -> Result<Description, ModelError> {
-        let origin = path.display().to_string();
-        let text = read_text(path).map_err(|e| match e {
-            TextError::Unreadable(message) => ModelError::Io {
-                origin: origin.clone(),
-                message,
-            },
-            TextError::Encoding(message) => ModelError::Parse {
-                origin: origin.clone(),
-                message,
-            },
-        })?;
+        let (origin, text) = read_model_file(path)?;
         Description::from_json_any(&text, &origin)
     }
 

@@ -92,6 +92,18 @@ pub enum TextError {
     Encoding(String),
 }
 
+/// The text of the model file at `path` ([`read_text`]) with its origin (the path as
+/// text): an unreadable file is [`ModelError::Io`], bytes that are not UTF-8 text
+/// [`ModelError::Parse`].
+pub fn read_model_file(path: &Path) -> Result<(String, String), ModelError> {
+    let origin = path.display().to_string();
+    match read_text(path) {
+        Ok(text) => Ok((origin, text)),
+        Err(TextError::Unreadable(message)) => Err(ModelError::Io { origin, message }),
+        Err(TextError::Encoding(message)) => Err(ModelError::Parse { origin, message }),
+    }
+}
+
 /// The text of the file at `path`, which must be UTF-8. A UTF-16 or UTF-32 file (recognised
 /// by its byte-order mark) and other bytes that are not UTF-8 are [`TextError::Encoding`]
 /// with a message that says so; a UTF-8 byte-order mark is kept in the text, where

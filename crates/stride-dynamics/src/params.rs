@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::Path;
 
 use crate::coords::Segment;
-use crate::error::{named_fields, read_text, ModelError, Num, TextError};
+use crate::error::{named_fields, read_model_file, ModelError, Num};
 
 /// Centre-of-mass position of a foot, in the foot's own frame.
 ///
@@ -339,17 +339,7 @@ impl Robot {
     /// Read, parse and validate a robot file: UTF-8 text (see
     /// [`crate::error::read_text`]), then [`Robot::from_json_str`].
     pub fn from_path(path: &Path) -> Result<Robot, ModelError> {
-        let origin = path.display().to_string();
-        let text = read_text(path).map_err(|e| match e {
-            TextError::Unreadable(message) => ModelError::Io {
-                origin: origin.clone(),
-                message,
-            },
-            TextError::Encoding(message) => ModelError::Parse {
-                origin: origin.clone(),
-                message,
-            },
-        })?;
+        let (origin, text) = read_model_file(path)?;
         Robot::from_json_str(&text, &origin)
     }
 

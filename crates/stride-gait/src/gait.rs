@@ -144,17 +144,7 @@ impl Gait {
     /// Read, parse and validate a gait file: UTF-8 text (see
     /// [`stride_dynamics::error::read_text`]), then [`Gait::from_json_str`].
     pub fn from_path(path: &Path) -> Result<Gait, GaitError> {
-        let origin = path.display().to_string();
-        let text = read_text(path).map_err(|e| match e {
-            TextError::Unreadable(message) => GaitError::Io {
-                origin: origin.clone(),
-                message,
-            },
-            TextError::Encoding(message) => GaitError::Parse {
-                origin: origin.clone(),
-                message,
-            },
-        })?;
+        let (origin, text) = read_gait_file(path)?;
         Gait::from_json_str(&text, &origin)
     }
 
@@ -213,5 +203,17 @@ impl Gait {
             ));
         }
         Ok(())
+    }
+}
+
+/// The text of the gait file at `path` ([`read_text`]) with its origin (the path as text):
+/// an unreadable file is [`GaitError::Io`], bytes that are not UTF-8 text
+/// [`GaitError::Parse`].
+pub(crate) fn read_gait_file(path: &Path) -> Result<(String, String), GaitError> {
+    let origin = path.display().to_string();
+    match read_text(path) {
+        Ok(text) => Ok((origin, text)),
+        Err(TextError::Unreadable(message)) => Err(GaitError::Io { origin, message }),
+        Err(TextError::Encoding(message)) => Err(GaitError::Parse { origin, message }),
     }
 }

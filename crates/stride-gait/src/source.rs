@@ -10,7 +10,9 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use stride_dynamics::error::{json_error_message, named_fields, read_text, TextError};
+use stride_dynamics::error::{json_error_message, named_fields};
+
+use crate::gait::read_gait_file;
 use stride_dynamics::{Angles, Robot};
 
 use crate::error::GaitError;
@@ -152,17 +154,7 @@ impl GaitSpec {
     /// Read and parse a gait file of either kind ([`GaitSpec::from_json_str`], a knot file
     /// relative to the gait file's folder).
     pub fn from_path(path: &Path) -> Result<GaitSpec, GaitError> {
-        let origin = path.display().to_string();
-        let text = read_text(path).map_err(|e| match e {
-            TextError::Unreadable(message) => GaitError::Io {
-                origin: origin.clone(),
-                message,
-            },
-            TextError::Encoding(message) => GaitError::Parse {
-                origin: origin.clone(),
-                message,
-            },
-        })?;
+        let (origin, text) = read_gait_file(path)?;
         let base = path.parent().unwrap_or_else(|| Path::new("."));
         GaitSpec::from_json_str(&text, &origin, base)
     }

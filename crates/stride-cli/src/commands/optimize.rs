@@ -2,12 +2,10 @@
 //! and the walking pattern's keys, written with what limits it, the convergence, the
 //! slices, and its step solved and certified in `best_step/`.
 
-use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use stride_biped::Status;
 use stride_sweep::optimize::{
     default_bounds, optimize as run_optimize, Bound, OptimizeOptions, OptimizeReport, Optimized,
@@ -19,7 +17,7 @@ use super::index::write_index;
 use super::solve::write_solved;
 use super::sweep::pool;
 use super::StatusExit;
-use crate::output::{write_json, Csv, RunFolder};
+use crate::output::{progress_bar, write_json, Csv, RunFolder};
 use crate::{optimize_figures, InputFiles, SolverArgs};
 
 /// The file that marks an optimization folder.
@@ -60,20 +58,6 @@ pub struct OptimizeArgs {
     pub solver: SolverArgs,
 }
 
-/// The progress bar on a terminal (hidden otherwise).
-fn progress(len: usize) -> ProgressBar {
-    let bar = if std::io::stderr().is_terminal() {
-        ProgressBar::new(len as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} solves  {elapsed_precise}  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
-}
-
 /// `stride optimize`.
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     let (robot, gait) = args.inputs.load_table_i()?;
@@ -97,7 +81,10 @@ pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     let folder = RunFolder::claim(&args.out, SUMMARY)?;
     let pool = pool(args.threads)?;
     let slices = bounds.len() * (options.slice_points + 2);
-    let bar = progress(options.baseline_count + options.search.budget + slices);
+    let bar = progress_bar(
+        options.baseline_count + options.search.budget + slices,
+        "solves",
+    );
     let started = std::time::Instant::now();
     let solves = AtomicUsize::new(0);
     let tick = |stage: Stage, p: &SweepPoint| {

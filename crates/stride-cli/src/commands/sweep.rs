@@ -6,12 +6,11 @@
 //! point solved again. `--resume` and `merge` refuse points computed from other inputs.
 
 use std::collections::HashSet;
-use std::io::{IsTerminal as _, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use stride_dynamics::Num;
 use stride_gait::Gait;
 use stride_sweep::{
@@ -22,7 +21,7 @@ use stride_sweep::{
 
 use crate::commands::index::write_sweep_index;
 use crate::figures;
-use crate::output::{write_atomic, write_json, Csv};
+use crate::output::{progress_bar, write_atomic, write_json, Csv};
 use crate::{InputFiles, SolverArgs};
 
 /// Arguments of `stride sweep`.
@@ -251,20 +250,6 @@ fn clear_results(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The progress bar on a terminal (hidden otherwise).
-fn progress(len: usize) -> ProgressBar {
-    let bar = if std::io::stderr().is_terminal() {
-        ProgressBar::new(len as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} step lengths  {elapsed_precise}  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
-}
-
 /// `stride sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let provenance = provenance(args)?;
@@ -293,7 +278,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             .open(&log_path)
             .with_context(|| format!("cannot append to {}", log_path.display()))?,
     );
-    let bar = progress(todo.len());
+    let bar = progress_bar(todo.len(), "step lengths");
     let started = std::time::Instant::now();
     let record = |p: &SweepPoint| {
         if let Ok(line) = serde_json::to_string(p) {
