@@ -512,9 +512,7 @@ impl KnotPath {
             };
             let p = path.point(knot.s, phase)?;
             let q: [f64; COORDINATES] = std::array::from_fn(|i| p.q[i]);
-            let moved = (0..COORDINATES)
-                .map(|i| (q[i] - knot.q[i]).abs())
-                .fold(0.0, f64::max);
+            let moved = largest_move(&q, &knot.q);
             moves.push(KnotMove {
                 line: knot.line,
                 s: knot.s,
@@ -602,9 +600,7 @@ impl KnotPath {
                     offset = offset.max(off);
                 }
                 let projected = self.point(knot.s, phase)?.q;
-                let moved = (0..COORDINATES)
-                    .map(|i| (projected[i] - knot.q[i]).abs())
-                    .fold(0.0, f64::max);
+                let moved = largest_move(projected.as_slice(), &knot.q);
                 moves.push(KnotMove {
                     line: knot.line,
                     s: knot.s,
@@ -810,4 +806,12 @@ fn violation_name(m: &Margin) -> String {
             check::leg_name(leg, m.phase)
         ),
     }
+}
+
+/// `max_i |a_i - b_i|` over the coordinates: how far a projection moved a knot.
+fn largest_move(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
