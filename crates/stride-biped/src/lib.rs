@@ -16,6 +16,7 @@ pub mod simulate;
 pub mod solve;
 pub mod step;
 pub mod trajectory;
+pub mod tree_step;
 pub mod verify;
 
 pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
@@ -26,6 +27,7 @@ pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+pub use tree_step::TreeStep;
 pub use verify::{
     dense_trajectory, verify, KnotTerms, Profile, SolvedGait, SolvedInputs, Verification,
     VerifyError,

@@ -78,7 +78,10 @@ fn write_or_compare(file: &str, knots: &[Knot], comments: &[&str]) {
         assert_eq!(a.s, b.s, "{file}");
         for i in 0..9 {
             assert!((a.q[i] - b.q[i]).abs() < 1e-12, "{file}, s = {}", a.s);
-            assert!((a.dq.unwrap()[i] - b.dq.unwrap()[i]).abs() < 1e-9, "{file}");
+            assert!(
+                (a.dq.as_ref().unwrap()[i] - b.dq.as_ref().unwrap()[i]).abs() < 1e-9,
+                "{file}"
+            );
         }
     }
 }
@@ -273,8 +276,8 @@ fn lean_knots(robot: &Robot, gait: &Gait, shape: (f64, f64)) -> Vec<Knot> {
             };
             let f = |s: f64| lean_posture(robot, &pattern, s, phase, shape);
             Knot {
-                q: f(k.s),
-                dq: Some(derivative(&f, k.s, span)),
+                q: f(k.s).to_vec(),
+                dq: Some(derivative(&f, k.s, span).to_vec()),
                 ..k
             }
         })

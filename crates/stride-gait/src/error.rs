@@ -207,6 +207,52 @@ pub enum GaitError {
         /// Its size (m or rad).
         size: f64,
     },
+    /// The contacts of a phase leave more than one internal force free, or more than one
+    /// equation of motion unactuated (docs/own_robot.md): `A = [B J^T]` has `dof` rows,
+    /// `unknowns` columns and rank `rank`.
+    #[error(
+        "at s = {} the contacts of phase {phase} are not supported: A = [B J^T] has {dof} \
+         equations, {unknowns} unknowns (torques and contact forces) and rank {rank}; the \
+         method needs at most one free internal force (unknowns <= rank + 1) and at most one \
+         unactuated equation (equations <= rank + 1)",
+        Num(*s)
+    )]
+    UnsupportedContacts {
+        /// The path parameter.
+        s: f64,
+        /// The phase's index in the schedule.
+        phase: usize,
+        /// Number of equations of motion (degrees of freedom).
+        dof: usize,
+        /// Number of torques and force components.
+        unknowns: usize,
+        /// Rank of `A`.
+        rank: usize,
+    },
+    /// Along a tree path a contact point is off the ground or slides in a phase that has it
+    /// on the ground, or is below the ground in a phase that does not ([`crate::TreePath`]).
+    #[error(
+        "in phase {phase} of the knot path (counted from 0) the point `{point}` {what} by {} m \
+         at s = {} (tolerance {} m)",
+        Num(*size),
+        Num(*s),
+        Num(*tolerance)
+    )]
+    TreePathViolation {
+        /// The phase's index in the schedule.
+        phase: usize,
+        /// The contact point.
+        point: String,
+        /// What it does: "is off the ground", "slides along the ground", "is below the
+        /// ground".
+        what: String,
+        /// Where the violation is largest.
+        s: f64,
+        /// Its size, m.
+        size: f64,
+        /// The admissible size, m.
+        tolerance: f64,
+    },
 }
 
 impl GaitError {

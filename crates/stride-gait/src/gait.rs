@@ -115,7 +115,7 @@ impl GaitRanges {
 }
 
 /// `v` in `range`, or the error naming `field`.
-fn in_range(field: &str, v: f64, range: Range) -> Result<(), GaitError> {
+pub(crate) fn in_range(field: &str, v: f64, range: Range) -> Result<(), GaitError> {
     range
         .check(v)
         .map_err(|reason| GaitError::invalid(field, reason))

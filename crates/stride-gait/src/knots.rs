@@ -30,6 +30,7 @@ use stride_dynamics::{Angles, Coords, Robot};
 
 use crate::check::{self, CheckOptions, Margin, Quantity};
 use crate::error::{GaitError, Leg};
+use crate::gait::in_range;
 use crate::jet::{Jet, PointJet};
 use crate::path_point::{PathPoint, Phase};
 use crate::source::StepPath;
@@ -63,26 +64,27 @@ pub enum ContactPoint {
 }
 
 /// One phase of the contact schedule: it ends at `end` (and starts where the previous one
-/// ends, the first at 0) with `contacts` on the ground.
+/// ends, the first at 0) with `contacts` on the ground: [`ContactPoint`]s of the 7-link
+/// biped, or a tree robot's contact names (`C = String`, [`crate::tree_path`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SchedulePhase {
+pub struct SchedulePhase<C = ContactPoint> {
     /// The phase's last `s`; the last phase ends at 1.
     pub end: f64,
-    /// The points on the ground, as [`ContactPoint`] names.
-    pub contacts: Vec<ContactPoint>,
+    /// The points on the ground, by name.
+    pub contacts: Vec<C>,
 }
 
 /// The `path` object of a knot gait file (docs/formats.md "Knot gait file").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PathSpec {
+pub struct PathSpec<C = ContactPoint> {
     /// The knot file (CSV), relative to the gait file's folder.
     pub knots: String,
     /// The phases over `s`. Supported: single support on the flat stance foot
     /// (`["stance_heel", "stance_toe"]`) ending at `s_c`, then double support on the rear toe
     /// and the front heel (`["stance_toe", "swing_heel"]`) ending at 1.
-    pub schedule: Vec<SchedulePhase>,
+    pub schedule: Vec<SchedulePhase<C>>,
     /// Largest admissible contact offset of a knot (m), and jump of `q` (m or rad) and of `q'`
     /// (per unit `s`) at a phase boundary. Default [`DEFAULT_TOLERANCE`].
     #[serde(default = "default_tolerance")]
@@ -94,16 +96,17 @@ fn default_tolerance() -> f64 {
 }
 
 /// One row of the knot file.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Knot {
     /// Its line in the file (1-based).
     pub line: usize,
     /// The path parameter.
     pub s: f64,
-    /// The coordinates `q = [q1 .. q7, x, z]`.
-    pub q: [f64; COORDINATES],
-    /// `q'(s)`, if the file has the columns `dq1 .. dz`.
-    pub dq: Option<[f64; COORDINATES]>,
+    /// The coordinates `q` in the order of the header (for the 7-link biped
+    /// `[q1 .. q7, x, z]`).
+    pub q: Vec<f64>,
+    /// `q'(s)`, if the file has the columns `dq1 .. dz` (`d` and each coordinate's name).
+    pub dq: Option<Vec<f64>>,
 }
 
 /// The knots of a knot file, with the file they came from.
@@ -119,13 +122,13 @@ pub struct KnotTable {
 /// (docs/formats.md "Knot gait file").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct KnotGait {
+pub struct KnotGait<C = ContactPoint> {
     /// Step length `D_s` (m): the front heel touches down at `D_s - l_h`.
     pub step_length: f64,
     /// Coulomb friction coefficient `mu` of the feet on the ground.
     pub mu: f64,
     /// The knot file and the contact schedule.
-    pub path: PathSpec,
+    pub path: PathSpec<C>,
 }
 
 /// How far the projection moved one knot, and how far off its contact points were.
@@ -143,18 +146,20 @@ pub struct KnotMove {
     pub contact_offset: f64,
 }
 
-/// The header's expected columns: `s`, the coordinates, and optionally their derivatives.
-fn header(with_slopes: bool) -> Vec<String> {
+/// The header's expected columns: `s`, the coordinates `names`, and optionally their
+/// derivatives.
+fn header(names: &[&str], with_slopes: bool) -> Vec<String> {
     let mut h = vec!["s".to_string()];
-    h.extend(COORDINATE_NAMES.iter().map(|n| n.to_string()));
+    h.extend(names.iter().map(|n| n.to_string()));
     if with_slopes {
-        h.extend(COORDINATE_NAMES.iter().map(|n| format!("d{n}")));
+        h.extend(names.iter().map(|n| format!("d{n}")));
     }
     h
 }
 
-/// One row of the knot file at `line` with the header's `columns`, or what is wrong.
-fn parse_row(line: usize, row: &str, columns: &[&str]) -> Result<Knot, String> {
+/// One row of the knot file at `line` with the header's `columns` (`width` coordinates), or
+/// what is wrong.
+fn parse_row(line: usize, row: &str, columns: &[&str], width: usize) -> Result<Knot, String> {
     let fields: Vec<&str> = row.split(',').map(str::trim).collect();
     if fields.len() != columns.len() {
         return Err(format!(
@@ -170,12 +175,12 @@ fn parse_row(line: usize, row: &str, columns: &[&str]) -> Result<Knot, String> {
             _ => return Err(format!("column `{name}`: `{f}` is not a finite number")),
         }
     }
-    let with_slopes = columns.len() > 1 + COORDINATES;
+    let with_slopes = columns.len() > 1 + width;
     Ok(Knot {
         line,
         s: v[0],
-        q: std::array::from_fn(|i| v[1 + i]),
-        dq: with_slopes.then(|| std::array::from_fn(|i| v[1 + COORDINATES + i])),
+        q: v[1..1 + width].to_vec(),
+        dq: with_slopes.then(|| v[1 + width..1 + 2 * width].to_vec()),
     })
 }
 
@@ -186,6 +191,20 @@ impl KnotTable {
     ///
     /// Errors: [`GaitError::Knots`] naming `origin`, the line and the column.
     pub fn from_csv_str(text: &str, origin: &str) -> Result<KnotTable, GaitError> {
+        KnotTable::from_csv_str_for(text, origin, &[&COORDINATE_NAMES])
+    }
+
+    /// Parse knot-file text whose coordinates are named by one of `namings` (e.g. a
+    /// model's link names, or `q1 .. qn`, each followed by `x, z`): the header is `s` and
+    /// the names of one naming, optionally followed by `d` and each name; otherwise as
+    /// [`KnotTable::from_csv_str`].
+    ///
+    /// Errors: [`GaitError::Knots`] naming `origin`, the line and the column.
+    pub fn from_csv_str_for(
+        text: &str,
+        origin: &str,
+        namings: &[&[&str]],
+    ) -> Result<KnotTable, GaitError> {
         let err = |line: usize, message: String| GaitError::Knots {
             origin: origin.to_string(),
             line,
@@ -196,24 +215,37 @@ impl KnotTable {
             .enumerate()
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (hline, head) = lines
-            .next()
-            .ok_or_else(|| err(0, "no header: expected s,q1,...,q7,x,z".to_string()))?;
-        let columns: Vec<&str> = head.split(',').map(str::trim).collect();
-        let with_slopes = columns.len() > 1 + COORDINATES;
-        if columns != header(with_slopes) {
-            return Err(err(
-                hline,
+        let first_naming = namings.first().copied().unwrap_or(&[]);
+        let (hline, head) = lines.next().ok_or_else(|| {
+            err(
+                0,
                 format!(
-                    "the header must be `{}`, optionally followed by `,{}`",
-                    header(false).join(","),
-                    header(true)[1 + COORDINATES..].join(",")
+                    "no header: expected {}",
+                    header(first_naming, false).join(",")
                 ),
-            ));
-        }
+            )
+        })?;
+        let columns: Vec<&str> = head.split(',').map(str::trim).collect();
+        let width = namings
+            .iter()
+            .find(|names| columns == header(names, false) || columns == header(names, true))
+            .map(|names| names.len())
+            .ok_or_else(|| {
+                let forms: Vec<String> = namings
+                    .iter()
+                    .map(|names| {
+                        format!(
+                            "`{}`, optionally followed by `,{}`",
+                            header(names, false).join(","),
+                            header(names, true)[1 + names.len()..].join(",")
+                        )
+                    })
+                    .collect();
+                err(hline, format!("the header must be {}", forms.join(" or ")))
+            })?;
         let mut knots: Vec<Knot> = Vec::new();
         for (line, row) in lines {
-            let knot = parse_row(line, row, &columns).map_err(|m| err(line, m))?;
+            let knot = parse_row(line, row, &columns, width).map_err(|m| err(line, m))?;
             if let Some(prev) = knots.last() {
                 if knot.s <= prev.s {
                     return Err(err(
@@ -285,8 +317,8 @@ impl KnotTable {
                 out.push(Knot {
                     line: comments + 2 + out.len(),
                     s,
-                    q: std::array::from_fn(|i| p.q[i]),
-                    dq: Some(std::array::from_fn(|i| p.dq[i])),
+                    q: p.q.as_slice().to_vec(),
+                    dq: Some(p.dq.as_slice().to_vec()),
                 });
             }
         }
@@ -297,14 +329,19 @@ impl KnotTable {
     /// after the comment lines `comments`; full precision, so that reading it back gives
     /// the same numbers.
     pub fn to_csv(knots: &[Knot], comments: &[&str]) -> String {
+        KnotTable::to_csv_named(knots, comments, &COORDINATE_NAMES)
+    }
+
+    /// [`KnotTable::to_csv`] with the coordinates named `names`.
+    pub fn to_csv_named(knots: &[Knot], comments: &[&str], names: &[&str]) -> String {
         let with_slopes = knots.iter().all(|k| k.dq.is_some());
         let mut out: String = comments.iter().map(|c| format!("# {c}\n")).collect();
-        out.push_str(&header(with_slopes).join(","));
+        out.push_str(&header(names, with_slopes).join(","));
         out.push('\n');
         for k in knots {
             let mut row = vec![format!("{:?}", k.s)];
             row.extend(k.q.iter().map(|v| format!("{v:?}")));
-            if let (true, Some(dq)) = (with_slopes, k.dq) {
+            if let (true, Some(dq)) = (with_slopes, &k.dq) {
                 row.extend(dq.iter().map(|v| format!("{v:?}")));
             }
             out.push_str(&row.join(","));
@@ -358,12 +395,30 @@ pub fn schedule_s_c(schedule: &[SchedulePhase]) -> Result<f64, GaitError> {
     Ok(s_c)
 }
 
-impl KnotGait {
+impl<C> KnotGait<C> {
     /// The knot file of this gait for a gait file in folder `base`.
     pub fn knot_file(&self, base: &Path) -> PathBuf {
         base.join(&self.path.knots)
     }
 
+    /// Check `step_length` and `mu` in the ranges of the model
+    /// ([`crate::GaitRanges::MODEL`]) and the tolerance in `(0, 1)`.
+    pub(crate) fn validate_terms(&self) -> Result<(), GaitError> {
+        let ranges = crate::gait::GaitRanges::MODEL;
+        in_range("step_length", self.step_length, ranges.step_length)?;
+        in_range("mu", self.mu, ranges.mu)?;
+        let t = self.path.tolerance;
+        if !(t > 0.0 && t < 1.0) {
+            return Err(GaitError::invalid(
+                "path.tolerance",
+                format!("must lie strictly between 0 and 1 (m or rad), got {t}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl KnotGait {
     /// The end of single support of the schedule ([`schedule_s_c`]).
     pub fn s_c(&self) -> Result<f64, GaitError> {
         schedule_s_c(&self.path.schedule)
@@ -372,21 +427,7 @@ impl KnotGait {
     /// Check the values that do not depend on the robot or the knots: `step_length` and `mu`
     /// in the ranges of a Table I gait, the schedule supported, the tolerance positive.
     pub fn validate(&self) -> Result<(), GaitError> {
-        let r = crate::gait::GaitRanges::MODEL;
-        let range = |field: &str, v: f64, range: stride_dynamics::Range| {
-            range
-                .check(v)
-                .map_err(|reason| GaitError::invalid(field, reason))
-        };
-        range("step_length", self.step_length, r.step_length)?;
-        range("mu", self.mu, r.mu)?;
-        let t = self.path.tolerance;
-        if !(t > 0.0 && t < 1.0) {
-            return Err(GaitError::invalid(
-                "path.tolerance",
-                format!("must lie strictly between 0 and 1 (m or rad), got {t}"),
-            ));
-        }
+        self.validate_terms()?;
         self.s_c().map(|_| ())
     }
 }
@@ -406,9 +447,38 @@ pub struct KnotPath {
     moves: Vec<KnotMove>,
 }
 
+/// `[q, q']` at a phase boundary `s` from before and after the same to `tolerance` in every
+/// coordinate (named `names`), or [`GaitError::PhaseJump`] on the first that jumps.
+pub(crate) fn check_jump(
+    s: f64,
+    names: &[&str],
+    before: [&[f64]; 2],
+    after: [&[f64]; 2],
+    tolerance: f64,
+) -> Result<(), GaitError> {
+    for (i, name) in names.iter().enumerate() {
+        for (k, order) in ["q", "q'"].iter().enumerate() {
+            let jump = (before[k][i] - after[k][i]).abs();
+            if jump > tolerance || jump.is_nan() {
+                return Err(GaitError::PhaseJump {
+                    s,
+                    coordinate: name.to_string(),
+                    order: order.to_string(),
+                    jump,
+                    tolerance,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The spline of the knots of one phase on `[from, to]`, or [`GaitError::Knots`] if the
 /// boundary is not a knot or there are too few.
-fn phase_spline(table: &KnotTable, (from, to): (f64, f64)) -> Result<CubicSpline, GaitError> {
+pub(crate) fn phase_spline(
+    table: &KnotTable,
+    (from, to): (f64, f64),
+) -> Result<CubicSpline, GaitError> {
     let knots: Vec<&Knot> = table
         .knots
         .iter()
@@ -435,10 +505,10 @@ fn phase_spline(table: &KnotTable, (from, to): (f64, f64)) -> Result<CubicSpline
             knots.len()
         )));
     }
-    let slopes = first.dq.zip(last.dq);
-    Ok(CubicSpline::new(
+    let slopes = first.dq.clone().zip(last.dq.clone());
+    Ok(CubicSpline::from_rows(
         knots.iter().map(|k| k.s).collect(),
-        knots.iter().map(|k| k.q).collect(),
+        knots.iter().map(|k| k.q.clone()).collect(),
         slopes,
     ))
 }
@@ -473,6 +543,17 @@ impl KnotPath {
         robot.validate()?;
         gait.validate()?;
         let s_c = gait.s_c()?;
+        if let Some(k) = table.knots.iter().find(|k| k.q.len() != COORDINATES) {
+            return Err(GaitError::Knots {
+                origin: table.origin.clone(),
+                line: k.line,
+                message: format!(
+                    "{} coordinates, the 7-link biped has {COORDINATES} ({})",
+                    k.q.len(),
+                    COORDINATE_NAMES.join(", ")
+                ),
+            });
+        }
         let geometry = Geometry::of(robot);
         Ok(KnotPath {
             ssp: phase_spline(table, (0.0, s_c))?,
@@ -511,7 +592,7 @@ impl KnotPath {
                 Phase::Dsp
             };
             let p = path.point(knot.s, phase)?;
-            let q: [f64; COORDINATES] = std::array::from_fn(|i| p.q[i]);
+            let q = p.q.as_slice().to_vec();
             let moved = largest_move(&q, &knot.q);
             moves.push(KnotMove {
                 line: knot.line,
@@ -521,9 +602,10 @@ impl KnotPath {
                 contact_offset: path.knot_offset(robot, &knot.q, phase),
             });
             knots.push(Knot {
+                line: knot.line,
+                s: knot.s,
                 q,
-                dq: knot.dq.map(|_| std::array::from_fn(|i| p.dq[i])),
-                ..*knot
+                dq: knot.dq.as_ref().map(|_| p.dq.as_slice().to_vec()),
             });
         }
         let table = KnotTable {
@@ -534,19 +616,14 @@ impl KnotPath {
     }
 
     /// The largest distance of a contact point of `phase` from its place, for posture `q`.
-    fn knot_offset(&self, robot: &Robot, q: &[f64; COORDINATES], phase: Phase) -> f64 {
+    fn knot_offset(&self, robot: &Robot, q: &[f64], phase: Phase) -> f64 {
         self.contact_offsets(robot, q, phase)
             .iter()
             .fold(0.0, |m, (_, o)| m.max(*o))
     }
 
     /// The distance of each contact point of `phase` from its place, for posture `q`.
-    fn contact_offsets(
-        &self,
-        robot: &Robot,
-        q: &[f64; COORDINATES],
-        phase: Phase,
-    ) -> [(&'static str, f64); 2] {
+    fn contact_offsets(&self, robot: &Robot, q: &[f64], phase: Phase) -> [(&'static str, f64); 2] {
         let p = kinematics::points(robot, &Coords::from_column_slice(q));
         self.contacts(phase).map(|(name, place)| {
             let at = match name {
@@ -617,24 +694,13 @@ impl KnotPath {
     fn check_boundary(&self) -> Result<(), GaitError> {
         let before = self.point(self.s_c, Phase::Ssp)?;
         let after = self.point(self.s_c, Phase::Dsp)?;
-        for (i, name) in COORDINATE_NAMES.iter().enumerate() {
-            for (order, a, b) in [
-                ("q", before.q[i], after.q[i]),
-                ("q'", before.dq[i], after.dq[i]),
-            ] {
-                let jump = (a - b).abs();
-                if jump > self.tolerance || jump.is_nan() {
-                    return Err(GaitError::PhaseJump {
-                        s: self.s_c,
-                        coordinate: name.to_string(),
-                        order: order.to_string(),
-                        jump,
-                        tolerance: self.tolerance,
-                    });
-                }
-            }
-        }
-        Ok(())
+        check_jump(
+            self.s_c,
+            &COORDINATE_NAMES,
+            [before.q.as_slice(), before.dq.as_slice()],
+            [after.q.as_slice(), after.dq.as_slice()],
+            self.tolerance,
+        )
     }
 
     /// The geometric checks of [`crate::check`] along both phases.

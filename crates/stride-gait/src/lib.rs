@@ -19,6 +19,8 @@ pub mod polynomial;
 pub mod projection;
 pub mod source;
 pub mod spline;
+pub mod tree_path;
+pub mod tree_rows;
 pub mod two_link;
 pub mod walking_pattern;
 
@@ -34,4 +36,6 @@ pub use projection::{
 };
 pub use source::{AnyPath, GaitSpec, KnotSpec, StepPath, StepTerms};
 pub use spline::CubicSpline;
+pub use tree_path::{Contact, TreeGait, TreePath, TreePhase, TreePoint};
+pub use tree_rows::{tree_rows, TreeRows};
 pub use walking_pattern::{TableI, Trajectories, WalkingPattern, REACH_MARGIN};

@@ -10,19 +10,21 @@
 //! of the cubic through the four knots nearest to the end (error `O(h^3)`, the order of the
 //! spline's own slope error).
 
-/// Number of coordinates interpolated together (`q = [q1 .. q7, x, z]`).
+/// Number of coordinates of the 7-link biped's knots (`q = [q1 .. q7, x, z]`).
 pub const COORDINATES: usize = 9;
 
-/// A clamped C2 cubic spline of [`COORDINATES`] coordinates through `(s_k, y_k)`.
+/// A clamped C2 cubic spline of `width` coordinates through `(s_k, y_k)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CubicSpline {
     s: Vec<f64>,
-    y: Vec<[f64; COORDINATES]>,
-    /// Second derivatives at the knots (the spline's moments).
-    m: Vec<[f64; COORDINATES]>,
+    width: usize,
+    /// The knots' values, `width` per knot.
+    y: Vec<f64>,
+    /// Second derivatives at the knots (the spline's moments), `width` per knot.
+    m: Vec<f64>,
 }
 
-/// Value, first and second derivative of every coordinate at one `s`.
+/// Value, first and second derivative of every coordinate of the 7-link biped at one `s`.
 pub type SplineJets = [[f64; 3]; COORDINATES];
 
 /// The slope at `s[0]` of the cubic through the first four knots (Lagrange form).
@@ -76,19 +78,31 @@ fn moments(s: &[f64], y: &[f64], (d0, dn): (f64, f64)) -> Vec<f64> {
 }
 
 impl CubicSpline {
-    /// The spline through the knots `s` (strictly increasing, at least four) with values
-    /// `y`, clamped to the slopes `slopes` at the first and last knot when given, else to
-    /// the slopes of the end cubics (module documentation). The caller checks the knots.
+    /// The spline of the 7-link biped's nine coordinates ([`CubicSpline::from_rows`]).
     pub fn new(
         s: Vec<f64>,
         y: Vec<[f64; COORDINATES]>,
         slopes: Option<([f64; COORDINATES], [f64; COORDINATES])>,
     ) -> CubicSpline {
+        let rows = y.iter().map(|v| v.to_vec()).collect();
+        CubicSpline::from_rows(s, rows, slopes.map(|(a, b)| (a.to_vec(), b.to_vec())))
+    }
+
+    /// The spline through the knots `s` (strictly increasing, at least four) with values
+    /// `y` (one row of equal width per knot), clamped to the slopes `slopes` at the first and
+    /// last knot when given, else to the slopes of the end cubics (module documentation).
+    /// The caller checks the knots and the widths.
+    pub fn from_rows(
+        s: Vec<f64>,
+        y: Vec<Vec<f64>>,
+        slopes: Option<(Vec<f64>, Vec<f64>)>,
+    ) -> CubicSpline {
         let n = s.len();
-        let mut m = vec![[0.0; COORDINATES]; n];
-        for i in 0..COORDINATES {
+        let width = y.first().map_or(0, Vec::len);
+        let mut m = vec![0.0; n * width];
+        for i in 0..width {
             let yi: Vec<f64> = y.iter().map(|v| v[i]).collect();
-            let ends = match slopes {
+            let ends = match &slopes {
                 Some((first, last)) => (first[i], last[i]),
                 None => {
                     let rs: Vec<f64> = s.iter().rev().copied().collect();
@@ -97,10 +111,15 @@ impl CubicSpline {
                 }
             };
             for (k, mk) in moments(&s, &yi, ends).into_iter().enumerate() {
-                m[k][i] = mk;
+                m[k * width + i] = mk;
             }
         }
-        CubicSpline { s, y, m }
+        CubicSpline {
+            s,
+            width,
+            y: y.concat(),
+            m,
+        }
     }
 
     /// The knots.
@@ -108,14 +127,28 @@ impl CubicSpline {
         &self.s
     }
 
-    /// The values at the knots.
-    pub fn values(&self) -> &[[f64; COORDINATES]] {
-        &self.y
+    /// The number of coordinates.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// The values at knot `k`.
+    pub fn values(&self, k: usize) -> &[f64] {
+        &self.y[k * self.width..(k + 1) * self.width]
+    }
+
+    /// Value, slope and second derivative of the nine coordinates of a 7-link spline at `s`
+    /// ([`CubicSpline::eval_into`]).
+    pub fn eval(&self, s: f64) -> SplineJets {
+        let mut out = [[0.0; 3]; COORDINATES];
+        self.eval_into(s, &mut out);
+        out
     }
 
     /// Value, slope and second derivative of every coordinate at `s` (clamped to the
-    /// knots' interval). No allocation: one binary search and a fixed-size loop.
-    pub fn eval(&self, s: f64) -> SplineJets {
+    /// knots' interval) into `out` (the first [`CubicSpline::width`] entries). No
+    /// allocation: one binary search and a loop over the coordinates.
+    pub fn eval_into(&self, s: f64, out: &mut [[f64; 3]]) {
         let last = self.s.len() - 2;
         let i = self
             .s
@@ -125,16 +158,17 @@ impl CubicSpline {
         let h = self.s[i + 1] - self.s[i];
         let t = (s - self.s[i]).clamp(0.0, h);
         let u = h - t;
-        std::array::from_fn(|c| {
-            let (m0, m1) = (self.m[i][c], self.m[i + 1][c]);
-            let (y0, y1) = (self.y[i][c], self.y[i + 1][c]);
+        let w = self.width;
+        for (c, jet) in out.iter_mut().enumerate().take(w) {
+            let (m0, m1) = (self.m[i * w + c], self.m[(i + 1) * w + c]);
+            let (y0, y1) = (self.y[i * w + c], self.y[(i + 1) * w + c]);
             let value = (m0 * u * u * u + m1 * t * t * t) / (6.0 * h)
                 + (y0 / h - m0 * h / 6.0) * u
                 + (y1 / h - m1 * h / 6.0) * t;
             let d1 = (m1 * t * t - m0 * u * u) / (2.0 * h) + (y1 - y0) / h - (m1 - m0) * h / 6.0;
             let d2 = (m0 * u + m1 * t) / h;
-            [value, d1, d2]
-        })
+            *jet = [value, d1, d2];
+        }
     }
 }
 

@@ -1,0 +1,128 @@
+//! One step of any planar tree robot as a producer of canonical constraints
+//! (docs/own_robot.md): a [`Model`] from a robot description, a [`TreePath`] from a knot gait,
+//! and the admissible region at any `s`.
+
+use std::path::Path;
+
+use stride_dynamics::{Data, Description, Model};
+use stride_gait::tree_rows::{lambda_names, tree_rows};
+use stride_gait::{TreePath, TreePoint, TreeRows};
+use stride_phase::RegionField;
+use stride_polygon::{FamilyView, Region, RegionBounds, SerialView, Side};
+
+use crate::error::StepError;
+
+/// A step of a tree robot: its constant model and its checked path.
+#[derive(Debug, Clone)]
+pub struct TreeStep {
+    model: Model,
+    path: TreePath,
+    breakpoints: Vec<f64>,
+}
+
+impl TreeStep {
+    /// The step of `path` for `model`.
+    pub fn new(model: Model, path: TreePath) -> TreeStep {
+        let breakpoints = path.breakpoints();
+        TreeStep {
+            model,
+            path,
+            breakpoints,
+        }
+    }
+
+    /// Read a robot description (either robot file format, docs/formats.md) and a knot gait
+    /// naming its contact points, and assemble the step.
+    ///
+    /// Errors: the robot file's ([`stride_dynamics::ModelError`]) and the gait's
+    /// ([`stride_gait::GaitError`], [`TreePath::read`]).
+    pub fn read(robot: &Path, gait: &Path) -> Result<TreeStep, StepError> {
+        let model = Model::new(&Description::from_path(robot)?)?;
+        let path = TreePath::read(&model, gait)?;
+        Ok(TreeStep::new(model, path))
+    }
+
+    /// The robot's model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The path.
+    pub fn path(&self) -> &TreePath {
+        &self.path
+    }
+
+    /// The phase whose constraints hold at `(s, side)`.
+    pub fn phase(&self, s: f64, side: Side) -> usize {
+        self.path.phase_index(s, side == Side::After)
+    }
+
+    /// The path point and its projected rows at `(s, side)`.
+    pub fn rows(&self, s: f64, side: Side) -> Result<(TreePoint, TreeRows), StepError> {
+        let point = self.path.point(s, self.phase(s, side))?;
+        let mut data = Data::new(&self.model);
+        let rows = tree_rows(&self.model, &mut data, &self.path, &point)?;
+        Ok((point, rows))
+    }
+
+    /// The names of the rows at `(s, side)` ([`lambda_names`]).
+    pub fn row_names(&self, phase: usize, underactuated: bool) -> Vec<String> {
+        let contacts = &self.path.phases()[phase].contacts;
+        lambda_names(&self.model, contacts, underactuated)
+    }
+
+    /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`, within `bounds`:
+    /// the serial rows, or the solution family of a phase with a free internal force.
+    pub fn region_within(
+        &self,
+        s: f64,
+        side: Side,
+        bounds: RegionBounds,
+    ) -> Result<Region, StepError> {
+        let (_, r) = self.rows(s, side)?;
+        Ok(region_of_rows(&r, bounds)?)
+    }
+}
+
+/// The admissible region of `rows` within `bounds`: their serial form, or the solution
+/// family of a phase with a free internal force.
+///
+/// Errors: [`stride_polygon::PolygonError`] for malformed rows (lengths, non-finite values).
+pub fn region_of_rows(
+    r: &TreeRows,
+    bounds: RegionBounds,
+) -> Result<Region, stride_polygon::PolygonError> {
+    match &r.null {
+        None => SerialView {
+            c: &r.c,
+            d: &r.d,
+            e: &r.e,
+            lo: &r.lo,
+            hi: &r.hi,
+        }
+        .region(bounds),
+        Some(null) => {
+            let particular: Vec<[f64; 3]> =
+                (0..r.c.len()).map(|j| [r.e[j], r.c[j], r.d[j]]).collect();
+            FamilyView {
+                particular: &particular,
+                null,
+                lo: &r.lo,
+                hi: &r.hi,
+            }
+            .region(bounds)
+        }
+    }
+}
+
+impl RegionField for TreeStep {
+    type Error = StepError;
+
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, StepError> {
+        self.region_within(s, side, bounds)
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        &self.breakpoints
+    }
+}
