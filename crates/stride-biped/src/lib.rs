@@ -16,7 +16,9 @@ pub mod simulate;
 pub mod solve;
 pub mod step;
 pub mod trajectory;
+pub mod tree_solve;
 pub mod tree_step;
+pub mod tree_trajectory;
 pub mod verify;
 
 pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
@@ -27,7 +29,9 @@ pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+pub use tree_solve::{solve_tree_step, TreeOutcome, TreeSolution, TreeSolveOptions};
 pub use tree_step::TreeStep;
+pub use tree_trajectory::{tree_trajectory, TreeSample, TreeTrajectory};
 pub use verify::{
     dense_trajectory, verify, KnotTerms, Profile, SolvedGait, SolvedInputs, Verification,
     VerifyError,

@@ -226,19 +226,19 @@ fn efforts(rows: &ConstraintRows, a: f64, b: f64, weight: f64) -> Result<Efforts
     })
 }
 
-/// The largest violation of the bounds of `rows` by `lambda` (relative to each bound's
+/// The largest violation of the bounds `lo <= lambda <= hi` (relative to each bound's
 /// scale, the robot's `weight` for the unbounded entries) and the saturated entries.
-fn bounds_check(rows: &ConstraintRows, lambda: &[f64; 10], weight: f64) -> (f64, Vec<usize>) {
-    let (lo, hi) = rows.bounds();
+pub(crate) fn bounds_check(
+    lo: &[f64],
+    hi: &[f64],
+    lambda: &[f64],
+    weight: f64,
+) -> (f64, Vec<usize>) {
     let mut bound_violation = 0.0_f64;
     let mut saturated = Vec::new();
-    for j in 0..10 {
+    for j in 0..lambda.len() {
         let l = lambda[j];
-        let bound_scale = if hi[j].is_finite() {
-            hi[j].abs().max(lo[j].abs())
-        } else {
-            weight
-        };
+        let bound_scale = bound_scale(lo[j], hi[j], weight);
         let viol = ((lo[j] - l).max(l - hi[j])).max(0.0) / bound_scale;
         bound_violation = bound_violation.max(viol);
         let near = |bound: f64| (l - bound).abs() <= SATURATION_TOL * bound_scale;
@@ -288,7 +288,8 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     let jtf = e.forces.generalised(robot, &point.q, point.phase);
     let scale = 1.0 + eom.gravity.norm() + lhs.norm();
     let eom_residual = (lhs - bt - jtf).norm() / scale;
-    let (bound_violation, saturated) = bounds_check(&rows, &e.lambda, weight);
+    let (lo, hi) = rows.bounds();
+    let (bound_violation, saturated) = bounds_check(lo, hi, &e.lambda, weight);
     Ok(Sample {
         t,
         s: p.s,
@@ -317,45 +318,61 @@ fn choose(rows: &DspRows, a: f64, b: f64, weight: f64) -> Result<[f64; 10], Step
     let Some(f) = rows.family() else {
         return choose_by_elimination(&parallel_rows(rows), a, b);
     };
+    let p: [f64; 10] =
+        std::array::from_fn(|j| f.lambda_e[j] + a * f.lambda_c[j] + b * f.lambda_d[j]);
+    let scale = bound_scales(&rows.lo, &rows.hi, weight);
     let line = FamilyLine {
-        p: std::array::from_fn(|j| f.lambda_e[j] + a * f.lambda_c[j] + b * f.lambda_d[j]),
-        n: f.null,
-        lo: rows.lo,
-        hi: rows.hi,
-        scale: std::array::from_fn(|j| {
-            if rows.hi[j].is_finite() {
-                rows.hi[j].abs().max(rows.lo[j].abs())
-            } else {
-                weight
-            }
-        }),
+        p: &p,
+        n: &f.null,
+        lo: &rows.lo,
+        hi: &rows.hi,
+        scale: &scale,
     };
     let t = line.choose(&DSP_WEIGHTS);
-    Ok(std::array::from_fn(|j| line.p[j] + t * line.n[j]))
+    Ok(std::array::from_fn(|j| p[j] + t * f.null[j]))
 }
 
-/// The line `Lambda(t) = p + t n` of DSP solutions at one `(a, b)`, with the bounds
-/// `lo <= Lambda <= hi` and the scale of each bound.
-struct FamilyLine {
-    p: [f64; 10],
-    n: [f64; 10],
-    lo: [f64; 10],
-    hi: [f64; 10],
-    scale: [f64; 10],
+/// The scale of the bounds `lo <= . <= hi` of one entry: the larger bound, or `weight` for
+/// an entry unbounded above or bounded by zero on both sides (an equation).
+pub(crate) fn bound_scale(lo: f64, hi: f64, weight: f64) -> f64 {
+    let larger = hi.abs().max(lo.abs());
+    if hi.is_finite() && larger > 0.0 {
+        larger
+    } else {
+        weight
+    }
+}
+
+/// [`bound_scale`] of every entry.
+pub(crate) fn bound_scales(lo: &[f64], hi: &[f64], weight: f64) -> Vec<f64> {
+    lo.iter()
+        .zip(hi)
+        .map(|(&l, &h)| bound_scale(l, h, weight))
+        .collect()
+}
+
+/// The line `Lambda(t) = p + t n` of the solutions at one `(a, b)` of a phase with a free
+/// internal force, with the bounds `lo <= Lambda <= hi` and the scale of each bound.
+pub(crate) struct FamilyLine<'a> {
+    pub(crate) p: &'a [f64],
+    pub(crate) n: &'a [f64],
+    pub(crate) lo: &'a [f64],
+    pub(crate) hi: &'a [f64],
+    pub(crate) scale: &'a [f64],
 }
 
 /// Golden-section iterations of [`FamilyLine::least_violation`]: the bracket shrinks by
 /// `0.618^200`, far below round-off of any bracket.
 const LEAST_VIOLATION_ITERATIONS: usize = 200;
 
-impl FamilyLine {
+impl FamilyLine<'_> {
     /// The `t` minimising `sum_j w_j Lambda_j(t)^2` (unbounded minimiser `t* = -sum w p n /
     /// sum w n^2`, or 0 when no weighted entry depends on `t`) clamped to the admissible
     /// interval of `t`; where round-off leaves that interval empty (a point on the region's
     /// boundary), the `t` of the least largest scaled violation.
-    fn choose(&self, weights: &[f64; 10]) -> f64 {
+    pub(crate) fn choose(&self, weights: &[f64]) -> f64 {
         let (mut num, mut den) = (0.0, 0.0);
-        for ((w, p), n) in weights.iter().zip(&self.p).zip(&self.n) {
+        for ((w, p), n) in weights.iter().zip(self.p).zip(self.n) {
             num += w * p * n;
             den += w * n * n;
         }
@@ -371,7 +388,7 @@ impl FamilyLine {
     /// The interval of `t` on which every bound holds (`t_lo > t_hi` when it is empty).
     fn interval(&self) -> (f64, f64) {
         let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        for j in 0..10 {
+        for j in 0..self.p.len() {
             let nj = self.n[j];
             if nj == 0.0 {
                 continue;
@@ -385,7 +402,7 @@ impl FamilyLine {
 
     /// The largest violation of a bound at `t`, relative to the bound's scale.
     fn violation(&self, t: f64) -> f64 {
-        (0..10).fold(0.0_f64, |v, j| {
+        (0..self.p.len()).fold(0.0_f64, |v, j| {
             let l = self.p[j] + t * self.n[j];
             v.max((self.lo[j] - l).max(l - self.hi[j]) / self.scale[j])
         })

@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use stride_biped::tree_step::region_of_rows;
-use stride_biped::{Step, TreeStep};
+use stride_biped::{solve_tree_step, Check, Status, Step, TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Robot};
 use stride_gait::projection::ConstraintRows;
 use stride_gait::tree_rows::tree_rows;
 use stride_gait::{Gait, Phase, TreePoint};
 use stride_phase::{solve, NiOptions};
-use stride_polygon::{sample_grid, RegionBounds, Side};
+use stride_polygon::{sample_grid, RegionBounds};
 
 fn root() -> PathBuf {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).to_path_buf()
@@ -120,5 +120,33 @@ fn example_1_through_the_tree_description() {
     let rel = (t - t_hand).abs() / t_hand;
     println!("T tree {t:.7} s, Table I {t_hand:.7} s, relative {rel:.2e}");
     assert!(rel < 5e-4, "{rel:e}");
-    let _ = Side::Before;
+}
+
+/// The whole tree pipeline on Example 1: the exact check at every sample of the trajectory
+/// (the equations of motion with `M` and `h` of the composite rigid body and Newton-Euler
+/// algorithms, every bound) and the cross-check with the reachability solver pass; without
+/// the independent check of an export the step is not certified.
+#[test]
+fn example_1_tree_step_is_exactly_checked_and_cross_checked() {
+    let tree = tree_step(
+        "data/robots/table2_tree.json",
+        "data/gaits/example1_knots.json",
+    );
+    let sol = solve_tree_step(&tree, &TreeSolveOptions::default()).unwrap();
+    let (eom, bounds) = sol.max_violation;
+    println!(
+        "status {}, speed {:?} km/h, eom {eom:.2e}, bounds {bounds:.2e}, samples {}, {:?}",
+        sol.status,
+        sol.speed_kmh,
+        sol.trajectory.samples.len(),
+        sol.cross_check
+    );
+    assert_eq!(
+        sol.status,
+        Status::NotCertified {
+            skipped: Check::IndependentCheck
+        }
+    );
+    assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
+    assert!(sol.cross_check.unwrap().agrees());
 }

@@ -127,7 +127,7 @@ pub fn lambda_names(model: &Model, contacts: &[Contact], underactuated: bool) ->
 
 /// The contact Jacobian rows of `contacts` (`k x dof`, the order of [`force_names`]) after
 /// [`Model::kinematics`].
-fn contact_jacobian(model: &Model, data: &Data, contacts: &[Contact]) -> DMatrix<f64> {
+pub fn contact_jacobian(model: &Model, data: &Data, contacts: &[Contact]) -> DMatrix<f64> {
     let dof = model.dof();
     let k: usize = contacts.iter().map(|c| c.force_count()).sum();
     let mut out = DMatrix::zeros(k, dof);

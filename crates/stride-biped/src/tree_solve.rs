@@ -1,0 +1,166 @@
+//! The minimum-time step of a tree robot, solved and checked (docs/own_robot.md).
+//!
+//! The NI solver gives the step; its trajectory is checked exactly at every sample
+//! ([`crate::tree_trajectory`]) and the reachability solver cross-checks its step time
+//! ([`crate::cross_check`]), as for the 7-link biped. The independent check of an exported
+//! time series ([`crate::verify`]) exists for the 7-link biped only, so a tree robot's step
+//! is at best [`Status::NotCertified`] with [`Check::IndependentCheck`] not run: never `ok`.
+
+use stride_phase::{solve, Infeasible, NiOptions, Outcome, Unbounded};
+
+use crate::certify::{Check, Status};
+use crate::cross_check::{coarse_answer, cross_check, CrossCheck, CrossCheckOptions, NiAnswer};
+use crate::error::StepError;
+use crate::trajectory::ProfilePoint;
+use crate::tree_step::TreeStep;
+use crate::tree_trajectory::{side_of, tree_trajectory, TreeTrajectory};
+
+/// Options of [`solve_tree_step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreeSolveOptions {
+    /// The NI solver's options (its defaults: periodic, `ds = 0.002`).
+    pub ni: NiOptions,
+    /// Largest admissible relative violation of the exact check (default `1e-6`, as for the
+    /// 7-link biped).
+    pub exact_bound: f64,
+    /// The cross-check's options; `None` skips it.
+    pub cross_check: Option<CrossCheckOptions>,
+}
+
+impl Default for TreeSolveOptions {
+    fn default() -> Self {
+        TreeSolveOptions {
+            ni: NiOptions::default(),
+            exact_bound: 1.0e-6,
+            cross_check: Some(CrossCheckOptions::default()),
+        }
+    }
+}
+
+/// What the NI solver found, with its explanation when there is no step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TreeOutcome {
+    /// A step of this time, s.
+    Step(f64),
+    /// No step: where and why.
+    Infeasible(Infeasible),
+    /// No constraint limits the step somewhere.
+    Unbounded(Unbounded),
+}
+
+/// The solved step of a tree robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeSolution {
+    /// The verdict (never `ok`: module documentation).
+    pub status: Status,
+    /// The NI solver's answer.
+    pub outcome: TreeOutcome,
+    /// Mean speed `D_s / T`, km/h, of a step.
+    pub speed_kmh: Option<f64>,
+    /// The trajectory at the NI solver's samples (empty without a step).
+    pub trajectory: TreeTrajectory,
+    /// Largest relative residual of the equations of motion and violation of a bound over
+    /// the trajectory.
+    pub max_violation: (f64, f64),
+    /// The cross-check (`None` when skipped).
+    pub cross_check: Option<CrossCheck>,
+}
+
+/// The NI profile's samples as profile points, with the side at each phase boundary.
+fn profile_points(step: &TreeStep, samples: &[stride_phase::ProfileSample]) -> Vec<ProfilePoint> {
+    let breakpoints = step.path().breakpoints();
+    let mut out: Vec<ProfilePoint> = Vec::with_capacity(samples.len());
+    for p in samples {
+        let side = side_of(&breakpoints, p.s, out.last().map(|q| q.s));
+        out.push(ProfilePoint {
+            s: p.s,
+            side,
+            b: p.b,
+            a: p.a,
+        });
+    }
+    out
+}
+
+/// The verdict on a step: the exact check, then the cross-check; the independent check is
+/// not available for tree robots.
+fn verdict(max_violation: (f64, f64), bound: f64, cross: Option<&CrossCheck>) -> Status {
+    let exact = max_violation.0 <= bound && max_violation.1 <= bound;
+    match (exact, cross) {
+        (false, _) => Status::CheckFailed {
+            which: Check::ExactCheck,
+        },
+        (true, Some(c)) if !c.agrees() => Status::CheckFailed {
+            which: Check::CrossCheck,
+        },
+        (true, Some(_)) => Status::NotCertified {
+            skipped: Check::IndependentCheck,
+        },
+        (true, None) => Status::NotCertified {
+            skipped: Check::CrossCheck,
+        },
+    }
+}
+
+/// Solve the step of `step` with the NI solver, recover and check its trajectory, and
+/// cross-check it with the reachability solver (module documentation).
+///
+/// Errors: the step's, where a region cannot be evaluated, and solver failures.
+pub fn solve_tree_step(
+    step: &TreeStep,
+    options: &TreeSolveOptions,
+) -> Result<TreeSolution, StepError> {
+    let plane = solve(step, &options.ni)?;
+    let boundary = options.ni.boundary;
+    let (outcome, ni, trajectory) = match plane.outcome {
+        Outcome::Feasible(p) => {
+            let trajectory = tree_trajectory(step, &profile_points(step, &p.samples))?;
+            (
+                TreeOutcome::Step(p.step_time),
+                NiAnswer::Step(p.step_time),
+                trajectory,
+            )
+        }
+        Outcome::Infeasible(i) => (
+            TreeOutcome::Infeasible(i),
+            NiAnswer::NoStep,
+            TreeTrajectory::default(),
+        ),
+        Outcome::Unbounded(u) => (
+            TreeOutcome::Unbounded(u),
+            NiAnswer::Unbounded,
+            TreeTrajectory::default(),
+        ),
+    };
+    let cross = match &options.cross_check {
+        Some(o) => {
+            let coarse = coarse_answer(step, boundary, o)?;
+            Some(cross_check(step, boundary, ni, coarse, o)?)
+        }
+        None => None,
+    };
+    let max_violation = trajectory.max_violation();
+    let status = match (&outcome, &cross) {
+        (TreeOutcome::Step(_), c) => verdict(max_violation, options.exact_bound, c.as_ref()),
+        (TreeOutcome::Infeasible(_), Some(c)) if c.agrees() => Status::Infeasible,
+        (TreeOutcome::Unbounded(_), Some(c)) if c.agrees() => Status::Unbounded,
+        (_, Some(_)) => Status::CheckFailed {
+            which: Check::CrossCheck,
+        },
+        (_, None) => Status::NotCertified {
+            skipped: Check::CrossCheck,
+        },
+    };
+    let speed_kmh = match outcome {
+        TreeOutcome::Step(t) => Some(3.6 * step.path().step_length() / t),
+        _ => None,
+    };
+    Ok(TreeSolution {
+        status,
+        outcome,
+        speed_kmh,
+        trajectory,
+        max_violation,
+        cross_check: cross,
+    })
+}

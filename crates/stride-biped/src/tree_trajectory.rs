@@ -1,0 +1,186 @@
+//! The optimal step of a tree robot as a trajectory: from the phase-plane profile to time,
+//! joint motion, torques and contact forces, with the exact check of docs/verification.md
+//! at every sample (docs/own_robot.md).
+
+use nalgebra::DVector;
+use stride_dynamics::{Data, Model};
+use stride_gait::tree_rows::contact_jacobian;
+use stride_gait::{Contact, TreeRows};
+use stride_polygon::{RegionBounds, Side};
+
+use crate::error::StepError;
+use crate::trajectory::{bound_scales, bounds_check, times, FamilyLine, ProfilePoint};
+use crate::tree_step::{region_of_rows, TreeStep};
+
+/// The state and the efforts at one sample of the optimal step of a tree robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeSample {
+    /// Time since the start of the step, s.
+    pub t: f64,
+    /// Path parameter.
+    pub s: f64,
+    /// Index of the phase in the schedule.
+    pub phase: usize,
+    /// `sdot`, 1/s.
+    pub sdot: f64,
+    /// `sddot`, 1/s^2.
+    pub sddot: f64,
+    /// `q`.
+    pub q: DVector<f64>,
+    /// `qd = q' sdot`.
+    pub qd: DVector<f64>,
+    /// `qdd = q' sddot + q'' sdot^2`.
+    pub qdd: DVector<f64>,
+    /// Joint torques in the order of the model's actuators, N m.
+    pub tau: Vec<f64>,
+    /// `[normal, tangential]` ground force on every contact point of the model, N (zero off
+    /// the ground; a flat contact's tangential force is given at its first point).
+    pub contact_forces: Vec<[f64; 2]>,
+    /// The bounded quantities `Lambda` of the phase ([`stride_gait::tree_rows`]).
+    pub lambda: Vec<f64>,
+    /// Indices into `lambda` of the saturated constraints.
+    pub saturated: Vec<usize>,
+    /// Relative residual of the equations of motion,
+    /// `|M qdd + h - B tau - J^T F| / (1 + m g + |M qdd + h|)`.
+    pub eom_residual: f64,
+    /// Largest violation of a bound of `lambda`, relative to the bound's scale.
+    pub bound_violation: f64,
+}
+
+/// The optimal step of a tree robot sampled along the path.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TreeTrajectory {
+    /// Samples in path order.
+    pub samples: Vec<TreeSample>,
+}
+
+impl TreeTrajectory {
+    /// Largest relative equations-of-motion residual and bound violation over the samples.
+    pub fn max_violation(&self) -> (f64, f64) {
+        self.samples.iter().fold((0.0_f64, 0.0_f64), |(r, v), p| {
+            (r.max(p.eom_residual), v.max(p.bound_violation))
+        })
+    }
+}
+
+/// Recover torques, forces and the exact check at each profile point of `step`.
+///
+/// Errors: those of the step's rows ([`TreeStep::rows`]).
+pub fn tree_trajectory(
+    step: &TreeStep,
+    profile: &[ProfilePoint],
+) -> Result<TreeTrajectory, StepError> {
+    let mut data = Data::new(step.model());
+    let samples = profile
+        .iter()
+        .zip(times(profile))
+        .map(|(p, t)| tree_sample(step, &mut data, p, t))
+        .collect::<Result<_, _>>()?;
+    Ok(TreeTrajectory { samples })
+}
+
+/// The robot's weight `m g`, the scale of the force bounds without a finite value.
+fn weight(model: &Model) -> f64 {
+    model.total_mass() * model.gravity()
+}
+
+/// The internal force `t` of a phase that has one: the member of the family at `(a, b)`
+/// with the least `|tau|^2` within the admissible interval (the rule of the 7-link biped's
+/// double support); 0 without a family.
+fn internal_force(model: &Model, rows: &TreeRows, a: f64, b: f64) -> f64 {
+    let Some(null) = &rows.null else {
+        return 0.0;
+    };
+    let p: Vec<f64> = (0..rows.c.len())
+        .map(|j| rows.e[j] + a * rows.c[j] + b * rows.d[j])
+        .collect();
+    let scale = bound_scales(&rows.lo, &rows.hi, weight(model));
+    let m = model.actuators().len();
+    let weights: Vec<f64> = (0..p.len()).map(|j| f64::from(u8::from(j < m))).collect();
+    FamilyLine {
+        p: &p,
+        n: null,
+        lo: &rows.lo,
+        hi: &rows.hi,
+        scale: &scale,
+    }
+    .choose(&weights)
+}
+
+/// `[normal, tangential]` at every contact point from the force components `f` of
+/// `contacts` (their order in [`stride_gait::tree_rows::force_names`]).
+fn point_forces(model: &Model, contacts: &[Contact], f: &[f64]) -> Vec<[f64; 2]> {
+    let mut out = vec![[0.0; 2]; model.contacts().len()];
+    let mut i = 0;
+    for contact in contacts {
+        match *contact {
+            Contact::Point { point } => out[point] = [f[i + 1], f[i]],
+            Contact::Line { first, second } => {
+                out[first] = [f[i], f[i + 2]];
+                out[second] = [f[i + 1], 0.0];
+            }
+        }
+        i += contact.force_count();
+    }
+    out
+}
+
+fn tree_sample(
+    step: &TreeStep,
+    data: &mut Data,
+    p: &ProfilePoint,
+    t: f64,
+) -> Result<TreeSample, StepError> {
+    let model = step.model();
+    let (point, rows) = step.rows(p.s, p.side)?;
+    let b = p.b.max(0.0);
+    // A point located by root finding carries the solver's tolerance; the admissible
+    // acceleration nearest to it is used (as for the 7-link biped).
+    let a = match region_of_rows(&rows, RegionBounds::default())?.slice(b) {
+        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
+        _ => p.a,
+    };
+    let sdot = b.sqrt();
+    let qd = &point.dq * sdot;
+    let qdd = &point.dq * a + &point.ddq * b;
+    let internal = internal_force(model, &rows, a, b);
+    let u = rows.efforts(a, b, internal);
+    let lambda = rows.lambda(a, b, internal);
+    let m = model.actuators().len();
+    let contacts = &step.path().phases()[point.phase].contacts;
+    // Exact check: M qdd + h = B tau + J^T F with M by the composite rigid body algorithm and
+    // h by recursive Newton-Euler at the state, not the path projection's terms.
+    model.dynamics(data, point.q.as_slice(), qd.as_slice());
+    let lhs = data.mass_matrix() * &qdd + data.generalized_forces();
+    let jacobian = contact_jacobian(model, data, contacts);
+    let rhs =
+        model.actuation_matrix() * u.rows(0, m) + jacobian.transpose() * u.rows(m, u.len() - m);
+    let eom_residual = (&lhs - rhs).norm() / (1.0 + weight(model) + lhs.norm());
+    let (bound_violation, saturated) = bounds_check(&rows.lo, &rows.hi, &lambda, weight(model));
+    Ok(TreeSample {
+        t,
+        s: p.s,
+        phase: point.phase,
+        sdot,
+        sddot: a,
+        q: point.q,
+        qd,
+        qdd,
+        tau: u.rows(0, m).iter().copied().collect(),
+        contact_forces: point_forces(model, contacts, &u.as_slice()[m..]),
+        lambda,
+        saturated,
+        eom_residual,
+        bound_violation,
+    })
+}
+
+/// The side of a profile sample at `s`: `After` at a phase boundary where the sample before
+/// it was already at `s` (the profile has a sample with each one-sided value there).
+pub(crate) fn side_of(breakpoints: &[f64], s: f64, previous: Option<f64>) -> Side {
+    if breakpoints.contains(&s) && previous == Some(s) {
+        Side::After
+    } else {
+        Side::Before
+    }
+}
