@@ -389,20 +389,35 @@ pub(crate) fn effort(x: f64) -> String {
 /// finest answer the solver gave (its status says which check failed), else the solver's
 /// error. [`Summary::ni_step`] records the step used.
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
-    let mut ni = options.ni;
-    let mut attempt = solve_certified(step, &ni, &options.certify);
+    with_refinement(
+        options.ni,
+        options.certify.refinements,
+        |ni| solve_certified(step, ni, &options.certify),
+        |sol| matches!(sol.summary.status, Status::CheckFailed { .. }),
+    )
+}
+
+/// `solve` with the NI options `ni`, then again with half the NI step (and its derivative
+/// step at most a tenth of it) while the solver fails or `failed` says a check does not
+/// certify the answer, at most `refinements` times: the first answer that does not fail,
+/// else the finest answer the solver gave, else the solver's error.
+pub(crate) fn with_refinement<T>(
+    mut ni: NiOptions,
+    refinements: usize,
+    solve: impl Fn(&NiOptions) -> Result<T, StepError>,
+    failed: impl Fn(&T) -> bool,
+) -> Result<T, StepError> {
+    let mut attempt = solve(&ni);
     let mut uncertified = None;
-    for _ in 0..options.certify.refinements {
+    for _ in 0..refinements {
         match attempt {
-            Ok(sol) if matches!(sol.summary.status, Status::CheckFailed { .. }) => {
-                uncertified = Some(sol);
-            }
+            Ok(sol) if failed(&sol) => uncertified = Some(sol),
             Err(StepError::Solver(_)) => {}
             done => return done,
         }
         ni.step *= 0.5;
         ni.derivative_step = ni.derivative_step.min(0.1 * ni.step);
-        attempt = solve_certified(step, &ni, &options.certify);
+        attempt = solve(&ni);
     }
     match (attempt, uncertified) {
         (Err(StepError::Solver(_)), Some(sol)) => Ok(sol),

@@ -11,6 +11,7 @@ use stride_phase::{solve, Infeasible, NiOptions, Outcome, Unbounded};
 use crate::certify::{Check, Status};
 use crate::cross_check::{coarse_answer, cross_check, CrossCheck, CrossCheckOptions, NiAnswer};
 use crate::error::StepError;
+use crate::solve::with_refinement;
 use crate::trajectory::ProfilePoint;
 use crate::tree_step::TreeStep;
 use crate::tree_trajectory::{side_of, tree_trajectory, TreeTrajectory};
@@ -25,6 +26,9 @@ pub struct TreeSolveOptions {
     pub exact_bound: f64,
     /// The cross-check's options; `None` skips it.
     pub cross_check: Option<CrossCheckOptions>,
+    /// How many times the NI step is halved and the step solved again when the solver
+    /// fails or a check fails (default 5, as [`crate::CertifyOptions::refinements`]).
+    pub refinements: usize,
 }
 
 impl Default for TreeSolveOptions {
@@ -33,6 +37,7 @@ impl Default for TreeSolveOptions {
             ni: NiOptions::default(),
             exact_bound: 1.0e-6,
             cross_check: Some(CrossCheckOptions::default()),
+            refinements: 5,
         }
     }
 }
@@ -103,15 +108,30 @@ fn verdict(max_violation: (f64, f64), bound: f64, cross: Option<&CrossCheck>) ->
 }
 
 /// Solve the step of `step` with the NI solver, recover and check its trajectory, and
-/// cross-check it with the reachability solver (module documentation).
+/// cross-check it with the reachability solver (module documentation); where the solver
+/// fails or a check fails, again with a finer NI step, as [`crate::solve_step`] does.
 ///
 /// Errors: the step's, where a region cannot be evaluated, and solver failures.
 pub fn solve_tree_step(
     step: &TreeStep,
     options: &TreeSolveOptions,
 ) -> Result<TreeSolution, StepError> {
-    let plane = solve(step, &options.ni)?;
-    let boundary = options.ni.boundary;
+    with_refinement(
+        options.ni,
+        options.refinements,
+        |ni| solve_once(step, ni, options),
+        |sol| matches!(sol.status, Status::CheckFailed { .. }),
+    )
+}
+
+/// One solve and check of `step` with the NI options `ni`.
+fn solve_once(
+    step: &TreeStep,
+    ni: &NiOptions,
+    options: &TreeSolveOptions,
+) -> Result<TreeSolution, StepError> {
+    let plane = solve(step, ni)?;
+    let boundary = ni.boundary;
     let (outcome, ni, trajectory) = match plane.outcome {
         Outcome::Feasible(p) => {
             let trajectory = tree_trajectory(step, &profile_points(step, &p.samples))?;

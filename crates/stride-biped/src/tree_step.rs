@@ -23,7 +23,7 @@ pub struct TreeStep {
 impl TreeStep {
     /// The step of `path` for `model`.
     pub fn new(model: Model, path: TreePath) -> TreeStep {
-        let breakpoints = path.breakpoints();
+        let breakpoints = path.knots();
         TreeStep {
             model,
             path,

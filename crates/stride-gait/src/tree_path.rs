@@ -315,6 +315,19 @@ impl TreePath {
             .collect()
     }
 
+    /// Every interior knot of every phase, increasing: where the spline's third derivative
+    /// jumps.
+    pub fn knots(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = self
+            .phases
+            .iter()
+            .flat_map(|p| p.spline.knots().iter().copied())
+            .filter(|&s| s > 0.0 && s < 1.0)
+            .collect();
+        out.dedup();
+        out
+    }
+
     /// The phase that holds `s`; at a boundary the later one when `later`, else the earlier.
     pub fn phase_index(&self, s: f64, later: bool) -> usize {
         let last = self.phases.len() - 1;

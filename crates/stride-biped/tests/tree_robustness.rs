@@ -1,0 +1,198 @@
+//! Robustness over robots from the tree description (docs/robustness.md, "Tree robots"):
+//! seeded random perturbations of the masses, centres of mass, inertias and torque limits
+//! of the tree robots in `data/robots/` (the 7-link biped of Table II as a tree, RABBIT) and
+//! of the friction coefficient of their knot gaits, solved end to end with
+//! `solve_tree_step`. Every case must end in one outcome:
+//!
+//! - **checked**: a step whose exact check passes (equations of motion and every bound within
+//!   `1e-6`, relative) and that the reachability solver confirms; its status is
+//!   `not_certified` with the independent check not run (it exists for the 7-link biped
+//!   only) — never `ok`;
+//! - **infeasible** or **unbounded**, confirmed by the reachability solver;
+//! - **rejected**: a robot the description's validation refuses, with a message.
+//!
+//! Anything else fails the suite: a panic, a solver error, a check that fails, a number that
+//! is not finite. `STRIDE_TREE_CASES` sets the number of cases (default 60),
+//! `STRIDE_TREE_FIRST` the first case.
+
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+
+use stride_biped::{solve_tree_step, Check, Status, TreeOutcome, TreeSolveOptions, TreeStep};
+use stride_dynamics::{Description, Model};
+use stride_gait::TreePath;
+
+/// Cases run by `cargo test`.
+const DEFAULT_CASES: usize = 60;
+/// Base seed of the suite.
+const SEED: u64 = 0x5452_4545; // "TREE"
+
+/// SplitMix64 (Steele, Lea and Flood 2014).
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Log-uniform factor in `[1 / spread, spread)`.
+    fn factor(&mut self, spread: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        (spread.ln() * (2.0 * unit - 1.0)).exp()
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).to_path_buf()
+}
+
+/// A base robot and its gait.
+struct Base {
+    description: Description,
+    path: TreePath,
+}
+
+fn base(robot: &str, gait: &str) -> Base {
+    let description = Description::from_path(&root().join(robot)).unwrap();
+    let model = Model::new(&description).unwrap();
+    let path = TreePath::read(&model, &root().join(gait)).unwrap();
+    Base { description, path }
+}
+
+/// The case's robot: every mass, inertia and torque limit scaled by a log-uniform factor in
+/// `[1/2, 2)`, every centre of mass moved by up to 2 cm, and its path with `mu` scaled in
+/// `[1/3, 3)`.
+fn perturbed(base: &Base, rng: &mut Rng) -> (Description, TreePath) {
+    let mut d = base.description.clone();
+    for link in &mut d.links {
+        link.mass *= rng.factor(2.0);
+        link.inertia *= rng.factor(2.0);
+        for c in &mut link.com {
+            *c += 0.02 * (rng.factor(std::f64::consts::E) - 1.0).clamp(-1.0, 1.0);
+        }
+    }
+    for a in &mut d.actuators {
+        a.torque_limit *= rng.factor(2.0);
+    }
+    let mu = base.path.mu() * rng.factor(3.0);
+    (d, base.path.with_mu(mu))
+}
+
+#[derive(Debug, Default)]
+struct Tally {
+    checked: usize,
+    infeasible: usize,
+    unbounded: usize,
+    rejected: usize,
+    failures: Vec<String>,
+}
+
+/// One case: solved and held to the outcomes of the module documentation.
+fn run_case(base: &Base, index: usize, tally: &mut Tally) {
+    let mut rng = Rng(SEED.wrapping_add(index as u64));
+    let (description, path) = perturbed(base, &mut rng);
+    let model = match Model::new(&description) {
+        Ok(m) => m,
+        Err(e) => {
+            assert!(!e.to_string().is_empty());
+            tally.rejected += 1;
+            return;
+        }
+    };
+    let step = TreeStep::new(model, path);
+    let fail = |why: String| format!("case {index} ({}): {why}", description.name);
+    let solution = match solve_tree_step(&step, &TreeSolveOptions::default()) {
+        Ok(s) => s,
+        Err(e) => {
+            tally.failures.push(fail(format!("error {e}")));
+            return;
+        }
+    };
+    let not_run = Status::NotCertified {
+        skipped: Check::IndependentCheck,
+    };
+    match (&solution.outcome, solution.status) {
+        (TreeOutcome::Step(t), status) if status == not_run => {
+            let (eom, bounds) = solution.max_violation;
+            let finite = t.is_finite()
+                && solution.trajectory.samples.iter().all(|p| {
+                    p.t.is_finite() && p.sdot.is_finite() && p.tau.iter().all(|x| x.is_finite())
+                });
+            if finite && eom <= 1e-6 && bounds <= 1e-6 {
+                tally.checked += 1;
+            } else {
+                tally
+                    .failures
+                    .push(fail(format!("T {t}, eom {eom:e}, bounds {bounds:e}")));
+            }
+        }
+        (TreeOutcome::Infeasible(_), Status::Infeasible) => tally.infeasible += 1,
+        (TreeOutcome::Unbounded(_), Status::Unbounded) => tally.unbounded += 1,
+        (outcome, status) => tally.failures.push(fail(format!(
+            "status {status} for {outcome:?}, cross-check {:?}",
+            solution.cross_check
+        ))),
+    }
+}
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+#[test]
+fn tree_robots_end_in_a_defined_outcome() {
+    let bases = [
+        base(
+            "data/robots/table2_tree.json",
+            "data/gaits/example1_knots.json",
+        ),
+        base("data/robots/rabbit.json", "data/gaits/rabbit_knots.json"),
+    ];
+    let (first, cases) = (
+        env_usize("STRIDE_TREE_FIRST", 0),
+        env_usize("STRIDE_TREE_CASES", DEFAULT_CASES),
+    );
+    let mut tally = Tally::default();
+    for index in first..first + cases {
+        let base = &bases[index % bases.len()];
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut local = Tally::default();
+            run_case(base, index, &mut local);
+            local
+        }));
+        match result {
+            Ok(local) => {
+                tally.checked += local.checked;
+                tally.infeasible += local.infeasible;
+                tally.unbounded += local.unbounded;
+                tally.rejected += local.rejected;
+                tally.failures.extend(local.failures);
+            }
+            Err(_) => tally.failures.push(format!("case {index}: panic")),
+        }
+    }
+    println!(
+        "tree robots, {cases} cases: checked {}, infeasible {}, unbounded {}, rejected {}, failed {}",
+        tally.checked,
+        tally.infeasible,
+        tally.unbounded,
+        tally.rejected,
+        tally.failures.len()
+    );
+    for f in &tally.failures {
+        println!("  {f}");
+    }
+    assert!(
+        tally.failures.is_empty(),
+        "{} failures",
+        tally.failures.len()
+    );
+}
