@@ -182,6 +182,21 @@ fn set_valued(region: &Region, b: f64) -> Option<(f64, f64)> {
     wide.then_some((2.0 * sl.a_min, 2.0 * sl.a_max))
 }
 
+/// Whether `region` has no width: `a_min(b) = a_max(b)` (within [`EDGE_TOL`]) at the middle
+/// of a band of positive height, and so at every `b` of it (the width of a convex polygon
+/// is concave in `b`). Such a region is a segment, e.g. the admissible set of an equality
+/// row `c a + d b + e = 0`: the slice is the one point on it, whose two edges (both sides of
+/// the row) are the same line, so a change between them is no kink of the right-hand side.
+pub(crate) fn zero_width(region: &Region) -> bool {
+    let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
+        return false;
+    };
+    hi > lo
+        && region.slice(0.5 * (lo + hi)).is_some_and(|sl| {
+            sl.a_max - sl.a_min <= EDGE_TOL * (1.0 + sl.a_min.abs() + sl.a_max.abs())
+        })
+}
+
 /// Where the right-hand side jumps at the start `p` of a branch (`range`, from
 /// [`set_valued`]), the slope `db/ds` at the start that the Hermite interpolant of the first
 /// step uses: not the one-sided limit the step follows but the slope of the quadratic
@@ -690,10 +705,12 @@ impl<'p, F: RegionField + ?Sized> Run<'_, 'p, '_, F> {
     }
 
     /// A change of the saturated constraint inside the step `trial` is a kink of the
-    /// right-hand side: the step ends there instead.
+    /// right-hand side: the step ends there instead. Not in a region of zero width at both
+    /// ends of the step ([`zero_width`]), whose two edges are one line: its only vertices
+    /// are the ends of the band.
     fn end_at_switch(&self, trial: StepEnd<'p>) -> StepEnd<'p> {
         let from = self.nodes.last().map_or(trial.source, |n| n.source);
-        if from == trial.source {
+        if from == trial.source || (zero_width(&self.region) && zero_width(&trial.end)) {
             return trial;
         }
         let (seg, control) = (self.seg, self.control);

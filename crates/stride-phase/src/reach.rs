@@ -45,6 +45,7 @@ use crate::error::SolveError;
 use crate::field::{region_of, segments, RegionField};
 use crate::infeasible::{Infeasible, InfeasibleReason};
 use crate::reach_time::NodeProfile;
+use crate::root::illinois;
 use crate::search::GoldenSection;
 use crate::solver::Outcome;
 use crate::unbounded::{beyond_bounds, end_speed, first_on_bounds, Unbounded};
@@ -165,6 +166,10 @@ const TOP_TOL: f64 = 1.0e-9;
 /// Relative tolerance of the periodic speed `w = v^2` (the golden-section and bisection
 /// searches; ten of it is the margin inside the top of `K_0`).
 const PERIODIC_TOL: f64 = 1.0e-13;
+
+/// Most evaluations of the bracketed secant search for a periodic speed of zero-width
+/// regions ([`fixed_point`]).
+const ROOT_ITERATIONS: usize = 100;
 
 /// The extent of `wa a + wb b` over `region` clipped by the strip
 /// `lo <= ca a + cb b <= hi`, or `None` if the clip is empty ([`Region::extent`]).
@@ -676,6 +681,10 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
             feasible = Some(x);
         }
     }
+    let [(x1, f1), (x2, f2)] = search.points();
+    let best = if f1 >= f2 { x1 } else { x2 };
+    let inside = ((k0.0 + tol * 10.0).min(top), top);
+    let feasible = feasible.or_else(|| fixed_point(grid, inside, best, tol));
     let (mut ok, mut bad) = (feasible?, k0.1);
     while bad - ok > tol {
         let mid = 0.5 * (ok + bad);
@@ -686,4 +695,28 @@ fn periodic(grid: &Grid, k0: Interval) -> Option<f64> {
         }
     }
     Some(ok)
+}
+
+/// The periodic speed where the motion from a start speed is unique (regions of zero width,
+/// a segment, all along the path): the set reachable at `s_N` from `w` is the single point
+/// `F(w)`, `phi(w) = -|F(w) - w|` is negative but at the one fixed point, and the
+/// golden-section search (its best point `best`) cannot land on it. If the set reachable
+/// from `best` is a point (within [`CLIP`]), the root of `F(w) - w` on `inside` (`K_0` less
+/// the margin of [`periodic`] at its ends, where the forward pass can be lost to
+/// round-off), by a bracketed secant search to `tol`; `None` otherwise or without a sign
+/// change there.
+fn fixed_point(grid: &Grid, inside: Interval, best: f64, tol: f64) -> Option<f64> {
+    let (lo, hi) = grid.reachable((best, best))?;
+    if hi - lo > CLIP * (1.0 + hi.abs()) {
+        return None;
+    }
+    let excess = |w: f64| grid.reachable((w, w)).map(|(lo, hi)| 0.5 * (lo + hi) - w);
+    let (e0, e1) = (excess(inside.0)?, excess(inside.1)?);
+    let ((wn, en), (wp, ep)) = match (e0 < 0.0, e1 < 0.0) {
+        (true, false) => ((inside.0, e0), (inside.1, e1)),
+        (false, true) => ((inside.1, e1), (inside.0, e0)),
+        _ => return None,
+    };
+    let root = illinois(excess, (wn, en), (wp, ep), tol, ROOT_ITERATIONS);
+    Some(0.5 * (root.neg + root.pos))
 }
