@@ -187,7 +187,7 @@ fn set_valued(region: &Region, b: f64) -> Option<(f64, f64)> {
 /// is concave in `b`). Such a region is a segment, e.g. the admissible set of an equality
 /// row `c a + d b + e = 0`: the slice is the one point on it, whose two edges (both sides of
 /// the row) are the same line, so a change between them is no kink of the right-hand side.
-pub(crate) fn zero_width(region: &Region) -> bool {
+fn zero_width(region: &Region) -> bool {
     let (Some(lo), Some(hi)) = (region.b_min(), region.b_max()) else {
         return false;
     };

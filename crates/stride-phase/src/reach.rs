@@ -21,7 +21,10 @@
 //! convex: edges of a convex set). If `phi(max K_0) >= 0` that is the answer; otherwise a
 //! golden-section search for the maximum of `phi` gives a feasible `w` (or proves there is
 //! none, `v = 0` included, which matters when `b_min > 0`), and bisection between it and
-//! `max K_0` gives the largest.
+//! `max K_0` gives the largest. Where the regions have zero width all along the path
+//! (segments: the motion from a start speed is unique), the reachable set from `w` is one
+//! point `F(w)`, `phi` is negative but at the fixed point, and that is found as the root of
+//! `F(w) - w` instead ([`fixed_point`]).
 //!
 //! The clipping is the regions' own exact clipper ([`Region::extent`]). A greedy profile
 //! that reaches the bounds of the regions is [`Outcome::Unbounded`] (see
