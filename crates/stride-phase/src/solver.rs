@@ -42,6 +42,13 @@ use crate::unbounded::{beyond_bounds, end_speed, first_on_bounds, Unbounded};
 /// of the test that the trajectory from `w` at one end reaches `w` at the other.
 const PERIODIC_TOL: f64 = 1.0e-12;
 
+/// Most evaluations of a bracketed secant search for the periodic end speed.
+const PERIODIC_ITERATIONS: usize = 100;
+
+/// Fraction of [`PERIODIC_TOL`] to which the periodic speed is located where the two
+/// conditions on it only touch ([`touching`]): it must meet the other within the whole.
+const TOUCH_TOL: f64 = 1.0e-3;
+
 /// Options of the NI solver; [`NiOptions::default`] gives the defaults stated on each field,
 /// and the `with_*` methods change one of them (the struct is `#[non_exhaustive]`: build it
 /// from the default).
@@ -740,16 +747,20 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
         }
         let g_end = |w: f64| reach_end(&self.start_branch(w, switching), w);
         let g_start = |w: f64| reach_start(&self.end_branch(w, switching), w);
-        periodic_speed(g_end, w0, tol)
-            .zip(periodic_speed(g_start, w0, tol))
-            .map(|(a, b)| a.min(b))
-            .filter(|&w| g_end(w) >= -tol && g_start(w) >= -tol)
-            .map(|w| Ends {
-                b0: w,
-                b1: w,
-                start: None,
-                end: None,
-            })
+        let w = periodic_speed(g_end, w0, tol)?.min(periodic_speed(g_start, w0, tol)?);
+        let w = if g_end(w) < -tol {
+            touching(g_start, g_end, w, tol)?
+        } else if g_start(w) < -tol {
+            touching(g_end, g_start, w, tol)?
+        } else {
+            w
+        };
+        Some(Ends {
+            b0: w,
+            b1: w,
+            start: None,
+            end: None,
+        })
     }
 }
 
@@ -813,9 +824,39 @@ fn periodic_speed(mut g: impl FnMut(f64) -> f64, w0: f64, tol: f64) -> Option<f6
         (wb, -gb.max(f64::MIN_POSITIVE)),
         (above.0, -above.1),
         tol,
-        100,
+        PERIODIC_ITERATIONS,
     );
     Some(bracket.neg)
+}
+
+/// The periodic speed where the sets of `w` with `flat(w) >= 0` and with `steep(w) >= 0`
+/// only touch: [`periodic_speed`] put `w` at the top of the first within `tol`, where
+/// `steep` is still below `-tol`. So it is with regions of zero width all along the path:
+/// the end speed `F(w)` of the one trajectory from `w` and the start `F^{-1}(w)` of the one
+/// into `w` meet `w` at the same fixed point, and one of them changes faster than `w` (by
+/// the factor by which the zero dynamics contracts or expands), so that `w` within `tol` of
+/// the fixed point can miss the steep condition by more. The root of `steep` within `2 tol`
+/// above `w`, from its side `>= 0` (located to [`TOUCH_TOL`] of `tol`), if `flat` is at
+/// least `-tol` there; `None` otherwise (the sets are disjoint: no periodic speed).
+fn touching(
+    mut flat: impl FnMut(f64) -> f64,
+    mut steep: impl FnMut(f64) -> f64,
+    w: f64,
+    tol: f64,
+) -> Option<f64> {
+    let near = w + 2.0 * tol;
+    let (hw, hn) = (steep(w), steep(near));
+    if hw >= 0.0 || hn < 0.0 {
+        return None;
+    }
+    let bracket = illinois(
+        |x| Some(steep(x)),
+        (w, hw),
+        (near, hn),
+        TOUCH_TOL * tol,
+        PERIODIC_ITERATIONS,
+    );
+    (flat(bracket.pos) >= -tol).then_some(bracket.pos)
 }
 
 /// The last node of a branch in its direction of integration.

@@ -12,6 +12,9 @@ use stride_phase::fields::SerialRowsField;
 use stride_phase::prelude::*;
 use stride_phase::InfeasibleReason;
 
+/// A coefficient as a function of `s`.
+type Coefficient = dyn Fn(f64) -> f64 + Sync;
+
 /// A segment `a + k(s) b - g(s) = 0` (row 0, lower and upper bound 0) under the speed limit
 /// `b <= cap` (row 1).
 fn segment(k: f64, g: f64, cap: f64) -> SerialRows {
@@ -36,7 +39,7 @@ fn polygon(a_max: f64, cap: f64) -> SerialRows {
 }
 
 /// `b(s1)` and `integral ds / sqrt(b)` of the zero dynamics `b' = 2 (g - k(s) b)` from
-/// `b(s0) = b0`, by classical RK4 on `(b, t)` in `n` steps (`b` stays positive).
+/// `b(s0) = b0`, by classical RK4 on `(b, t)` in 20 000 steps (`b` must stay positive).
 fn zero_dynamics(k: &dyn Fn(f64) -> f64, g: f64, b0: f64, (s0, s1): (f64, f64)) -> (f64, f64) {
     let n = 20_000;
     let f = |s: f64, b: f64| [2.0 * (g - k(s) * b), 1.0 / b.sqrt()];
@@ -50,7 +53,7 @@ fn zero_dynamics(k: &dyn Fn(f64) -> f64, g: f64, b0: f64, (s0, s1): (f64, f64)) 
         let k4 = f(s + h, b + h * k3[0]);
         let step = |j: usize| h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         (b, t) = (b + step(0), t + step(1));
-        assert!(b > 0.0, "the reference left b > 0 at s = {s}");
+        assert!(b > 0.0, "the reference fell to b = {b} at s = {s}");
     }
     (b, t)
 }
@@ -164,37 +167,43 @@ fn segment_from_rest_closed_form() {
     );
 }
 
-/// The whole path one segment, periodic: the end speed is a function `F(b0)` of the start
-/// speed (affine, the zero dynamics being linear), so the feasible pairs of end speeds are a
-/// line and the periodic speed the one fixed point `b0 = F(b0)`, with no interior. For a
-/// constant `k` it is the equilibrium `b = g / k`, `T = 1 / sqrt(g / k)`; for
-/// `k(s) = 0.5 + 0.3 s`, `F(b0) = F(0) + (F(1) - F(0)) b0` from two RK4 runs.
-#[test]
-fn segment_periodic_is_the_fixed_point_of_the_zero_dynamics() {
-    let constant = SerialRowsField::new(|_s: f64, _side: Side| segment(0.5, 1.0, 4.0));
-    let varying = SerialRowsField::new(|s: f64, _side: Side| segment(0.5 + 0.3 * s, 1.0, 4.0));
-    let k = |s: f64| 0.5 + 0.3 * s;
-    let end = |b0: f64| zero_dynamics(&k, 1.0, b0, (0.0, 1.0));
+/// The periodic speed of one segment over the whole path: the end speed is a function
+/// `F(b0)` of the start speed (affine, the zero dynamics being linear), so the feasible pairs
+/// of end speeds are a line and the periodic speed the one fixed point `b0 = F(b0)`, with no
+/// interior. `F(b0) = F(0.5) + (F(1.5) - F(0.5)) (b0 - 0.5)` from two RK4 runs.
+fn periodic_reference(k: &dyn Fn(f64) -> f64, g: f64) -> f64 {
+    let end = |b0: f64| zero_dynamics(k, g, b0, (0.0, 1.0));
     let (f0, f1) = (end(0.5).0, end(1.5).0);
     let slope = f1 - f0;
     let b0 = (f0 - 0.5 * slope) / (1.0 - slope);
-    let (b1, t_varying) = end(b0);
+    let (b1, t) = end(b0);
     assert!(rel(b1, b0) < 1e-12, "{b1} {b0}");
-    let cases = [
+    t
+}
+
+/// One segment `a + k(s) b - g = 0` over the whole path, periodic: for a constant `k` the
+/// fixed point is the equilibrium `b = g / k`, `T = 1 / sqrt(g / k)`; otherwise
+/// [`periodic_reference`]. With `k = 8` the zero dynamics contracts by `exp(-16)` over the
+/// path, so that the start `F^{-1}(w)` of the one trajectory into `w` moves `8.9e6` times
+/// faster than `w`: `w` within the search's tolerance of the fixed point need not be
+/// periodic within it (NI locates the fixed point again on the steep side).
+#[test]
+fn segment_periodic_is_the_fixed_point_of_the_zero_dynamics() {
+    let slow = |s: f64| 0.5 + 0.3 * s;
+    let cases: [(&str, &Coefficient, f64, f64); 3] = [
+        ("k = 0.5", &|_| 0.5, 1.0, 1.0 / 2f64.sqrt()),
         (
-            "constant",
-            1.0 / 2f64.sqrt(),
-            ni_step(&constant, &NiOptions::default()),
-            reach_step(&constant, Boundary::Periodic),
+            "k = 0.5 + 0.3 s",
+            &slow,
+            1.0,
+            periodic_reference(&slow, 1.0),
         ),
-        (
-            "varying",
-            t_varying,
-            ni_step(&varying, &NiOptions::default()),
-            reach_step(&varying, Boundary::Periodic),
-        ),
+        ("k = 8", &|_| 8.0, 8.0, 1.0),
     ];
-    for (name, exact, ni, reach) in cases {
+    for (name, k, g, exact) in cases {
+        let field = SerialRowsField::new(move |s: f64, _side: Side| segment(k(s), g, 4.0));
+        let ni = ni_step(&field, &NiOptions::default());
+        let reach = reach_step(&field, Boundary::Periodic);
         let (e_ni, e_reach) = (rel(ni.step_time, exact), rel(reach.step_time, exact));
         println!("{name}: T = {exact:.13}: NI {e_ni:.1e}, reachability {e_reach:.1e}");
         assert!(e_ni < 1e-8, "{name}: NI {} against {exact}", ni.step_time);
@@ -203,6 +212,7 @@ fn segment_periodic_is_the_fixed_point_of_the_zero_dynamics() {
             "{name}: reachability {} against {exact}",
             reach.step_time
         );
+        assert!(rel(ni.sdot_start, ni.sdot_end) < 1e-10, "{name}: {ni:?}");
     }
 }
 
