@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stride_biped::TreeStep;
+use stride_biped::{solve_tree_step, Check, Status, TreeSolveOptions, TreeStep};
 use stride_gait::knots::Knot;
 use stride_gait::KnotTable;
 use stride_phase::{solve_reachability, Outcome, ReachOptions, ReachabilityProfile};
@@ -229,4 +229,30 @@ fn rabbit_walks_along_its_zero_dynamics() {
         "{distances:?}"
     );
     assert!(distances[2] < 1e-6, "{distances:?}");
+}
+
+/// RABBIT's step by the whole tree pipeline: the NI solver on the segments of the single
+/// support, the exact check at every sample and the cross-check with the reachability
+/// solver pass (not certified: the independent check covers the 7-link biped only).
+#[test]
+fn rabbit_step_is_exactly_checked_and_cross_checked() {
+    let step = rabbit();
+    let sol = solve_tree_step(&step, &TreeSolveOptions::default()).unwrap();
+    let (eom, bounds) = sol.max_violation;
+    println!(
+        "RABBIT: {:?}, {:?} km/h, status {}, eom {eom:.2e}, bounds {bounds:.2e}, {:?}",
+        sol.outcome, sol.speed_kmh, sol.status, sol.cross_check
+    );
+    assert_eq!(
+        sol.status,
+        Status::NotCertified {
+            skipped: Check::IndependentCheck
+        }
+    );
+    assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
+    // Every single-support sample on the zero dynamics: the unactuated row at zero.
+    for p in sol.trajectory.samples.iter().filter(|p| p.phase == 0) {
+        let zero_dynamics = p.lambda[p.lambda.len() - 1];
+        assert!(zero_dynamics.abs() < 1e-6, "s = {}: {zero_dynamics:e}", p.s);
+    }
 }
