@@ -1,13 +1,14 @@
 //! Benchmarks on the paper's Example 1: the whole solve, each solver, the NFB construction
 //! (exact elimination against the subset polygons, sequential against `rayon`), and no
-//! sweep (stride-sweep's benchmark). Run with `cargo xtask bench` (criterion without plots).
+//! sweep (stride-sweep's benchmark), and the generic tree pipeline against the hand-written
+//! model. Run with `cargo xtask bench` (criterion without plots).
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use stride_biped::{solve_step, BipedField, SolveOptions, Step};
+use stride_biped::{solve_step, BipedField, SolveOptions, Step, TreeStep};
 use stride_dynamics::Robot;
-use stride_gait::Gait;
+use stride_gait::{Gait, GaitSpec};
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
 use stride_polygon::{sample_grid, sample_regions, Method, RegionBounds};
 
@@ -29,10 +30,10 @@ fn solves(c: &mut Criterion) {
         .expect("pool");
     let mut g = c.benchmark_group("example1");
     g.sample_size(20);
-    g.bench_function("solve_step (NI + trajectory), 1 thread", |b| {
+    g.bench_function("solve_step (certified), 1 thread", |b| {
         b.iter(|| one.install(|| solve_step(&step, &SolveOptions::default())))
     });
-    g.bench_function("solve_step (NI + trajectory), 2 threads", |b| {
+    g.bench_function("solve_step (certified), 2 threads", |b| {
         b.iter(|| solve_step(&step, &SolveOptions::default()))
     });
     g.bench_function("NI solver only, 1 thread", |b| {
@@ -72,5 +73,53 @@ fn nfbs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, solves, nfbs);
+/// The generic tree pipeline against the hand-written 7-link model on the same knot gait
+/// (`example1_knots.json`): the NI solver through each field, and 1000 region evaluations.
+fn tree(c: &mut Criterion) {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let (robot, _) = inputs();
+    let spec = GaitSpec::from_path(&root.join("data/gaits/example1_knots.json")).expect("gait");
+    let hand = Step::from_spec(robot, spec).expect("step");
+    let hand_field = BipedField::new(&hand);
+    let tree = TreeStep::read(
+        &root.join("data/robots/table2_tree.json"),
+        &root.join("data/gaits/example1_knots.json"),
+    )
+    .expect("tree step");
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let samples = sample_grid(1000, &[0.8]);
+    let mut g = c.benchmark_group("example1_knots");
+    g.sample_size(10);
+    g.bench_function("NI solver, hand-written 7-link model, 1 thread", |b| {
+        b.iter(|| one.install(|| solve(&hand_field, &NiOptions::default())))
+    });
+    g.bench_function("NI solver, generic tree model, 1 thread", |b| {
+        b.iter(|| one.install(|| solve(&tree, &NiOptions::default())))
+    });
+    g.bench_function("1000 regions, hand-written 7-link model", |b| {
+        b.iter(|| {
+            samples
+                .iter()
+                .map(|&(s, side)| hand.region(s, side).map(|r| r.vertices().len()))
+                .collect::<Vec<_>>()
+        })
+    });
+    g.bench_function("1000 regions, generic tree model", |b| {
+        b.iter(|| {
+            samples
+                .iter()
+                .map(|&(s, side)| {
+                    tree.region_within(s, side, RegionBounds::default())
+                        .map(|r| r.vertices().len())
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, solves, nfbs, tree);
 criterion_main!(benches);

@@ -1,9 +1,9 @@
 //! The minimum-time step of a tree robot, solved and checked (docs/own_robot.md).
 //!
 //! The NI solver gives the step; its trajectory is checked exactly at every sample
-//! ([`crate::tree_trajectory`]) and the reachability solver cross-checks its step time
-//! ([`crate::cross_check`]), as for the 7-link biped. The independent check of an exported
-//! time series ([`crate::verify`]) exists for the 7-link biped only, so a tree robot's step
+//! ([`mod@crate::tree_trajectory`]) and the reachability solver cross-checks its step time
+//! ([`mod@crate::cross_check`]), as for the 7-link biped. The independent check of an exported
+//! time series ([`mod@crate::verify`]) exists for the 7-link biped only, so a tree robot's step
 //! is at best [`Status::NotCertified`] with [`Check::IndependentCheck`] not run: never `ok`.
 
 use stride_phase::{solve, Infeasible, NiOptions, Outcome, Unbounded};

@@ -36,7 +36,7 @@ pub struct TreeSample {
     /// `[normal, tangential]` ground force on every contact point of the model, N (zero off
     /// the ground; a flat contact's tangential force is given at its first point).
     pub contact_forces: Vec<[f64; 2]>,
-    /// The bounded quantities `Lambda` of the phase ([`stride_gait::tree_rows`]).
+    /// The bounded quantities `Lambda` of the phase ([`mod@stride_gait::tree_rows`]).
     pub lambda: Vec<f64>,
     /// Indices into `lambda` of the saturated constraints.
     pub saturated: Vec<usize>,
