@@ -4,7 +4,8 @@
 //! (`stride-polygon`, `stride-phase`): [`Step`] produces the canonical constraints at any
 //! `s`, [`solve_step`] solves it with the NI solver and certifies the answer ([`certify()`]:
 //! the exact check, the independent check of the exported time series, the cross-check
-//! with the reachability solver), and [`simulate()`] runs the exported efforts forward. The
+//! with the reachability solver), and [`simulate()`] runs the exported efforts forward ([`tree_simulate()`] those of
+//! any tree robot's trajectory). The
 //! sweeps over step length, `s_c` and `mu` are in `stride-sweep`.
 
 pub mod certify;
@@ -16,6 +17,7 @@ pub mod simulate;
 pub mod solve;
 pub mod step;
 pub mod trajectory;
+pub mod tree_simulate;
 pub mod tree_solve;
 pub mod tree_step;
 pub mod tree_trajectory;
@@ -29,6 +31,9 @@ pub use simulate::{simulate, Simulation};
 pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+pub use tree_simulate::{
+    tree_simulate, LeastNormalForce, TreeSimulateOptions, TreeSimulatedSample, TreeSimulation,
+};
 pub use tree_solve::{solve_tree_step, TreeOutcome, TreeSolution, TreeSolveOptions};
 pub use tree_step::TreeStep;
 pub use tree_trajectory::{tree_trajectory, TreeSample, TreeTrajectory};
