@@ -99,8 +99,8 @@ pub struct TreeSimulation {
     /// Largest `|theta_k - theta_k,planned|` over the links and samples, rad.
     pub angle_drift_rad: f64,
     /// Largest distance of a simulated contact force `[normal, tangential]` from the planned
-    /// one over the contact points and samples, N.
-    pub force_gap_n: f64,
+    /// one over the contact points and the samples of each phase of the schedule, N.
+    pub force_gap_n: Vec<f64>,
     /// The least simulated normal force of every contact point that is on the ground in some
     /// phase, in the order of [`Model::contacts`].
     pub least_normal_forces: Vec<LeastNormalForce>,
@@ -122,14 +122,18 @@ impl TreeSimulation {
             "forward simulation, {} RK4 steps per sample interval, {} samples\n\
              base drift: largest {:.3e} m at t = {:.4} s, at the end {:.3e} m\n\
              angle drift: largest {:.3e} rad\n\
-             contact forces: largest distance from the plan {:.3e} N\n",
+             contact forces: largest distance from the plan per phase {} N\n",
             self.substeps,
             self.samples.len(),
             self.base_drift_m,
             self.base_drift_t,
             self.base_drift_end_m,
             self.angle_drift_rad,
-            self.force_gap_n,
+            self.force_gap_n
+                .iter()
+                .map(|g| format!("{g:.3e}"))
+                .collect::<Vec<_>>()
+                .join(", "),
         );
         for f in &self.least_normal_forces {
             out.push_str(&format!(
@@ -261,7 +265,11 @@ impl Simulator<'_> {
         to: usize,
         state: &mut State,
     ) -> Result<f64, StepError> {
-        let old: Vec<usize> = self.contacts(from).iter().flat_map(|c| c.points()).collect();
+        let old: Vec<usize> = self
+            .contacts(from)
+            .iter()
+            .flat_map(|c| c.points())
+            .collect();
         let touchdown = self
             .contacts(to)
             .iter()
@@ -361,7 +369,9 @@ fn check_inputs(
     for (k, p) in samples.iter().enumerate() {
         let shaped = p.q.len() == dof && p.qd.len() == dof && p.tau.len() == m;
         if !shaped || p.phase >= phases || p.contact_forces.len() != model.contacts().len() {
-            return bad(format!("sample {k} does not belong to this step's model and path"));
+            return bad(format!(
+                "sample {k} does not belong to this step's model and path"
+            ));
         }
         if k > 0 && !(p.t >= samples[k - 1].t) {
             return bad(format!("sample {k}: the times decrease"));
@@ -393,7 +403,7 @@ pub fn tree_simulate(
     let (qd0, _) = sim.project(phase, &samples[0].q, &samples[0].qd)?;
     let mut state: State = (samples[0].q.clone(), qd0);
     let mut pinned = sim.contact_points(phase, &state.0);
-    let mut record = Record::new(step.model(), options.substeps, samples.len());
+    let mut record = Record::new(step, options.substeps, samples.len());
     for k in 0..samples.len() {
         let sample = &samples[k];
         if k > 0 {
@@ -435,7 +445,8 @@ struct Record {
 }
 
 impl Record {
-    fn new(model: &Model, substeps: usize, samples: usize) -> Record {
+    fn new(step: &TreeStep, substeps: usize, samples: usize) -> Record {
+        let model = step.model();
         Record {
             sim: TreeSimulation {
                 substeps,
@@ -443,7 +454,7 @@ impl Record {
                 base_drift_t: 0.0,
                 base_drift_end_m: 0.0,
                 angle_drift_rad: 0.0,
-                force_gap_n: 0.0,
+                force_gap_n: vec![0.0; step.path().phases().len()],
                 least_normal_forces: Vec::new(),
                 contact_drift_m: 0.0,
                 impact_velocity_m_s: 0.0,
@@ -476,7 +487,8 @@ impl Record {
         }
         for (f, p) in got.contact_forces.iter().zip(&plan.contact_forces) {
             let gap = (f[0] - p[0]).hypot(f[1] - p[1]);
-            self.sim.force_gap_n = self.sim.force_gap_n.max(gap);
+            let worst = &mut self.sim.force_gap_n[got.phase];
+            *worst = worst.max(gap);
         }
         for &(point, _) in on_ground {
             let normal = got.contact_forces[point][0];
