@@ -341,7 +341,8 @@ fn singular() -> StepError {
 }
 
 /// Reject a trajectory the simulation cannot run: fewer than 2 samples, a phase outside the
-/// schedule, vectors of the wrong length, decreasing times; and `substeps = 0`.
+/// schedule, vectors of the wrong length, values that are not finite, decreasing times;
+/// and `substeps = 0`.
 fn check_inputs(
     step: &TreeStep,
     trajectory: &TreeTrajectory,
@@ -373,7 +374,11 @@ fn check_inputs(
                 "sample {k} does not belong to this step's model and path"
             ));
         }
-        if k > 0 && !(p.t >= samples[k - 1].t) {
+        let finite = p.q.iter().chain(&p.qd).chain(&p.tau).all(|v| v.is_finite());
+        if !finite || !p.t.is_finite() {
+            return bad(format!("sample {k} has a value that is not finite"));
+        }
+        if k > 0 && p.t < samples[k - 1].t {
             return bad(format!("sample {k}: the times decrease"));
         }
     }
@@ -385,8 +390,8 @@ fn check_inputs(
 /// samples' phases, a plastic impact where a phase change brings a new point down.
 ///
 /// Errors: [`StepError::Option`] for `substeps = 0` or a trajectory that does not belong to
-/// `step` (fewer than 2 samples, wrong sizes, decreasing times); [`StepError::Export`] when
-/// the constrained dynamics are singular.
+/// `step` (fewer than 2 samples, wrong sizes, values that are not finite, decreasing times);
+/// [`StepError::Export`] when the constrained dynamics are singular.
 pub fn tree_simulate(
     step: &TreeStep,
     trajectory: &TreeTrajectory,

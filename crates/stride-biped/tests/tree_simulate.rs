@@ -10,12 +10,12 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use stride_biped::simulate::SUBSTEPS;
-use stride_biped::TreeSample;
 use stride_biped::{
     dense_trajectory, simulate, solve_step, solve_tree_step, tree_simulate, tree_trajectory,
     Profile, ProfilePoint, SolveOptions, Step, TreeSimulateOptions, TreeSimulation,
     TreeSolveOptions, TreeStep, TreeTrajectory,
 };
+use stride_biped::{StepError, TreeSample};
 use stride_dynamics::{Data, Robot};
 use stride_gait::tree_rows::contact_jacobian;
 use stride_gait::{Contact, Gait};
@@ -298,5 +298,33 @@ fn the_drift_is_that_of_the_seven_link_simulation() {
             tree.base_drift_m, seven.hip_drift_max_m
         );
         assert!((1.0 / 4.0..4.0).contains(&ratio), "{ratio}");
+    }
+}
+
+/// What the simulation cannot run is an error that names it, not a panic.
+#[test]
+fn a_trajectory_that_does_not_fit_is_rejected() {
+    let (step, solved, _) = example1();
+    let options = TreeSimulateOptions::default();
+    let zero = TreeSimulateOptions { substeps: 0 };
+    let short = TreeTrajectory {
+        samples: solved.samples[..1].to_vec(),
+    };
+    let mut wrong = solved.clone();
+    wrong.samples[3].tau.pop();
+    let mut reversed = solved.clone();
+    reversed.samples[3].t = -1.0;
+    let mut nan = solved.clone();
+    nan.samples[3].qd[0] = f64::NAN;
+    for (trajectory, options, what) in [
+        (&solved, &zero, "substeps"),
+        (&short, &options, "2 are needed"),
+        (&wrong, &options, "does not belong"),
+        (&reversed, &options, "decrease"),
+        (&nan, &options, "not finite"),
+    ] {
+        let e = tree_simulate(&step, trajectory, options).unwrap_err();
+        assert!(matches!(e, StepError::Option { .. }), "{e}");
+        assert!(e.to_string().contains(what), "{e}");
     }
 }
