@@ -1,6 +1,6 @@
 //! Forward simulation of the optimal step of any planar tree robot: the constrained
 //! dynamics integrated open loop from the trajectory's first sample with its torques, to see
-//! how far the robot drifts from the planned motion (the 7-link biped's [`crate::simulate`]
+//! how far the robot drifts from the planned motion (the 7-link biped's [`crate::simulate()`]
 //! for any [`TreeStep`]; docs/verification.md, "Forward simulation of any tree robot").
 //!
 //! In each phase its contacts hold: a [`Contact::Point`] pins both coordinates of its point
@@ -21,7 +21,9 @@
 //! so that every sample time is a step boundary; a jump of the torques at a switch of the
 //! profile is at a sample pair of equal time.
 //!
-//! At a phase change where a new point touches down, a plastic impact projects the velocity
+//! The phases are the samples' (an interval is integrated in the phase of its later sample;
+//! a trajectory of the NI solver has a sample on each side of a phase boundary at the same
+//! time). At a phase change where a new point touches down, a plastic impact projects the velocity
 //! onto `J qd = 0` of the new phase, M-orthogonally,
 //! `qd+ = qd- - M^-1 J^T (J M^-1 J^T)^-1 J qd-`, the solution of
 //! `[M -J^T; J 0] [qd+; P] = [M qd-; 0]` (the same matrix, `P` the impulse); the new contacts
@@ -332,6 +334,7 @@ impl Simulator<'_> {
     }
 }
 
+/// The error of a singular KKT system.
 fn singular() -> StepError {
     StepError::Export {
         reason: "forward simulation: the constrained dynamics are singular (dependent \
