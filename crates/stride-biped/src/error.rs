@@ -25,6 +25,13 @@ pub enum StepError {
         /// What went wrong.
         reason: String,
     },
+    /// The forward simulation of a solved step could not be run on (its constrained
+    /// dynamics are singular): a limitation of the simulation, not an input error.
+    #[error("forward simulation failure (not an input error): {reason}")]
+    Simulation {
+        /// What went wrong.
+        reason: String,
+    },
     /// An option is outside its meaningful range.
     #[error("invalid option `{option}`: {reason}")]
     Option {

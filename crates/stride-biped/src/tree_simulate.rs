@@ -42,7 +42,7 @@ use stride_gait::Contact;
 use crate::error::StepError;
 use crate::simulate::SUBSTEPS;
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::{TreeSample, TreeTrajectory};
+use crate::tree_trajectory::{point_forces, TreeSample, TreeTrajectory};
 
 /// Options of [`tree_simulate`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -154,36 +154,6 @@ impl TreeSimulation {
 /// The state `(q, qd)`.
 type State = (DVector<f64>, DVector<f64>);
 
-/// The `(point, axis)` of each constraint row of `contacts` (`x = 0`, `z = 1`), in the order
-/// of [`contact_jacobian`].
-fn constraint_rows(contacts: &[Contact]) -> Vec<(usize, usize)> {
-    contacts
-        .iter()
-        .flat_map(|c| match *c {
-            Contact::Point { point } => vec![(point, 0), (point, 1)],
-            Contact::Line { first, second } => vec![(first, 1), (second, 1), (first, 0)],
-        })
-        .collect()
-}
-
-/// `[normal, tangential]` at every contact point of `model` from the force components `f`
-/// of `contacts` (the layout of [`TreeSample::contact_forces`]).
-fn point_forces(model: &Model, contacts: &[Contact], f: &[f64]) -> Vec<[f64; 2]> {
-    let mut out = vec![[0.0; 2]; model.contacts().len()];
-    let mut i = 0;
-    for contact in contacts {
-        match *contact {
-            Contact::Point { point } => out[point] = [f[i + 1], f[i]],
-            Contact::Line { first, second } => {
-                out[first] = [f[i], f[i + 2]];
-                out[second] = [f[i + 1], 0.0];
-            }
-        }
-        i += contact.force_count();
-    }
-    out
-}
-
 /// `x` and `y` of `[m -j^T; j 0] [x; y] = [top; bottom]` by LU of the whole matrix; `None`
 /// when it is singular or the solution is not finite.
 fn kkt_solve(
@@ -231,7 +201,7 @@ impl Simulator<'_> {
         let contacts = &step.path().phases()[phase].contacts;
         model.dynamics(&mut self.data, q.as_slice(), qd.as_slice());
         let j = contact_jacobian(model, &self.data, contacts);
-        let rows = constraint_rows(contacts);
+        let rows: Vec<(usize, usize)> = contacts.iter().flat_map(|c| c.jacobian_rows()).collect();
         let jdot_qd = DVector::from_iterator(
             rows.len(),
             rows.iter()
@@ -336,10 +306,8 @@ impl Simulator<'_> {
 
 /// The error of a singular KKT system.
 fn singular() -> StepError {
-    StepError::Export {
-        reason: "forward simulation: the constrained dynamics are singular (dependent \
-                 contact rows)"
-            .to_string(),
+    StepError::Simulation {
+        reason: "the constrained dynamics are singular (dependent contact rows)".to_string(),
     }
 }
 
@@ -394,7 +362,7 @@ fn check_inputs(
 ///
 /// Errors: [`StepError::Option`] for `substeps = 0` or a trajectory that does not belong to
 /// `step` (fewer than 2 samples, wrong sizes, values that are not finite, decreasing times);
-/// [`StepError::Export`] when the constrained dynamics are singular.
+/// [`StepError::Simulation`] when the constrained dynamics are singular.
 pub fn tree_simulate(
     step: &TreeStep,
     trajectory: &TreeTrajectory,

@@ -109,7 +109,7 @@ fn internal_force(model: &Model, rows: &TreeRows, a: f64, b: f64) -> f64 {
 
 /// `[normal, tangential]` at every contact point from the force components `f` of
 /// `contacts` (their order in [`stride_gait::tree_rows::force_names`]).
-fn point_forces(model: &Model, contacts: &[Contact], f: &[f64]) -> Vec<[f64; 2]> {
+pub(crate) fn point_forces(model: &Model, contacts: &[Contact], f: &[f64]) -> Vec<[f64; 2]> {
     let mut out = vec![[0.0; 2]; model.contacts().len()];
     let mut i = 0;
     for contact in contacts {

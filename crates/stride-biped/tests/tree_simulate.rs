@@ -29,11 +29,15 @@ fn root() -> PathBuf {
 /// Example 1 through `table2_tree.json` and its knots, its solution (without the
 /// cross-check, which `tests/tree_step.rs` runs) and the NI profile behind it.
 fn example1() -> (TreeStep, TreeTrajectory, MinimumTimeProfile) {
-    let step = TreeStep::read(
-        &root().join("data/robots/table2_tree.json"),
-        &root().join("data/gaits/example1_knots.json"),
+    solved(
+        "data/robots/table2_tree.json",
+        "data/gaits/example1_knots.json",
     )
-    .unwrap();
+}
+
+/// The step of `robot` on `gait`, solved as [`example1`].
+fn solved(robot: &str, gait: &str) -> (TreeStep, TreeTrajectory, MinimumTimeProfile) {
+    let step = TreeStep::read(&root().join(robot), &root().join(gait)).unwrap();
     let options = TreeSolveOptions {
         cross_check: None,
         ..TreeSolveOptions::default()
@@ -326,5 +330,27 @@ fn a_trajectory_that_does_not_fit_is_rejected() {
         let e = tree_simulate(&step, trajectory, options).unwrap_err();
         assert!(matches!(e, StepError::Option { .. }), "{e}");
         assert!(e.to_string().contains(what), "{e}");
+    }
+}
+
+/// RABBIT (point feet, underactuated single support, touchdown of the swing foot at the
+/// start of double support): the drift of the open-loop simulation shrinks at second order
+/// with the sampling too, and the swing foot lands with the drift's velocity only.
+#[test]
+fn rabbit_drift_is_second_order_too() {
+    let (step, _, profile) = solved("data/robots/rabbit.json", "data/gaits/rabbit_knots.json");
+    let drift: Vec<f64> = [1, 2, 4]
+        .iter()
+        .map(|&r| {
+            let trajectory = tree_trajectory(&step, &refined_points(&step, &profile, r)).unwrap();
+            let sim = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
+            println!("RABBIT refinement {r}: {}", sim.summary());
+            assert!(sim.contact_drift_m < 1e-8, "{}", sim.contact_drift_m);
+            sim.base_drift_end_m
+        })
+        .collect();
+    println!("RABBIT base drift {drift:?} m");
+    for k in 0..2 {
+        assert!(drift[k + 1] * 3.0 <= drift[k], "{drift:?}");
     }
 }

@@ -207,7 +207,10 @@ fn the_knot_spacing_sets_the_step_time_error_at_second_order() {
         .feasible()
         .unwrap()
         .step_time;
-    let tree = tree_step("data/robots/table3_tree.json", "data/gaits/example2_knots.json");
+    let tree = tree_step(
+        "data/robots/table3_tree.json",
+        "data/gaits/example2_knots.json",
+    );
     let text = std::fs::read_to_string(root().join("data/gaits/example2_knots.json")).unwrap();
     let gait: stride_gait::TreeGait = serde_json::from_str(&text).unwrap();
     let mut errors = Vec::new();

@@ -72,6 +72,16 @@ impl Contact {
         }
     }
 
+    /// The `(point, axis)` of each of its rows of the contact Jacobian, in the order of its
+    /// forces (`axis` 0 is `x`, 1 is `z`): a point's `x` and `z`; a line's two `z` and its
+    /// first point's `x`.
+    pub fn jacobian_rows(self) -> Vec<(usize, usize)> {
+        match self {
+            Contact::Point { point } => vec![(point, 0), (point, 1)],
+            Contact::Line { first, second } => vec![(first, 1), (second, 1), (first, 0)],
+        }
+    }
+
     /// The contact points on the ground.
     pub fn points(self) -> Vec<usize> {
         match self {

@@ -132,18 +132,9 @@ pub fn contact_jacobian(model: &Model, data: &Data, contacts: &[Contact]) -> DMa
     let k: usize = contacts.iter().map(|c| c.force_count()).sum();
     let mut out = DMatrix::zeros(k, dof);
     let mut point = Matrix2xX::zeros(dof);
-    let mut row = 0;
-    for contact in contacts {
-        // (point, coordinate) rows: x = 0, z = 1.
-        let rows: Vec<(usize, usize)> = match *contact {
-            Contact::Point { point } => vec![(point, 0), (point, 1)],
-            Contact::Line { first, second } => vec![(first, 1), (second, 1), (first, 0)],
-        };
-        for (p, axis) in rows {
-            model.contact_jacobian(data, p, &mut point);
-            out.row_mut(row).copy_from(&point.row(axis));
-            row += 1;
-        }
+    for (row, (p, axis)) in contacts.iter().flat_map(|c| c.jacobian_rows()).enumerate() {
+        model.contact_jacobian(data, p, &mut point);
+        out.row_mut(row).copy_from(&point.row(axis));
     }
     out
 }
