@@ -104,11 +104,22 @@ pub struct Figure {
 }
 
 fn write(dir: &Path, name: &str, chart: &Chart) -> Result<Figure> {
+    write_captioned(dir, name, caption(name).unwrap_or(name), chart)
+}
+
+/// Write `chart` as `<dir>/<name>.svg` and `.png`, captioned `caption` ("Fig. N — what it
+/// shows").
+pub(crate) fn write_captioned(
+    dir: &Path,
+    name: &str,
+    caption: &str,
+    chart: &Chart,
+) -> Result<Figure> {
     let stem = dir.join(name);
     render(chart, &stem)?;
     Ok(Figure {
         stem,
-        caption: caption(name).unwrap_or(name).to_string(),
+        caption: caption.to_string(),
     })
 }
 
@@ -116,7 +127,8 @@ fn series_t(traj: &Trajectory, f: impl Fn(&stride_biped::Sample) -> f64) -> Vec<
     traj.samples.iter().map(|p| (p.t, f(p))).collect()
 }
 
-fn limit_lines(t_end: f64, limit: f64) -> [Series; 2] {
+/// The dashed grey lines at `±limit` N m from `t = 0` to `t_end`, one legend entry.
+pub(crate) fn limit_lines(t_end: f64, limit: f64) -> [Series; 2] {
     let label = format!("limit ±{} N m", Num(limit));
     [
         Series::new(
@@ -508,7 +520,7 @@ fn stick_chart(step: &Step, traj: &Trajectory) -> Chart {
 }
 
 /// Colours of the lines of a sweep, one per `(s_c, mu)`, in grid order.
-const SERIES_COLORS: [usize; 8] = [BLUE, ORANGE, GREEN, PURPLE, BROWN, PINK, CYAN, RED];
+pub(crate) const SERIES_COLORS: [usize; 8] = [BLUE, ORANGE, GREEN, PURPLE, BROWN, PINK, CYAN, RED];
 
 /// The `(s_c, mu)` values of `points` in order of first appearance.
 fn series_keys(points: &[SweepPoint]) -> Vec<(f64, f64)> {

@@ -6,6 +6,7 @@ mod figures;
 mod optimize_figures;
 mod output;
 mod plot;
+mod tree_figures;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -247,8 +248,11 @@ enum Command {
 }
 
 fn inspect(inputs: &Inputs, s: f64, after: bool) -> Result<()> {
-    let step = inputs.step()?;
     let side = if after { Side::After } else { Side::Before };
+    if commands::is_tree_robot(&inputs.files.robot) {
+        return commands::inspect_tree(inputs, s, side);
+    }
+    let step = inputs.step()?;
     let report = stride_biped::inspect(&step, s, side)?;
     print_json(&report)
 }

@@ -5,12 +5,14 @@ mod index;
 mod optimize;
 mod solve;
 mod sweep;
+mod tree;
 mod verify;
 
 pub use index::index;
 pub use optimize::{optimize, OptimizeArgs};
 pub use solve::solve;
 pub use sweep::{merge, sweep, SweepArgs};
+pub use tree::{inspect as inspect_tree, is_tree_robot};
 pub use verify::{verify_dir, VerificationFailed};
 
 /// The exit code of a step that was solved but is not certified ok: the files are written,

@@ -20,7 +20,7 @@ use crate::output::{write_json, Csv, RunFolder};
 use crate::{Inputs, SolverArgs};
 
 /// The program that writes a run, as its manifest names it.
-const PROGRAM: &str = concat!("stride ", env!("CARGO_PKG_VERSION"));
+pub(crate) const PROGRAM: &str = concat!("stride ", env!("CARGO_PKG_VERSION"));
 
 /// What one `stride solve` was asked for, and what identifies its output.
 struct Run {
@@ -61,6 +61,9 @@ pub fn solve(
     cross_check: bool,
     args: &SolverArgs,
 ) -> Result<()> {
+    if super::tree::is_tree_robot(&inputs.files.robot) {
+        return super::tree::solve(inputs, out, draw, cross_check, args);
+    }
     let step = inputs.step_with(args.method())?;
     let options = args.options(cross_check)?;
     let folder = RunFolder::claim(out, MANIFEST)?;
