@@ -1,0 +1,384 @@
+//! The commands on a robot tree file (docs/own_robot.md): `stride solve` of Example 1's
+//! robot as a tree (`data/robots/table2_tree.json`) on its knot gait writes the summary,
+//! the trajectory and the figures (each with its legend) and exits with the documented code
+//! of a step that is not certified; a schedule naming a point the robot does not have is
+//! refused naming the key, with nothing written; `stride inspect` prints the region and its
+//! rows; RABBIT ends with a documented status, never a panic.
+
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use common::{root, scratch, stderr, stride};
+use serde_json::Value;
+
+const TREE: &str = "data/robots/table2_tree.json";
+const KNOTS: &str = "data/gaits/example1_knots.json";
+
+/// Example 1's step time through the 7-link model (docs/validation.md), as a speed: 3.6
+/// `D_s / T` km/h.
+const EXAMPLE_1_KMH: f64 = 2.735;
+
+/// A `stride solve` run: folder, exit code, standard output.
+struct Run {
+    dir: PathBuf,
+    code: i32,
+    stdout: String,
+}
+
+fn solve(name: &str, robot: &str, gait: &str, extra: &[&str]) -> Run {
+    let dir = scratch(name).join("run");
+    let mut args = vec![
+        "solve",
+        "--robot",
+        robot,
+        "--gait",
+        gait,
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = stride(&args);
+    assert!(
+        !stderr(&out).contains("panicked"),
+        "{name}: {}",
+        stderr(&out)
+    );
+    Run {
+        dir,
+        code: out.status.code().unwrap(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+    }
+}
+
+/// The tree step of Example 1 solved once, with its figures.
+fn example1() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| solve("tree-solve", TREE, KNOTS, &[]))
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&read(path)).unwrap()
+}
+
+/// The robot tree file as JSON: the names the outputs must use, read from the file itself.
+fn robot() -> Value {
+    json(&root().join(TREE))
+}
+
+fn names(robot: &Value, list: &str) -> Vec<String> {
+    robot[list]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// The text of every `<text>` element of an SVG, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            Some(body.split_once("</text>")?.0.trim().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn solve_of_a_tree_robot_writes_its_files_and_exits_not_certified() {
+    let run = example1();
+    assert_eq!(run.code, 2, "{}", run.stdout);
+    assert_eq!(
+        run.stdout.lines().last().unwrap(),
+        "status: not certified (independent check not run)"
+    );
+    for file in ["summary.json", "trajectory.csv", "run.json", "index.html"] {
+        assert!(run.dir.join(file).is_file(), "{file}");
+    }
+    let summary = json(&run.dir.join("summary.json"));
+    assert_eq!(
+        summary["status"],
+        serde_json::json!({"not_certified": {"skipped": "independent_check"}})
+    );
+    let speed = summary["speed_kmh"].as_f64().unwrap();
+    assert!(
+        (speed / EXAMPLE_1_KMH - 1.0).abs() < 5e-4,
+        "speed {speed} km/h"
+    );
+    // The speed is that of the step time and the step length written.
+    let t = summary["step_time_s"].as_f64().unwrap();
+    assert!((3.6 * 0.45 / t / speed - 1.0).abs() < 1e-12);
+    assert_eq!(summary["cross_check"]["kind"], "agree");
+    let robot = robot();
+    let listed = |key: &str| -> Vec<String> {
+        summary[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(listed("actuators"), names(&robot, "actuators"));
+    assert_eq!(listed("contact_points"), names(&robot, "contacts"));
+    assert!(summary["infeasible"].is_null());
+}
+
+#[test]
+fn the_trajectory_has_a_column_per_coordinate_actuator_and_contact_force() {
+    let run = example1();
+    let text = read(&run.dir.join("trajectory.csv"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let robot = robot();
+    let mut coords = names(&robot, "links");
+    coords.extend(["x".to_string(), "z".to_string()]);
+    let mut want: Vec<String> = ["t", "s", "phase", "sdot", "sddot"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for prefix in ["q", "qd"] {
+        want.extend(coords.iter().map(|c| format!("{prefix}_{c}")));
+    }
+    want.extend(names(&robot, "actuators").iter().map(|a| format!("tau_{a}")));
+    for c in names(&robot, "contacts") {
+        want.extend([format!("{c}_normal"), format!("{c}_tangential")]);
+    }
+    assert_eq!(header, want);
+    let summary = json(&run.dir.join("summary.json"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len() as u64, summary["samples"].as_u64().unwrap());
+    let last = rows.last().unwrap();
+    // The samples' times are a second-order quadrature of ds / sdot over intervals of 0.002
+    // in s, the step time the NI solver's own integration: they agree to that order.
+    let t = summary["step_time_s"].as_f64().unwrap();
+    assert!((last[0] / t - 1.0).abs() < 1e-5, "{} vs {t}", last[0]);
+    assert_eq!(last[1], 1.0);
+    // qd = q' sdot: the time derivative of the hip's x by central differences of the rows,
+    // against its column, inside the first phase.
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (x, dx) = (col("q_x"), col("qd_x"));
+    let mut worst = 0.0_f64;
+    for w in rows[1..rows.len() / 2].windows(3) {
+        if w[2][0] <= w[0][0] {
+            continue;
+        }
+        let numeric = (w[2][x] - w[0][x]) / (w[2][0] - w[0][0]);
+        worst = worst.max((numeric - w[1][dx]).abs());
+    }
+    assert!(worst < 2e-3, "qd_x off its difference quotient by {worst}");
+}
+
+#[test]
+fn each_figure_of_a_tree_solve_carries_its_legend() {
+    let run = example1();
+    let robot = robot();
+    let contacts = names(&robot, "contacts");
+    let mut legends: Vec<(String, Vec<String>)> = vec![
+        (
+            "phase_plane_profile".to_string(),
+            vec!["minimum-time profile sdot^2(s)".into(), "phase boundary".into()],
+        ),
+        ("normal_forces".to_string(), {
+            let mut v = contacts.clone();
+            v.push("weight m g".into());
+            v
+        }),
+        (
+            "friction_margins".to_string(),
+            vec![
+                "0: slipping below".into(),
+                "stance_heel + stance_toe".into(),
+                "stance_toe".into(),
+                "swing_heel".into(),
+            ],
+        ),
+        (
+            "stick_diagram".to_string(),
+            vec![
+                "phase 0: stance_heel + stance_toe".into(),
+                "phase 1: stance_toe, swing_heel".into(),
+                "ground".into(),
+            ],
+        ),
+    ];
+    for a in robot["actuators"].as_array().unwrap() {
+        let name = a["name"].as_str().unwrap();
+        let limit = a["torque_limit"].as_f64().unwrap();
+        legends.push((
+            format!("torque_{name}"),
+            vec![
+                name.to_string(),
+                format!("limit ±{limit} N m"),
+                "phase boundary".into(),
+            ],
+        ));
+    }
+    for (name, labels) in &legends {
+        let texts = svg_texts(&read(&run.dir.join(format!("{name}.svg"))));
+        for label in labels {
+            assert!(
+                texts.iter().any(|t| t == label),
+                "{name}.svg has no text {label:?}: {texts:?}"
+            );
+        }
+        assert!(run.dir.join(format!("{name}.png")).is_file());
+    }
+    let svgs: BTreeSet<String> = std::fs::read_dir(&run.dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter_map(|n| n.strip_suffix(".svg").map(str::to_string))
+        .collect();
+    let checked: BTreeSet<String> = legends.iter().map(|(n, _)| n.clone()).collect();
+    assert_eq!(svgs, checked, "a figure without a legend check");
+    let html = read(&run.dir.join("index.html"));
+    let captions: Vec<&str> = html
+        .split("<figcaption>")
+        .skip(1)
+        .filter_map(|t| t.split_once("</figcaption>").map(|c| c.0))
+        .collect();
+    assert_eq!(captions.len(), svgs.len());
+    for (k, c) in captions.iter().enumerate() {
+        assert!(c.starts_with(&format!("Fig. {} — ", k + 1)), "{c}");
+    }
+}
+
+#[test]
+fn without_figures_and_cross_check_the_tree_step_says_what_was_skipped() {
+    let run = solve(
+        "tree-bare",
+        TREE,
+        KNOTS,
+        &["--no-figures", "--no-cross-check"],
+    );
+    assert_eq!(run.code, 2, "{}", run.stdout);
+    let summary = json(&run.dir.join("summary.json"));
+    assert_eq!(
+        summary["status"],
+        serde_json::json!({"not_certified": {"skipped": "cross_check"}})
+    );
+    assert!(summary["cross_check"].is_null());
+    let files: Vec<String> = std::fs::read_dir(&run.dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        !files
+            .iter()
+            .any(|f| f.ends_with(".svg") || f.ends_with(".html")),
+        "{files:?}"
+    );
+    // The same speed as with the cross-check: it does not change the solution.
+    let full = json(&example1().dir.join("summary.json"));
+    assert_eq!(summary["speed_kmh"], full["speed_kmh"]);
+}
+
+#[test]
+fn a_contact_the_robot_does_not_have_is_refused_naming_the_key() {
+    let dir = scratch("tree-bad-contact");
+    let gait = read(&root().join(KNOTS)).replace("\"swing_heel\"", "\"swing_hell\"");
+    std::fs::write(dir.join("gait.json"), gait).unwrap();
+    std::fs::copy(
+        root().join("data/gaits/example1_knots.csv"),
+        dir.join("example1_knots.csv"),
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = stride(&[
+        "solve",
+        "--robot",
+        TREE,
+        "--gait",
+        dir.join("gait.json").to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("path.schedule[1].contacts") && err.contains("swing_hell"),
+        "{err}"
+    );
+    assert!(!out_dir.exists(), "a folder was written");
+}
+
+#[test]
+fn step_length_and_subsets_are_refused_for_a_tree_robot() {
+    for (extra, option) in [
+        (["--step-length", "0.4"], "--step-length"),
+        (["--subsets", "--no-figures"], "--subsets"),
+    ] {
+        let dir = scratch("tree-refused").join("run");
+        let mut args = vec!["solve", "--robot", TREE, "--gait", KNOTS, "--out"];
+        args.push(dir.to_str().unwrap());
+        args.extend_from_slice(&extra);
+        let out = stride(&args);
+        assert_eq!(out.status.code(), Some(1), "{extra:?}");
+        assert!(stderr(&out).contains(option), "{}", stderr(&out));
+        assert!(!dir.exists());
+    }
+}
+
+#[test]
+fn inspect_prints_the_region_and_its_rows_for_a_tree_robot() {
+    let out = stride(&["inspect", "--robot", TREE, "--gait", KNOTS, "--s", "0.9"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["phase"], 1);
+    let rows: Vec<&str> = report["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let mut want: Vec<String> = names(&robot(), "actuators")
+        .iter()
+        .map(|a| format!("{a} torque"))
+        .collect();
+    for point in ["stance_toe", "swing_heel"] {
+        want.push(format!("{point} friction (backward)"));
+        want.push(format!("{point} friction (forward)"));
+    }
+    assert_eq!(rows, want);
+    // b_max is the top of the region's polygon; the two points of the phase on the ground.
+    let top = report["vertices"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v[1].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(report["b_max"].as_f64().unwrap(), top);
+    assert!(top > 0.0);
+    for point in ["stance_toe", "swing_heel"] {
+        let z = report["points"][point][1].as_f64().unwrap();
+        assert!(z.abs() < 1e-9, "{point} at z = {z}");
+    }
+}
+
+#[test]
+fn rabbit_ends_with_a_documented_status_never_a_panic() {
+    let run = solve(
+        "tree-rabbit",
+        "data/robots/rabbit.json",
+        "data/gaits/rabbit_knots.json",
+        &["--no-figures"],
+    );
+    assert!(matches!(run.code, 1..=4), "exit {}", run.code);
+    if run.code != 1 {
+        let summary = json(&run.dir.join("summary.json"));
+        let last = run.stdout.lines().last().unwrap();
+        assert!(last.starts_with("status: "), "{last}");
+        assert_ne!(summary["status"], "ok");
+    }
+}
