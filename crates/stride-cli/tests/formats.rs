@@ -532,3 +532,75 @@ fn an_optimization_without_a_certified_candidate_exits_3_without_a_best_gait() {
     assert!(summary["best"].is_null() && summary["baseline"].is_null());
     assert!(!dir.join("best_gait.json").exists() && !dir.join("best_step").exists());
 }
+
+/// The names listed under `key` in a tree robot's `summary.json`.
+fn names_of(summary: &Value, key: &str) -> Vec<String> {
+    summary[key]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
+    let dir = scratch("formats-tree").join("run");
+    let (robot, gait) = (
+        "data/robots/table2_tree.json",
+        "data/gaits/example1_knots.json",
+    );
+    let out = stride(&[
+        "solve",
+        "--robot",
+        robot,
+        "--gait",
+        gait,
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let code = out.status.code().unwrap();
+    assert_documented_exit(&dir, code, &String::from_utf8_lossy(&out.stdout));
+    let summary = json(&dir.join("summary.json"));
+    assert_lists("`summary.json` of a tree robot", &keys(&summary));
+    assert_all_keys_named("summary.json of a tree robot", &summary);
+    let actuators = names_of(&summary, "actuators");
+    let torque_file = |name: &str| match name.strip_prefix("torque_") {
+        Some(rest) if actuators.iter().any(|a| rest.starts_with(a.as_str())) => {
+            format!("torque_ACTUATOR.{}", rest.rsplit_once('.').unwrap().1)
+        }
+        _ => name.to_string(),
+    };
+    assert_folder_as(&dir, "`stride solve --out DIR` of a tree robot", &torque_file);
+    let coordinates = names_of(&summary, "coordinates");
+    let points = names_of(&summary, "contact_points");
+    let pattern = |column: &str| -> String {
+        for (prefix, names, pattern) in [
+            ("q_", &coordinates, "q_COORDINATE"),
+            ("qd_", &coordinates, "qd_COORDINATE"),
+            ("tau_", &actuators, "tau_ACTUATOR"),
+        ] {
+            if column
+                .strip_prefix(prefix)
+                .is_some_and(|n| names.iter().any(|c| c == n))
+            {
+                return pattern.to_string();
+            }
+        }
+        for suffix in ["normal", "tangential"] {
+            if points.iter().any(|p| column == format!("{p}_{suffix}")) {
+                return format!("POINT_{suffix}");
+            }
+        }
+        column.to_string()
+    };
+    let found: BTreeSet<String> = columns(&dir.join("trajectory.csv"))
+        .iter()
+        .map(|c| pattern(c))
+        .collect();
+    assert_lists("`trajectory.csv`", &found);
+    let out = stride(&["inspect", "--robot", robot, "--gait", gait, "--s", "0.5"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let printed: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_lists("`stride inspect` of a tree robot", &keys(&printed));
+}

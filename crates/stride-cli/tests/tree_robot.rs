@@ -131,6 +131,10 @@ fn solve_of_a_tree_robot_writes_its_files_and_exits_not_certified() {
     assert_eq!(listed("actuators"), names(&robot, "actuators"));
     assert_eq!(listed("contact_points"), names(&robot, "contacts"));
     assert!(summary["infeasible"].is_null());
+    // `stride verify` has no independent check of a tree robot's step and says so.
+    let verify = stride(&["verify", run.dir.to_str().unwrap()]);
+    assert_eq!(verify.status.code(), Some(1));
+    assert!(stderr(&verify).contains("tree robot"), "{}", stderr(&verify));
 }
 
 #[test]

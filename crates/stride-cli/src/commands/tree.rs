@@ -24,6 +24,9 @@ use crate::output::{write_json, Csv, RunFolder};
 use crate::tree_figures;
 use crate::{Inputs, SolverArgs};
 
+/// The time series of a tree robot's step in its run folder.
+pub(crate) const TRAJECTORY_CSV: &str = "trajectory.csv";
+
 /// Whether the robot file at `path` is a robot tree file (its `links` is an array). A file
 /// that cannot be read or parsed is not: the 7-link reader then reports why.
 pub fn is_tree_robot(path: &Path) -> bool {
@@ -333,7 +336,7 @@ fn write_run(
             body: summary,
         },
     )?;
-    trajectory_csv(&inputs.step, sol).write(&dir.join("trajectory.csv"))?;
+    trajectory_csv(&inputs.step, sol).write(&dir.join(TRAJECTORY_CSV))?;
     if run.draw {
         let figs = tree_figures::tree_figures(dir, &inputs.description, &inputs.step, sol)?;
         write_index(

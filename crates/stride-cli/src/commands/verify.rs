@@ -215,6 +215,15 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
     if !dir.is_dir() {
         bail!("{}", missing_folder(dir));
     }
+    if dir.join(super::tree::TRAJECTORY_CSV).is_file() && !dir.join("profile.csv").exists() {
+        bail!(
+            "{} holds the step of a tree robot ({}): the independent check of an exported \
+             time series covers the 7-link biped only; its summary.json holds the exact check \
+             and the cross-check",
+            dir.display(),
+            super::tree::TRAJECTORY_CSV
+        );
+    }
     let (robot, gait) = inputs(dir, robot, gait)?;
     let manifest_path = dir.join(MANIFEST);
     let manifest = Manifest::from_json_str(
