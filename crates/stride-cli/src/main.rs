@@ -31,7 +31,9 @@ struct Cli {
 #[derive(clap::Args, Debug, Clone)]
 struct InputFiles {
     /// Robot parameter file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
-    /// data/robots/table2.json; every value within the model's range.
+    /// data/robots/table2.json; every value within the model's range. A robot tree file
+    /// (its `links` is an array, e.g. data/robots/rabbit.json; docs/own_robot.md) is solved
+    /// as any planar tree robot on a knot gait naming its contact points.
     #[arg(long)]
     robot: PathBuf,
     /// Gait file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.

@@ -58,25 +58,28 @@ fn phase_label(step: &TreeStep, k: usize) -> String {
 fn phase_markers(traj: &TreeTrajectory, phases: usize, y0: f64, y1: f64) -> Vec<Series> {
     (1..phases)
         .filter_map(|k| traj.samples.iter().find(|p| p.phase >= k))
-        .map(|p| Series::new(PHASE_BOUNDARY, vec![(p.t, y0), (p.t, y1)], Style::Dashed, CYAN))
+        .map(|p| {
+            Series::new(
+                PHASE_BOUNDARY,
+                vec![(p.t, y0), (p.t, y1)],
+                Style::Dashed,
+                CYAN,
+            )
+        })
         .collect()
 }
 
 /// The phase-plane profile `sdot^2` over `s`, the phase boundaries at their `s`.
 fn profile_chart(step: &TreeStep, traj: &TreeTrajectory) -> Chart {
-    let points: Vec<(f64, f64)> = traj.samples.iter().map(|p| (p.s, p.sdot * p.sdot)).collect();
+    let points: Vec<(f64, f64)> = traj
+        .samples
+        .iter()
+        .map(|p| (p.s, p.sdot * p.sdot))
+        .collect();
     let top = points.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3);
-    let mut chart = Chart::new(
-        "phase-plane profile",
-        "path parameter s",
-        "sdot^2 (1/s^2)",
-    )
-    .with(Series::new(
-        "minimum-time profile sdot^2(s)",
-        points,
-        Style::Bold,
-        BLUE,
-    ));
+    let mut chart = Chart::new("phase-plane profile", "path parameter s", "sdot^2 (1/s^2)").with(
+        Series::new("minimum-time profile sdot^2(s)", points, Style::Bold, BLUE),
+    );
     for s in step.path().breakpoints() {
         chart = chart.with(Series::new(
             PHASE_BOUNDARY,
@@ -107,12 +110,9 @@ fn torque_chart(step: &TreeStep, traj: &TreeTrajectory, k: usize) -> Chart {
     ));
     chart.series.extend(limit_lines(t_end, a.torque_limit));
     let phases = step.path().phases().len();
-    chart.series.extend(phase_markers(
-        traj,
-        phases,
-        -a.torque_limit,
-        a.torque_limit,
-    ));
+    chart
+        .series
+        .extend(phase_markers(traj, phases, -a.torque_limit, a.torque_limit));
     chart
 }
 
@@ -138,9 +138,7 @@ fn normal_force_chart(step: &TreeStep, traj: &TreeTrajectory) -> Chart {
         chart = chart.with(Series::new(&point.name, line, Style::Line, colour(c)));
     }
     let phases = step.path().phases().len();
-    chart
-        .series
-        .extend(phase_markers(traj, phases, 0.0, top));
+    chart.series.extend(phase_markers(traj, phases, 0.0, top));
     chart
 }
 
@@ -166,21 +164,21 @@ fn friction_chart(step: &TreeStep, traj: &TreeTrajectory) -> Chart {
             }
         }
     }
-    let mut chart = Chart::new(
-        "friction margins mu N - |F_t|",
-        "time t (s)",
-        "margin (N)",
-    )
-    .with(Series::new(
-        "0: slipping below",
-        series_t(traj, |_| 0.0),
-        Style::Dashed,
-        GREY,
-    ));
+    let mut chart =
+        Chart::new("friction margins mu N - |F_t|", "time t (s)", "margin (N)").with(Series::new(
+            "0: slipping below",
+            series_t(traj, |_| 0.0),
+            Style::Dashed,
+            GREY,
+        ));
     let mut top = 0.0_f64;
     for (k, &c) in contacts.iter().enumerate() {
         let line = series_t(traj, |p| friction_margin(step, c, p));
-        top = line.iter().map(|p| p.1).filter(|v| v.is_finite()).fold(top, f64::max);
+        top = line
+            .iter()
+            .map(|p| p.1)
+            .filter(|v| v.is_finite())
+            .fold(top, f64::max);
         chart = chart.with(Series::new(
             &contact_label(step, c),
             line,
@@ -206,7 +204,12 @@ fn free_end(description: &Description, name: &str) -> Option<Vector2<f64>> {
 /// joints of its children and to its contact points, the contact points of a link joined
 /// (a sole), a link that would draw nothing so from its joint along its length
 /// ([`free_end`]).
-fn posture(description: &Description, step: &TreeStep, data: &mut Data, q: &[f64]) -> Vec<(f64, f64)> {
+fn posture(
+    description: &Description,
+    step: &TreeStep,
+    data: &mut Data,
+    q: &[f64],
+) -> Vec<(f64, f64)> {
     let model = step.model();
     model.kinematics(data, q);
     let at = |link: usize, r: Vector2<f64>| model.point_position(data, link, r);

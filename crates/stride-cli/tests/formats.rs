@@ -571,7 +571,11 @@ fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
         }
         _ => name.to_string(),
     };
-    assert_folder_as(&dir, "`stride solve --out DIR` of a tree robot", &torque_file);
+    assert_folder_as(
+        &dir,
+        "`stride solve --out DIR` of a tree robot",
+        &torque_file,
+    );
     let coordinates = names_of(&summary, "coordinates");
     let points = names_of(&summary, "contact_points");
     let pattern = |column: &str| -> String {

@@ -134,7 +134,11 @@ fn solve_of_a_tree_robot_writes_its_files_and_exits_not_certified() {
     // `stride verify` has no independent check of a tree robot's step and says so.
     let verify = stride(&["verify", run.dir.to_str().unwrap()]);
     assert_eq!(verify.status.code(), Some(1));
-    assert!(stderr(&verify).contains("tree robot"), "{}", stderr(&verify));
+    assert!(
+        stderr(&verify).contains("tree robot"),
+        "{}",
+        stderr(&verify)
+    );
 }
 
 #[test]
@@ -153,7 +157,11 @@ fn the_trajectory_has_a_column_per_coordinate_actuator_and_contact_force() {
     for prefix in ["q", "qd"] {
         want.extend(coords.iter().map(|c| format!("{prefix}_{c}")));
     }
-    want.extend(names(&robot, "actuators").iter().map(|a| format!("tau_{a}")));
+    want.extend(
+        names(&robot, "actuators")
+            .iter()
+            .map(|a| format!("tau_{a}")),
+    );
     for c in names(&robot, "contacts") {
         want.extend([format!("{c}_normal"), format!("{c}_tangential")]);
     }
@@ -192,7 +200,10 @@ fn each_figure_of_a_tree_solve_carries_its_legend() {
     let mut legends: Vec<(String, Vec<String>)> = vec![
         (
             "phase_plane_profile".to_string(),
-            vec!["minimum-time profile sdot^2(s)".into(), "phase boundary".into()],
+            vec![
+                "minimum-time profile sdot^2(s)".into(),
+                "phase boundary".into(),
+            ],
         ),
         ("normal_forces".to_string(), {
             let mut v = contacts.clone();

@@ -274,7 +274,10 @@ fn trajectory_csv(step: &TreeStep, sol: &TreeSolution) -> Csv {
     }
     header.extend(model.actuators().iter().map(|a| format!("tau_{}", a.name)));
     for c in model.contacts() {
-        header.extend([format!("{}_normal", c.name), format!("{}_tangential", c.name)]);
+        header.extend([
+            format!("{}_normal", c.name),
+            format!("{}_tangential", c.name),
+        ]);
     }
     let mut csv = Csv::new(&header);
     for p in &sol.trajectory.samples {
