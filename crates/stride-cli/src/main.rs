@@ -54,6 +54,13 @@ impl InputFiles {
     /// The robot and a Table I gait; a knot gait is refused (the sweep and the optimizer
     /// vary the step length, `s_c`, `mu` and the keys of a Table I pattern).
     fn load_table_i(&self) -> Result<(Robot, Gait)> {
+        if commands::is_tree_robot(&self.robot) {
+            bail!(
+                "{}: a robot tree file cannot be swept or optimized: those vary the keys of a \
+                 Table I pattern of the 7-link biped; solve its knot gait with `stride solve`",
+                self.robot.display()
+            );
+        }
         let (robot, spec) = self.load()?;
         match spec.table_i() {
             Some(g) => Ok((robot, *g)),

@@ -376,3 +376,123 @@ pub fn tree_figures(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::collections::BTreeSet;
+    use std::sync::OnceLock;
+
+    use stride_biped::{solve_tree_step, TreeSolveOptions};
+
+    use super::*;
+
+    fn data(path: &str) -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../data")
+            .join(path)
+    }
+
+    /// Example 1 through the tree description, solved once (without the cross-check).
+    fn example1() -> &'static (Description, TreeStep, TreeSolution) {
+        static RUN: OnceLock<(Description, TreeStep, TreeSolution)> = OnceLock::new();
+        RUN.get_or_init(|| {
+            let robot = data("robots/table2_tree.json");
+            let step = TreeStep::read(&robot, &data("gaits/example1_knots.json")).unwrap();
+            let options = TreeSolveOptions {
+                cross_check: None,
+                ..TreeSolveOptions::default()
+            };
+            let sol = solve_tree_step(&step, &options).unwrap();
+            (Description::from_path(&robot).unwrap(), step, sol)
+        })
+    }
+
+    #[test]
+    fn every_legend_entry_is_distinct_and_every_series_labelled() {
+        let (description, step, sol) = example1();
+        let charts = tree_charts(description, step, &sol.trajectory);
+        assert_eq!(charts.len(), 4 + step.model().actuators().len());
+        for (name, _, chart) in &charts {
+            assert!(
+                chart
+                    .series
+                    .iter()
+                    .all(|s| !s.label.is_empty() || s.points.is_empty()),
+                "{name}: an unlabelled series"
+            );
+            let legend = chart.legend();
+            let looks: BTreeSet<(usize, String)> = legend
+                .iter()
+                .map(|e| (e.color, format!("{:?}", e.style)))
+                .collect();
+            assert_eq!(looks.len(), legend.len(), "{name}: two entries look alike");
+        }
+    }
+
+    /// The segments of a posture: pairs of points between the NaN breaks.
+    fn segments(line: &[(f64, f64)]) -> Vec<[(f64, f64); 2]> {
+        line.split(|p| p.0.is_nan())
+            .filter(|s| !s.is_empty())
+            .map(|s| [s[0], s[1]])
+            .collect()
+    }
+
+    #[test]
+    fn the_stick_diagram_draws_the_links_of_the_file_at_their_lengths() {
+        let (description, step, sol) = example1();
+        let mut data = Data::new(step.model());
+        let q = &sol.trajectory.samples[100].q;
+        let line = posture(description, step, &mut data, q.as_slice());
+        let mut drawn: Vec<f64> = segments(&line)
+            .iter()
+            .map(|[a, b]| (a.0 - b.0).hypot(a.1 - b.1))
+            .filter(|l| *l > 1e-12)
+            .collect();
+        // From the file alone: each joint on its parent, each contact point on its link,
+        // the two points of a foot to each other, and the trunk (no contact, its children
+        // at its joint) along its length.
+        let norm = |v: [f64; 2]| v[0].hypot(v[1]);
+        let mut want: Vec<f64> = description
+            .links
+            .iter()
+            .filter_map(|l| l.joint.map(norm))
+            .filter(|l| *l > 0.0)
+            .collect();
+        for link in &description.links {
+            let points: Vec<[f64; 2]> = description
+                .contacts
+                .iter()
+                .filter(|c| c.link == link.name)
+                .map(|c| c.position)
+                .collect();
+            want.extend(points.iter().map(|&p| norm(p)));
+            want.extend(
+                points
+                    .windows(2)
+                    .map(|w| norm([w[1][0] - w[0][0], w[1][1] - w[0][1]])),
+            );
+        }
+        want.push(
+            description
+                .links
+                .iter()
+                .find(|l| l.name == "trunk")
+                .unwrap()
+                .length,
+        );
+        drawn.sort_by(f64::total_cmp);
+        want.sort_by(f64::total_cmp);
+        assert_eq!(drawn.len(), want.len(), "{drawn:?} vs {want:?}");
+        for (d, w) in drawn.iter().zip(&want) {
+            assert!((d - w).abs() < 1e-12, "{drawn:?} vs {want:?}");
+        }
+    }
+
+    #[test]
+    fn file_names_keep_only_safe_characters() {
+        assert_eq!(file_safe("stance knee/2"), "stance_knee_2");
+        assert_eq!(file_safe("swing-hip_1"), "swing-hip_1");
+    }
+}

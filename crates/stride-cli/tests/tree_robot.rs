@@ -397,3 +397,32 @@ fn rabbit_ends_with_a_documented_status_never_a_panic() {
         assert_ne!(summary["status"], "ok");
     }
 }
+
+#[test]
+fn a_tree_robot_is_refused_by_sweep_and_with_a_table_i_gait_saying_why() {
+    let dir = scratch("tree-sweep").join("out");
+    let out_dir = dir.to_str().unwrap();
+    let sweep = stride(&["sweep", "--robot", TREE, "--gait", KNOTS, "--out", out_dir]);
+    assert_eq!(sweep.status.code(), Some(1));
+    assert!(
+        stderr(&sweep).contains("robot tree file cannot be swept"),
+        "{}",
+        stderr(&sweep)
+    );
+    let table_i = stride(&[
+        "solve",
+        "--robot",
+        TREE,
+        "--gait",
+        "data/gaits/example1.json",
+        "--out",
+        out_dir,
+    ]);
+    assert_eq!(table_i.status.code(), Some(1));
+    assert!(
+        stderr(&table_i).contains("knot gait"),
+        "{}",
+        stderr(&table_i)
+    );
+    assert!(!dir.exists());
+}

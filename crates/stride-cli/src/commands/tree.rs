@@ -56,10 +56,24 @@ impl TreeInputs {
                 files.gait.display()
             );
         }
-        Ok(TreeInputs {
-            description: Description::from_path(&files.robot)?,
-            step: TreeStep::read(&files.robot, &files.gait)?,
-        })
+        let description = Description::from_path(&files.robot)?;
+        let step = TreeStep::read(&files.robot, &files.gait).map_err(|e| {
+            let table_i = std::fs::read_to_string(&files.gait)
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .is_some_and(|v| v.get("pattern").is_some());
+            let error = anyhow::Error::from(e);
+            if table_i {
+                error.context(format!(
+                    "{} is a robot tree file: it walks a knot gait (`path`, docs/own_robot.md), \
+                     not a Table I pattern of the 7-link biped",
+                    files.robot.display()
+                ))
+            } else {
+                error
+            }
+        })?;
+        Ok(TreeInputs { description, step })
     }
 }
 
