@@ -11,13 +11,17 @@ use nalgebra::Vector2;
 use stride_biped::{TreeSample, TreeSolution, TreeStep, TreeTrajectory};
 use stride_dynamics::{Data, Description};
 use stride_gait::Contact;
+use stride_polygon::{RegionBounds, Side};
 
 use crate::figures::{limit_lines, write_captioned, Figure, SERIES_COLORS};
-use crate::plot::palette::{BLUE, CYAN, GREY};
+use crate::plot::palette::{BLACK, BLUE, CYAN, GREY};
 use crate::plot::{Chart, Series, Style};
 
 /// Postures of the stick diagram: this many equal time intervals (one more posture).
 const STICK_INTERVALS: usize = 12;
+
+/// The phase plane shows the NFB up to this multiple of the profile's highest `sdot^2`.
+const NFB_CUT: f64 = 3.0;
 
 /// The label of the dashed lines at the phase boundaries.
 const PHASE_BOUNDARY: &str = "phase boundary";
@@ -69,27 +73,67 @@ fn phase_markers(traj: &TreeTrajectory, phases: usize, y0: f64, y1: f64) -> Vec<
         .collect()
 }
 
-/// The phase-plane profile `sdot^2` over `s`, the phase boundaries at their `s`.
+/// The NFB `b_max` at the `(s, side)` of every sample (NaN where the region is empty).
+fn nfb(step: &TreeStep, traj: &TreeTrajectory) -> Vec<(f64, f64)> {
+    traj.samples
+        .iter()
+        .map(|p| {
+            let side = if p.phase == step.phase(p.s, Side::Before) {
+                Side::Before
+            } else {
+                Side::After
+            };
+            let b = step
+                .region_within(p.s, side, RegionBounds::default())
+                .ok()
+                .and_then(|r| r.b_max())
+                .unwrap_or(f64::NAN);
+            (p.s, b)
+        })
+        .collect()
+}
+
+/// The phase plane `(s, sdot^2)`: the minimum-time profile under the NFB `b_max(s)` (cut at
+/// [`NFB_CUT`] times the profile's top where it runs higher), the phase boundaries at their
+/// `s`.
 fn profile_chart(step: &TreeStep, traj: &TreeTrajectory) -> Chart {
     let points: Vec<(f64, f64)> = traj
         .samples
         .iter()
         .map(|p| (p.s, p.sdot * p.sdot))
         .collect();
-    let top = points.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3);
-    let mut chart = Chart::new("phase-plane profile", "path parameter s", "sdot^2 (1/s^2)").with(
-        Series::new("minimum-time profile sdot^2(s)", points, Style::Bold, BLUE),
-    );
+    let profile_top = points.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3);
+    let boundary = nfb(step, traj);
+    let nfb_top = boundary
+        .iter()
+        .map(|p| p.1)
+        .filter(|b| b.is_finite())
+        .fold(profile_top, f64::max);
+    let cut = nfb_top > NFB_CUT * profile_top;
+    let top = 1.05 * nfb_top.min(NFB_CUT * profile_top);
+    let label = if cut {
+        "NFB b_max(s) (beyond the top in places)"
+    } else {
+        "NFB b_max(s)"
+    };
+    let mut chart = Chart::new("phase plane", "path parameter s", "sdot^2 (1/s^2)")
+        .with(Series::new(label, boundary, Style::Line, BLACK))
+        .with(Series::new(
+            "minimum-time profile sdot^2(s)",
+            points,
+            Style::Bold,
+            BLUE,
+        ));
     for s in step.path().breakpoints() {
         chart = chart.with(Series::new(
             PHASE_BOUNDARY,
-            vec![(s, 0.0), (s, 1.05 * top)],
+            vec![(s, 0.0), (s, top)],
             Style::Dashed,
             CYAN,
         ));
     }
     chart.x_range = Some((0.0, 1.0));
-    chart.y_range = Some((0.0, 1.05 * top));
+    chart.y_range = Some((0.0, top));
     chart
 }
 
@@ -299,8 +343,9 @@ fn tree_charts(description: &Description, step: &TreeStep, traj: &TreeTrajectory
     }
     let mut out: Vec<Drawn> = vec![(
         "phase_plane_profile".to_string(),
-        "The minimum-time profile in the phase plane: the squared path speed sdot^2 over \
-         the path parameter s, the phase boundaries of the contact schedule dashed."
+        "The phase plane (s, sdot^2): no motion is admissible above the NFB b_max(s), the \
+         highest admissible sdot^2 at each s; the minimum-time profile (bold) runs beneath \
+         it, the phase boundaries of the contact schedule dashed."
             .to_string(),
         profile_chart(step, traj),
     )];
@@ -488,6 +533,24 @@ mod tests {
         for (d, w) in drawn.iter().zip(&want) {
             assert!((d - w).abs() < 1e-12, "{drawn:?} vs {want:?}");
         }
+    }
+
+    #[test]
+    fn the_profile_runs_under_the_nfb_and_touches_it() {
+        let (_, step, sol) = example1();
+        let boundary = nfb(step, &sol.trajectory);
+        let mut closest = f64::INFINITY;
+        for (p, (s, b_max)) in sol.trajectory.samples.iter().zip(&boundary) {
+            assert_eq!(p.s, *s);
+            let b = p.sdot * p.sdot;
+            assert!(
+                b <= b_max * (1.0 + 1e-6),
+                "s {s}: sdot^2 {b} above b_max {b_max}"
+            );
+            closest = closest.min(b_max - b);
+        }
+        // A minimum-time profile meets the NFB somewhere (at a critical point).
+        assert!(closest < 1e-3, "{closest}");
     }
 
     #[test]

@@ -243,8 +243,12 @@ fn each_figure_of_a_tree_solve_carries_its_legend() {
     for (name, labels) in &legends {
         let texts = svg_texts(&read(&run.dir.join(format!("{name}.svg"))));
         for label in labels {
+            // A label may carry a note in parentheses ("NFB b_max(s) (beyond the top in
+            // places)").
             assert!(
-                texts.iter().any(|t| t == label),
+                texts
+                    .iter()
+                    .any(|t| t == label || t.starts_with(&format!("{label} ("))),
                 "{name}.svg has no text {label:?}: {texts:?}"
             );
         }
