@@ -607,4 +607,38 @@ fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
     assert!(out.status.success(), "{}", stderr(&out));
     let printed: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_lists("`stride inspect` of a tree robot", &keys(&printed));
+    // The same gait with too little friction for the flat stance foot: infeasible.
+    let scratch_gait = scratch("formats-tree-infeasible");
+    let text = std::fs::read_to_string(root().join(gait)).unwrap();
+    std::fs::write(
+        scratch_gait.join("gait.json"),
+        text.replace("\"mu\": 0.2", "\"mu\": 0.02"),
+    )
+    .unwrap();
+    std::fs::copy(
+        root().join("data/gaits/example1_knots.csv"),
+        scratch_gait.join("example1_knots.csv"),
+    )
+    .unwrap();
+    let dir = scratch_gait.join("run");
+    let out = stride(&[
+        "solve",
+        "--robot",
+        robot,
+        "--gait",
+        scratch_gait.join("gait.json").to_str().unwrap(),
+        "--no-figures",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let code = out.status.code().unwrap();
+    assert_eq!(code, 3, "{}", stderr(&out));
+    assert_documented_exit(&dir, code, &String::from_utf8_lossy(&out.stdout));
+    let summary = json(&dir.join("summary.json"));
+    assert_lists("`summary.json` of a tree robot", &keys(&summary));
+    assert_all_keys_named("summary.json of an infeasible tree step", &summary);
+    let reason = summary["infeasible"]["reason"].as_str().unwrap();
+    assert!(named_anywhere().contains(reason), "reason {reason}");
+    let rows = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1);
 }

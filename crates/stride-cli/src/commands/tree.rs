@@ -182,22 +182,32 @@ fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
         source_names(&names, &inf.upper),
         source_names(&names, &inf.lower),
     );
-    let list = |v: &[String]| {
-        if v.is_empty() {
-            "nothing".to_string()
-        } else {
-            v.join(", ")
-        }
-    };
-    let message = format!(
-        "no step: at s = {:.4} (phase {}) the admissible speeds close ({}); bounded above by \
-         {} and below by {}",
-        inf.s,
-        step.phase(s, Side::Before),
-        inf.reason.code().replace('_', " "),
-        list(&upper),
-        list(&lower)
+    let phase = step.phase(s, Side::Before);
+    let on_ground = contact_names(step, &step.path().phases()[phase].contacts).join(", ");
+    let head = format!(
+        "no step: at s = {:.4} (phase {phase}, on {on_ground})",
+        inf.s
     );
+    let reason = inf.reason.code().replace('_', " ");
+    let message = if upper.is_empty() && lower.is_empty() {
+        format!(
+            "{head} no motion is admissible ({reason}: no speed and acceleration satisfy the \
+             limits together)"
+        )
+    } else {
+        let list = |v: &[String]| {
+            if v.is_empty() {
+                "nothing".to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        format!(
+            "{head} the admissible speeds close ({reason}); bounded above by {} and below by {}",
+            list(&upper),
+            list(&lower)
+        )
+    };
     InfeasibleSummary {
         s: inf.s,
         reason: inf.reason.code().to_string(),
