@@ -6,6 +6,7 @@ mod figures;
 mod optimize_figures;
 mod output;
 mod plot;
+mod tree_figures;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,7 +31,9 @@ struct Cli {
 #[derive(clap::Args, Debug, Clone)]
 struct InputFiles {
     /// Robot parameter file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
-    /// data/robots/table2.json; every value within the model's range.
+    /// data/robots/table2.json; every value within the model's range. A robot tree file
+    /// (its `links` is an array, e.g. data/robots/rabbit.json; docs/own_robot.md) is solved
+    /// as any planar tree robot on a knot gait naming its contact points.
     #[arg(long)]
     robot: PathBuf,
     /// Gait file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
@@ -51,6 +54,13 @@ impl InputFiles {
     /// The robot and a Table I gait; a knot gait is refused (the sweep and the optimizer
     /// vary the step length, `s_c`, `mu` and the keys of a Table I pattern).
     fn load_table_i(&self) -> Result<(Robot, Gait)> {
+        if commands::is_tree_robot(&self.robot) {
+            bail!(
+                "{}: a robot tree file cannot be swept or optimized: those vary the keys of a \
+                 Table I pattern of the 7-link biped; solve its knot gait with `stride solve`",
+                self.robot.display()
+            );
+        }
         let (robot, spec) = self.load()?;
         match spec.table_i() {
             Some(g) => Ok((robot, *g)),
@@ -247,8 +257,11 @@ enum Command {
 }
 
 fn inspect(inputs: &Inputs, s: f64, after: bool) -> Result<()> {
-    let step = inputs.step()?;
     let side = if after { Side::After } else { Side::Before };
+    if commands::is_tree_robot(&inputs.files.robot) {
+        return commands::inspect_tree(inputs, s, side);
+    }
+    let step = inputs.step()?;
     let report = stride_biped::inspect(&step, s, side)?;
     print_json(&report)
 }
