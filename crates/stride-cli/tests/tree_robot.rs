@@ -3,7 +3,7 @@
 //! the trajectory and the figures (each with its legend) and exits with the documented code
 //! of a step that is not certified; a schedule naming a point the robot does not have is
 //! refused naming the key, with nothing written; `stride inspect` prints the region and its
-//! rows; RABBIT ends with a documented status, never a panic.
+//! rows; RABBIT solved, exactly checked and cross-checked.
 
 #![allow(clippy::unwrap_used)]
 
@@ -177,16 +177,20 @@ fn the_trajectory_has_a_column_per_coordinate_actuator_and_contact_force() {
     let t = summary["step_time_s"].as_f64().unwrap();
     assert!((last[0] / t - 1.0).abs() < 1e-5, "{} vs {t}", last[0]);
     assert_eq!(last[1], 1.0);
-    // qd = q' sdot: the time derivative of the hip's x by central differences of the rows,
-    // against its column, inside the first phase.
+    // qd = q' sdot: the time derivative of the hip's x by the three-point difference of the
+    // rows on their non-uniform times (second order), against its column, inside the first
+    // phase.
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (x, dx) = (col("q_x"), col("qd_x"));
     let mut worst = 0.0_f64;
     for w in rows[1..rows.len() / 2].windows(3) {
-        if w[2][0] <= w[0][0] {
+        let (h1, h2) = (w[1][0] - w[0][0], w[2][0] - w[1][0]);
+        if h1 <= 0.0 || h2 <= 0.0 {
             continue;
         }
-        let numeric = (w[2][x] - w[0][x]) / (w[2][0] - w[0][0]);
+        let numeric = -h2 / (h1 * (h1 + h2)) * w[0][x]
+            + (h2 - h1) / (h1 * h2) * w[1][x]
+            + h1 / (h2 * (h1 + h2)) * w[2][x];
         worst = worst.max((numeric - w[1][dx]).abs());
     }
     assert!(worst < 2e-3, "qd_x off its difference quotient by {worst}");
@@ -385,21 +389,25 @@ fn inspect_prints_the_region_and_its_rows_for_a_tree_robot() {
     }
 }
 
+/// RABBIT through `stride solve`: the NI solver's step (on the segments of its
+/// underactuated single support) exactly checked and confirmed by the reachability solver,
+/// not certified without the independent check: exit 2 and the status in `summary.json`.
 #[test]
-fn rabbit_ends_with_a_documented_status_never_a_panic() {
+fn rabbit_is_solved_checked_and_cross_checked() {
     let run = solve(
         "tree-rabbit",
         "data/robots/rabbit.json",
         "data/gaits/rabbit_knots.json",
         &["--no-figures"],
     );
-    assert!(matches!(run.code, 1..=4), "exit {}", run.code);
-    if run.code != 1 {
-        let summary = json(&run.dir.join("summary.json"));
-        let last = run.stdout.lines().last().unwrap();
-        assert!(last.starts_with("status: "), "{last}");
-        assert_ne!(summary["status"], "ok");
-    }
+    assert_eq!(run.code, 2, "exit {}", run.code);
+    let summary = json(&run.dir.join("summary.json"));
+    let last = run.stdout.lines().last().unwrap();
+    assert_eq!(last, "status: not certified (independent check not run)");
+    assert_eq!(summary["status"]["not_certified"]["skipped"], "independent_check");
+    assert_eq!(summary["cross_check"]["kind"], "agree");
+    let eom = summary["max_violation"]["equations_of_motion"].as_f64().unwrap();
+    assert!(eom < 1e-9, "{eom}");
 }
 
 #[test]
