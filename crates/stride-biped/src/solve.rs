@@ -220,7 +220,12 @@ const NON_NEGATIVE_SPEED: &str = "sdot^2 >= 0";
 
 /// Human names of the constraints in `sources` at `(s, side)` of `step`.
 pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<String> {
-    let names = lambda_names(step.phase(s, side));
+    named_sources(&lambda_names(step.phase(s, side)), sources)
+}
+
+/// Human names of the constraints in `sources`, row `j` named `names[j]` ("stance knee
+/// torque (upper limit)", a pair joined by ` + `, "sdot^2 >= 0", "unbounded"), each once.
+pub fn named_sources<S: AsRef<str>>(names: &[S], sources: &[Source]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for src in sources {
         let text = match src {
@@ -234,7 +239,8 @@ pub fn source_names(step: &Step, s: f64, side: Side, sources: &[Source]) -> Vec<
                         Bound::Lower => "lower limit",
                         Bound::Upper => "upper limit",
                     };
-                    format!("{} ({side})", names.get(l.row).copied().unwrap_or("?"))
+                    let name = names.get(l.row).map_or("?", |n| n.as_ref());
+                    format!("{name} ({side})")
                 })
                 .collect::<Vec<_>>()
                 .join(" + "),
@@ -353,6 +359,12 @@ fn unbounded_summary(step: &Step, u: &Unbounded, bounds: &RegionBounds) -> Unbou
         Phase::Ssp => "single support",
         Phase::Dsp => "double support",
     };
+    unbounded_in(phase, u, bounds)
+}
+
+/// The summary of an unbounded step `u` whose place is in the phase named `phase`, with the
+/// bounds of the regions it reaches.
+pub fn unbounded_in(phase: &str, u: &Unbounded, bounds: &RegionBounds) -> UnboundedSummary {
     let message = format!(
         "no constraint limits the step: at s = {:.4} ({phase}) the solution reaches the bounds \
          of the regions (|sddot| <= {:e}, sdot^2 <= {:e}) in {}",

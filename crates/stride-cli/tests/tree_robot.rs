@@ -404,9 +404,14 @@ fn rabbit_is_solved_checked_and_cross_checked() {
     let summary = json(&run.dir.join("summary.json"));
     let last = run.stdout.lines().last().unwrap();
     assert_eq!(last, "status: not certified (independent check not run)");
-    assert_eq!(summary["status"]["not_certified"]["skipped"], "independent_check");
+    assert_eq!(
+        summary["status"]["not_certified"]["skipped"],
+        "independent_check"
+    );
     assert_eq!(summary["cross_check"]["kind"], "agree");
-    let eom = summary["max_violation"]["equations_of_motion"].as_f64().unwrap();
+    let eom = summary["max_violation"]["equations_of_motion"]
+        .as_f64()
+        .unwrap();
     assert!(eom < 1e-9, "{eom}");
 }
 

@@ -7,7 +7,9 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use serde::Serialize;
-use stride_biped::solve::{InfeasibleSummary, MaxViolation, UnboundedSummary};
+use stride_biped::solve::{
+    named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
+};
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{ExportSpacing, Manifest, RunId, MANIFEST};
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolution};
@@ -15,7 +17,7 @@ use stride_biped::{TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Description};
 use stride_gait::tree_path::coordinate_names;
 use stride_phase::{Boundary, Infeasible, Unbounded};
-use stride_polygon::{Bound, RegionBounds, Side, Source};
+use stride_polygon::{RegionBounds, Side};
 
 use super::index::write_index;
 use super::solve::PROGRAM;
@@ -147,40 +149,13 @@ fn rows_at(step: &TreeStep, s: f64, side: Side) -> Vec<String> {
 }
 
 /// Human names of the constraints `sources` with the row names `names`.
-fn source_names(names: &[String], sources: &[Source]) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for src in sources {
-        let text = match src {
-            Source::NonNegativeSpeed => "sdot^2 >= 0".to_string(),
-            Source::BoundingBox => "unbounded".to_string(),
-            other => other
-                .limits()
-                .iter()
-                .map(|l| {
-                    let side = match l.bound {
-                        Bound::Lower => "lower limit",
-                        Bound::Upper => "upper limit",
-                    };
-                    let name = names.get(l.row).map_or("?", String::as_str);
-                    format!("{name} ({side})")
-                })
-                .collect::<Vec<_>>()
-                .join(" + "),
-        };
-        if !out.contains(&text) {
-            out.push(text);
-        }
-    }
-    out
-}
-
 /// Why no step exists, with the rows named: where the band closes and what bounds it.
 fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
     let s = inf.s.clamp(0.0, 1.0);
     let names = rows_at(step, s, Side::Before);
     let (upper, lower) = (
-        source_names(&names, &inf.upper),
-        source_names(&names, &inf.lower),
+        named_sources(&names, &inf.upper),
+        named_sources(&names, &inf.lower),
     );
     let phase = step.phase(s, Side::Before);
     let on_ground = contact_names(step, &step.path().phases()[phase].contacts).join(", ");
@@ -221,20 +196,8 @@ fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
 
 /// Where no constraint limits the step, for people.
 fn unbounded_summary(step: &TreeStep, u: &Unbounded, bounds: &RegionBounds) -> UnboundedSummary {
-    let message = format!(
-        "no constraint limits the step: at s = {:.4} (phase {}) the solution reaches the \
-         bounds of the regions (|sddot| <= {:e}, sdot^2 <= {:e}) in {}",
-        u.s,
-        step.phase(u.s.clamp(0.0, 1.0), Side::Before),
-        bounds.a_bound(),
-        bounds.b_bound(),
-        u.direction.describe(),
-    );
-    UnboundedSummary {
-        s: u.s,
-        direction: u.direction,
-        message,
-    }
+    let phase = format!("phase {}", step.phase(u.s.clamp(0.0, 1.0), Side::Before));
+    unbounded_in(&phase, u, bounds)
 }
 
 /// The summary of `sol`, the step of `step` solved with `options`.
