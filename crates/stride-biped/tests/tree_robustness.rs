@@ -19,7 +19,9 @@
 
 use std::path::{Path, PathBuf};
 
-use stride_biped::{solve_tree_step, Check, Status, TreeOutcome, TreeSolveOptions, TreeStep};
+use stride_biped::{
+    solve_tree_step, Check, CrossCheck, Status, TreeOutcome, TreeSolveOptions, TreeStep,
+};
 use stride_dynamics::{Description, Model};
 use stride_gait::TreePath;
 
@@ -90,6 +92,9 @@ struct Tally {
     unbounded: usize,
     rejected: usize,
     failures: Vec<String>,
+    /// Largest exact-check violations (equations of motion, bounds) and NI-reachability
+    /// difference over the checked cases.
+    worst: (f64, f64, f64),
 }
 
 /// One case: solved and held to the outcomes of the module documentation.
@@ -125,6 +130,15 @@ fn run_case(base: &Base, index: usize, tally: &mut Tally) {
                 });
             if finite && eom <= 1e-6 && bounds <= 1e-6 {
                 tally.checked += 1;
+                let agreement = match solution.cross_check {
+                    Some(CrossCheck::Agree { relative, .. }) => relative,
+                    _ => 0.0,
+                };
+                tally.worst = (
+                    tally.worst.0.max(eom),
+                    tally.worst.1.max(bounds),
+                    tally.worst.2.max(agreement),
+                );
             } else {
                 tally
                     .failures
@@ -175,6 +189,11 @@ fn tree_robots_end_in_a_defined_outcome() {
                 tally.unbounded += local.unbounded;
                 tally.rejected += local.rejected;
                 tally.failures.extend(local.failures);
+                tally.worst = (
+                    tally.worst.0.max(local.worst.0),
+                    tally.worst.1.max(local.worst.1),
+                    tally.worst.2.max(local.worst.2),
+                );
             }
             Err(_) => tally.failures.push(format!("case {index}: panic")),
         }
@@ -186,6 +205,11 @@ fn tree_robots_end_in_a_defined_outcome() {
         tally.unbounded,
         tally.rejected,
         tally.failures.len()
+    );
+    println!(
+        "largest over the checked cases: equations of motion {:.1e}, bounds {:.1e}, NI against \
+         the extrapolated reachability solver {:.1e}",
+        tally.worst.0, tally.worst.1, tally.worst.2
     );
     for f in &tally.failures {
         println!("  {f}");
