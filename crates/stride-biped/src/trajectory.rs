@@ -8,7 +8,7 @@ use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords, Robot};
 use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
 use stride_gait::Phase;
-use stride_polygon::{row_t_interval, ParallelRows, Side};
+use stride_polygon::{row_t_interval, ParallelRows, Region, Side};
 
 use crate::error::StepError;
 use crate::step::{parallel_rows, Step};
@@ -272,10 +272,7 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
     // The admissible acceleration nearest to it is used, so the recovered efforts are
     // admissible and consistent with the motion.
-    let a = match step.region(p.s, p.side)?.slice(b) {
-        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
-        _ => p.a,
-    };
+    let a = admissible_acceleration(&step.region(p.s, p.side)?, p.a, b);
     let sdot = b.sqrt();
     let qd = point.dq * sdot;
     let qdd = point.dq * a + point.ddq * b;
@@ -307,6 +304,15 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
         eom_residual,
         bound_violation,
     })
+}
+
+/// The admissible acceleration of `region` at `b` nearest to `a`: `a` clamped to the slice
+/// `[a_min(b), a_max(b)]` (`a` itself where there is none).
+pub(crate) fn admissible_acceleration(region: &Region, a: f64, b: f64) -> f64 {
+    match region.slice(b) {
+        Some(sl) if sl.a_min <= sl.a_max => a.clamp(sl.a_min, sl.a_max),
+        _ => a,
+    }
 }
 
 /// `Lambda` in the DSP family at `(a, b)` by the [`DSP_WEIGHTS`] rule, on the family the

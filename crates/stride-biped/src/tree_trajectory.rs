@@ -9,7 +9,9 @@ use stride_gait::{Contact, TreeRows};
 use stride_polygon::{RegionBounds, Side};
 
 use crate::error::StepError;
-use crate::trajectory::{bound_scales, bounds_check, times, FamilyLine, ProfilePoint};
+use crate::trajectory::{
+    admissible_acceleration, bound_scales, bounds_check, times, FamilyLine, ProfilePoint,
+};
 use crate::tree_step::{region_of_rows, TreeStep};
 
 /// The state and the efforts at one sample of the optimal step of a tree robot.
@@ -136,10 +138,7 @@ fn tree_sample(
     let b = p.b.max(0.0);
     // A point located by root finding carries the solver's tolerance; the admissible
     // acceleration nearest to it is used (as for the 7-link biped).
-    let a = match region_of_rows(&rows, RegionBounds::default())?.slice(b) {
-        Some(sl) if sl.a_min <= sl.a_max => p.a.clamp(sl.a_min, sl.a_max),
-        _ => p.a,
-    };
+    let a = admissible_acceleration(&region_of_rows(&rows, RegionBounds::default())?, p.a, b);
     let sdot = b.sqrt();
     let qd = &point.dq * sdot;
     let qdd = &point.dq * a + &point.ddq * b;

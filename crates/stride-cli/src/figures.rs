@@ -486,26 +486,59 @@ fn stick_chart(step: &Step, traj: &Trajectory) -> Chart {
         "z (m)",
     );
     chart.equal_aspect = true;
-    let t_end = traj.samples.last().map_or(0.0, |p| p.t);
+    let times: Vec<f64> = traj.samples.iter().map(|p| p.t).collect();
+    let postures = frame_samples(&times, frames)
+        .into_iter()
+        .map(|k| {
+            let p = &traj.samples[k];
+            let (label, color) = match p.phase {
+                Phase::Ssp => ("single support (SSP)", BLUE),
+                Phase::Dsp => ("double support (DSP)", RED),
+            };
+            Posture {
+                label: label.to_string(),
+                line: posture(step, p),
+                color,
+            }
+        })
+        .collect();
+    with_postures(chart, postures)
+}
+
+/// For each of `frames + 1` instants at equal intervals of `[0, times.last()]`, the index of
+/// the sample nearest to it (`times` the samples' times): the postures of a stick diagram.
+pub(crate) fn frame_samples(times: &[f64], frames: usize) -> Vec<usize> {
+    let t_end = times.last().copied().unwrap_or(0.0);
+    (0..=frames)
+        .filter_map(|k| {
+            let target = t_end * k as f64 / frames as f64;
+            (0..times.len()).min_by(|&a, &b| {
+                (times[a] - target)
+                    .abs()
+                    .total_cmp(&(times[b] - target).abs())
+            })
+        })
+        .collect()
+}
+
+/// One posture of a stick diagram.
+pub(crate) struct Posture {
+    /// Its legend entry.
+    pub(crate) label: String,
+    /// The polyline of the robot's links (points that are not finite break it).
+    pub(crate) line: Vec<(f64, f64)>,
+    /// Its colour.
+    pub(crate) color: usize,
+}
+
+/// `chart` with the stick `postures` and the ground line under their extent.
+pub(crate) fn with_postures(mut chart: Chart, postures: Vec<Posture>) -> Chart {
     let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..=frames {
-        let target = t_end * k as f64 / frames as f64;
-        let Some(p) = traj
-            .samples
-            .iter()
-            .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
-        else {
-            continue;
-        };
-        let line = posture(step, p);
-        for &(x, _) in &line {
+    for p in postures {
+        for &(x, _) in p.line.iter().filter(|(x, _)| x.is_finite()) {
             (x_lo, x_hi) = (x_lo.min(x), x_hi.max(x));
         }
-        let (label, color) = match p.phase {
-            Phase::Ssp => ("single support (SSP)", BLUE),
-            Phase::Dsp => ("double support (DSP)", RED),
-        };
-        chart = chart.with(Series::new(label, line, Style::Line, color));
+        chart = chart.with(Series::new(&p.label, p.line, Style::Line, p.color));
     }
     if x_lo.is_finite() {
         let pad = 0.05 * (x_hi - x_lo);

@@ -13,7 +13,9 @@ use stride_dynamics::{Data, Description};
 use stride_gait::Contact;
 use stride_polygon::{RegionBounds, Side};
 
-use crate::figures::{limit_lines, write_captioned, Figure, SERIES_COLORS};
+use crate::figures::{
+    frame_samples, limit_lines, with_postures, write_captioned, Figure, Posture, SERIES_COLORS,
+};
 use crate::plot::palette::{BLACK, BLUE, CYAN, GREY};
 use crate::plot::{Chart, Series, Style};
 
@@ -305,34 +307,20 @@ fn stick_chart(description: &Description, step: &TreeStep, traj: &TreeTrajectory
     );
     chart.equal_aspect = true;
     let mut data = Data::new(step.model());
-    let t_end = traj.samples.last().map_or(0.0, |p| p.t);
-    let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..=STICK_INTERVALS {
-        let target = t_end * k as f64 / STICK_INTERVALS as f64;
-        let Some(p) = traj
-            .samples
-            .iter()
-            .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()))
-        else {
-            continue;
-        };
-        let line = posture(description, step, &mut data, p.q.as_slice());
-        for &(x, _) in line.iter().filter(|(x, _)| x.is_finite()) {
-            (x_lo, x_hi) = (x_lo.min(x), x_hi.max(x));
-        }
-        let label = phase_label(step, p.phase);
-        chart = chart.with(Series::new(&label, line, Style::Line, colour(p.phase)));
-    }
-    if x_lo.is_finite() {
-        let pad = 0.05 * (x_hi - x_lo);
-        chart = chart.with(Series::new(
-            "ground",
-            vec![(x_lo - pad, 0.0), (x_hi + pad, 0.0)],
-            Style::Dashed,
-            GREY,
-        ));
-    }
-    chart
+    let times: Vec<f64> = traj.samples.iter().map(|p| p.t).collect();
+    let postures = frame_samples(&times, STICK_INTERVALS)
+        .into_iter()
+        .map(|k| {
+            let p = &traj.samples[k];
+            let line = posture(description, step, &mut data, p.q.as_slice());
+            Posture {
+                label: phase_label(step, p.phase),
+                line,
+                color: colour(p.phase),
+            }
+        })
+        .collect();
+    with_postures(chart, postures)
 }
 
 /// The charts of a tree robot's step (none without one): file stem, caption (without its

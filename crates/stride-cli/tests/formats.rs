@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::OnceLock;
 
-use common::{root, scratch, stderr, stride};
+use common::{example1_knot_gait_with, root, scratch, stderr, stride};
 use serde_json::Value;
 
 /// The text of `docs/formats.md`.
@@ -608,25 +608,15 @@ fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
     let printed: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_lists("`stride inspect` of a tree robot", &keys(&printed));
     // The same gait with too little friction for the flat stance foot: infeasible.
-    let scratch_gait = scratch("formats-tree-infeasible");
-    let text = std::fs::read_to_string(root().join(gait)).unwrap();
-    std::fs::write(
-        scratch_gait.join("gait.json"),
-        text.replace("\"mu\": 0.2", "\"mu\": 0.02"),
-    )
-    .unwrap();
-    std::fs::copy(
-        root().join("data/gaits/example1_knots.csv"),
-        scratch_gait.join("example1_knots.csv"),
-    )
-    .unwrap();
-    let dir = scratch_gait.join("run");
+    assert_eq!(gait, "data/gaits/example1_knots.json");
+    let low_mu = example1_knot_gait_with("formats-tree-infeasible", "\"mu\": 0.2", "\"mu\": 0.02");
+    let dir = low_mu.with_file_name("run");
     let out = stride(&[
         "solve",
         "--robot",
         robot,
         "--gait",
-        scratch_gait.join("gait.json").to_str().unwrap(),
+        low_mu.to_str().unwrap(),
         "--no-figures",
         "--out",
         dir.to_str().unwrap(),

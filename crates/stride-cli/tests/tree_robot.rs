@@ -13,7 +13,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use common::{root, scratch, stderr, stride};
+use common::{example1_knot_gait_with, root, scratch, stderr, stride};
 use serde_json::Value;
 
 const TREE: &str = "data/robots/table2_tree.json";
@@ -309,21 +309,14 @@ fn without_figures_and_cross_check_the_tree_step_says_what_was_skipped() {
 
 #[test]
 fn a_contact_the_robot_does_not_have_is_refused_naming_the_key() {
-    let dir = scratch("tree-bad-contact");
-    let gait = read(&root().join(KNOTS)).replace("\"swing_heel\"", "\"swing_hell\"");
-    std::fs::write(dir.join("gait.json"), gait).unwrap();
-    std::fs::copy(
-        root().join("data/gaits/example1_knots.csv"),
-        dir.join("example1_knots.csv"),
-    )
-    .unwrap();
-    let out_dir = dir.join("out");
+    let gait = example1_knot_gait_with("tree-bad-contact", "\"swing_heel\"", "\"swing_hell\"");
+    let out_dir = gait.with_file_name("out");
     let out = stride(&[
         "solve",
         "--robot",
         TREE,
         "--gait",
-        dir.join("gait.json").to_str().unwrap(),
+        gait.to_str().unwrap(),
         "--out",
         out_dir.to_str().unwrap(),
     ]);

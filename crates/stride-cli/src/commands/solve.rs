@@ -159,17 +159,32 @@ fn write_run(
             body: &summary,
         },
     )?;
-    if run.draw {
-        let figs = figures::step_figures(dir, step, sol)?;
+    let figs = match run.draw {
+        true => Some(figures::step_figures(dir, step, sol)?),
+        false => None,
+    };
+    finish_folder(dir, figs, &run.id, run.spacing)?;
+    Ok((summary, checked))
+}
+
+/// The last files of a solve folder `dir`: the page of its figures `figs` (when drawn) and
+/// the manifest of every file in it, of run `id`.
+pub(super) fn finish_folder(
+    dir: &Path,
+    figs: Option<Vec<figures::Figure>>,
+    id: &RunId,
+    spacing: ExportSpacing,
+) -> Result<()> {
+    if let Some(figs) = figs {
         write_index(
             &dir.join("index.html"),
             "stride solve",
             &[(std::path::PathBuf::new(), figs)],
         )?;
     }
-    let manifest = Manifest::of_folder(dir, run.id.clone(), PROGRAM.to_string(), run.spacing)?;
+    let manifest = Manifest::of_folder(dir, id.clone(), PROGRAM.to_string(), spacing)?;
     write_json(&dir.join(MANIFEST), &manifest)?;
-    Ok((summary, checked))
+    Ok(())
 }
 
 /// The end speeds for people: one value for a periodic step, both ends otherwise.

@@ -11,7 +11,7 @@ use stride_biped::solve::{
     named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
 };
 use stride_biped::verify::run::Stamped;
-use stride_biped::verify::{ExportSpacing, Manifest, RunId, MANIFEST};
+use stride_biped::verify::{ExportSpacing, RunId, MANIFEST};
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolution};
 use stride_biped::{TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Description};
@@ -19,8 +19,7 @@ use stride_gait::tree_path::coordinate_names;
 use stride_phase::{Boundary, Infeasible, Unbounded};
 use stride_polygon::{RegionBounds, Side};
 
-use super::index::write_index;
-use super::solve::PROGRAM;
+use super::solve::{finish_folder, PROGRAM};
 use super::StatusExit;
 use crate::output::{write_json, Csv, RunFolder};
 use crate::tree_figures;
@@ -327,17 +326,16 @@ fn write_run(
         },
     )?;
     trajectory_csv(&inputs.step, sol).write(&dir.join(TRAJECTORY_CSV))?;
-    if run.draw {
-        let figs = tree_figures::tree_figures(dir, &inputs.description, &inputs.step, sol)?;
-        write_index(
-            &dir.join("index.html"),
-            "stride solve",
-            &[(std::path::PathBuf::new(), figs)],
-        )?;
-    }
-    let manifest = Manifest::of_folder(dir, run.id.clone(), PROGRAM.to_string(), run.spacing)?;
-    write_json(&dir.join(MANIFEST), &manifest)?;
-    Ok(())
+    let figs = match run.draw {
+        true => Some(tree_figures::tree_figures(
+            dir,
+            &inputs.description,
+            &inputs.step,
+            sol,
+        )?),
+        false => None,
+    };
+    finish_folder(dir, figs, &run.id, run.spacing)
 }
 
 /// The cross-check for people.

@@ -74,3 +74,19 @@ pub fn scratch(prefix: &str) -> PathBuf {
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// Example 1's knot gait written into a fresh scratch folder `stride-PREFIX-...` with `from`
+/// replaced by `to` in its text, beside a copy of its knot file: the gait file's path.
+pub fn example1_knot_gait_with(prefix: &str, from: &str, to: &str) -> PathBuf {
+    let dir = scratch(prefix);
+    let text = std::fs::read_to_string(root().join("data/gaits/example1_knots.json"))
+        .expect("the knot gait");
+    assert!(text.contains(from), "`{from}` is not in the gait");
+    std::fs::write(dir.join("gait.json"), text.replace(from, to)).expect("a gait file");
+    std::fs::copy(
+        root().join("data/gaits/example1_knots.csv"),
+        dir.join("example1_knots.csv"),
+    )
+    .expect("the knot file");
+    dir.join("gait.json")
+}
