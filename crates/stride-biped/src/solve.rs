@@ -24,7 +24,8 @@ use crate::verify::Verification;
 /// The biped step seen by the generic solvers: the exact region at any `s`, and its
 /// breakpoints: the swing ankle's apex (where the two cubics of Eq 23 join, so the third
 /// path derivative and the slope of `a_max(s, b)` jump although the region itself is
-/// continuous) and `s_c`, where single support ends and the constraints jump.
+/// continuous) and `s_c`, where single support ends and the constraints jump; for a knot
+/// path, every knot of its splines (`s_c` among them: the third derivative jumps at each).
 #[derive(Debug)]
 pub struct BipedField<'a> {
     step: &'a Step,
@@ -39,6 +40,10 @@ impl<'a> BipedField<'a> {
             breakpoints.push(apex);
         }
         breakpoints.push(step.pattern().s_c());
+        if let Some(path) = step.pattern().knots() {
+            // A knot path's splines have a jump of the third derivative at every knot.
+            breakpoints = path.interior_knots();
+        }
         BipedField { step, breakpoints }
     }
 }

@@ -195,8 +195,7 @@ fn interpolation_error_falls_with_the_knot_spacing_at_the_splines_orders() {
     );
 }
 
-/// Knot intervals of the leaning gait: h = 0.005 in both phases (at h = 0.01 the solver
-/// misses a critical point near s = 0.03, docs/own_gait.md).
+/// Knot intervals of the leaning gait: h = 0.005 in both phases.
 const LEAN_INTERVALS: (usize, usize) = (140, 60);
 
 /// End of single support of the leaning gait (Example 1's is 0.8).
@@ -259,14 +258,24 @@ fn derivative(f: &dyn Fn(f64) -> [f64; 9], s: f64, (from, to): (f64, f64)) -> [f
     std::array::from_fn(|i| (0..5).map(|k| w[k] * v[k][i]).sum::<f64>() / (12.0 * e))
 }
 
-/// The leaning gait's knots ([`lean_posture`] with its derivative).
+/// The leaning gait's knots ([`lean_posture`] with its derivative) at [`LEAN_INTERVALS`].
 fn lean_knots(robot: &Robot, gait: &Gait, shape: (f64, f64)) -> Vec<Knot> {
+    lean_knots_at(robot, gait, shape, LEAN_INTERVALS)
+}
+
+/// The leaning gait's knots on `intervals` knot intervals per phase.
+fn lean_knots_at(
+    robot: &Robot,
+    gait: &Gait,
+    shape: (f64, f64),
+    intervals: (usize, usize),
+) -> Vec<Knot> {
     let base = Gait {
         s_c: LEAN_S_C,
         ..*gait
     };
     let pattern = WalkingPattern::new(robot, &base).unwrap();
-    let grid = KnotTable::sample(&pattern, LEAN_INTERVALS, LEAN_COMMENTS.len()).unwrap();
+    let grid = KnotTable::sample(&pattern, intervals, LEAN_COMMENTS.len()).unwrap();
     grid.into_iter()
         .map(|k| {
             let (phase, span) = if k.s < LEAN_S_C {
@@ -306,6 +315,30 @@ fn a_leaning_gait_from_knots_is_solved_and_certified() {
     );
     assert_eq!(s.status, Status::Ok, "{:?}", s.infeasible);
     assert!(s.verification.is_some() && s.cross_check.is_some());
+}
+
+/// The leaning gait at twice the knot spacing (`h = 0.01`) is solved and certified too, its
+/// step time within 0.05 % of the committed gait's: the knots are the field's breakpoints,
+/// so the solver's critical-point search never spans a jump of the spline's `q'''` (without
+/// them it missed a critical point near `s = 0.03`).
+#[test]
+fn the_leaning_gait_at_twice_the_knot_spacing_is_certified_too() {
+    let (robot, gait) = example1();
+    let fine = GaitSpec::from_path(&root().join("data/gaits/lean_knots.json")).unwrap();
+    let t_fine = solved(&Step::from_spec(robot.clone(), fine.clone()).unwrap()).step_time_s;
+    let GaitSpec::Knots(spec) = fine else {
+        panic!("a knot gait")
+    };
+    let knots = lean_knots_at(&robot, &gait, (LEAN, LEAN_DROP), (70, 30));
+    let coarse = GaitSpec::Knots(stride_gait::KnotSpec {
+        table: table(knots),
+        ..spec
+    });
+    let s = solved(&Step::from_spec(robot, coarse).unwrap());
+    assert_eq!(s.status, Status::Ok, "{:?}", s.infeasible);
+    let (t0, t1) = (t_fine.unwrap(), s.step_time_s.unwrap());
+    eprintln!("leaning gait: T = {t0} s at h = 0.005, {t1} s at h = 0.01");
+    assert!((t1 - t0).abs() < 5e-4 * t0, "{t0} {t1}");
 }
 
 /// Example 1's knots with `edit` applied, through [`KnotPath::new`].

@@ -752,6 +752,11 @@ impl KnotPath {
         KnotPath { mu, ..self.clone() }
     }
 
+    /// The knots of both phases strictly inside `(0, 1)`, increasing (`s_c` among them).
+    pub fn interior_knots(&self) -> Vec<f64> {
+        crate::spline::interior_knots([&self.ssp, &self.dsp])
+    }
+
     /// The splines of single and double support.
     pub fn splines(&self) -> (&CubicSpline, &CubicSpline) {
         (&self.ssp, &self.dsp)

@@ -24,6 +24,18 @@ pub struct CubicSpline {
     m: Vec<f64>,
 }
 
+/// The knots of `splines` strictly inside `(0, 1)`, increasing, each once (the splines in
+/// order of `s`, each starting where the previous ends).
+pub fn interior_knots<'a>(splines: impl IntoIterator<Item = &'a CubicSpline>) -> Vec<f64> {
+    let mut out: Vec<f64> = splines
+        .into_iter()
+        .flat_map(|sp| sp.knots().iter().copied())
+        .filter(|&s| s > 0.0 && s < 1.0)
+        .collect();
+    out.dedup();
+    out
+}
+
 /// Value, first and second derivative of every coordinate of the 7-link biped at one `s`.
 pub type SplineJets = [[f64; 3]; COORDINATES];
 

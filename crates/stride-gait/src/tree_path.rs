@@ -328,14 +328,7 @@ impl TreePath {
     /// Every interior knot of every phase, increasing: where the spline's third derivative
     /// jumps.
     pub fn knots(&self) -> Vec<f64> {
-        let mut out: Vec<f64> = self
-            .phases
-            .iter()
-            .flat_map(|p| p.spline.knots().iter().copied())
-            .filter(|&s| s > 0.0 && s < 1.0)
-            .collect();
-        out.dedup();
-        out
+        crate::spline::interior_knots(self.phases.iter().map(|p| &p.spline))
     }
 
     /// The phase that holds `s`; at a boundary the later one when `later`, else the earlier.
