@@ -21,6 +21,7 @@ pub mod tree_simulate;
 pub mod tree_solve;
 pub mod tree_step;
 pub mod tree_trajectory;
+pub mod tree_verify;
 pub mod verify;
 
 pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
@@ -36,7 +37,8 @@ pub use tree_simulate::{
 };
 pub use tree_solve::{solve_tree_step, TreeOutcome, TreeSolution, TreeSolveOptions};
 pub use tree_step::TreeStep;
-pub use tree_trajectory::{tree_trajectory, TreeSample, TreeTrajectory};
+pub use tree_trajectory::{dense_tree_trajectory, tree_trajectory, TreeSample, TreeTrajectory};
+pub use tree_verify::{tree_rows_of, tree_verify, TreeRow};
 pub use verify::{
     dense_trajectory, verify, KnotTerms, Profile, SolvedGait, SolvedInputs, Verification,
     VerifyError,

@@ -1,10 +1,9 @@
-//! The minimum-time step of a tree robot, solved and checked (docs/own_robot.md).
+//! The minimum-time step of a tree robot, solved and certified (docs/own_robot.md).
 //!
-//! The NI solver gives the step; its trajectory is checked exactly at every sample
-//! ([`mod@crate::tree_trajectory`]) and the reachability solver cross-checks its step time
-//! ([`mod@crate::cross_check`]), as for the 7-link biped. The independent check of an exported
-//! time series ([`mod@crate::verify`]) exists for the 7-link biped only, so a tree robot's step
-//! is at best [`Status::NotCertified`] with [`Check::IndependentCheck`] not run: never `ok`.
+//! As for the 7-link biped, an `ok` needs three checks: the exact check of the trajectory at
+//! every NI sample ([`mod@crate::tree_trajectory`]), the independent check of the exported
+//! time series from its rows alone ([`mod@crate::tree_verify`]), and the cross-check of the
+//! step time with the reachability solver ([`mod@crate::cross_check`]).
 
 use stride_phase::{solve, Infeasible, NiOptions, Outcome, Unbounded};
 
@@ -14,7 +13,9 @@ use crate::error::StepError;
 use crate::solve::with_refinement;
 use crate::trajectory::ProfilePoint;
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::{side_of, tree_trajectory, TreeTrajectory};
+use crate::tree_trajectory::{dense_tree_trajectory, side_of, tree_trajectory, TreeTrajectory};
+use crate::tree_verify::{tree_rows_of, tree_verify};
+use crate::verify::{Verification, EXPORT_REFINEMENT};
 
 /// Options of [`solve_tree_step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +57,7 @@ pub enum TreeOutcome {
 /// The solved step of a tree robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TreeSolution {
-    /// The verdict (never `ok`: module documentation).
+    /// The verdict: `ok` only when every check passes (module documentation).
     pub status: Status,
     /// The NI solver's answer.
     pub outcome: TreeOutcome,
@@ -64,6 +65,11 @@ pub struct TreeSolution {
     pub speed_kmh: Option<f64>,
     /// The trajectory at the NI solver's samples (empty without a step).
     pub trajectory: TreeTrajectory,
+    /// The exported time series ([`EXPORT_REFINEMENT`] points per solver interval, at the
+    /// times of the profile's interpolant; empty without a step).
+    pub export: TreeTrajectory,
+    /// The independent check of the export (`None` without a step).
+    pub verification: Option<Verification>,
     /// Largest relative residual of the equations of motion and violation of a bound over
     /// the trajectory.
     pub max_violation: (f64, f64),
@@ -87,21 +93,21 @@ fn profile_points(step: &TreeStep, samples: &[stride_phase::ProfileSample]) -> V
     out
 }
 
-/// The verdict on a step: the exact check, then the cross-check; the independent check is
-/// not available for tree robots.
-fn verdict(max_violation: (f64, f64), bound: f64, cross: Option<&CrossCheck>) -> Status {
+/// The verdict on a step: the exact check, the independent check, then the cross-check.
+fn verdict(
+    max_violation: (f64, f64),
+    bound: f64,
+    verification: Option<&Verification>,
+    cross: Option<&CrossCheck>,
+) -> Status {
     let exact = max_violation.0 <= bound && max_violation.1 <= bound;
-    match (exact, cross) {
-        (false, _) => Status::CheckFailed {
-            which: Check::ExactCheck,
-        },
-        (true, Some(c)) if !c.agrees() => Status::CheckFailed {
-            which: Check::CrossCheck,
-        },
-        (true, Some(_)) => Status::NotCertified {
-            skipped: Check::IndependentCheck,
-        },
-        (true, None) => Status::NotCertified {
+    let failed = |which| Status::CheckFailed { which };
+    match (exact, verification.is_some_and(|v| v.passed), cross) {
+        (false, _, _) => failed(Check::ExactCheck),
+        (true, false, _) => failed(Check::IndependentCheck),
+        (true, true, Some(c)) if !c.agrees() => failed(Check::CrossCheck),
+        (true, true, Some(_)) => Status::Ok,
+        (true, true, None) => Status::NotCertified {
             skipped: Check::CrossCheck,
         },
     }
@@ -132,26 +138,28 @@ fn solve_once(
 ) -> Result<TreeSolution, StepError> {
     let plane = solve(step, ni)?;
     let boundary = ni.boundary;
-    let (outcome, ni, trajectory) = match plane.outcome {
+    let (outcome, ni, trajectory, export) = match plane.outcome {
         Outcome::Feasible(p) => {
             let trajectory = tree_trajectory(step, &profile_points(step, &p.samples))?;
-            (
-                TreeOutcome::Step(p.step_time),
-                NiAnswer::Step(p.step_time),
-                trajectory,
-            )
+            let export = dense_tree_trajectory(step, &p, EXPORT_REFINEMENT)?;
+            let t = p.step_time;
+            (TreeOutcome::Step(t), NiAnswer::Step(t), trajectory, export)
         }
         Outcome::Infeasible(i) => (
             TreeOutcome::Infeasible(i),
             NiAnswer::NoStep,
+            TreeTrajectory::default(),
             TreeTrajectory::default(),
         ),
         Outcome::Unbounded(u) => (
             TreeOutcome::Unbounded(u),
             NiAnswer::Unbounded,
             TreeTrajectory::default(),
+            TreeTrajectory::default(),
         ),
     };
+    let verification =
+        (!export.samples.is_empty()).then(|| tree_verify(step, &tree_rows_of(&export)));
     let cross = match &options.cross_check {
         Some(o) => {
             let coarse = coarse_answer(step, boundary, o)?;
@@ -161,7 +169,12 @@ fn solve_once(
     };
     let max_violation = trajectory.max_violation();
     let status = match (&outcome, &cross) {
-        (TreeOutcome::Step(_), c) => verdict(max_violation, options.exact_bound, c.as_ref()),
+        (TreeOutcome::Step(_), c) => verdict(
+            max_violation,
+            options.exact_bound,
+            verification.as_ref(),
+            c.as_ref(),
+        ),
         (TreeOutcome::Infeasible(_), Some(c)) if c.agrees() => Status::Infeasible,
         (TreeOutcome::Unbounded(_), Some(c)) if c.agrees() => Status::Unbounded,
         (_, Some(_)) => Status::CheckFailed {
@@ -180,6 +193,8 @@ fn solve_once(
         outcome,
         speed_kmh,
         trajectory,
+        export,
+        verification,
         max_violation,
         cross_check: cross,
     })

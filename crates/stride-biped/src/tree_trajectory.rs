@@ -6,6 +6,7 @@ use nalgebra::DVector;
 use stride_dynamics::{Data, Model};
 use stride_gait::tree_rows::contact_jacobian;
 use stride_gait::{Contact, TreeRows};
+use stride_phase::{DenseError, MinimumTimeProfile};
 use stride_polygon::{RegionBounds, Side};
 
 use crate::error::StepError;
@@ -13,6 +14,7 @@ use crate::trajectory::{
     admissible_acceleration, bound_scales, bounds_check, times, FamilyLine, ProfilePoint,
 };
 use crate::tree_step::{region_of_rows, TreeStep};
+use crate::verify::export::interpolant_times;
 
 /// The state and the efforts at one sample of the optimal step of a tree robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +81,63 @@ pub fn tree_trajectory(
         .map(|(p, t)| tree_sample(step, &mut data, p, t))
         .collect::<Result<_, _>>()?;
     Ok(TreeTrajectory { samples })
+}
+
+/// The profile points of the NI solver's `profile` with `refinement - 1` points of its dense
+/// output inserted inside every solver interval of positive length (spacing `h /
+/// refinement`); at a phase boundary the second of the two samples at the same `s` is on
+/// the later side.
+///
+/// Errors: [`StepError::Export`] when the profile has no dense output.
+pub fn dense_points(
+    step: &TreeStep,
+    profile: &MinimumTimeProfile,
+    refinement: usize,
+) -> Result<Vec<ProfilePoint>, StepError> {
+    let export = |e: DenseError| StepError::Export {
+        reason: e.to_string(),
+    };
+    let dense = profile.dense().map_err(export)?;
+    let breakpoints = step.path().breakpoints();
+    let mut out: Vec<ProfilePoint> = Vec::new();
+    let push = |s: f64, b: f64, a: f64, out: &mut Vec<ProfilePoint>| {
+        let side = side_of(&breakpoints, s, out.last().map(|p| p.s));
+        out.push(ProfilePoint { s, side, b, a });
+    };
+    for (k, p) in profile.samples.iter().enumerate() {
+        if let Some(prev) = k.checked_sub(1).map(|j| &profile.samples[j]) {
+            for j in (1..refinement).filter(|_| p.s > prev.s) {
+                let s = prev.s + (p.s - prev.s) * j as f64 / refinement as f64;
+                if let Some(knot) = dense.at(s) {
+                    push(s, knot.b, knot.a, &mut out);
+                }
+            }
+        }
+        push(p.s, p.b, p.a, &mut out);
+    }
+    Ok(out)
+}
+
+/// The exported time series of the NI solver's `profile` of `step`: the trajectory at its
+/// [`dense_points`] with `refinement`, each at the time of the profile's interpolant
+/// (`integral ds / sdot` along it), as the 7-link biped's export.
+///
+/// Errors: those of [`dense_points`] and [`tree_trajectory`].
+pub fn dense_tree_trajectory(
+    step: &TreeStep,
+    profile: &MinimumTimeProfile,
+    refinement: usize,
+) -> Result<TreeTrajectory, StepError> {
+    let points = dense_points(step, profile, refinement)?;
+    let mut trajectory = tree_trajectory(step, &points)?;
+    for (sample, t) in trajectory
+        .samples
+        .iter_mut()
+        .zip(interpolant_times(&points)?)
+    {
+        sample.t = t;
+    }
+    Ok(trajectory)
 }
 
 /// The robot's weight `m g`, the scale of the force bounds without a finite value.

@@ -46,7 +46,7 @@ use thiserror::Error;
 
 use crate::trajectory::{ContactForces, Trajectory};
 
-pub use derivative::{balanced_derivatives, derivatives, STENCIL};
+pub use derivative::{balanced_derivatives, derivatives, Posture, Sampled, STENCIL};
 pub use export::{dense_trajectory, inputs_of, EXPORT_REFINEMENT};
 pub use run::{check_folder, FileProblem, FolderCheck, Manifest, RunId, MANIFEST};
 pub use whole::{check_whole_step, Defect, ExportSpacing, SummaryRecord, WholeStep};
@@ -443,7 +443,7 @@ pub struct Violation {
 }
 
 impl Violation {
-    fn none() -> Violation {
+    pub(crate) fn none() -> Violation {
         Violation {
             max: 0.0,
             t: 0.0,
@@ -451,7 +451,7 @@ impl Violation {
         }
     }
 
-    fn record(&mut self, value: f64, t: f64, at: &str) {
+    pub(crate) fn record(&mut self, value: f64, t: f64, at: &str) {
         if value > self.max {
             self.max = value;
             self.t = t;
@@ -580,7 +580,7 @@ fn residuals(robot: &Robot, rows: &[ProfileRow]) -> ([Vec<Option<Coords>>; 3], u
 }
 
 /// The `q` quantile (`0 <= q <= 1`, nearest rank) of `values`; 0 for none.
-fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
+pub(crate) fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
@@ -591,6 +591,18 @@ fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
 
 fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
     let (levels, largest_stride) = residuals(robot, rows);
+    let times: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    eom_check_of(&times, levels, largest_stride)
+}
+
+/// The [`EomCheck`] of the relative residual vectors `levels` (`r_h`, `r_2h`, `r_4h` at the
+/// rows at `times`; `None` where a row has no derivatives at that stride), the largest
+/// stride chosen being `largest_stride` rows.
+pub(crate) fn eom_check_of<Q: Posture>(
+    times: &[f64],
+    levels: [Vec<Option<Q>>; 3],
+    largest_stride: usize,
+) -> EomCheck {
     let mut check = EomCheck {
         max: 0.0,
         t: 0.0,
@@ -603,27 +615,29 @@ fn eom_check(robot: &Robot, rows: &[ProfileRow]) -> EomCheck {
         unresolved: levels[0].iter().filter(|r| r.is_none()).count(),
         largest_stride,
     };
-    let mut changes = Vec::with_capacity(rows.len());
+    let mut changes = Vec::with_capacity(times.len());
     for (k, r1) in levels[0].iter().enumerate() {
         let Some(r1) = r1 else { continue };
-        let size = r1.norm();
+        let size = r1.magnitude();
         if size > check.max {
             check.max = size;
-            check.t = rows[k].t;
+            check.t = times[k];
         }
         // A row without a coarser residual is unexplained in full.
-        let change = levels[1][k].map_or(0.0, |r2| (r2 - r1).norm());
+        let change = levels[1][k]
+            .as_ref()
+            .map_or(0.0, |r2| (r2.clone() - r1.clone()).magnitude());
         changes.push(change);
         check.resolution_max = check.resolution_max.max(change);
         if size - change > check.unexplained {
             check.unexplained = size - change;
-            check.unexplained_t = rows[k].t;
+            check.unexplained_t = times[k];
         }
     }
     check.resolution = quantile(changes, TYPICAL_QUANTILE);
     check.halving = [0, 1, 2].map(|l| {
         quantile(
-            levels[l].iter().flatten().map(|r| r.norm()).collect(),
+            levels[l].iter().flatten().map(|r| r.magnitude()).collect(),
             TYPICAL_QUANTILE,
         )
     });
@@ -769,6 +783,40 @@ pub fn verify(
     };
     rows.iter().for_each(|r| ineq.row(r));
     let eom = eom_check(robot, rows);
+    let found = Found {
+        torque: ineq.torque,
+        normal: ineq.normal,
+        friction: ineq.friction,
+        contacts: ineq.contacts,
+    };
+    Ok(verification(
+        rows.len(),
+        max_interval,
+        eom,
+        found,
+        CONTACT_THRESHOLD,
+    ))
+}
+
+/// The largest violation of each inequality of a time series.
+pub(crate) struct Found {
+    pub(crate) torque: Violation,
+    pub(crate) normal: Violation,
+    pub(crate) friction: Violation,
+    pub(crate) contacts: Violation,
+}
+
+/// The certificate of `samples` rows at most `max_interval` s apart with the equations of
+/// motion `eom` and the inequalities `found`: the checks that fail against the thresholds
+/// ([`EOM_THRESHOLD`], [`EOM_TYPICAL_THRESHOLD`], [`INEQUALITY_THRESHOLD`], and
+/// `contact_threshold` for the contacts).
+pub(crate) fn verification(
+    samples: usize,
+    max_interval: f64,
+    eom: EomCheck,
+    found: Found,
+    contact_threshold: f64,
+) -> Verification {
     let failed: Vec<Check> = [
         (
             Check::EquationsOfMotion,
@@ -776,26 +824,32 @@ pub fn verify(
                 && eom.typical <= EOM_TYPICAL_THRESHOLD
                 && eom.unresolved == 0,
         ),
-        (Check::TorqueLimits, ineq.torque.max <= INEQUALITY_THRESHOLD),
-        (Check::NormalForces, ineq.normal.max <= INEQUALITY_THRESHOLD),
-        (Check::Friction, ineq.friction.max <= INEQUALITY_THRESHOLD),
-        (Check::Contacts, ineq.contacts.max <= CONTACT_THRESHOLD),
+        (
+            Check::TorqueLimits,
+            found.torque.max <= INEQUALITY_THRESHOLD,
+        ),
+        (
+            Check::NormalForces,
+            found.normal.max <= INEQUALITY_THRESHOLD,
+        ),
+        (Check::Friction, found.friction.max <= INEQUALITY_THRESHOLD),
+        (Check::Contacts, found.contacts.max <= contact_threshold),
     ]
     .into_iter()
     .filter_map(|(check, within)| (!within).then_some(check))
     .collect();
-    Ok(Verification {
-        samples: rows.len(),
+    Verification {
+        samples,
         max_interval_s: max_interval,
         equations_of_motion: eom,
-        torque_limits: ineq.torque,
-        normal_forces: ineq.normal,
-        friction: ineq.friction,
-        contacts: ineq.contacts,
+        torque_limits: found.torque,
+        normal_forces: found.normal,
+        friction: found.friction,
+        contacts: found.contacts,
         whole_step: None,
         passed: failed.is_empty(),
         failed,
-    })
+    }
 }
 
 /// Check the exported time series `profile` of a solution for `robot` walking `gait` as

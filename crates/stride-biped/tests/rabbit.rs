@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stride_biped::{solve_tree_step, Check, Status, TreeSolveOptions, TreeStep};
+use stride_biped::{solve_tree_step, Status, TreeSolveOptions, TreeStep};
 use stride_gait::knots::Knot;
 use stride_gait::KnotTable;
 use stride_phase::{solve_reachability, Outcome, ReachOptions, ReachabilityProfile};
@@ -233,7 +233,7 @@ fn rabbit_walks_along_its_zero_dynamics() {
 
 /// RABBIT's step by the whole tree pipeline: the NI solver on the segments of the single
 /// support, the exact check at every sample and the cross-check with the reachability
-/// solver pass (not certified: the independent check covers the 7-link biped only).
+/// solver pass (certified).
 #[test]
 fn rabbit_step_is_exactly_checked_and_cross_checked() {
     let step = rabbit();
@@ -243,12 +243,20 @@ fn rabbit_step_is_exactly_checked_and_cross_checked() {
         "RABBIT: {:?}, {:?} km/h, status {}, eom {eom:.2e}, bounds {bounds:.2e}, {:?}",
         sol.outcome, sol.speed_kmh, sol.status, sol.cross_check
     );
-    assert_eq!(
-        sol.status,
-        Status::NotCertified {
-            skipped: Check::IndependentCheck
-        }
+    let v = sol.verification.as_ref().unwrap();
+    println!(
+        "independent check of {} rows: equations of motion unexplained {:.1e}, typical {:.1e}; \
+         torque {:.1e}, normal {:.1e}, friction {:.1e}, contacts {:.1e} m; failed {:?}",
+        v.samples,
+        v.equations_of_motion.unexplained,
+        v.equations_of_motion.typical,
+        v.torque_limits.max,
+        v.normal_forces.max,
+        v.friction.max,
+        v.contacts.max,
+        v.failed
     );
+    assert_eq!(sol.status, Status::Ok);
     assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
     // Every single-support sample on the zero dynamics: the unactuated row at zero.
     for p in sol.trajectory.samples.iter().filter(|p| p.phase == 0) {

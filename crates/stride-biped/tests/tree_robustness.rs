@@ -4,24 +4,22 @@
 //! of the friction coefficient of their knot gaits, solved end to end with
 //! `solve_tree_step`. Every case must end in one outcome:
 //!
-//! - **checked**: a step whose exact check passes (equations of motion and every bound within
-//!   `1e-6`, relative) and that the reachability solver confirms; its status is
-//!   `not_certified` with the independent check not run (it exists for the 7-link biped
-//!   only) — never `ok`;
+//! - **certified**: status `ok`, which needs the exact check (equations of motion and every
+//!   bound within `1e-6`, relative), the independent check of the exported rows and the
+//!   cross-check with the reachability solver to pass; the suite also requires the exact
+//!   check's numbers and every sample finite;
 //! - **infeasible** or **unbounded**, confirmed by the reachability solver;
 //! - **rejected**: a robot the description's validation refuses, with a message.
 //!
-//! Anything else fails the suite: a panic, a solver error, a check that fails, a number that
-//! is not finite. `STRIDE_TREE_CASES` sets the number of cases (default 60),
+//! Anything else fails the suite: a panic, a solver error, a check that fails (a step that
+//! is not certified), a number that is not finite. `STRIDE_TREE_CASES` sets the number of cases (default 60),
 //! `STRIDE_TREE_FIRST` the first case.
 
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
 
-use stride_biped::{
-    solve_tree_step, Check, CrossCheck, Status, TreeOutcome, TreeSolveOptions, TreeStep,
-};
+use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolveOptions, TreeStep};
 use stride_dynamics::{Description, Model};
 use stride_gait::TreePath;
 
@@ -87,14 +85,16 @@ fn perturbed(base: &Base, rng: &mut Rng) -> (Description, TreePath) {
 
 #[derive(Debug, Default)]
 struct Tally {
-    checked: usize,
+    certified: usize,
     infeasible: usize,
     unbounded: usize,
     rejected: usize,
     failures: Vec<String>,
     /// Largest exact-check violations (equations of motion, bounds) and NI-reachability
-    /// difference over the checked cases.
+    /// difference over the certified cases.
     worst: (f64, f64, f64),
+    /// Largest unexplained equations-of-motion residual of the independent check.
+    unexplained: f64,
 }
 
 /// One case: solved and held to the outcomes of the module documentation.
@@ -118,18 +118,15 @@ fn run_case(base: &Base, index: usize, tally: &mut Tally) {
             return;
         }
     };
-    let not_run = Status::NotCertified {
-        skipped: Check::IndependentCheck,
-    };
     match (&solution.outcome, solution.status) {
-        (TreeOutcome::Step(t), status) if status == not_run => {
+        (TreeOutcome::Step(t), Status::Ok) => {
             let (eom, bounds) = solution.max_violation;
             let finite = t.is_finite()
                 && solution.trajectory.samples.iter().all(|p| {
                     p.t.is_finite() && p.sdot.is_finite() && p.tau.iter().all(|x| x.is_finite())
                 });
             if finite && eom <= 1e-6 && bounds <= 1e-6 {
-                tally.checked += 1;
+                tally.certified += 1;
                 let agreement = match solution.cross_check {
                     Some(CrossCheck::Agree { relative, .. }) => relative,
                     _ => 0.0,
@@ -139,6 +136,9 @@ fn run_case(base: &Base, index: usize, tally: &mut Tally) {
                     tally.worst.1.max(bounds),
                     tally.worst.2.max(agreement),
                 );
+                if let Some(v) = &solution.verification {
+                    tally.unexplained = tally.unexplained.max(v.equations_of_motion.unexplained);
+                }
             } else {
                 tally
                     .failures
@@ -184,7 +184,7 @@ fn tree_robots_end_in_a_defined_outcome() {
         }));
         match result {
             Ok(local) => {
-                tally.checked += local.checked;
+                tally.certified += local.certified;
                 tally.infeasible += local.infeasible;
                 tally.unbounded += local.unbounded;
                 tally.rejected += local.rejected;
@@ -194,22 +194,24 @@ fn tree_robots_end_in_a_defined_outcome() {
                     tally.worst.1.max(local.worst.1),
                     tally.worst.2.max(local.worst.2),
                 );
+                tally.unexplained = tally.unexplained.max(local.unexplained);
             }
             Err(_) => tally.failures.push(format!("case {index}: panic")),
         }
     }
     println!(
-        "tree robots, {cases} cases: checked {}, infeasible {}, unbounded {}, rejected {}, failed {}",
-        tally.checked,
+        "tree robots, {cases} cases: certified {}, infeasible {}, unbounded {}, rejected {}, failed {}",
+        tally.certified,
         tally.infeasible,
         tally.unbounded,
         tally.rejected,
         tally.failures.len()
     );
     println!(
-        "largest over the checked cases: equations of motion {:.1e}, bounds {:.1e}, NI against \
-         the extrapolated reachability solver {:.1e}",
-        tally.worst.0, tally.worst.1, tally.worst.2
+        "largest over the certified cases: equations of motion {:.1e}, bounds {:.1e}, NI against \
+         the extrapolated reachability solver {:.1e}, unexplained residual of the independent \
+         check {:.1e}",
+        tally.worst.0, tally.worst.1, tally.worst.2, tally.unexplained
     );
     for f in &tally.failures {
         println!("  {f}");

@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use stride_biped::tree_step::region_of_rows;
-use stride_biped::{solve_tree_step, Check, Status, Step, TreeOutcome, TreeSolveOptions, TreeStep};
+use stride_biped::{
+    solve_tree_step, tree_rows_of, tree_verify, Status, Step, TreeOutcome, TreeSolveOptions,
+    TreeStep,
+};
 use stride_dynamics::{Data, Robot};
 use stride_gait::projection::ConstraintRows;
 use stride_gait::tree_rows::tree_rows;
@@ -74,15 +77,6 @@ fn generic_rows_equal_the_hand_written_rows() {
                 // The same convex set: every vertex of each inside the other, to round-off
                 // (a vertex count may differ by a vertex that round-off splits in two).
                 let scale = 1.0 + want.b_max().unwrap().abs();
-                println!(
-                    "s {s}: b_max {:?} {:?} b_min {:?} {:?} nv {} {}",
-                    want.b_max(),
-                    got.b_max(),
-                    want.b_min(),
-                    got.b_min(),
-                    want.vertices().len(),
-                    got.vertices().len()
-                );
                 for (x, y) in [(&want, &got), (&got, &want)] {
                     for v in x.vertices() {
                         let mut tol = 1e-12 * scale;
@@ -124,8 +118,8 @@ fn example_1_through_the_tree_description() {
 
 /// The whole tree pipeline on Example 1: the exact check at every sample of the trajectory
 /// (the equations of motion with `M` and `h` of the composite rigid body and Newton-Euler
-/// algorithms, every bound) and the cross-check with the reachability solver pass; without
-/// the independent check of an export the step is not certified.
+/// algorithms, every bound), the independent check of the exported time series and the
+/// cross-check with the reachability solver pass: certified.
 #[test]
 fn example_1_tree_step_is_exactly_checked_and_cross_checked() {
     let tree = tree_step(
@@ -141,12 +135,20 @@ fn example_1_tree_step_is_exactly_checked_and_cross_checked() {
         sol.trajectory.samples.len(),
         sol.cross_check
     );
-    assert_eq!(
-        sol.status,
-        Status::NotCertified {
-            skipped: Check::IndependentCheck
-        }
+    let v = sol.verification.as_ref().unwrap();
+    println!(
+        "independent check of {} rows: equations of motion unexplained {:.1e}, typical {:.1e}; \
+         torque {:.1e}, normal {:.1e}, friction {:.1e}, contacts {:.1e} m; failed {:?}",
+        v.samples,
+        v.equations_of_motion.unexplained,
+        v.equations_of_motion.typical,
+        v.torque_limits.max,
+        v.normal_forces.max,
+        v.friction.max,
+        v.contacts.max,
+        v.failed
     );
+    assert_eq!(sol.status, Status::Ok);
     assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
     assert!(sol.cross_check.unwrap().agrees());
 }
@@ -235,4 +237,38 @@ fn the_knot_spacing_sets_the_step_time_error_at_second_order() {
         let ratio = w[0] / w[1];
         assert!(ratio > 4.0, "{errors:?}");
     }
+}
+
+/// The independent check of a tree robot's export can fail: torques 2 % off, a trunk 5 %
+/// heavier in the model that checks, a friction coefficient below what the forces need, and
+/// the robot lifted 0.1 mm off its contacts are each caught by the check they break.
+#[test]
+fn the_tree_independent_check_catches_what_is_wrong() {
+    use stride_biped::verify::Check;
+    let tree = tree_step(
+        "data/robots/table2_tree.json",
+        "data/gaits/example1_knots.json",
+    );
+    let sol = solve_tree_step(&tree, &TreeSolveOptions::default()).unwrap();
+    let rows = tree_rows_of(&sol.export);
+    assert!(tree_verify(&tree, &rows).passed);
+    let failed = |step: &TreeStep, rows: &[stride_biped::TreeRow]| tree_verify(step, rows).failed;
+    let mut torques = rows.clone();
+    torques.iter_mut().for_each(|r| r.tau[1] *= 1.02);
+    assert!(failed(&tree, &torques).contains(&Check::EquationsOfMotion));
+    let mut description =
+        stride_dynamics::Description::from_path(&root().join("data/robots/table2_tree.json"))
+            .unwrap();
+    description.links[3].mass *= 1.05;
+    let heavier = TreeStep::new(
+        stride_dynamics::Model::new(&description).unwrap(),
+        tree.path().clone(),
+    );
+    assert!(failed(&heavier, &rows).contains(&Check::EquationsOfMotion));
+    let slippery = TreeStep::new(tree.model().clone(), tree.path().with_mu(0.05));
+    assert!(failed(&slippery, &rows).contains(&Check::Friction));
+    let mut moved = rows.clone();
+    let n = tree.model().link_count();
+    moved.iter_mut().for_each(|r| r.q[n + 1] += 1e-4);
+    assert!(failed(&tree, &moved).contains(&Check::Contacts));
 }

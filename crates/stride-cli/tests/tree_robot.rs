@@ -1,9 +1,8 @@
 //! The commands on a robot tree file (docs/own_robot.md): `stride solve` of Example 1's
 //! robot as a tree (`data/robots/table2_tree.json`) on its knot gait writes the summary,
-//! the trajectory and the figures (each with its legend) and exits with the documented code
-//! of a step that is not certified; a schedule naming a point the robot does not have is
-//! refused naming the key, with nothing written; `stride inspect` prints the region and its
-//! rows; RABBIT solved, exactly checked and cross-checked.
+//! the trajectory and the figures (each with its legend) and certifies the step (exit 0); a
+//! schedule naming a point the robot does not have is refused naming the key, with nothing
+//! written; `stride inspect` prints the region and its rows; RABBIT solved and certified.
 
 #![allow(clippy::unwrap_used)]
 
@@ -95,21 +94,16 @@ fn svg_texts(svg: &str) -> Vec<String> {
 }
 
 #[test]
-fn solve_of_a_tree_robot_writes_its_files_and_exits_not_certified() {
+fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     let run = example1();
-    assert_eq!(run.code, 2, "{}", run.stdout);
-    assert_eq!(
-        run.stdout.lines().last().unwrap(),
-        "status: not certified (independent check not run)"
-    );
+    assert_eq!(run.code, 0, "{}", run.stdout);
+    assert_eq!(run.stdout.lines().last().unwrap(), "status: ok");
     for file in ["summary.json", "trajectory.csv", "run.json", "index.html"] {
         assert!(run.dir.join(file).is_file(), "{file}");
     }
     let summary = json(&run.dir.join("summary.json"));
-    assert_eq!(
-        summary["status"],
-        serde_json::json!({"not_certified": {"skipped": "independent_check"}})
-    );
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["verification"]["passed"], true);
     let speed = summary["speed_kmh"].as_f64().unwrap();
     assert!(
         (speed / EXAMPLE_1_KMH - 1.0).abs() < 5e-4,
@@ -383,24 +377,21 @@ fn inspect_prints_the_region_and_its_rows_for_a_tree_robot() {
 }
 
 /// RABBIT through `stride solve`: the NI solver's step (on the segments of its
-/// underactuated single support) exactly checked and confirmed by the reachability solver,
-/// not certified without the independent check: exit 2 and the status in `summary.json`.
+/// underactuated single support) exactly checked, independently checked and confirmed by
+/// the reachability solver: certified, exit 0.
 #[test]
-fn rabbit_is_solved_checked_and_cross_checked() {
+fn rabbit_is_solved_and_certified() {
     let run = solve(
         "tree-rabbit",
         "data/robots/rabbit.json",
         "data/gaits/rabbit_knots.json",
         &["--no-figures"],
     );
-    assert_eq!(run.code, 2, "exit {}", run.code);
+    assert_eq!(run.code, 0, "exit {}", run.code);
     let summary = json(&run.dir.join("summary.json"));
     let last = run.stdout.lines().last().unwrap();
-    assert_eq!(last, "status: not certified (independent check not run)");
-    assert_eq!(
-        summary["status"]["not_certified"]["skipped"],
-        "independent_check"
-    );
+    assert_eq!(last, "status: ok");
+    assert_eq!(summary["status"], "ok");
     assert_eq!(summary["cross_check"]["kind"], "agree");
     let eom = summary["max_violation"]["equations_of_motion"]
         .as_f64()

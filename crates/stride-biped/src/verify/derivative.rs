@@ -5,9 +5,71 @@
 //! stride of the stencil that balances its round-off against its truncation error
 //! ([`balanced_levels`]).
 
+use nalgebra::DVector;
 use stride_dynamics::Coords;
 
 use super::ProfileRow;
+
+/// A posture vector of a time series: what the stencils combine.
+pub trait Posture:
+    Clone
+    + std::ops::Sub<Output = Self>
+    + std::ops::Div<f64, Output = Self>
+    + std::ops::Mul<f64, Output = Self>
+    + std::ops::AddAssign
+{
+    /// The zero vector of the same length.
+    fn zeros_like(&self) -> Self;
+    /// The Euclidean norm.
+    fn magnitude(&self) -> f64;
+}
+
+impl Posture for Coords {
+    fn zeros_like(&self) -> Coords {
+        Coords::zeros()
+    }
+    fn magnitude(&self) -> f64 {
+        self.norm()
+    }
+}
+
+impl Posture for DVector<f64> {
+    fn zeros_like(&self) -> DVector<f64> {
+        DVector::zeros(self.len())
+    }
+    fn magnitude(&self) -> f64 {
+        self.norm()
+    }
+}
+
+/// One row of a time series of postures: its time, the contact phase it belongs to (a
+/// smooth piece never spans two), and its posture.
+pub trait Sampled: Clone {
+    /// The posture vector.
+    type Q: Posture;
+    /// Time, s.
+    fn time(&self) -> f64;
+    /// The contact phase, as a number.
+    fn phase_key(&self) -> usize;
+    /// The posture `q`.
+    fn posture(&self) -> &Self::Q;
+}
+
+impl Sampled for ProfileRow {
+    type Q = Coords;
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn phase_key(&self) -> usize {
+        usize::from(self.phase == stride_gait::Phase::Dsp)
+    }
+    fn posture(&self) -> &Coords {
+        &self.q
+    }
+}
+
+/// `qd`, `qdd` of a row.
+pub type Rates<Q> = Option<(Q, Q)>;
 
 /// Number of samples of the numerical-derivative stencil (a local polynomial of degree 4:
 /// fourth-order first and second derivatives on a smooth, uniformly refined grid; third
@@ -49,14 +111,15 @@ fn derivative_weights(z: f64, x: &[f64]) -> [[f64; STENCIL]; 3] {
 /// The highest divided difference of `q` over the rows `window` (order `window.len() - 1`),
 /// by its norm: small where `q(t)` is smooth over the window, large where the window
 /// straddles a kink or a jump of the acceleration.
-fn roughness(window: &[ProfileRow]) -> f64 {
-    let mut table: Vec<Coords> = window.iter().map(|r| r.q).collect();
+fn roughness<R: Sampled>(window: &[R]) -> f64 {
+    let mut table: Vec<R::Q> = window.iter().map(|r| r.posture().clone()).collect();
     for order in 1..window.len() {
         for i in 0..window.len() - order {
-            table[i] = (table[i + 1] - table[i]) / (window[i + order].t - window[i].t);
+            table[i] = (table[i + 1].clone() - table[i].clone())
+                / (window[i + order].time() - window[i].time());
         }
     }
-    table[0].norm()
+    table[0].magnitude()
 }
 
 /// The first row of the stencil for row `k` of the smooth piece `start..end`: among the
@@ -65,7 +128,13 @@ fn roughness(window: &[ProfileRow]) -> f64 {
 /// stencil does not straddle a kink of the acceleration (a change of the saturated
 /// constraint) when a window on one side of it exists; the centred window when it is within
 /// a factor [`ENO_PREFERENCE`] of the smoothest.
-fn stencil_start(rows: &[ProfileRow], start: usize, end: usize, k: usize, width: usize) -> usize {
+fn stencil_start<R: Sampled>(
+    rows: &[R],
+    start: usize,
+    end: usize,
+    k: usize,
+    width: usize,
+) -> usize {
     let lo = k.saturating_sub(width - 1).max(start);
     let hi = k.min(end - width);
     let centred = k.saturating_sub(width / 2).clamp(lo, hi);
@@ -92,14 +161,14 @@ pub const ENO_PREFERENCE: f64 = 4.0;
 
 /// The maximal runs `start..end` of rows with strictly increasing times in one phase: the
 /// smooth pieces of the time series.
-pub(crate) fn pieces(rows: &[ProfileRow]) -> Vec<(usize, usize)> {
+pub(crate) fn pieces<R: Sampled>(rows: &[R]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut start = 0;
     while start < rows.len() {
         let mut end = start + 1;
         while end < rows.len()
-            && rows[end].t > rows[end - 1].t
-            && rows[end].phase == rows[start].phase
+            && rows[end].time() > rows[end - 1].time()
+            && rows[end].phase_key() == rows[start].phase_key()
         {
             end += 1;
         }
@@ -114,7 +183,7 @@ pub(crate) fn pieces(rows: &[ProfileRow]) -> Vec<(usize, usize)> {
 /// own with the [`STENCIL`]-point local polynomial, on the smoothest window containing the
 /// row (the essentially non-oscillatory choice of the window). `None` at the rows of pieces
 /// with fewer than 3 samples.
-pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
+pub fn derivatives<R: Sampled>(rows: &[R]) -> Vec<Rates<R::Q>> {
     let mut out = vec![None; rows.len()];
     for (start, end) in pieces(rows) {
         let n = end - start;
@@ -125,13 +194,13 @@ pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
         for (k, slot) in out.iter_mut().enumerate().take(end).skip(start) {
             let first = stencil_start(rows, start, end, k, width);
             let window = &rows[first..first + width];
-            let x: Vec<f64> = window.iter().map(|r| r.t).collect();
-            let w = derivative_weights(rows[k].t, &x);
-            let mut qd = Coords::zeros();
-            let mut qdd = Coords::zeros();
+            let x: Vec<f64> = window.iter().map(|r| r.time()).collect();
+            let w = derivative_weights(rows[k].time(), &x);
+            let mut qd = rows[k].posture().zeros_like();
+            let mut qdd = qd.clone();
             for (j, r) in window.iter().enumerate() {
-                qd += r.q * w[1][j];
-                qdd += r.q * w[2][j];
+                qd += r.posture().clone() * w[1][j];
+                qdd += r.posture().clone() * w[2][j];
             }
             *slot = Some((qd, qdd));
         }
@@ -144,12 +213,12 @@ pub fn derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
 /// `start + o + stride`, ... for `o = 0 .. stride`), each differentiated on its own by
 /// [`derivatives`], so that every row gets derivatives from the `stride` times coarser
 /// sampling. `None` at rows whose sub-series has fewer than 3 samples.
-pub fn derivatives_at_stride(rows: &[ProfileRow], stride: usize) -> Vec<Option<(Coords, Coords)>> {
+pub fn derivatives_at_stride<R: Sampled>(rows: &[R], stride: usize) -> Vec<Rates<R::Q>> {
     let mut out = vec![None; rows.len()];
     for (start, end) in pieces(rows) {
         for offset in 0..stride.min(end - start) {
             let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
-            let sub: Vec<ProfileRow> = picked.iter().map(|&k| rows[k]).collect();
+            let sub: Vec<R> = picked.iter().map(|&k| rows[k].clone()).collect();
             for (&k, d) in picked.iter().zip(derivatives(&sub)) {
                 out[k] = d;
             }
@@ -168,41 +237,38 @@ pub const ROUND_OFF_SHRINK: f64 = 0.5;
 
 /// The derivatives at the strides `2^j` (level `j`) and the level chosen at every row.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Levels {
+pub struct Levels<Q = Coords> {
     /// `derivatives[j][k]`: `qd`, `qdd` at row `k` from every `2^j`-th row
     /// ([`derivatives_at_stride`]); levels up to two above the highest chosen one, so that
     /// every chosen level has its doubled and quadrupled stride.
-    pub derivatives: Vec<Vec<Option<(Coords, Coords)>>>,
+    pub derivatives: Vec<Vec<Rates<Q>>>,
     /// The level chosen at every row.
     pub chosen: Vec<usize>,
 }
 
-impl Levels {
+impl<Q: Clone> Levels<Q> {
     /// `qd`, `qdd` at row `k` from the stride `2^(chosen + up)`, if there are as many levels
     /// and the sub-series has enough rows.
-    pub fn at(&self, k: usize, up: usize) -> Option<(Coords, Coords)> {
+    pub fn at(&self, k: usize, up: usize) -> Rates<Q> {
         self.derivatives
             .get(self.chosen[k] + up)
-            .and_then(|level| level[k])
+            .and_then(|level| level[k].clone())
     }
 }
 
 /// `|qdd_(j+1) - qdd_j|` at every row: the change of the second derivative when the stride
 /// is doubled (`None` where either level has no derivative).
-fn doubling_change(
-    fine: &[Option<(Coords, Coords)>],
-    coarse: &[Option<(Coords, Coords)>],
-) -> Vec<Option<f64>> {
+fn doubling_change<Q: Posture>(fine: &[Rates<Q>], coarse: &[Rates<Q>]) -> Vec<Option<f64>> {
     fine.iter()
         .zip(coarse)
-        .map(|(f, c)| Some((c.as_ref()?.1 - f.as_ref()?.1).norm()))
+        .map(|(f, c)| Some((c.as_ref()?.1.clone() - f.as_ref()?.1.clone()).magnitude()))
         .collect()
 }
 
 /// The largest `change` over the rows within `reach` of each row of the same smooth piece
 /// (`None` where the row's own change is `None`): a sliding maximum, one pass per piece.
-fn neighbourhood_max(
-    rows: &[ProfileRow],
+fn neighbourhood_max<R: Sampled>(
+    rows: &[R],
     change: &[Option<f64>],
     reach: usize,
 ) -> Vec<Option<f64>> {
@@ -251,7 +317,7 @@ fn neighbourhood_max(
 /// no coarser sub-series has enough rows it is the finest. Levels are added while some row
 /// still climbs. The choice reads `q(t)` only, never the model, the torques or the forces,
 /// so an error in them is not chosen away: it is the same at every stride.
-pub fn balanced_levels(rows: &[ProfileRow]) -> Levels {
+pub fn balanced_levels<R: Sampled>(rows: &[R]) -> Levels<R::Q> {
     let mut derivatives = vec![
         derivatives_at_stride(rows, 1),
         derivatives_at_stride(rows, 2),
@@ -292,7 +358,7 @@ pub fn balanced_levels(rows: &[ProfileRow]) -> Levels {
 /// Numerical `qd` and `qdd` at every row at the stride [`balanced_levels`] chooses there:
 /// [`derivatives`] where the rows are far enough apart for round-off not to matter, a
 /// coarser sub-series where they are so close that it would.
-pub fn balanced_derivatives(rows: &[ProfileRow]) -> Vec<Option<(Coords, Coords)>> {
+pub fn balanced_derivatives<R: Sampled>(rows: &[R]) -> Vec<Rates<R::Q>> {
     let levels = balanced_levels(rows);
     (0..rows.len()).map(|k| levels.at(k, 0)).collect()
 }

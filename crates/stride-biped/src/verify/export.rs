@@ -524,17 +524,23 @@ fn reintegrated(
 /// The time of every sample: `integral ds / sdot` along the interpolant of consecutive
 /// profile points from the first ([`DenseProfile::knot_times`]).
 fn set_times(profile: &[ProfilePoint], samples: &mut [Sample]) -> Result<(), StepError> {
+    for (sample, t) in samples.iter_mut().zip(interpolant_times(profile)?) {
+        sample.t = t;
+    }
+    Ok(())
+}
+
+/// The time of every profile point: `integral ds / sdot` along the interpolant of
+/// consecutive points from the first ([`DenseProfile::knot_times`]); none for no points.
+pub(crate) fn interpolant_times(profile: &[ProfilePoint]) -> Result<Vec<f64>, StepError> {
     if profile.is_empty() {
-        return Ok(());
+        return Ok(Vec::new());
     }
     let knots = profile.iter().map(|p| Knot::new(p.s, p.b, p.a)).collect();
     let dense = DenseProfile::new(knots).map_err(|e| StepError::Export {
         reason: e.to_string(),
     })?;
-    for (sample, &t) in samples.iter_mut().zip(dense.knot_times()) {
-        sample.t = t;
-    }
-    Ok(())
+    Ok(dense.knot_times().to_vec())
 }
 
 /// The joint angles `q1 .. q7` of consecutive samples made continuous: the walking pattern

@@ -11,7 +11,7 @@ use stride_biped::solve::{
     named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
 };
 use stride_biped::verify::run::Stamped;
-use stride_biped::verify::{ExportSpacing, RunId, MANIFEST};
+use stride_biped::verify::{ExportSpacing, RunId, Verification, MANIFEST};
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolution};
 use stride_biped::{TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Description};
@@ -121,6 +121,7 @@ struct TreeSummary {
     samples: usize,
     max_violation: Option<MaxViolation>,
     cross_check: Option<CrossCheck>,
+    verification: Option<Verification>,
     coordinates: Vec<String>,
     actuators: Vec<String>,
     contact_points: Vec<String>,
@@ -224,12 +225,13 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
         sdot_start: samples.first().map(|p| p.sdot),
         sdot_end: samples.last().map(|p| p.sdot),
         ni_step: options.ni.step,
-        samples: samples.len(),
+        samples: sol.export.samples.len(),
         max_violation: step_time_s.map(|_| MaxViolation {
             equations_of_motion: sol.max_violation.0,
             inequalities: sol.max_violation.1,
         }),
         cross_check: sol.cross_check,
+        verification: sol.verification.clone(),
         coordinates: coordinate_names(model),
         actuators: model.actuators().iter().map(|a| a.name.clone()).collect(),
         contact_points: model.contacts().iter().map(|c| c.name.clone()).collect(),
@@ -266,7 +268,7 @@ fn trajectory_csv(step: &TreeStep, sol: &TreeSolution) -> Csv {
         ]);
     }
     let mut csv = Csv::new(&header);
-    for p in &sol.trajectory.samples {
+    for p in &sol.export.samples {
         csv.row_with(|row| {
             row.num(p.t).num(p.s).text(&p.phase.to_string());
             for v in [p.sdot, p.sddot]
@@ -387,6 +389,26 @@ fn console(s: &TreeSummary) {
             m.equations_of_motion, m.inequalities
         );
     }
+    if let Some(v) = &s.verification {
+        let e = &v.equations_of_motion;
+        let failed: Vec<String> = v.failed.iter().map(|c| format!("{c:?}")).collect();
+        println!(
+            "independent check of {} rows: equations of motion typical {:.1e}, unexplained \
+             {:.1e}; torques {:.1e}, normal forces {:.1e}, friction {:.1e}, contacts {:.1e} m; {}",
+            v.samples,
+            e.typical,
+            e.unexplained,
+            v.torque_limits.max,
+            v.normal_forces.max,
+            v.friction.max,
+            v.contacts.max,
+            if v.passed {
+                "passed".to_string()
+            } else {
+                format!("failed: {}", failed.join(", "))
+            }
+        );
+    }
     match &s.cross_check {
         Some(c) => println!("reachability solver: {}", describe_cross_check(c)),
         None => println!("reachability solver: not run (--no-cross-check)"),
@@ -396,7 +418,7 @@ fn console(s: &TreeSummary) {
 /// `stride solve` of a tree robot: the step solved and checked in memory, then every file
 /// written into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error
 /// nothing is written. A step that is not certified ok ends in a [`StatusExit`] after its
-/// files are written (a tree robot's step is never `ok`: [`stride_biped::tree_solve`]).
+/// files are written ([`stride_biped::tree_solve`]).
 pub fn solve(
     inputs: &Inputs,
     out: &Path,

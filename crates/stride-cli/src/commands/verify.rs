@@ -217,9 +217,9 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
     }
     if dir.join(super::tree::TRAJECTORY_CSV).is_file() && !dir.join("profile.csv").exists() {
         bail!(
-            "{} holds the step of a tree robot ({}): the independent check of an exported \
-             time series covers the 7-link biped only; its summary.json holds the exact check \
-             and the cross-check",
+            "{} holds the step of a tree robot ({}): `stride verify` reads the 7-link biped's \
+             profile.csv only; the independent check of a tree robot's rows is the one \
+             `stride solve` ran, in its summary.json (`verification`)",
             dir.display(),
             super::tree::TRAJECTORY_CSV
         );
