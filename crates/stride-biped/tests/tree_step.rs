@@ -201,7 +201,7 @@ fn example_2_through_the_tree_description() {
 /// is off by `O(h^2)` pointwise, but that leading term oscillates with zero mean across each
 /// knot interval, and the step time integrates it, so its error tends to `O(h^4)`.
 #[test]
-fn the_knot_spacing_sets_the_step_time_error_at_second_order() {
+fn the_knot_spacing_sets_the_step_time_error_faster_than_second_order() {
     let hand = table_i_step("data/robots/table3.json", "data/gaits/example2.json");
     let t_hand = solve(&stride_biped::BipedField::new(&hand), &NiOptions::default())
         .unwrap()
