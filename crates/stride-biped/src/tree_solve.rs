@@ -13,7 +13,7 @@ use crate::error::StepError;
 use crate::solve::with_refinement;
 use crate::trajectory::ProfilePoint;
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::{dense_tree_trajectory, side_of, tree_trajectory, TreeTrajectory};
+use crate::tree_trajectory::{dense_tree_trajectory, tree_trajectory, with_sides, TreeTrajectory};
 use crate::tree_verify::{tree_rows_of, tree_verify};
 use crate::verify::{Verification, EXPORT_REFINEMENT};
 
@@ -79,18 +79,8 @@ pub struct TreeSolution {
 
 /// The NI profile's samples as profile points, with the side at each phase boundary.
 fn profile_points(step: &TreeStep, samples: &[stride_phase::ProfileSample]) -> Vec<ProfilePoint> {
-    let breakpoints = step.path().breakpoints();
-    let mut out: Vec<ProfilePoint> = Vec::with_capacity(samples.len());
-    for p in samples {
-        let side = side_of(&breakpoints, p.s, out.last().map(|q| q.s));
-        out.push(ProfilePoint {
-            s: p.s,
-            side,
-            b: p.b,
-            a: p.a,
-        });
-    }
-    out
+    let nodes = samples.iter().map(|p| (p.s, p.b, p.a));
+    with_sides(&step.path().breakpoints(), nodes)
 }
 
 /// The verdict on a step: the exact check, the independent check, then the cross-check.

@@ -65,7 +65,8 @@ impl TreeStep {
         Ok((point, rows))
     }
 
-    /// The names of the rows at `(s, side)` ([`lambda_names`]).
+    /// The names of the rows of `phase` ([`lambda_names`]), with the zero-dynamics row
+    /// when it is `underactuated`.
     pub fn row_names(&self, phase: usize, underactuated: bool) -> Vec<String> {
         let contacts = &self.path.phases()[phase].contacts;
         lambda_names(&self.model, contacts, underactuated)

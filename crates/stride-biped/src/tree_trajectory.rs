@@ -98,24 +98,19 @@ pub fn dense_points(
         reason: e.to_string(),
     };
     let dense = profile.dense().map_err(export)?;
-    let breakpoints = step.path().breakpoints();
-    let mut out: Vec<ProfilePoint> = Vec::new();
-    let push = |s: f64, b: f64, a: f64, out: &mut Vec<ProfilePoint>| {
-        let side = side_of(&breakpoints, s, out.last().map(|p| p.s));
-        out.push(ProfilePoint { s, side, b, a });
-    };
+    let mut nodes: Vec<(f64, f64, f64)> = Vec::new();
     for (k, p) in profile.samples.iter().enumerate() {
         if let Some(prev) = k.checked_sub(1).map(|j| &profile.samples[j]) {
             for j in (1..refinement).filter(|_| p.s > prev.s) {
                 let s = prev.s + (p.s - prev.s) * j as f64 / refinement as f64;
                 if let Some(knot) = dense.at(s) {
-                    push(s, knot.b, knot.a, &mut out);
+                    nodes.push((s, knot.b, knot.a));
                 }
             }
         }
-        push(p.s, p.b, p.a, &mut out);
+        nodes.push((p.s, p.b, p.a));
     }
-    Ok(out)
+    Ok(with_sides(&step.path().breakpoints(), nodes))
 }
 
 /// The exported time series of the NI solver's `profile` of `step`: the trajectory at its
@@ -186,6 +181,14 @@ pub(crate) fn point_forces(model: &Model, contacts: &[Contact], f: &[f64]) -> Ve
     out
 }
 
+/// The normal force of `contact` (the sum over its points) and its tangential force (given
+/// at its first point) from the `[normal, tangential]` forces of every contact point.
+pub fn contact_load(contact: Contact, forces: &[[f64; 2]]) -> (f64, f64) {
+    let points = contact.points();
+    let normal = points.iter().map(|&p| forces[p][0]).sum();
+    (normal, forces[points[0]][1])
+}
+
 fn tree_sample(
     step: &TreeStep,
     data: &mut Data,
@@ -233,12 +236,18 @@ fn tree_sample(
     })
 }
 
-/// The side of a profile sample at `s`: `After` at a phase boundary where the sample before
-/// it was already at `s` (the profile has a sample with each one-sided value there).
-pub(crate) fn side_of(breakpoints: &[f64], s: f64, previous: Option<f64>) -> Side {
-    if breakpoints.contains(&s) && previous == Some(s) {
-        Side::After
-    } else {
-        Side::Before
+/// Profile points from `(s, b, a)` nodes in path order, each with its side: `After` at a
+/// phase boundary (one of `breakpoints`) where the node before it was already at `s` (the
+/// profile has a node with each one-sided value there), `Before` elsewhere.
+pub(crate) fn with_sides(
+    breakpoints: &[f64],
+    nodes: impl IntoIterator<Item = (f64, f64, f64)>,
+) -> Vec<ProfilePoint> {
+    let mut out: Vec<ProfilePoint> = Vec::new();
+    for (s, b, a) in nodes {
+        let later = breakpoints.contains(&s) && out.last().is_some_and(|p| p.s == s);
+        let side = if later { Side::After } else { Side::Before };
+        out.push(ProfilePoint { s, side, b, a });
     }
+    out
 }

@@ -24,7 +24,7 @@ use stride_dynamics::{Data, Model};
 use stride_gait::Contact;
 
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::TreeTrajectory;
+use crate::tree_trajectory::{contact_load, TreeTrajectory};
 use crate::verify::derivative::{balanced_levels, Sampled};
 use crate::verify::{eom_check_of, verification, EomCheck, Found, Verification, Violation};
 
@@ -71,15 +71,21 @@ pub fn tree_rows_of(trajectory: &TreeTrajectory) -> Vec<TreeRow> {
         .collect()
 }
 
-/// `M qdd + h - B tau - J^T F` at `row` with the rates `(qd, qdd)`, relative to `|G(q)|`.
+/// `|G(q)|` at `row`, the scale of its residual.
+fn gravity(model: &Model, data: &mut Data, row: &TreeRow) -> f64 {
+    let zero = DVector::zeros(model.dof());
+    model.bias(data, row.q.as_slice(), zero.as_slice()).norm()
+}
+
+/// `M qdd + h - B tau - J^T F` at `row` with the rates `(qd, qdd)`, relative to `gravity`
+/// (`|G(q)|` there).
 fn eom_residual(
     model: &Model,
     data: &mut Data,
     row: &TreeRow,
+    gravity: f64,
     (qd, qdd): (DVector<f64>, DVector<f64>),
 ) -> DVector<f64> {
-    let zero = DVector::zeros(model.dof());
-    let gravity = model.bias(data, row.q.as_slice(), zero.as_slice()).norm();
     model.dynamics(data, row.q.as_slice(), qd.as_slice());
     let mut r = data.mass_matrix() * qdd + data.generalized_forces()
         - model.actuation_matrix() * DVector::from_column_slice(&row.tau);
@@ -95,10 +101,12 @@ fn eom_residual(
 fn eom(model: &Model, rows: &[TreeRow]) -> EomCheck {
     let levels = balanced_levels(rows);
     let mut data = Data::new(model);
+    let scales: Vec<f64> = rows.iter().map(|r| gravity(model, &mut data, r)).collect();
     let residuals = [0, 1, 2].map(|up| {
         rows.iter()
+            .zip(&scales)
             .enumerate()
-            .map(|(k, row)| Some(eom_residual(model, &mut data, row, levels.at(k, up)?)))
+            .map(|(k, (row, &g))| Some(eom_residual(model, &mut data, row, g, levels.at(k, up)?)))
             .collect()
     });
     let top = levels.chosen.iter().copied().max().unwrap_or(0);
@@ -130,8 +138,7 @@ impl Inequalities<'_> {
         let names = self.step.model().contacts();
         for contact in contacts {
             let points = contact.points();
-            let normal: f64 = points.iter().map(|&p| row.forces[p][0]).sum();
-            let tangential = row.forces[points[0]][1];
+            let (normal, tangential) = contact_load(*contact, &row.forces);
             for &p in &points {
                 let at = format!("{} normal force", names[p].name);
                 self.found

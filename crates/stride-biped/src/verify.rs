@@ -550,6 +550,33 @@ pub struct Verification {
     pub passed: bool,
 }
 
+impl Verification {
+    /// One line for people: the rows, the equations of motion's typical and unexplained
+    /// residual, the largest violation of each inequality (contacts in their unit) and the
+    /// verdict.
+    pub fn brief(&self) -> String {
+        let e = &self.equations_of_motion;
+        let verdict = if self.passed {
+            "passed".to_string()
+        } else {
+            let failed: Vec<String> = self.failed.iter().map(|c| format!("{c:?}")).collect();
+            format!("failed: {}", failed.join(", "))
+        };
+        format!(
+            "independent check of {} rows: equations of motion typical {:.1e}, unexplained \
+             {:.1e}; torques {:.1e}, normal forces {:.1e}, friction {:.1e}, contacts {:.1e}; \
+             {verdict}",
+            self.samples,
+            e.typical,
+            e.unexplained,
+            self.torque_limits.max,
+            self.normal_forces.max,
+            self.friction.max,
+            self.contacts.max,
+        )
+    }
+}
+
 /// The relative residual vector `(M(q) qdd + H(q, qd) - B tau - J^T F) / |G(q)|` at one row.
 fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> Coords {
     let eom = EquationsOfMotion::new(robot, &row.q, qd);

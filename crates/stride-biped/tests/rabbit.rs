@@ -243,19 +243,7 @@ fn rabbit_step_is_exactly_checked_and_cross_checked() {
         "RABBIT: {:?}, {:?} km/h, status {}, eom {eom:.2e}, bounds {bounds:.2e}, {:?}",
         sol.outcome, sol.speed_kmh, sol.status, sol.cross_check
     );
-    let v = sol.verification.as_ref().unwrap();
-    println!(
-        "independent check of {} rows: equations of motion unexplained {:.1e}, typical {:.1e}; \
-         torque {:.1e}, normal {:.1e}, friction {:.1e}, contacts {:.1e} m; failed {:?}",
-        v.samples,
-        v.equations_of_motion.unexplained,
-        v.equations_of_motion.typical,
-        v.torque_limits.max,
-        v.normal_forces.max,
-        v.friction.max,
-        v.contacts.max,
-        v.failed
-    );
+    println!("{}", sol.verification.as_ref().unwrap().brief());
     assert_eq!(sol.status, Status::Ok);
     assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
     // Every single-support sample on the zero dynamics: the unactuated row at zero.

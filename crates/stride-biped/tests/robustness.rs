@@ -28,6 +28,8 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -41,6 +43,8 @@ use stride_dynamics::{kinematics, FootCom, Robot};
 use stride_gait::{Gait, GaitError};
 use stride_polygon::Side;
 
+use common::Rng;
+
 /// Cases run by `cargo test`.
 const DEFAULT_CASES: usize = 500;
 /// Base seed of the suite; case `k` uses the stream seeded by `splitmix(seed + k)`.
@@ -49,34 +53,8 @@ const DEFAULT_SEED: u64 = 0x5354_5249_4445; // "STRIDE"
 /// value ([`perturbed_case`]).
 const WIDE: f64 = 0.25;
 
-/// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed deterministic generator.
-struct Rng(u64);
-
+/// The suite's draws on top of the shared generator ([`common::Rng`]).
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)` (53 random bits).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
-
-    /// `v` scaled by a factor uniform in `[1 - rel, 1 + rel)`.
-    fn scale(&mut self, v: f64, rel: f64) -> f64 {
-        v * self.uniform(1.0 - rel, 1.0 + rel)
-    }
-
-    /// Log-uniform in `[lo, hi)`.
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (self.uniform(lo.ln(), hi.ln())).exp()
-    }
-
     /// Whether this draw takes the wide range (probability [`WIDE`]).
     fn wide(&mut self) -> bool {
         self.uniform(0.0, 1.0) < WIDE

@@ -17,32 +17,25 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolveOptions, TreeStep};
 use stride_dynamics::{Description, Model};
 use stride_gait::TreePath;
 
+use common::Rng;
+
 /// Cases run by `cargo test`.
 const DEFAULT_CASES: usize = 60;
 /// Base seed of the suite.
 const SEED: u64 = 0x5452_4545; // "TREE"
 
-/// SplitMix64 (Steele, Lea and Flood 2014).
-struct Rng(u64);
-
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
     /// Log-uniform factor in `[1 / spread, spread)`.
     fn factor(&mut self, spread: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let unit = self.unit();
         (spread.ln() * (2.0 * unit - 1.0)).exp()
     }
 }

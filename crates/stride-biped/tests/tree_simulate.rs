@@ -10,17 +10,17 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use stride_biped::simulate::SUBSTEPS;
+use stride_biped::tree_trajectory::dense_points;
 use stride_biped::{
     dense_trajectory, simulate, solve_step, solve_tree_step, tree_simulate, tree_trajectory,
-    Profile, ProfilePoint, SolveOptions, Step, TreeSimulateOptions, TreeSimulation,
-    TreeSolveOptions, TreeStep, TreeTrajectory,
+    Profile, SolveOptions, Step, TreeSimulateOptions, TreeSimulation, TreeSolveOptions, TreeStep,
+    TreeTrajectory,
 };
 use stride_biped::{StepError, TreeSample};
 use stride_dynamics::{Data, Robot};
 use stride_gait::tree_rows::contact_jacobian;
 use stride_gait::{Contact, Gait};
 use stride_phase::{solve, MinimumTimeProfile};
-use stride_polygon::Side;
 
 fn root() -> PathBuf {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).to_path_buf()
@@ -52,47 +52,17 @@ fn solved(robot: &str, gait: &str) -> (TreeStep, TreeTrajectory, MinimumTimeProf
     (step, sol.trajectory, profile)
 }
 
-/// The NI profile with `refinement - 1` points of its dense output inserted inside every
-/// solver interval of positive length (spacing `h / refinement`); at a phase boundary the
-/// second of the two samples at the same `s` is on the later side.
-fn refined_points(
-    step: &TreeStep,
-    profile: &MinimumTimeProfile,
-    refinement: usize,
-) -> Vec<ProfilePoint> {
-    let dense = profile.dense().unwrap();
-    let breakpoints = step.path().breakpoints();
-    let mut out: Vec<ProfilePoint> = Vec::new();
-    let push = |s: f64, b: f64, a: f64, out: &mut Vec<ProfilePoint>| {
-        let later = breakpoints.contains(&s) && out.last().is_some_and(|p| p.s == s);
-        let side = if later { Side::After } else { Side::Before };
-        out.push(ProfilePoint { s, side, b, a });
-    };
-    for (k, p) in profile.samples.iter().enumerate() {
-        if let Some(prev) = k.checked_sub(1).map(|j| &profile.samples[j]) {
-            for j in 1..refinement {
-                if p.s > prev.s {
-                    let s = prev.s + (p.s - prev.s) * j as f64 / refinement as f64;
-                    let knot = dense.at(s).unwrap();
-                    push(s, knot.b, knot.a, &mut out);
-                }
-            }
-        }
-        push(p.s, p.b, p.a, &mut out);
-    }
-    out
-}
-
 #[test]
 fn the_base_drift_is_the_second_order_response_to_the_torque_interpolation() {
     let (step, solved, profile) = example1();
     // Refinement 1 is the solver's own trajectory.
-    let coarse = tree_trajectory(&step, &refined_points(&step, &profile, 1)).unwrap();
+    let coarse = tree_trajectory(&step, &dense_points(&step, &profile, 1).unwrap()).unwrap();
     assert_eq!(coarse, solved);
     let sims: Vec<TreeSimulation> = [1, 2, 4]
         .iter()
         .map(|&r| {
-            let trajectory = tree_trajectory(&step, &refined_points(&step, &profile, r)).unwrap();
+            let trajectory =
+                tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
             let (eom, bounds) = trajectory.max_violation();
             assert!(
                 eom < 1e-9 && bounds < 1e-6,
@@ -167,7 +137,7 @@ fn contact_acceleration(step: &TreeStep, data: &mut Data, sample: &TreeSample) -
 #[test]
 fn the_force_gap_is_the_knot_paths_contact_acceleration() {
     let (step, _, profile) = example1();
-    let trajectory = tree_trajectory(&step, &refined_points(&step, &profile, 4)).unwrap();
+    let trajectory = tree_trajectory(&step, &dense_points(&step, &profile, 4).unwrap()).unwrap();
     let sim = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
     let model = step.model();
     let mut data = Data::new(model);
@@ -292,7 +262,8 @@ fn the_drift_is_that_of_the_seven_link_simulation() {
     let hand = Step::new(robot.clone(), gait).unwrap();
     let sol = solve_step(&hand, &SolveOptions::default()).unwrap();
     for r in [1, 2, 4] {
-        let trajectory = tree_trajectory(&step, &refined_points(&step, &profile, r)).unwrap();
+        let trajectory =
+            tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
         let tree = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
         let export = Profile::from_trajectory(&dense_trajectory(&hand, &sol, r).unwrap());
         let seven = simulate(&robot, &gait, &export, SUBSTEPS).unwrap();
@@ -342,7 +313,8 @@ fn rabbit_drift_is_second_order_too() {
     let drift: Vec<f64> = [1, 2, 4]
         .iter()
         .map(|&r| {
-            let trajectory = tree_trajectory(&step, &refined_points(&step, &profile, r)).unwrap();
+            let trajectory =
+                tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
             let sim = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
             println!("RABBIT refinement {r}: {}", sim.summary());
             assert!(sim.contact_drift_m < 1e-8, "{}", sim.contact_drift_m);

@@ -33,6 +33,16 @@ fn table_i_step(robot: &str, gait: &str) -> Step {
     Step::new(robot, gait).unwrap()
 }
 
+/// The NI solver's step time on `field` with its default options.
+fn ni_time<F: stride_phase::RegionField>(field: &F) -> f64 {
+    solve(field, &NiOptions::default())
+        .unwrap()
+        .outcome
+        .feasible()
+        .unwrap()
+        .step_time
+}
+
 /// At the postures of the Table I pattern, the generic rows of the tree description equal
 /// the hand-written rows: the single-support rows entry by entry, the double-support
 /// region vertex by vertex.
@@ -102,15 +112,9 @@ fn example_1_through_the_tree_description() {
         "data/robots/table2_tree.json",
         "data/gaits/example1_knots.json",
     );
-    let plane = solve(&tree, &NiOptions::default()).unwrap();
-    let t = plane.outcome.feasible().unwrap().step_time;
+    let t = ni_time(&tree);
     let hand = table_i_step("data/robots/table2.json", "data/gaits/example1.json");
-    let t_hand = solve(&stride_biped::BipedField::new(&hand), &NiOptions::default())
-        .unwrap()
-        .outcome
-        .feasible()
-        .unwrap()
-        .step_time;
+    let t_hand = ni_time(&stride_biped::BipedField::new(&hand));
     let rel = (t - t_hand).abs() / t_hand;
     println!("T tree {t:.7} s, Table I {t_hand:.7} s, relative {rel:.2e}");
     assert!(rel < 5e-4, "{rel:e}");
@@ -135,19 +139,7 @@ fn example_1_tree_step_is_exactly_checked_and_cross_checked() {
         sol.trajectory.samples.len(),
         sol.cross_check
     );
-    let v = sol.verification.as_ref().unwrap();
-    println!(
-        "independent check of {} rows: equations of motion unexplained {:.1e}, typical {:.1e}; \
-         torque {:.1e}, normal {:.1e}, friction {:.1e}, contacts {:.1e} m; failed {:?}",
-        v.samples,
-        v.equations_of_motion.unexplained,
-        v.equations_of_motion.typical,
-        v.torque_limits.max,
-        v.normal_forces.max,
-        v.friction.max,
-        v.contacts.max,
-        v.failed
-    );
+    println!("{}", sol.verification.as_ref().unwrap().brief());
     assert_eq!(sol.status, Status::Ok);
     assert!(eom < 1e-9 && bounds < 1e-6, "{eom:e} {bounds:e}");
     assert!(sol.cross_check.unwrap().agrees());
@@ -176,12 +168,7 @@ fn example_2_through_the_tree_description() {
         "data/gaits/example2_knots.json",
     );
     let sol = solve_tree_step(&tree, &TreeSolveOptions::default()).unwrap();
-    let t_hand = solve(&stride_biped::BipedField::new(&hand), &NiOptions::default())
-        .unwrap()
-        .outcome
-        .feasible()
-        .unwrap()
-        .step_time;
+    let t_hand = ni_time(&stride_biped::BipedField::new(&hand));
     let TreeOutcome::Step(t) = sol.outcome else {
         panic!("{:?}", sol.outcome)
     };
@@ -203,12 +190,7 @@ fn example_2_through_the_tree_description() {
 #[test]
 fn the_knot_spacing_sets_the_step_time_error_faster_than_second_order() {
     let hand = table_i_step("data/robots/table3.json", "data/gaits/example2.json");
-    let t_hand = solve(&stride_biped::BipedField::new(&hand), &NiOptions::default())
-        .unwrap()
-        .outcome
-        .feasible()
-        .unwrap()
-        .step_time;
+    let t_hand = ni_time(&stride_biped::BipedField::new(&hand));
     let tree = tree_step(
         "data/robots/table3_tree.json",
         "data/gaits/example2_knots.json",
@@ -224,12 +206,7 @@ fn the_knot_spacing_sets_the_step_time_error_faster_than_second_order() {
         };
         let path = stride_gait::TreePath::new(tree.model(), &gait, &table).unwrap();
         let step = TreeStep::new(tree.model().clone(), path);
-        let t = solve(&step, &NiOptions::default())
-            .unwrap()
-            .outcome
-            .feasible()
-            .unwrap()
-            .step_time;
+        let t = ni_time(&step);
         errors.push((t - t_hand) / t_hand);
     }
     println!("relative step time error at h = 0.01, 0.005, 0.0025: {errors:?}");

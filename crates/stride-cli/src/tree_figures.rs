@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use nalgebra::Vector2;
+use stride_biped::tree_trajectory::contact_load;
 use stride_biped::{TreeSample, TreeSolution, TreeStep, TreeTrajectory};
 use stride_dynamics::{Data, Description};
 use stride_gait::Contact;
@@ -195,9 +196,8 @@ fn friction_margin(step: &TreeStep, contact: Contact, p: &TreeSample) -> f64 {
     if !on {
         return f64::NAN;
     }
-    let points = contact.points();
-    let normal: f64 = points.iter().map(|&i| p.contact_forces[i][0]).sum();
-    step.path().mu() * normal - p.contact_forces[points[0]][1].abs()
+    let (normal, tangential) = contact_load(contact, &p.contact_forces);
+    step.path().mu() * normal - tangential.abs()
 }
 
 /// The friction margin of every contact of the schedule over time.

@@ -11,7 +11,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use common::{scratch, stderr, stride, sweep_example1};
+use common::{scratch, stderr, stride, svg_texts, sweep_example1};
 use serde_json::Value;
 
 /// Example 1 solved with its figures, once for every test of this file.
@@ -62,17 +62,6 @@ fn grid_sweep() -> &'static PathBuf {
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-/// The text of every `<text>` element of an SVG, trimmed.
-fn svg_texts(svg: &str) -> Vec<String> {
-    svg.split("<text")
-        .skip(1)
-        .filter_map(|t| {
-            let body = t.split_once('>')?.1;
-            Some(body.split_once("</text>")?.0.trim().to_string())
-        })
-        .collect()
 }
 
 /// The `(stroke, point count)` of every `<polyline>` of an SVG.

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::OnceLock;
 
-use common::{example1_knot_gait_with, root, scratch, stderr, stride};
+use common::{example1_knot_gait_with, root, scratch, solve_to, stderr, stride};
 use serde_json::Value;
 
 /// The text of `docs/formats.md`.
@@ -611,16 +611,7 @@ fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
     assert_eq!(gait, "data/gaits/example1_knots.json");
     let low_mu = example1_knot_gait_with("formats-tree-infeasible", "\"mu\": 0.2", "\"mu\": 0.02");
     let dir = low_mu.with_file_name("run");
-    let out = stride(&[
-        "solve",
-        "--robot",
-        robot,
-        "--gait",
-        low_mu.to_str().unwrap(),
-        "--no-figures",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = solve_to(robot, &low_mu, &dir, &["--no-figures"]);
     let code = out.status.code().unwrap();
     assert_eq!(code, 3, "{}", stderr(&out));
     assert_documented_exit(&dir, code, &String::from_utf8_lossy(&out.stdout));

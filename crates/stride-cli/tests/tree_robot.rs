@@ -12,7 +12,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use common::{example1_knot_gait_with, root, scratch, stderr, stride};
+use common::{example1_knot_gait_with, root, scratch, solve_to, stderr, stride, svg_texts};
 use serde_json::Value;
 
 const TREE: &str = "data/robots/table2_tree.json";
@@ -31,17 +31,7 @@ struct Run {
 
 fn solve(name: &str, robot: &str, gait: &str, extra: &[&str]) -> Run {
     let dir = scratch(name).join("run");
-    let mut args = vec![
-        "solve",
-        "--robot",
-        robot,
-        "--gait",
-        gait,
-        "--out",
-        dir.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let out = stride(&args);
+    let out = solve_to(robot, Path::new(gait), &dir, extra);
     assert!(
         !stderr(&out).contains("panicked"),
         "{name}: {}",
@@ -79,17 +69,6 @@ fn names(robot: &Value, list: &str) -> Vec<String> {
         .unwrap()
         .iter()
         .map(|v| v["name"].as_str().unwrap().to_string())
-        .collect()
-}
-
-/// The text of every `<text>` element of an SVG, trimmed.
-fn svg_texts(svg: &str) -> Vec<String> {
-    svg.split("<text")
-        .skip(1)
-        .filter_map(|t| {
-            let body = t.split_once('>')?.1;
-            Some(body.split_once("</text>")?.0.trim().to_string())
-        })
         .collect()
 }
 
@@ -305,15 +284,7 @@ fn without_figures_and_cross_check_the_tree_step_says_what_was_skipped() {
 fn a_contact_the_robot_does_not_have_is_refused_naming_the_key() {
     let gait = example1_knot_gait_with("tree-bad-contact", "\"swing_heel\"", "\"swing_hell\"");
     let out_dir = gait.with_file_name("out");
-    let out = stride(&[
-        "solve",
-        "--robot",
-        TREE,
-        "--gait",
-        gait.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = solve_to(TREE, &gait, &out_dir, &[]);
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(

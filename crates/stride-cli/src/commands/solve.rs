@@ -79,14 +79,24 @@ pub fn solve(
         );
     }
     console(&summary, &checked);
+    close_report(elapsed, out, &run.id, summary.status)
+}
+
+/// The end of a solve's report: the time and the folder on stderr, then the status as the
+/// last line of stdout; the status's exit ([`StatusExit`]) when it is not `ok`.
+pub(super) fn close_report(
+    elapsed: std::time::Duration,
+    out: &Path,
+    id: &RunId,
+    status: Status,
+) -> Result<()> {
     eprintln!(
-        "solved in {:.1} ms; wrote {} (run {})",
+        "solved in {:.1} ms; wrote {} (run {id})",
         elapsed.as_secs_f64() * 1e3,
         out.display(),
-        run.id
     );
-    println!("status: {}", summary.status);
-    StatusExit::of(summary.status).map_or(Ok(()), |e| Err(e.into()))
+    println!("status: {status}");
+    StatusExit::of(status).map_or(Ok(()), |e| Err(e.into()))
 }
 
 /// Write the run of `step`, solved as `sol` with `options`, into the new folder `dir`: the

@@ -10,6 +10,7 @@ use serde::Serialize;
 use stride_biped::solve::{
     named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
 };
+use stride_biped::tree_step::region_of_rows;
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{ExportSpacing, RunId, Verification, MANIFEST};
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolution};
@@ -19,8 +20,7 @@ use stride_gait::tree_path::coordinate_names;
 use stride_phase::{Boundary, Infeasible, Unbounded};
 use stride_polygon::{RegionBounds, Side};
 
-use super::solve::{finish_folder, PROGRAM};
-use super::StatusExit;
+use super::solve::{close_report, finish_folder, PROGRAM};
 use crate::output::{write_json, Csv, RunFolder};
 use crate::tree_figures;
 use crate::{Inputs, SolverArgs};
@@ -148,7 +148,6 @@ fn rows_at(step: &TreeStep, s: f64, side: Side) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Human names of the constraints `sources` with the row names `names`.
 /// Why no step exists, with the rows named: where the band closes and what bounds it.
 fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
     let s = inf.s.clamp(0.0, 1.0);
@@ -390,24 +389,7 @@ fn console(s: &TreeSummary) {
         );
     }
     if let Some(v) = &s.verification {
-        let e = &v.equations_of_motion;
-        let failed: Vec<String> = v.failed.iter().map(|c| format!("{c:?}")).collect();
-        println!(
-            "independent check of {} rows: equations of motion typical {:.1e}, unexplained \
-             {:.1e}; torques {:.1e}, normal forces {:.1e}, friction {:.1e}, contacts {:.1e} m; {}",
-            v.samples,
-            e.typical,
-            e.unexplained,
-            v.torque_limits.max,
-            v.normal_forces.max,
-            v.friction.max,
-            v.contacts.max,
-            if v.passed {
-                "passed".to_string()
-            } else {
-                format!("failed: {}", failed.join(", "))
-            }
-        );
+        println!("{} (contacts in m)", v.brief());
     }
     match &s.cross_check {
         Some(c) => println!("reachability solver: {}", describe_cross_check(c)),
@@ -417,7 +399,7 @@ fn console(s: &TreeSummary) {
 
 /// `stride solve` of a tree robot: the step solved and checked in memory, then every file
 /// written into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error
-/// nothing is written. A step that is not certified ok ends in a [`StatusExit`] after its
+/// nothing is written. A step that is not certified ok ends in a [`super::StatusExit`] after its
 /// files are written ([`stride_biped::tree_solve`]).
 pub fn solve(
     inputs: &Inputs,
@@ -436,14 +418,7 @@ pub fn solve(
     let summary = summary(&tree.step, &options, &sol);
     folder.build(|dir| write_run(dir, &run, &tree, &sol, &summary))?;
     console(&summary);
-    eprintln!(
-        "solved in {:.1} ms; wrote {} (run {})",
-        elapsed.as_secs_f64() * 1e3,
-        out.display(),
-        run.id
-    );
-    println!("status: {}", summary.status);
-    StatusExit::of(summary.status).map_or(Ok(()), |e| Err(e.into()))
+    close_report(elapsed, out, &run.id, summary.status)
 }
 
 /// `stride inspect` of a tree robot: the path and the admissible region at one `s`.
@@ -470,7 +445,7 @@ pub fn inspect(inputs: &Inputs, s: f64, side: Side) -> Result<()> {
     let step = &tree.step;
     let model = step.model();
     let (point, rows) = step.rows(s, side)?;
-    let region = step.region_within(s, side, RegionBounds::default())?;
+    let region = region_of_rows(&rows, RegionBounds::default())?;
     let mut data = Data::new(model);
     model.kinematics(&mut data, point.q.as_slice());
     let points = (0..model.contacts().len())

@@ -90,3 +90,22 @@ pub fn example1_knot_gait_with(prefix: &str, from: &str, to: &str) -> PathBuf {
     .expect("the knot file");
     dir.join("gait.json")
 }
+
+/// The text of every `<text>` element of an SVG, trimmed.
+pub fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            Some(body.split_once("</text>")?.0.trim().to_string())
+        })
+        .collect()
+}
+
+/// `stride solve --robot ROBOT --gait GAIT --out OUT` with the `extra` arguments.
+pub fn solve_to(robot: &str, gait: &Path, out: &Path, extra: &[&str]) -> Output {
+    let (gait, out) = (gait.to_string_lossy(), out.to_string_lossy());
+    let mut args = vec!["solve", "--robot", robot, "--gait", &gait, "--out", &out];
+    args.extend_from_slice(extra);
+    stride(&args)
+}
