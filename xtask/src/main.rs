@@ -13,7 +13,10 @@
 //!   Example 1 gait, the default keys and ranges, output `results/optimize`); options of
 //!   `stride optimize` pass on (`cargo xtask optimize --robot data/robots/table3.json --gait
 //!   data/gaits/example2.json --out results/optimize3`).
-//! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots.
+//! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots,
+//!   then the uncertified Example 1 solve interleaved with toppra 0.6.10
+//!   (`benches/toppra_example1.py`) when the Python given by `--python` imports toppra, and
+//!   says that it skipped the comparison otherwise.
 //! - `doc-commands`: runs every shell command of the README and the crate READMEs as
 //!   written (long ones with a small budget), failing when one fails.
 
@@ -137,6 +140,19 @@ struct BenchTask {
     /// Criterion's measurement time per benchmark, s.
     #[arg(long, default_value_t = 3.0)]
     measurement_time: f64,
+    /// The Python interpreter for the comparison with toppra (`benches/toppra_example1.py`);
+    /// the comparison is skipped, with a message, when it cannot import toppra.
+    #[arg(long, default_value = "python3")]
+    python: PathBuf,
+    /// Interleaved rounds of the comparison with toppra.
+    #[arg(long, default_value_t = 15)]
+    toppra_rounds: usize,
+    /// Only the comparison with toppra, not the criterion benchmarks.
+    #[arg(long, conflicts_with = "no_toppra")]
+    toppra_only: bool,
+    /// Only the criterion benchmarks, not the comparison with toppra.
+    #[arg(long)]
+    no_toppra: bool,
     /// Arguments for criterion.
     #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
     rest: Vec<String>,
@@ -304,6 +320,56 @@ fn figures(task: &FiguresTask) -> Result<()> {
 }
 
 fn bench(task: &BenchTask) -> Result<()> {
+    if !task.toppra_only {
+        criterion(task)?;
+    }
+    if !task.no_toppra {
+        toppra(task)?;
+    }
+    Ok(())
+}
+
+/// The comparison script's exit status when it cannot import toppra.
+const TOPPRA_ABSENT: i32 = 2;
+
+/// The uncertified Example 1 solve next to toppra's (`benches/toppra_example1.py`, with
+/// the `uncertified` example of stride-biped built by [`stride_binary`]); skipped with a
+/// message when `task.python` cannot be started or cannot import toppra.
+fn toppra(task: &BenchTask) -> Result<()> {
+    let bin = stride_binary()?;
+    let example = bin.with_file_name("examples").join("uncertified");
+    let mut cmd = Command::new(&task.python);
+    cmd.current_dir(root())
+        .arg("benches/toppra_example1.py")
+        .arg(&example)
+        .arg("--rounds")
+        .arg(task.toppra_rounds.to_string());
+    let status = match cmd.status() {
+        Ok(status) => status,
+        Err(e) => {
+            eprintln!(
+                "toppra comparison skipped: cannot start {} ({e})",
+                task.python.display()
+            );
+            return Ok(());
+        }
+    };
+    match status.code() {
+        Some(0) => Ok(()),
+        Some(TOPPRA_ABSENT) => {
+            eprintln!(
+                "toppra comparison skipped: {} has no toppra (install it with `pip install \
+                 toppra==0.6.10`, or name another interpreter with --python)",
+                task.python.display()
+            );
+            Ok(())
+        }
+        _ => bail!("{cmd:?} failed with {status}"),
+    }
+}
+
+/// The criterion benchmarks of every crate, without plots.
+fn criterion(task: &BenchTask) -> Result<()> {
     let mut cmd = cargo();
     // `--bench '*'`: the bench targets only, so criterion's flags never reach the libtest
     // harnesses of the libraries and binaries.

@@ -1,4 +1,6 @@
-//! Benchmarks on the paper's Example 1: the whole solve, each solver, the NFB construction
+//! Benchmarks on the paper's Example 1: the uncertified solve (`solve_uncertified`: NI solver,
+//! trajectory and exact check, the figure compared with toppra by `cargo xtask bench`), the
+//! certified `solve_step`, each solver, the NFB construction
 //! (exact elimination against the subset polygons, sequential against `rayon`), and no
 //! sweep (stride-sweep's benchmark), and the generic tree pipeline against the hand-written
 //! model. Run with `cargo xtask bench` (criterion without plots).
@@ -6,7 +8,7 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use stride_biped::{solve_step, BipedField, SolveOptions, Step, TreeStep};
+use stride_biped::{solve_step, solve_uncertified, BipedField, SolveOptions, Step, TreeStep};
 use stride_dynamics::Robot;
 use stride_gait::{Gait, GaitSpec};
 use stride_phase::{solve, solve_reachability, NiOptions, ReachOptions};
@@ -30,6 +32,10 @@ fn solves(c: &mut Criterion) {
         .expect("pool");
     let mut g = c.benchmark_group("example1");
     g.sample_size(20);
+    g.bench_function(
+        "solve_uncertified (NI + trajectory + exact check), 1 thread",
+        |b| b.iter(|| one.install(|| solve_uncertified(&step, &NiOptions::default()))),
+    );
     g.bench_function("solve_step (certified), 1 thread", |b| {
         b.iter(|| one.install(|| solve_step(&step, &SolveOptions::default())))
     });

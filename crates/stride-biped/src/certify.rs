@@ -137,7 +137,7 @@ pub struct Certificate {
 }
 
 /// Whether the exact check's largest violations are within `bound`.
-fn exact_passes(m: Option<&MaxViolation>, bound: f64) -> bool {
+pub(crate) fn exact_passes(m: Option<&MaxViolation>, bound: f64) -> bool {
     m.is_some_and(|m| m.equations_of_motion <= bound && m.inequalities <= bound)
 }
 

@@ -29,7 +29,9 @@ pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reac
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};
-pub use solve::{solve_step, BipedField, Solution, SolveOptions, Summary};
+pub use solve::{
+    screened_speed, solve_step, solve_uncertified, BipedField, Solution, SolveOptions, Summary,
+};
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
 pub use tree_simulate::{

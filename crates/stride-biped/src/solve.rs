@@ -12,7 +12,7 @@ use stride_phase::{
 };
 use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
-use crate::certify::{certify, CertifyOptions, Status};
+use crate::certify::{certify, exact_passes, CertifyOptions, Status};
 use crate::cross_check::CrossCheck;
 use crate::diagnosis::{diagnose, Diagnosis};
 use crate::error::StepError;
@@ -414,6 +414,28 @@ pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepE
     )
 }
 
+/// The walking speed `D_s / T`, km/h, that the NI solver finds for `step` with its exact
+/// check within [`CertifyOptions::exact_bound`] (`None` for no step, or one whose exact check
+/// fails at every NI step tried), with the NI step refined as [`solve_step`] refines it. It is
+/// the speed [`solve_step`] reports when its certification passes, at a fraction of the cost
+/// (no export, independent check or cross-check): a screen for searches that certify the
+/// point they settle on (the sweep's refinement), never a certified answer itself.
+///
+/// Errors: those of [`solve_step`] before certification.
+pub fn screened_speed(step: &Step, options: &SolveOptions) -> Result<Option<f64>, StepError> {
+    let bound = options.certify.exact_bound;
+    let passes = |sol: &Solution| {
+        sol.summary.step_time_s.is_some() && exact_passes(sol.summary.max_violation.as_ref(), bound)
+    };
+    let solution = with_refinement(
+        options.ni,
+        options.certify.refinements,
+        |ni| solve_uncertified(step, ni),
+        |sol| sol.summary.step_time_s.is_some() && !passes(sol),
+    )?;
+    Ok(solution.summary.speed_kmh.filter(|_| passes(&solution)))
+}
+
 /// `solve` with the NI options `ni`, then again with half the NI step (and its derivative
 /// step at most a tenth of it) while the solver fails or `failed` says a check does not
 /// certify the answer, at most `refinements` times: the first answer that does not fail,
@@ -515,8 +537,13 @@ fn profile_points(step: &Step, samples: &[stride_phase::ProfileSample]) -> Vec<P
 }
 
 /// The NI solver's step of `step` with its trajectory and exact check, not yet certified:
-/// its status is set by [`certify`].
-fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
+/// the part of [`solve_step`] that finds the answer, without the certification
+/// ([`certify`]: the exported time series, its independent check and the cross-check) or
+/// the refinement of the NI step. The summary's status is [`Status::Infeasible`] until
+/// [`certify`] sets it (read [`Summary::step_time_s`], [`Summary::infeasible`] and
+/// [`Summary::unbounded`] for the outcome), and [`Solution::export`] is empty. Used by the
+/// benchmarks (`benches/example1.rs`, the comparison with toppra of `cargo xtask bench`).
+pub fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);
     // A failure of the phase-plane solver on a valid step is its limitation (e.g. a switching
     // curve it cannot close, docs/robustness.md K2), not the user's input.

@@ -17,7 +17,9 @@ use stride_gait::{Gait, Pattern};
 use stride_phase::NiOptions;
 use stride_polygon::Method;
 
-use stride_biped::{solve_step, Check, Solution, SolveOptions, Status, Step, StepError};
+use stride_biped::{
+    screened_speed, solve_step, Check, Solution, SolveOptions, Status, Step, StepError,
+};
 
 use crate::error::SweepError;
 
@@ -529,34 +531,36 @@ pub const REFINE_TOL: f64 = 1.0e-3;
 
 /// Refine the fastest step length and the longest feasible one around the grid `points`
 /// (all of one `s_c` and `mu`, in increasing step length).
+///
+/// Both searches are guided by the screened speed of each step length they try
+/// ([`screened_speed`]: the NI solver and its exact check, without the export, the
+/// independent check and the cross-check), and the point each settles on is then solved and
+/// certified as every grid point is. Where that certification fails, the search is run again
+/// on certified solves alone, so every answer is a certified point. The screen never rejects
+/// a step length that certifies (a certified solve passes the same NI solve and exact check
+/// at one of the same NI steps), so where it agrees with certification wherever it accepts,
+/// the answers are those of the searches on certified solves. The two searches, and their
+/// two certifications, run side by side.
 pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     let (k, _) = points
         .iter()
         .enumerate()
         .filter_map(|(k, p)| p.certified_speed().map(|v| (k, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
-    let eval = |d: f64| {
-        solve_point(
-            inputs,
-            GridPoint {
-                step_length: d,
-                ..points[k].grid_point()
-            },
-        )
+    let at = |d: f64| GridPoint {
+        step_length: d,
+        ..points[k].grid_point()
     };
+    let certified = |d: f64| solve_point(inputs, at(d)).certified_speed();
+    let screened = |d: f64| screen_point(inputs, at(d));
     let lo = points[k.saturating_sub(1)].step_length_m;
     let hi = points[(k + 1).min(points.len() - 1)].step_length_m;
-    // The two searches are independent: run side by side (each stays sequential, so the
-    // points evaluated, and the answers, are those of running them one after the other).
+    let above = (k..points.len())
+        .find(|&j| points[j].certified_speed().is_none())
+        .map(|j| (points[j - 1].step_length_m, points[j].step_length_m));
     let (fastest, longest) = rayon::join(
-        || golden_section(&eval, (lo, hi), points[k].clone()),
-        || {
-            (k..points.len())
-                .find(|&j| points[j].certified_speed().is_none())
-                .map(|j| {
-                    longest_feasible(&eval, points[j - 1].step_length_m, points[j].step_length_m)
-                })
-        },
+        || fastest_certified(inputs, &points[k], (lo, hi), &screened, &certified),
+        || above.map(|(ok, bad)| longest_certified((ok, bad), &screened, &certified)),
     );
     Some(Best {
         fastest,
@@ -564,48 +568,120 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
     })
 }
 
-/// The fastest point of `eval` in the bracket `(lo, hi)` by golden-section search to
-/// [`REFINE_TOL`], starting from the grid's best point `best`.
-fn golden_section(
-    eval: &(dyn Fn(f64) -> SweepPoint + Sync),
-    (lo, hi): (f64, f64),
-    mut best: SweepPoint,
+/// The speed of a step length by the cheap solve ([`screened_speed`]); a step that cannot
+/// be built or solved has none.
+fn screen_point(inputs: &SweepInputs, at: GridPoint) -> Option<f64> {
+    let gait = inputs.gait(at);
+    let step = Step::new(inputs.robot.clone(), gait)
+        .ok()?
+        .with_method(inputs.solver.method);
+    screened_speed(&step, &inputs.solve_options())
+        .ok()
+        .flatten()
+}
+
+/// A speed function of the step length (`None`: no admissible step).
+type SpeedOf<'a> = dyn Fn(f64) -> Option<f64> + Sync + 'a;
+
+/// The fastest certified point: golden section on the screened speeds in `(lo, hi)` around
+/// the grid's best point `best`, the step length it settles on certified; where that is not
+/// certified, golden section on certified solves.
+fn fastest_certified(
+    inputs: &SweepInputs,
+    best: &SweepPoint,
+    bracket: (f64, f64),
+    screened: &SpeedOf,
+    certified: &SpeedOf,
 ) -> SweepPoint {
+    let grid = (best.step_length_m, best.certified_speed());
+    let solved = |d: f64| {
+        solve_point(
+            inputs,
+            GridPoint {
+                step_length: d,
+                ..best.grid_point()
+            },
+        )
+    };
+    let (d, _) = golden_section(screened, bracket, grid);
+    if d == best.step_length_m {
+        return best.clone();
+    }
+    let point = solved(d);
+    if point.certified_speed().is_some() {
+        return better(point, best);
+    }
+    let (d, _) = golden_section(certified, bracket, grid);
+    if d == best.step_length_m {
+        best.clone()
+    } else {
+        solved(d)
+    }
+}
+
+/// The faster of two points, `grid` when they are equally fast.
+fn better(point: SweepPoint, grid: &SweepPoint) -> SweepPoint {
     let speed = |p: &SweepPoint| p.certified_speed().unwrap_or(f64::NEG_INFINITY);
+    if speed(&point) > speed(grid) {
+        point
+    } else {
+        grid.clone()
+    }
+}
+
+/// The step length of the fastest `speed` found by golden-section search of the bracket
+/// `(lo, hi)` to [`REFINE_TOL`], starting from the grid's best `(step length, speed)`.
+fn golden_section(
+    speed: &SpeedOf,
+    (lo, hi): (f64, f64),
+    start: (f64, Option<f64>),
+) -> (f64, Option<f64>) {
+    let key = |v: Option<f64>| v.unwrap_or(f64::NEG_INFINITY);
+    let mut best = start;
     let (mut a, mut b) = (lo, hi);
     let g = 0.5 * (5.0_f64.sqrt() - 1.0);
     let mut x1 = b - g * (b - a);
     let mut x2 = a + g * (b - a);
-    let (mut p1, mut p2) = (eval(x1), eval(x2));
+    let (mut v1, mut v2) = (speed(x1), speed(x2));
     while b - a > REFINE_TOL {
-        if speed(&p1) >= speed(&p2) {
+        if key(v1) >= key(v2) {
             b = x2;
-            x2 = x1;
-            p2 = p1.clone();
+            (x2, v2) = (x1, v1);
             x1 = b - g * (b - a);
-            p1 = eval(x1);
+            v1 = speed(x1);
         } else {
             a = x1;
-            x1 = x2;
-            p1 = p2.clone();
+            (x1, v1) = (x2, v2);
             x2 = a + g * (b - a);
-            p2 = eval(x2);
+            v2 = speed(x2);
         }
-        for p in [&p1, &p2] {
-            if speed(p) > speed(&best) {
-                best = p.clone();
+        for (x, v) in [(x1, v1), (x2, v2)] {
+            if key(v) > key(best.1) {
+                best = (x, v);
             }
         }
     }
     best
 }
 
-/// The longest feasible step length between the feasible `ok` and the infeasible `bad`, by
+/// The longest certified step length between the certified `ok` and the uncertified `bad`:
+/// bisection on the screened speeds, its answer certified; where that is not certified,
+/// bisection on certified solves.
+fn longest_certified((ok, bad): (f64, f64), screened: &SpeedOf, certified: &SpeedOf) -> f64 {
+    let d = longest_feasible(screened, ok, bad);
+    if d == ok || certified(d).is_some() {
+        d
+    } else {
+        longest_feasible(certified, ok, bad)
+    }
+}
+
+/// The longest step length with a `speed` between `ok` (which has one) and `bad`, by
 /// bisection to [`REFINE_TOL`].
-fn longest_feasible(eval: &(dyn Fn(f64) -> SweepPoint + Sync), mut ok: f64, mut bad: f64) -> f64 {
+fn longest_feasible(speed: &SpeedOf, mut ok: f64, mut bad: f64) -> f64 {
     while bad - ok > REFINE_TOL {
         let mid = 0.5 * (ok + bad);
-        if eval(mid).certified_speed().is_some() {
+        if speed(mid).is_some() {
             ok = mid;
         } else {
             bad = mid;
@@ -667,6 +743,52 @@ mod tests {
             pattern: Pattern::default(),
             solver: SweepSolver::default(),
         }
+    }
+
+    #[test]
+    fn a_wrong_screen_still_gives_the_certified_answer() {
+        // Feasible below 0.4672 m, fastest at 0.4548 m: a certified speed of this shape.
+        let certified = |d: f64| (d < 0.4672).then(|| 2.75 - (d - 0.4548).powi(2));
+        let truth = longest_feasible(&certified, 0.45, 0.475);
+        assert!((truth - 0.4672).abs() <= REFINE_TOL, "{truth}");
+        // The screen never rejects what certifies (module documentation of `refine`), but it
+        // may accept what does not.
+        let everywhere = |_: f64| Some(1.0);
+        let right = |d: f64| certified(d);
+        for screen in [&everywhere as &SpeedOf, &right] {
+            assert_eq!(longest_certified((0.45, 0.475), screen, &certified), truth);
+        }
+        let start = (0.45, certified(0.45));
+        let (d, v) = golden_section(&certified, (0.425, 0.475), start);
+        assert!((d - 0.4548).abs() <= REFINE_TOL && v > start.1, "{d} {v:?}");
+    }
+
+    #[test]
+    fn the_screened_refinement_settles_where_the_certified_one_does() {
+        let inputs = inputs();
+        let grid = SweepGrid {
+            step_lengths: SweepGrid::linspace(0.425, 0.475, 3),
+            s_c: vec![0.8],
+            mu: vec![0.2],
+        };
+        let points: Vec<SweepPoint> = grid
+            .points()
+            .into_iter()
+            .map(|p| solve_point(&inputs, p))
+            .collect();
+        let best = refine(&inputs, &points).unwrap_or_else(|| panic!("no certified point"));
+        let certified = |d: f64| {
+            let at = GridPoint {
+                step_length: d,
+                ..points[1].grid_point()
+            };
+            solve_point(&inputs, at).certified_speed()
+        };
+        let start = (points[1].step_length_m, points[1].certified_speed());
+        let (d, v) = golden_section(&certified, (0.425, 0.475), start);
+        assert_eq!(best.fastest.step_length_m, d);
+        assert_eq!(best.fastest.certified_speed(), v);
+        assert_eq!(best.fastest.status, PointStatus::Ok);
     }
 
     #[test]

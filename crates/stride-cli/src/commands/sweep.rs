@@ -294,11 +294,14 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     bar.finish_and_clear();
     let compute = started.elapsed();
     let points: Vec<SweepPoint> = fresh.into_iter().chain(done).collect();
-    let refined = if !args.no_refine && provenance.shard == Shard::WHOLE {
+    let refining = !args.no_refine && provenance.shard == Shard::WHOLE;
+    let started = std::time::Instant::now();
+    let refined = if refining {
         pool.install(|| refine_grid(&provenance.inputs, &provenance.grid, &points))
     } else {
         Vec::new()
     };
+    let refinement = started.elapsed();
     finish(&args.out, SweepResult::new(provenance, points, refined))?;
     eprintln!(
         "{} points solved in {:.1} ms of compute on {} threads",
@@ -306,6 +309,13 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         compute.as_secs_f64() * 1e3,
         pool.current_num_threads()
     );
+    if refining {
+        eprintln!(
+            "refined to 1 mm in {:.1} ms more ({:.2} times the points' compute in all)",
+            refinement.as_secs_f64() * 1e3,
+            (compute + refinement).as_secs_f64() / compute.as_secs_f64()
+        );
+    }
     Ok(())
 }
 
