@@ -126,7 +126,17 @@ impl Step {
         bounds: RegionBounds,
     ) -> Result<Region, StepError> {
         let (_, rows) = self.rows(s, side)?;
-        let region = match (&rows, self.method) {
+        self.region_of_rows(&rows, bounds)
+    }
+
+    /// The admissible region of the rows `rows` of this step, within `bounds`: the region
+    /// of [`Step::region_within`] at the sample whose rows they are.
+    pub fn region_of_rows(
+        &self,
+        rows: &ConstraintRows,
+        bounds: RegionBounds,
+    ) -> Result<Region, StepError> {
+        let region = match (rows, self.method) {
             (ConstraintRows::Ssp(r), _) => SerialView {
                 c: &r.cbar,
                 d: &r.dbar,
@@ -147,10 +157,10 @@ impl Step {
                     }
                     .region(bounds)?
                 }
-                None => canonical(&rows).region(self.method, bounds)?,
+                None => canonical(rows).region(self.method, bounds)?,
             },
             (ConstraintRows::Dsp(_), Method::Subsets) => {
-                canonical(&rows).region(self.method, bounds)?
+                canonical(rows).region(self.method, bounds)?
             }
         };
         Ok(region)

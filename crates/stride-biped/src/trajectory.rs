@@ -8,7 +8,7 @@ use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords, Robot};
 use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
 use stride_gait::Phase;
-use stride_polygon::{row_t_interval, ParallelRows, Region, Side};
+use stride_polygon::{row_t_interval, ParallelRows, Region, RegionBounds, Side};
 
 use crate::error::StepError;
 use crate::step::{parallel_rows, Step};
@@ -272,7 +272,8 @@ fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
     // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
     // The admissible acceleration nearest to it is used, so the recovered efforts are
     // admissible and consistent with the motion.
-    let a = admissible_acceleration(&step.region(p.s, p.side)?, p.a, b);
+    let region = step.region_of_rows(&rows, RegionBounds::default())?;
+    let a = admissible_acceleration(&region, p.a, b);
     let sdot = b.sqrt();
     let qd = point.dq * sdot;
     let qdd = point.dq * a + point.ddq * b;
@@ -421,10 +422,16 @@ impl FamilyLine<'_> {
         let (mut a, mut b) = (from, to);
         for _ in 0..LEAST_VIOLATION_ITERATIONS {
             let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+            let before = (a, b);
             if self.violation(x1) <= self.violation(x2) {
                 b = x2;
             } else {
                 a = x1;
+            }
+            // Once round-off stops the bracket shrinking it stays as it is: every further
+            // iteration repeats this one.
+            if (a, b) == before {
+                break;
             }
         }
         0.5 * (a + b)
