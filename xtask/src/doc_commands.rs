@@ -116,7 +116,7 @@ pub const BUDGETS: [(&str, &str); 3] = [
     ("-max_total_time=300", "-max_total_time=10"),
     (
         "cargo xtask bench",
-        "cargo xtask bench --warm-up-time 0.01 --measurement-time 0.02 -- --sample-size 10",
+        "cargo xtask bench --warm-up-time 0.01 --measurement-time 0.02 --toppra-rounds 2 -- --sample-size 10",
     ),
 ];
 
