@@ -1,7 +1,8 @@
 //! Robustness over robots from the tree description (docs/robustness.md, "Tree robots"):
 //! seeded random perturbations of the masses, centres of mass, inertias and torque limits
-//! of the tree robots in `data/robots/` (the 7-link biped of Table II as a tree, RABBIT) and
-//! of the friction coefficient of their knot gaits, solved end to end with
+//! of the tree robots in `data/robots/` (the 7-link bipeds of Tables II and III as trees,
+//! RABBIT) and of the friction coefficient of their knot gaits (Examples 1 and 2 sampled
+//! from Table I, the leaning gait that is no Table I pattern, RABBIT's), solved end to end with
 //! `solve_tree_step`. Every case must end in one outcome:
 //!
 //! - **certified**: status `ok`, which needs the exact check (equations of motion and every
@@ -162,6 +163,11 @@ fn tree_robots_end_in_a_defined_outcome() {
             "data/gaits/example1_knots.json",
         ),
         base("data/robots/rabbit.json", "data/gaits/rabbit_knots.json"),
+        base(
+            "data/robots/table3_tree.json",
+            "data/gaits/example2_knots.json",
+        ),
+        base("data/robots/table2_tree.json", "data/gaits/lean_knots.json"),
     ];
     let (first, cases) = (
         env_usize("STRIDE_TREE_FIRST", 0),
