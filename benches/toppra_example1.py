@@ -11,10 +11,16 @@ of K in-process solves of `stride_biped::solve_uncertified`: the NI solver, the 
 its exact check, computing its own regions), alternating which goes first, so both see the
 same load; the ratio is the median of the per-round ratios.
 
+With --stride STRIDE_BINARY, each round also times the whole certified command
+`stride solve --no-figures` of Example 1 (a process: reading the files, the certified solve,
+the export with its independent check, the cross-check, the forward simulation, writing the
+folder), so the command's figure stands next to toppra's and the solve's from the same run.
+
 With --baseline OTHER_BINARY (the same example built from another commit), each round also
 times that binary, so a before/after ratio comes from the same run.
 
-Usage: toppra_example1.py UNCERTIFIED_BINARY [--baseline BINARY] [--rounds R] [--inner K] [--n N]
+Usage: toppra_example1.py UNCERTIFIED_BINARY [--stride STRIDE_BINARY] [--baseline BINARY]
+       [--rounds R] [--inner K] [--n N]
 Exits with status 2 and a message when toppra cannot be imported.
 """
 
@@ -81,6 +87,15 @@ def stride_time(binary, inner):
     return float(out.stdout.strip())
 
 
+def command_time(binary, out):
+    """The wall time of one whole `stride solve --no-figures` of Example 1 into `out`."""
+    args = [binary, "solve", "--robot", "data/robots/table2.json",
+            "--gait", "data/gaits/example1.json", "--out", out, "--no-figures"]
+    start = time.perf_counter()
+    subprocess.run(args, check=True, capture_output=True)
+    return time.perf_counter() - start
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("binary", help="stride-biped's `uncertified` example binary")
@@ -88,6 +103,7 @@ def main():
     p.add_argument("--inner", type=int, default=20, help="stride solves per round")
     p.add_argument("--n", type=int, default=1000, help="toppra's number of grid intervals")
     p.add_argument("--baseline", help="the same example of another commit, timed alongside")
+    p.add_argument("--stride", help="the `stride` binary: also time the whole certified command")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         csv = os.path.join(tmp, "polygons.csv")
@@ -109,9 +125,11 @@ def main():
         binaries["baseline"] = args.baseline
     for binary in binaries.values():
         stride_time(binary, 2)  # warm-up
-    names = ["toppra"] + list(binaries)
+    names = ["toppra"] + list(binaries) + (["command"] if args.stride else [])
     times = {who: [] for who in names}
     ratios = []
+    scratch = tempfile.TemporaryDirectory(prefix="stride-bench-")
+    out = scratch.name
     for r in range(args.rounds):
         # Rotate which goes first, so that no one always runs after the same neighbour.
         order = names[r % len(names):] + names[:r % len(names)]
@@ -121,10 +139,13 @@ def main():
                 start = time.perf_counter()
                 algo.compute_parameterization(v, v)
                 got[who] = time.perf_counter() - start
+            elif who == "command":
+                got[who] = command_time(args.stride, os.path.join(out, "run"))
             else:
                 got[who] = stride_time(binaries[who], args.inner)
             times[who].append(got[who])
-        ratios.append({who: got["toppra"] / got[who] for who in binaries})
+        ratios.append({who: got["toppra"] / got[who] for who in names[1:]})
+    scratch.cleanup()
     tops, strides = times["toppra"], times["stride"]
     print(f"Example 1, {args.rounds} interleaved rounds (toppra {args.n} intervals, seidel; "
           f"stride median of {args.inner} solves per round)")
@@ -135,13 +156,20 @@ def main():
     if args.baseline:
         print(f"  baseline solve_uncertified:      median "
               f"{1e3 * statistics.median(times['baseline']):.3f} ms ({args.baseline})")
-    for who in binaries:
+    if args.stride:
+        print(f"  stride solve --no-figures:       median "
+              f"{1e3 * statistics.median(times['command']):.1f} ms (the whole certified command)")
+    for who in names[1:]:
         rs = [r[who] for r in ratios]
         print(f"  toppra / {who}: median of the per-round ratios {statistics.median(rs):.1f}x "
               f"(min {min(rs):.1f}x, max {max(rs):.1f}x)")
     if args.baseline:
         rs = [r["stride"] / r["baseline"] for r in ratios]
         print(f"  baseline / stride: median of the per-round ratios {statistics.median(rs):.2f}x")
+    if args.stride:
+        rs = [r["stride"] / r["command"] for r in ratios]
+        print(f"  command / solve_uncertified: median of the per-round ratios "
+              f"{statistics.median(rs):.1f}x")
 
 
 if __name__ == "__main__":

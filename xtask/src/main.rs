@@ -14,9 +14,9 @@
 //!   `stride optimize` pass on (`cargo xtask optimize --robot data/robots/table3.json --gait
 //!   data/gaits/example2.json --out results/optimize3`).
 //! - `bench`: runs the criterion benchmarks (bench targets only) without criterion's plots,
-//!   then the uncertified Example 1 solve interleaved with toppra 0.6.10
-//!   (`benches/toppra_example1.py`) when the Python given by `--python` imports toppra, and
-//!   says that it skipped the comparison otherwise.
+//!   then the uncertified Example 1 solve and the whole certified `stride solve --no-figures`
+//!   interleaved with toppra 0.6.10 (`benches/toppra_example1.py`) when the Python given by
+//!   `--python` imports toppra, and says that it skipped the comparison otherwise.
 //! - `doc-commands`: runs every shell command of the README and the crate READMEs as
 //!   written (long ones with a small budget), failing when one fails.
 
@@ -342,6 +342,8 @@ fn toppra(task: &BenchTask) -> Result<()> {
     cmd.current_dir(root())
         .arg("benches/toppra_example1.py")
         .arg(&example)
+        .arg("--stride")
+        .arg(&bin)
         .arg("--rounds")
         .arg(task.toppra_rounds.to_string());
     let status = match cmd.status() {
