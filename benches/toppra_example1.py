@@ -84,7 +84,7 @@ def step_time(gridpoints, sd):
 
 def stride_time(binary, inner):
     out = subprocess.run([binary, "time", str(inner)], check=True, capture_output=True, text=True)
-    return float(out.stdout.strip())
+    return float(out.stdout.split()[0])
 
 
 def command_time(binary, out):

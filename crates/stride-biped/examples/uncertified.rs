@@ -6,8 +6,9 @@
 //!   points of `linspace(0, 1, N + 1)` (default `N = 1000`) as half-planes
 //!   `a u + b x + c <= 0` (`u = sddot`, `x = sdot^2`), one CSV row `i,s,a,b,c` each, after a
 //!   first line `# step_time sdot_start sdot_end` with stride's answer.
-//! - `uncertified time ROUNDS`: runs the solve `ROUNDS` times and prints the median time of
-//!   one solve in seconds.
+//! - `uncertified time ROUNDS [DS]`: runs the solve `ROUNDS` times (with the NI step `DS`,
+//!   default that of `NiOptions::default()`) and prints the median time of one solve in
+//!   seconds, then its step time.
 
 use std::io::Write;
 use std::path::Path;
@@ -68,22 +69,29 @@ fn polygons(file: &str, n: usize) -> Res<()> {
     Ok(())
 }
 
-fn time(rounds: usize) -> Res<()> {
+fn time(rounds: usize, ds: Option<f64>) -> Res<()> {
     let step = example1()?;
+    let mut options = NiOptions::default();
+    if let Some(ds) = ds {
+        options.step = ds;
+    }
     let mut times = Vec::with_capacity(rounds);
+    let mut step_time = None;
     for _ in 0..rounds.max(1) {
         let start = Instant::now();
-        std::hint::black_box(solve_uncertified(&step, &NiOptions::default())?);
+        let sol = std::hint::black_box(solve_uncertified(&step, &options)?);
         times.push(start.elapsed().as_secs_f64());
+        step_time = sol.summary.step_time_s;
     }
     times.sort_by(f64::total_cmp);
     println!("{:e}", times[times.len() / 2]);
+    println!("{:?}", step_time);
     Ok(())
 }
 
 fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: uncertified polygons FILE [N] | uncertified time ROUNDS";
+    let usage = "usage: uncertified polygons FILE [N] | uncertified time ROUNDS [DS]";
     match args
         .iter()
         .map(String::as_str)
@@ -92,7 +100,8 @@ fn main() -> Res<()> {
     {
         ["polygons", file] => polygons(file, 1000),
         ["polygons", file, n] => polygons(file, n.parse()?),
-        ["time", rounds] => time(rounds.parse()?),
+        ["time", rounds] => time(rounds.parse()?, None),
+        ["time", rounds, ds] => time(rounds.parse()?, Some(ds.parse()?)),
         _ => Err(usage.into()),
     }
 }
