@@ -17,6 +17,7 @@ pub mod simulate;
 pub mod solve;
 pub mod step;
 pub mod trajectory;
+pub mod tree_report;
 pub mod tree_simulate;
 pub mod tree_solve;
 pub mod tree_step;

@@ -65,6 +65,16 @@ impl TreeStep {
         Ok((point, rows))
     }
 
+    /// The names of the contact points of `contacts`, in schedule order.
+    pub fn contact_names(&self, contacts: &[stride_gait::Contact]) -> Vec<String> {
+        let points = self.model.contacts();
+        contacts
+            .iter()
+            .flat_map(|c| c.points())
+            .map(|p| points[p].name.clone())
+            .collect()
+    }
+
     /// The names of the rows of `phase` ([`lambda_names`]), with the zero-dynamics row
     /// when it is `underactuated`.
     pub fn row_names(&self, phase: usize, underactuated: bool) -> Vec<String> {

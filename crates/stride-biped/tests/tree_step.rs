@@ -249,3 +249,72 @@ fn the_tree_independent_check_catches_what_is_wrong() {
     moved.iter_mut().for_each(|r| r.q[n + 1] += 1e-4);
     assert!(failed(&tree, &moved).contains(&Check::Contacts));
 }
+
+/// The step lengths of the family of Example 1 knot gaits, m, and the files' stems.
+const EXAMPLE1_FAMILY: [(f64, &str); 4] = [
+    (0.35, "example1_step035_knots"),
+    (0.40, "example1_step040_knots"),
+    (0.45, "example1_step045_knots"),
+    (0.50, "example1_step050_knots"),
+];
+
+/// Knot intervals of the family: `h = 0.02` in both phases (small files, a quick sweep).
+const EXAMPLE1_FAMILY_INTERVALS: (usize, usize) = (40, 10);
+
+/// The gait file of one member of the family: Example 1's `mu` and the schedule of
+/// `example1_knots.json`, the knots in `STEM.csv`.
+fn family_gait_file(step_length: f64, mu: f64, stem: &str) -> String {
+    format!(
+        "{{\n  \"step_length\": {step_length},\n  \"mu\": {mu},\n  \"path\": {{\n    \
+         \"knots\": \"{stem}.csv\",\n    \"schedule\": [\n      \
+         {{ \"end\": 0.8, \"contacts\": [\"stance_heel\", \"stance_toe\"] }},\n      \
+         {{ \"end\": 1.0, \"contacts\": [\"stance_toe\", \"swing_heel\"] }}\n    ]\n  }}\n}}\n"
+    )
+}
+
+/// The family of knot gaits a sweep of `table2_tree.json` runs over (docs/own_robot.md, "A
+/// sweep of knot gaits"): the Table I pattern of Example 1 at step lengths 0.35 to 0.50 m,
+/// sampled at `h = 0.02` with `q'` (written with `STRIDE_WRITE_KNOTS=1`, else compared with
+/// the committed files); each reads as a tree gait of `table2_tree.json`.
+#[test]
+fn the_committed_example_1_family_is_the_generators() {
+    let robot = Robot::from_path(&root().join("data/robots/table2.json")).unwrap();
+    let base = Gait::from_path(&root().join("data/gaits/example1.json")).unwrap();
+    for (step_length, stem) in EXAMPLE1_FAMILY {
+        let gait = Gait {
+            step_length,
+            ..base
+        };
+        let hand = Step::new(robot.clone(), gait).unwrap();
+        let comments = [
+            format!(
+                "Example 1 (data/robots/table2.json, data/gaits/example1.json) at step length \
+                 {step_length} m: the Table I pattern"
+            ),
+            "sampled at h = 0.02 with q' (crates/stride-biped/tests/tree_step.rs writes this file)"
+                .to_string(),
+        ];
+        let comments: Vec<&str> = comments.iter().map(String::as_str).collect();
+        let knots =
+            KnotTable::sample(hand.pattern(), EXAMPLE1_FAMILY_INTERVALS, comments.len()).unwrap();
+        let files = [
+            (format!("{stem}.csv"), KnotTable::to_csv(&knots, &comments)),
+            (
+                format!("{stem}.json"),
+                family_gait_file(step_length, base.mu, stem),
+            ),
+        ];
+        for (name, text) in files {
+            let file = root().join("data/gaits").join(name);
+            if std::env::var_os("STRIDE_WRITE_KNOTS").is_some() {
+                std::fs::write(&file, &text).unwrap();
+            }
+            assert_eq!(std::fs::read_to_string(&file).unwrap(), text, "{stem}");
+        }
+        let tree = tree_step(
+            "data/robots/table2_tree.json",
+            &format!("data/gaits/{stem}.json"),
+        );
+        assert_eq!(tree.path().step_length(), step_length);
+    }
+}

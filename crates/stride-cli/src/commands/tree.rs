@@ -7,9 +7,8 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use serde::Serialize;
-use stride_biped::solve::{
-    named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
-};
+use stride_biped::solve::{InfeasibleSummary, MaxViolation, UnboundedSummary};
+use stride_biped::tree_report::{infeasible_summary, unbounded_summary};
 use stride_biped::tree_step::region_of_rows;
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{ExportSpacing, RunId, Verification, MANIFEST};
@@ -17,7 +16,7 @@ use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolutio
 use stride_biped::{TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Description};
 use stride_gait::tree_path::coordinate_names;
-use stride_phase::{Boundary, Infeasible, Unbounded};
+use stride_phase::Boundary;
 use stride_polygon::{RegionBounds, Side};
 
 use super::solve::{close_report, finish_folder, PROGRAM};
@@ -130,75 +129,6 @@ struct TreeSummary {
     unbounded: Option<UnboundedSummary>,
 }
 
-/// The names of the contact points of `contacts`, in schedule order.
-fn contact_names(step: &TreeStep, contacts: &[stride_gait::Contact]) -> Vec<String> {
-    let points = step.model().contacts();
-    contacts
-        .iter()
-        .flat_map(|c| c.points())
-        .map(|p| points[p].name.clone())
-        .collect()
-}
-
-/// The names of the rows of the region at `(s, side)` (none where the rows fail).
-fn rows_at(step: &TreeStep, s: f64, side: Side) -> Vec<String> {
-    let phase = step.phase(s, side);
-    step.rows(s, side)
-        .map(|(_, r)| step.row_names(phase, r.underactuated))
-        .unwrap_or_default()
-}
-
-/// Why no step exists, with the rows named: where the band closes and what bounds it.
-fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
-    let s = inf.s.clamp(0.0, 1.0);
-    let names = rows_at(step, s, Side::Before);
-    let (upper, lower) = (
-        named_sources(&names, &inf.upper),
-        named_sources(&names, &inf.lower),
-    );
-    let phase = step.phase(s, Side::Before);
-    let on_ground = contact_names(step, &step.path().phases()[phase].contacts).join(", ");
-    let head = format!(
-        "no step: at s = {:.4} (phase {phase}, on {on_ground})",
-        inf.s
-    );
-    let reason = inf.reason.code().replace('_', " ");
-    let message = if upper.is_empty() && lower.is_empty() {
-        format!(
-            "{head} no motion is admissible ({reason}: no speed and acceleration satisfy the \
-             limits together)"
-        )
-    } else {
-        let list = |v: &[String]| {
-            if v.is_empty() {
-                "nothing".to_string()
-            } else {
-                v.join(", ")
-            }
-        };
-        format!(
-            "{head} the admissible speeds close ({reason}); bounded above by {} and below by {}",
-            list(&upper),
-            list(&lower)
-        )
-    };
-    InfeasibleSummary {
-        s: inf.s,
-        reason: inf.reason.code().to_string(),
-        upper,
-        lower,
-        conflict: Vec::new(),
-        remedies: Vec::new(),
-        message,
-    }
-}
-
-/// Where no constraint limits the step, for people.
-fn unbounded_summary(step: &TreeStep, u: &Unbounded, bounds: &RegionBounds) -> UnboundedSummary {
-    let phase = format!("phase {}", step.phase(u.s.clamp(0.0, 1.0), Side::Before));
-    unbounded_in(&phase, u, bounds)
-}
-
 /// The summary of `sol`, the step of `step` solved with `options`.
 fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> TreeSummary {
     let model = step.model();
@@ -240,7 +170,7 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
             .map(|p| PhaseRecord {
                 start: p.start,
                 end: p.end,
-                contacts: contact_names(step, &p.contacts),
+                contacts: step.contact_names(&p.contacts),
             })
             .collect(),
         infeasible,
@@ -457,7 +387,7 @@ pub fn inspect(inputs: &Inputs, s: f64, side: Side) -> Result<()> {
     let report = TreeInspection {
         s,
         phase: point.phase,
-        contacts: contact_names(step, &step.path().phases()[point.phase].contacts),
+        contacts: step.contact_names(&step.path().phases()[point.phase].contacts),
         coordinates: coordinate_names(model),
         q: point.q.iter().copied().collect(),
         dq_ds: point.dq.iter().copied().collect(),
