@@ -566,40 +566,75 @@ fn series_keys(points: &[SweepPoint]) -> Vec<(f64, f64)> {
     keys
 }
 
-/// The series of one line of Fig. 19, the points of `key = (s_c, mu)`: the line through
-/// its certified points and their markers, crosses at `fail_y` for the others, and a
-/// triangle at each refined fastest step.
-fn sweep_line(
-    points: &[SweepPoint],
-    refined: &[Best],
-    key: (f64, f64),
-    color: usize,
-    fail_y: f64,
-) -> [Series; 4] {
-    let mut mine: Vec<&SweepPoint> = points.iter().filter(|p| (p.s_c, p.mu) == key).collect();
-    mine.sort_by(|a, b| a.step_length_m.total_cmp(&b.step_length_m));
-    let ok: Vec<(f64, f64)> = mine
-        .iter()
-        .filter_map(|p| p.certified_speed().map(|v| (p.step_length_m, v)))
-        .collect();
-    let failed = mine
-        .iter()
-        .filter(|p| p.certified_speed().is_none())
-        .map(|p| (p.step_length_m, fail_y))
-        .collect();
-    let fastest = refined
+/// One line of a speed-against-step-length figure.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SpeedLine {
+    /// The legend entry.
+    pub label: String,
+    /// `(step length, speed)` of the certified points, in increasing step length.
+    pub certified: Vec<(f64, f64)>,
+    /// Step lengths of the points without a certified step.
+    pub failed: Vec<f64>,
+    /// `(step length, speed)` of the refined fastest steps.
+    pub fastest: Vec<(f64, f64)>,
+}
+
+impl SpeedLine {
+    /// The line of `points` (any order) whose key `key_of` is `key`: their step lengths and
+    /// certified speeds (`None` when not certified).
+    pub fn of<P, K: PartialEq>(
+        label: String,
+        points: &[P],
+        key: &K,
+        key_of: impl Fn(&P) -> K,
+        at: impl Fn(&P) -> (f64, Option<f64>),
+    ) -> SpeedLine {
+        let mut mine: Vec<(f64, Option<f64>)> = points
+            .iter()
+            .filter(|p| key_of(p) == *key)
+            .map(at)
+            .collect();
+        mine.sort_by(|a, b| a.0.total_cmp(&b.0));
+        SpeedLine {
+            label,
+            certified: mine
+                .iter()
+                .filter_map(|&(d, v)| v.map(|v| (d, v)))
+                .collect(),
+            failed: mine
+                .iter()
+                .filter(|(_, v)| v.is_none())
+                .map(|&(d, _)| d)
+                .collect(),
+            fastest: Vec::new(),
+        }
+    }
+
+    /// The series of the line: through its certified points and their markers, crosses at
+    /// `fail_y` for the others, and a triangle at each refined fastest step.
+    fn series(&self, color: usize, fail_y: f64) -> [Series; 4] {
+        let failed = self.failed.iter().map(|&d| (d, fail_y)).collect();
+        [
+            Series::new(&self.label, self.certified.clone(), Style::Line, color),
+            Series::new(&self.label, self.certified.clone(), Style::Points, color),
+            Series::new("", failed, Style::Crosses, color),
+            Series::new("", self.fastest.clone(), Style::Triangles, color),
+        ]
+    }
+}
+
+/// The line of Fig. 19 of the points of `key = (s_c, mu)`, with its refined fastest steps.
+fn sweep_line(points: &[SweepPoint], refined: &[Best], key: (f64, f64)) -> SpeedLine {
+    let label = format!("s_c = {}, mu = {}", Num(key.0), Num(key.1));
+    let at = |p: &SweepPoint| (p.step_length_m, p.certified_speed());
+    let mut line = SpeedLine::of(label, points, &key, |p| (p.s_c, p.mu), at);
+    line.fastest = refined
         .iter()
         .map(|b| &b.fastest)
         .filter(|f| (f.s_c, f.mu) == key)
         .filter_map(|f| f.certified_speed().map(|v| (f.step_length_m, v)))
         .collect();
-    let label = format!("s_c = {}, mu = {}", Num(key.0), Num(key.1));
-    [
-        Series::new(&label, ok.clone(), Style::Line, color),
-        Series::new(&label, ok, Style::Points, color),
-        Series::new("", failed, Style::Crosses, color),
-        Series::new("", fastest, Style::Triangles, color),
-    ]
+    line
 }
 
 /// Fig. 19 of a sweep, written into `dir`.
@@ -621,39 +656,47 @@ pub fn speed_figure(
 /// line (so that lines failing at the same step length do not hide each other), each
 /// refined fastest step a triangle and the fastest of the sweep ringed.
 pub fn speed_chart(points: &[SweepPoint], refined: &[Best], best: Option<&SweepPoint>) -> Chart {
-    let mut chart = Chart::new(
-        "Fig. 19: walking speed vs step length",
-        "step length D_s (m)",
-        "speed (km/h)",
-    );
-    let top = points
+    let lines: Vec<SpeedLine> = series_keys(points)
+        .into_iter()
+        .map(|key| sweep_line(points, refined, key))
+        .collect();
+    let best = best.and_then(|b| b.certified_speed().map(|v| (b.step_length_m, v)));
+    speed_lines_chart("Fig. 19: walking speed vs step length", &lines, best)
+}
+
+/// A chart of walking speed against step length titled `title`: each of `lines` through
+/// its certified points, its other points crosses under the axis (a row per line, so that
+/// lines failing at the same step length do not hide each other), its refined fastest
+/// steps triangles, and `best` (step length, speed) ringed.
+pub(crate) fn speed_lines_chart(
+    title: &str,
+    lines: &[SpeedLine],
+    best: Option<(f64, f64)>,
+) -> Chart {
+    let mut chart = Chart::new(title, "step length D_s (m)", "speed (km/h)");
+    let top = lines
         .iter()
-        .chain(refined.iter().map(|b| &b.fastest))
-        .filter_map(SweepPoint::certified_speed)
+        .flat_map(|l| l.certified.iter().chain(&l.fastest))
+        .map(|&(_, v)| v)
         .fold(0.0, f64::max)
         .max(0.5);
     let row = 0.04 * top;
-    let keys = series_keys(points);
     let mut markers = Vec::new();
-    for (i, &key) in keys.iter().enumerate() {
+    for (i, line) in lines.iter().enumerate() {
         let color = SERIES_COLORS[i % SERIES_COLORS.len()];
-        let [line, dots, failed, fastest] =
-            sweep_line(points, refined, key, color, -row * (i + 1) as f64);
+        let [line, dots, failed, fastest] = line.series(color, -row * (i + 1) as f64);
         chart = chart.with(line).with(dots);
         markers.extend([failed, fastest]);
     }
     let legend_only = |label: &str, style: Style| Series::key(label, style, BLACK);
-    if markers
-        .iter()
-        .any(|s| s.style == Style::Crosses && !s.points.is_empty())
-    {
+    if lines.iter().any(|l| !l.failed.is_empty()) {
         chart = chart.with(legend_only("no certified step (under 0)", Style::Crosses));
     }
-    if !refined.is_empty() {
+    if lines.iter().any(|l| !l.fastest.is_empty()) {
         chart = chart.with(legend_only("fastest, refined to 1 mm", Style::Triangles));
     }
     chart.series.extend(markers);
-    if let Some(v) = best.and_then(|b| b.certified_speed().map(|v| (b.step_length_m, v))) {
+    if let Some(v) = best {
         chart = chart.with(Series::new(
             "fastest of the sweep",
             vec![v],
@@ -661,7 +704,7 @@ pub fn speed_chart(points: &[SweepPoint], refined: &[Best], best: Option<&SweepP
             BLACK,
         ));
     }
-    chart.y_range = Some((-row * (keys.len() as f64 + 0.7), 1.05 * top));
+    chart.y_range = Some((-row * (lines.len() as f64 + 0.7), 1.05 * top));
     chart.y_floor = Some(0.0);
     chart
 }

@@ -51,13 +51,16 @@ impl InputFiles {
         ))
     }
 
-    /// The robot and a Table I gait; a knot gait is refused (the sweep and the optimizer
-    /// vary the step length, `s_c`, `mu` and the keys of a Table I pattern).
+    /// The robot and a Table I gait for the optimizer; a robot tree file and a knot gait
+    /// are refused (the optimizer varies the step length, `s_c`, `mu` and the keys of a
+    /// Table I pattern: a knot gait has none of them to vary).
     fn load_table_i(&self) -> Result<(Robot, Gait)> {
         if commands::is_tree_robot(&self.robot) {
             bail!(
-                "{}: a robot tree file cannot be swept or optimized: those vary the keys of a \
-                 Table I pattern of the 7-link biped; solve its knot gait with `stride solve`",
+                "{}: a robot tree file cannot be optimized: the optimizer varies the keys of a \
+                 Table I pattern of the 7-link biped, and a tree robot walks knot gaits, which \
+                 have no parameters to optimize; sweep its knot gaits x mu with `stride sweep` \
+                 or solve one with `stride solve`",
                 self.robot.display()
             );
         }
@@ -65,9 +68,10 @@ impl InputFiles {
         match spec.table_i() {
             Some(g) => Ok((robot, *g)),
             None => bail!(
-                "{}: a knot gait (\"path\") cannot be swept or optimized: those vary the step \
-                 length, s_c, mu and the keys of a Table I pattern (\"pattern\"); solve the \
-                 knot gait with `stride solve`",
+                "{}: a knot gait (\"path\") has no parameters to optimize: the optimizer varies \
+                 the step length, s_c, mu and the keys of a Table I pattern (\"pattern\"), and \
+                 the knots fix all of them but mu; sweep knot gaits x mu with `stride sweep` (a \
+                 robot tree file) or solve the knot gait with `stride solve`",
                 self.gait.display()
             ),
         }

@@ -40,6 +40,12 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
+/// A CSV cell of free text (`None`: empty): always in double quotes, its commas and double
+/// quotes replaced by spaces, so that any CSV reader takes it as one cell.
+pub fn quoted_cell(text: Option<&str>) -> String {
+    format!("\"{}\"", text.unwrap_or_default().replace(['"', ','], " "))
+}
+
 /// A CSV table built in memory: a header and rows of numbers, written with full `f64`
 /// round-trip precision (Rust's shortest representation).
 #[derive(Debug, Clone, Default)]

@@ -11,7 +11,7 @@ use crate::figures::{caption, Figure};
 use crate::output::write_atomic;
 
 /// `text` with the characters HTML gives a meaning (`&`, `<`, `>`, `"`) escaped.
-fn escape(text: &str) -> String {
+pub(super) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -19,7 +19,7 @@ fn escape(text: &str) -> String {
 }
 
 /// The start of a page titled `title`, up to and including its heading.
-fn head(title: &str) -> String {
+pub(super) fn head(title: &str) -> String {
     let title = escape(title);
     format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>{title}</title>\
@@ -32,7 +32,7 @@ fn head(title: &str) -> String {
 }
 
 /// The `<figure>` of `f`, its image given relative to the folder `base` of the page.
-fn figure_html(base: &Path, f: &Figure) -> String {
+pub(super) fn figure_html(base: &Path, f: &Figure) -> String {
     let svg = f.stem.with_extension("svg");
     let rel = svg.strip_prefix(base).unwrap_or(&svg);
     let caption = escape(&f.caption);
@@ -77,14 +77,19 @@ pub(crate) fn write_index(
     write_atomic(path, html.as_bytes())
 }
 
+/// A point's status for people: `ok`, or the status and its reason.
+pub(crate) fn status_text(status: PointStatus, reason: Option<&str>) -> String {
+    match status {
+        PointStatus::Ok => "ok".to_string(),
+        other => format!("{other}: {}", reason.unwrap_or_default()),
+    }
+}
+
 /// One row of the table of a sweep's points.
 fn point_row(p: &SweepPoint) -> String {
     let opt =
         |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |x| format!("{x:.digits$}"));
-    let status = match p.status {
-        PointStatus::Ok => "ok".to_string(),
-        other => format!("{other}: {}", p.reason.clone().unwrap_or_default()),
-    };
+    let status = status_text(p.status, p.reason.as_deref());
     format!(
         "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
         Num(p.step_length_m),

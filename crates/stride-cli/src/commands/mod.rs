@@ -6,6 +6,7 @@ mod optimize;
 mod solve;
 mod sweep;
 mod tree;
+mod tree_sweep;
 mod verify;
 
 pub use index::index;

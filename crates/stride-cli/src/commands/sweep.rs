@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
-use stride_dynamics::Num;
+use stride_dynamics::{Num, Robot};
 use stride_gait::Gait;
 use stride_sweep::{
     log_text, merge_shards, refine_grid, resumable, sweep as run_sweep, Best, GridPoint,
@@ -19,28 +19,41 @@ use stride_sweep::{
     SweepPoint, SweepResult, SweepSolver, LOG_FILE, MAX_COUNT, MAX_POINTS, MAX_THREADS,
 };
 
-use crate::commands::index::write_sweep_index;
+use crate::commands::index::{status_text, write_sweep_index};
 use crate::figures;
-use crate::output::{progress_bar, write_atomic, write_json, Csv};
+use crate::output::{progress_bar, quoted_cell, write_atomic, write_json, Csv};
 use crate::{InputFiles, SolverArgs};
 
 /// Arguments of `stride sweep`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SweepArgs {
-    #[command(flatten)]
-    pub inputs: InputFiles,
-    /// Shortest step length, m (a valid `step_length` of the gait file: 0.001 to 400 m).
-    #[arg(long, default_value_t = 0.30, allow_negative_numbers = true)]
-    pub from: f64,
-    /// Longest step length, m (a valid `step_length`: 0.001 to 400 m, at least --from).
-    #[arg(long, default_value_t = 0.55, allow_negative_numbers = true)]
-    pub to: f64,
-    /// Number of step lengths, 1 to 10000; the whole grid (count x s_c values x mu values)
-    /// has at most 100000 points.
-    #[arg(long, default_value_t = 11)]
-    pub count: usize,
+    /// Robot parameter file (JSON, UTF-8, no comments; every key in docs/formats.md), e.g.
+    /// data/robots/table2.json; every value within the model's range. With a robot tree
+    /// file (its `links` is an array, e.g. data/robots/table2_tree.json; docs/own_robot.md)
+    /// the sweep runs over knot gait files x --mu.
+    #[arg(long)]
+    pub robot: PathBuf,
+    /// Gait file: one Table I gait (e.g. data/gaits/example1.json), swept over --from,
+    /// --to, --count, --s-c and --mu; or, with a robot tree file, one or more knot gaits
+    /// naming its contact points (comma-separated or several after --gait, e.g.
+    /// data/gaits/example1_step035_knots.json,data/gaits/example1_step040_knots.json),
+    /// each solved at every --mu.
+    #[arg(long, required = true, num_args = 1.., value_delimiter = ',')]
+    pub gait: Vec<PathBuf>,
+    /// Shortest step length, m (default 0.30; a valid `step_length` of the gait file: 0.001
+    /// to 400 m). Table I gaits only.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// Longest step length, m (default 0.55; a valid `step_length`: 0.001 to 400 m, at
+    /// least --from). Table I gaits only.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// Number of step lengths, 1 to 10000 (default 11); the whole grid (count x s_c values
+    /// x mu values) has at most 100000 points. Table I gaits only.
+    #[arg(long)]
+    pub count: Option<usize>,
     /// Values of s_c to sweep (comma-separated, each strictly between 0 and 1; default: the
-    /// gait file's).
+    /// gait file's). Table I gaits only.
     #[arg(long = "s-c", value_delimiter = ',', allow_negative_numbers = true)]
     pub s_c: Vec<f64>,
     /// Values of mu to sweep (comma-separated, each 0.001 to 10000; default: the gait
@@ -66,6 +79,50 @@ pub struct SweepArgs {
     pub no_refine: bool,
     #[command(flatten)]
     pub solver: SolverArgs,
+}
+
+/// The step-length grid of a Table I sweep without --from, --to, --count: 11 step lengths
+/// from 0.30 to 0.55 m.
+const DEFAULT_STEP_LENGTHS: (f64, f64, usize) = (0.30, 0.55, 11);
+
+impl SweepArgs {
+    /// The step-length grid `(from, to, count)`: the options, or [`DEFAULT_STEP_LENGTHS`].
+    fn step_lengths(&self) -> (f64, f64, usize) {
+        let (from, to, count) = DEFAULT_STEP_LENGTHS;
+        (
+            self.from.unwrap_or(from),
+            self.to.unwrap_or(to),
+            self.count.unwrap_or(count),
+        )
+    }
+
+    /// The robot and the one Table I gait of a step-length sweep; a knot gait of the 7-link
+    /// robot file is refused (a sweep of knot gaits takes a robot tree file).
+    fn table_i_inputs(&self) -> Result<(Robot, Gait)> {
+        let [gait] = self.gait.as_slice() else {
+            bail!(
+                "--gait: a sweep of a Table I gait takes one gait file (the sweep varies its step \
+                 length, s_c and mu), got {}; several gait files are swept with a robot tree \
+                 file and knot gaits (docs/own_robot.md)",
+                self.gait.len()
+            );
+        };
+        let files = InputFiles {
+            robot: self.robot.clone(),
+            gait: gait.clone(),
+        };
+        let (robot, spec) = files.load()?;
+        match spec.table_i() {
+            Some(g) => Ok((robot, *g)),
+            None => bail!(
+                "{}: a knot gait of the 7-link robot file cannot be swept over step length, s_c \
+                 and mu (its knots fix the path); sweep knot gait files x --mu with the robot's \
+                 tree file (data/robots/table2_tree.json is data/robots/table2.json as a tree, \
+                 docs/own_robot.md)",
+                gait.display()
+            ),
+        }
+    }
 }
 
 /// The files a finished sweep writes beside its log.
@@ -118,11 +175,9 @@ fn other_inputs(e: &SweepError) -> Option<String> {
 /// Sweep grid of the arguments, each value checked as the gait file's field it replaces
 /// before anything is solved.
 fn grid(args: &SweepArgs, gait: &Gait) -> Result<SweepGrid> {
-    if !(1..=MAX_COUNT).contains(&args.count) {
-        bail!(
-            "--count must be between 1 and {MAX_COUNT}, got {}",
-            args.count
-        );
+    let (from, to, count) = args.step_lengths();
+    if !(1..=MAX_COUNT).contains(&count) {
+        bail!("--count must be between 1 and {MAX_COUNT}, got {count}");
     }
     let check = |option: &str, gait: Gait| {
         gait.validate()
@@ -131,22 +186,22 @@ fn grid(args: &SweepArgs, gait: &Gait) -> Result<SweepGrid> {
     check(
         "--from",
         Gait {
-            step_length: args.from,
+            step_length: from,
             ..*gait
         },
     )?;
     check(
         "--to",
         Gait {
-            step_length: args.to,
+            step_length: to,
             ..*gait
         },
     )?;
-    if args.to < args.from {
+    if to < from {
         bail!(
             "--to must be at least --from, got --from {} and --to {}",
-            Num(args.from),
-            Num(args.to)
+            Num(from),
+            Num(to)
         );
     }
     for &s_c in &args.s_c {
@@ -163,7 +218,7 @@ fn grid(args: &SweepArgs, gait: &Gait) -> Result<SweepGrid> {
         }
     };
     let grid = SweepGrid {
-        step_lengths: SweepGrid::linspace(args.from, args.to, args.count),
+        step_lengths: SweepGrid::linspace(from, to, count),
         s_c: or_gait(&args.s_c, gait.s_c),
         mu: or_gait(&args.mu, gait.mu),
     };
@@ -172,7 +227,7 @@ fn grid(args: &SweepArgs, gait: &Gait) -> Result<SweepGrid> {
             "the grid has {} points (--count {} x {} s_c x {} mu values); at most {MAX_POINTS} \
              are allowed: split it into several sweeps",
             grid.len(),
-            args.count,
+            count,
             grid.s_c.len(),
             grid.mu.len()
         );
@@ -194,7 +249,7 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 
 /// The provenance of the sweep the arguments describe.
 fn provenance(args: &SweepArgs) -> Result<Provenance> {
-    let (robot, gait) = args.inputs.load_table_i()?;
+    let (robot, gait) = args.table_i_inputs()?;
     let grid = grid(args, &gait)?;
     let shard = match &args.shard {
         Some(s) => s.parse::<Shard>().context("--shard")?,
@@ -252,6 +307,9 @@ fn clear_results(out: &Path) -> Result<()> {
 
 /// `stride sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<()> {
+    if super::tree::is_tree_robot(&args.robot) {
+        return super::tree_sweep::sweep(args);
+    }
     let provenance = provenance(args)?;
     let pool = pool(args.threads)?;
     let log_path = args.out.join(LOG_FILE);
@@ -321,10 +379,7 @@ fn table(points: &[SweepPoint], refined: &[Best]) -> String {
             p.mu,
             p.step_time_s.map_or("-".to_string(), |t| format!("{t:.4}")),
             p.speed_kmh.map_or("-".to_string(), |v| format!("{v:.3}")),
-            match p.status {
-                PointStatus::Ok => "ok".to_string(),
-                other => format!("{other}: {}", p.reason.clone().unwrap_or_default()),
-            },
+            status_text(p.status, p.reason.as_deref()),
         ));
     }
     if refined.is_empty() && !points.iter().any(|p| p.status == PointStatus::Ok) {
@@ -360,11 +415,6 @@ fn csv(points: &[SweepPoint]) -> Csv {
     ]);
     let opt = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
     for p in points {
-        let reason = p
-            .reason
-            .clone()
-            .unwrap_or_default()
-            .replace(['"', ','], " ");
         csv.row_text(&[
             p.step_length_m.to_string(),
             p.s_c.to_string(),
@@ -373,7 +423,7 @@ fn csv(points: &[SweepPoint]) -> Csv {
             opt(p.speed_kmh),
             opt(p.sdot_start),
             p.status.to_string(),
-            format!("\"{reason}\""),
+            quoted_cell(p.reason.as_deref()),
         ]);
     }
     csv

@@ -57,29 +57,33 @@ impl TreeInputs {
             );
         }
         let description = Description::from_path(&files.robot)?;
-        let step = TreeStep::read(&files.robot, &files.gait).map_err(|e| {
-            let table_i = std::fs::read_to_string(&files.gait)
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .is_some_and(|v| v.get("pattern").is_some());
-            let error = anyhow::Error::from(e);
-            if table_i {
-                error.context(format!(
-                    "{} is a robot tree file: it walks a knot gait (`path`, docs/own_robot.md), \
-                     not a Table I pattern of the 7-link biped",
-                    files.robot.display()
-                ))
-            } else {
-                error
-            }
-        })?;
+        let step = TreeStep::read(&files.robot, &files.gait)
+            .map_err(|e| with_table_i_hint(&files.robot, &files.gait, e.into()))?;
         Ok(TreeInputs { description, step })
+    }
+}
+
+/// `error`, of reading the gait file `gait` for the robot tree file `robot`, with the hint
+/// that a tree robot walks a knot gait when `gait` is a Table I gait file (has `pattern`).
+pub(super) fn with_table_i_hint(robot: &Path, gait: &Path, error: anyhow::Error) -> anyhow::Error {
+    let table_i = std::fs::read_to_string(gait)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v.get("pattern").is_some());
+    if table_i {
+        error.context(format!(
+            "{} is a robot tree file: it walks a knot gait (`path`, docs/own_robot.md), not a \
+             Table I pattern of the 7-link biped",
+            robot.display()
+        ))
+    } else {
+        error
     }
 }
 
 /// The solver options of a tree step from the command line: `--ds` and `--boundary` as for
 /// the 7-link biped, the cross-check unless `--no-cross-check`; `--subsets` is refused.
-fn options(args: &SolverArgs, cross_check: bool) -> Result<TreeSolveOptions> {
+pub(super) fn options(args: &SolverArgs, cross_check: bool) -> Result<TreeSolveOptions> {
     if args.subsets {
         bail!(
             "--subsets applies to the 7-link biped's double support only: the regions of a \
