@@ -623,3 +623,23 @@ fn the_files_of_a_tree_solve_have_the_documented_keys_and_columns() {
     let rows = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1);
 }
+
+/// A sweep of knot gaits on a robot tree file: its folder, `sweep.json`, its points and
+/// `sweep.csv` as documented.
+#[test]
+fn the_files_of_a_tree_sweep_have_the_documented_keys_and_columns() {
+    let dir = scratch("formats-tree-sweep").join("sweep");
+    let out = common::tree_sweep_example1(&dir, &["035", "050"], "0.2");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_folder(&dir, "`stride sweep --out DIR` of a tree robot");
+    let swept = json(&dir.join("sweep.json"));
+    assert_lists("`sweep.json` of a tree robot", &keys(&swept));
+    assert_all_keys_named("sweep.json of a tree robot", &swept);
+    for p in swept["points"].as_array().unwrap() {
+        assert_lists("A point of a sweep of knot gaits", &keys(p));
+    }
+    assert_lists(
+        "`sweep.csv` of a tree robot",
+        &columns(&dir.join("sweep.csv")),
+    );
+}

@@ -106,3 +106,24 @@ fn a_bad_knot_file_is_refused_naming_its_line() {
         "{err}"
     );
 }
+
+#[test]
+fn optimize_refuses_a_knot_gait_it_has_no_parameters_to_optimize() {
+    let dir = scratch("knots-optimize");
+    let out = stride(&[
+        "optimize",
+        "--robot",
+        ROBOT,
+        "--gait",
+        LEAN,
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("has no parameters to optimize"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("out").exists());
+}

@@ -371,15 +371,17 @@ fn rabbit_is_solved_and_certified() {
 }
 
 #[test]
-fn a_tree_robot_is_refused_by_sweep_and_with_a_table_i_gait_saying_why() {
+fn a_tree_robot_is_refused_by_optimize_and_with_a_table_i_gait_saying_why() {
     let dir = scratch("tree-sweep").join("out");
     let out_dir = dir.to_str().unwrap();
-    let sweep = stride(&["sweep", "--robot", TREE, "--gait", KNOTS, "--out", out_dir]);
-    assert_eq!(sweep.status.code(), Some(1));
+    let optimize = stride(&[
+        "optimize", "--robot", TREE, "--gait", KNOTS, "--out", out_dir,
+    ]);
+    assert_eq!(optimize.status.code(), Some(1));
     assert!(
-        stderr(&sweep).contains("robot tree file cannot be swept"),
+        stderr(&optimize).contains("robot tree file cannot be optimized"),
         "{}",
-        stderr(&sweep)
+        stderr(&optimize)
     );
     let table_i = stride(&[
         "solve",

@@ -15,7 +15,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use stride_biped::tree_report::not_ok_reason;
 use stride_biped::{solve_tree_step, StepError, TreeOutcome, TreeSolveOptions, TreeStep};
-use stride_dynamics::Num;
 use stride_gait::GaitRanges;
 use thiserror::Error;
 
@@ -37,7 +36,7 @@ pub enum TreeSweepError {
         source: StepError,
     },
     /// A friction coefficient out of the model's range.
-    #[error("mu = {}: {reason}", Num(*.value))]
+    #[error("mu {reason}")]
     Mu {
         /// The value.
         value: f64,

@@ -103,10 +103,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let result = pool.install(|| tree_sweep(&sweep, &record));
     bar.finish_and_clear();
     let compute = started.elapsed();
-    let robot_name = sweep
-        .gaits
-        .first()
-        .map_or("", |g| g.step.model().name());
+    let robot_name = sweep.gaits.first().map_or("", |g| g.step.model().name());
     let file = SweepRecord {
         robot: &args.robot,
         robot_name,

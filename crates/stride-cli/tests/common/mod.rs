@@ -109,3 +109,25 @@ pub fn solve_to(robot: &str, gait: &Path, out: &Path, extra: &[&str]) -> Output 
     args.extend_from_slice(extra);
     stride(&args)
 }
+
+/// `stride sweep` of Example 1's robot as a tree over the knot gaits of the family at the
+/// step lengths `steps` (`"035"`, `"050"`, ...) x `mu` (comma-separated), into `out`.
+pub fn tree_sweep_example1(out: &Path, steps: &[&str], mu: &str) -> Output {
+    let gaits: Vec<String> = steps
+        .iter()
+        .map(|d| format!("data/gaits/example1_step{d}_knots.json"))
+        .collect();
+    let gaits = gaits.join(",");
+    let out = out.to_str().expect("a UTF-8 path");
+    stride(&[
+        "sweep",
+        "--robot",
+        "data/robots/table2_tree.json",
+        "--gait",
+        &gaits,
+        "--mu",
+        mu,
+        "--out",
+        out,
+    ])
+}
