@@ -15,7 +15,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use stride_biped::tree_report::not_ok_reason;
 use stride_biped::{solve_tree_step, StepError, TreeOutcome, TreeSolveOptions, TreeStep};
-use stride_gait::GaitRanges;
+use stride_dynamics::{Description, Model, ModelError};
+use stride_gait::{GaitError, GaitRanges, TreePath};
 use thiserror::Error;
 
 use crate::sweep::{PointStatus, MAX_POINTS};
@@ -26,14 +27,23 @@ pub enum TreeSweepError {
     /// No gait file was given.
     #[error("no gait file to sweep")]
     NoGait,
-    /// A gait file (or the robot file) cannot be read or is inconsistent with the robot.
+    /// The robot tree file cannot be read or is not a valid robot.
+    #[error("cannot sweep the robot file {}", .file.display())]
+    Robot {
+        /// The robot file.
+        file: PathBuf,
+        /// Why, naming the key.
+        #[source]
+        source: ModelError,
+    },
+    /// A gait file cannot be read or is inconsistent with the robot.
     #[error("cannot sweep the gait file {}", .file.display())]
     Gait {
         /// The gait file.
         file: PathBuf,
         /// Why, naming the key, the line or the phase.
         #[source]
-        source: StepError,
+        source: GaitError,
     },
     /// A friction coefficient out of the model's range.
     #[error("mu {reason}")]
@@ -145,11 +155,11 @@ impl TreeSweepResult {
 
 impl TreeSweep {
     /// Read the robot tree file `robot` and every gait file of `gaits` against it
-    /// ([`TreeStep::read`]), check every value of `mu` (0.001 to 10000, as a gait file's
+    /// ([`TreePath::read`]), check every value of `mu` (0.001 to 10000, as a gait file's
     /// `mu`) and the number of points, before anything is solved.
     ///
-    /// Errors: [`TreeSweepError::Gait`] naming the first file that fails (with the key, line
-    /// or phase), [`TreeSweepError::Mu`], [`TreeSweepError::NoGait`],
+    /// Errors: [`TreeSweepError::Robot`], [`TreeSweepError::Gait`] naming the first file
+    /// that fails (with the key, line or phase), [`TreeSweepError::Mu`], [`TreeSweepError::NoGait`],
     /// [`TreeSweepError::TooManyPoints`].
     pub fn read(
         robot: &Path,
@@ -174,13 +184,19 @@ impl TreeSweep {
                 mu: mu.len(),
             });
         }
+        let model = Description::from_path(robot)
+            .and_then(|d| Model::new(&d))
+            .map_err(|source| TreeSweepError::Robot {
+                file: robot.to_path_buf(),
+                source,
+            })?;
         let gaits = gaits
             .iter()
             .map(|file| {
-                TreeStep::read(robot, file)
-                    .map(|step| SweptGait {
+                TreePath::read(&model, file)
+                    .map(|path| SweptGait {
                         file: file.clone(),
-                        step,
+                        step: TreeStep::new(model.clone(), path),
                     })
                     .map_err(|source| TreeSweepError::Gait {
                         file: file.clone(),

@@ -99,7 +99,7 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Bad input is refused before anything is solved, naming the file or the value: a gait
 /// file that is missing, one naming a contact point the robot lacks (after a good one), a
-/// `mu` out of range, no gait at all.
+/// `mu` out of range, no gait at all, a missing robot file.
 #[test]
 fn bad_input_is_refused_naming_the_file_or_the_value() {
     let robot = root().join(ROBOT);
@@ -139,4 +139,10 @@ fn bad_input_is_refused_naming_the_file_or_the_value() {
     }
     let e = TreeSweep::read(&robot, &[], &[], options).unwrap_err();
     assert!(matches!(e, TreeSweepError::NoGait), "{e}");
+    let no_robot = root().join("data/robots/no_such_robot.json");
+    let e = TreeSweep::read(&no_robot, &gaits(), &[], options).unwrap_err();
+    assert!(
+        matches!(&e, TreeSweepError::Robot { file, .. } if *file == no_robot),
+        "{e}"
+    );
 }
