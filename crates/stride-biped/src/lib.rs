@@ -36,9 +36,11 @@ pub use tree_simulate::{
     tree_simulate, LeastNormalForce, TreeSimulateOptions, TreeSimulatedSample, TreeSimulation,
 };
 pub use tree_solve::{solve_tree_step, TreeOutcome, TreeSolution, TreeSolveOptions};
-pub use tree_step::TreeStep;
+pub use tree_step::{TreeStep, TreeStepInputs};
 pub use tree_trajectory::{dense_tree_trajectory, tree_trajectory, TreeSample, TreeTrajectory};
-pub use tree_verify::{tree_rows_of, tree_verify, TreeRow};
+pub use tree_verify::{
+    read_trajectory_csv, trajectory_layout, tree_rows_of, tree_verify, TrajectoryColumn, TreeRow,
+};
 pub use verify::{
     dense_trajectory, verify, KnotTerms, Profile, SolvedGait, SolvedInputs, Verification,
     VerifyError,

@@ -35,6 +35,7 @@
 //! refined (the test of consistency, as for the 7-link biped).
 
 use nalgebra::{DMatrix, DVector, Vector2};
+use serde::Serialize;
 use stride_dynamics::{Data, Model};
 use stride_gait::tree_rows::contact_jacobian;
 use stride_gait::Contact;
@@ -42,7 +43,8 @@ use stride_gait::Contact;
 use crate::error::StepError;
 use crate::simulate::SUBSTEPS;
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::{point_forces, TreeSample, TreeTrajectory};
+use crate::tree_trajectory::point_forces;
+use crate::tree_verify::TreeRow;
 
 /// Options of [`tree_simulate`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,13 +71,13 @@ pub struct TreeSimulatedSample {
     /// Simulated `qd`.
     pub qd: DVector<f64>,
     /// Simulated `[normal, tangential]` ground force on every contact point of the model, N,
-    /// in the layout of [`TreeSample::contact_forces`].
+    /// in the layout of [`TreeRow::forces`].
     pub contact_forces: Vec<[f64; 2]>,
 }
 
 /// The least simulated normal force of one contact point over the samples where it is on
 /// the ground.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LeastNormalForce {
     /// Index of the point in [`Model::contacts`].
     pub point: usize,
@@ -88,7 +90,7 @@ pub struct LeastNormalForce {
 }
 
 /// What the forward simulation of a tree robot's step found.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TreeSimulation {
     /// RK4 steps per interval between samples.
     pub substeps: usize,
@@ -112,7 +114,9 @@ pub struct TreeSimulation {
     /// Largest `|J qd|` of a new phase's constraints just before a touchdown, m/s: the
     /// velocity the plastic impacts remove.
     pub impact_velocity_m_s: f64,
-    /// The simulated states at the sample times.
+    /// The simulated states at the sample times (not serialised: the record keeps the
+    /// figures above).
+    #[serde(skip)]
     pub samples: Vec<TreeSimulatedSample>,
 }
 
@@ -273,7 +277,7 @@ impl Simulator<'_> {
         &mut self,
         phase: usize,
         start: State,
-        (a, b): (&TreeSample, &TreeSample),
+        (a, b): (&TreeRow, &TreeRow),
         substeps: usize,
     ) -> Result<State, StepError> {
         let (tau_a, tau_b) = (
@@ -316,7 +320,7 @@ fn singular() -> StepError {
 /// and `substeps = 0`.
 fn check_inputs(
     step: &TreeStep,
-    trajectory: &TreeTrajectory,
+    samples: &[TreeRow],
     options: &TreeSimulateOptions,
 ) -> Result<(), StepError> {
     if options.substeps == 0 {
@@ -328,7 +332,6 @@ fn check_inputs(
     let model = step.model();
     let (dof, m) = (model.dof(), model.actuators().len());
     let phases = step.path().phases().len();
-    let samples = &trajectory.samples;
     let bad = |reason: String| {
         Err(StepError::Option {
             option: "trajectory",
@@ -340,7 +343,7 @@ fn check_inputs(
     }
     for (k, p) in samples.iter().enumerate() {
         let shaped = p.q.len() == dof && p.qd.len() == dof && p.tau.len() == m;
-        if !shaped || p.phase >= phases || p.contact_forces.len() != model.contacts().len() {
+        if !shaped || p.phase >= phases || p.forces.len() != model.contacts().len() {
             return bad(format!(
                 "sample {k} does not belong to this step's model and path"
             ));
@@ -356,8 +359,9 @@ fn check_inputs(
     Ok(())
 }
 
-/// Integrate the constrained dynamics of `step` from the first sample of `trajectory` with
-/// its torques interpolated linearly in time (module documentation), the phases as the
+/// Integrate the constrained dynamics of `step` from the first of `samples` (the rows of a
+/// trajectory, [`crate::tree_rows_of`], or of its `trajectory.csv`,
+/// [`crate::tree_verify::read_trajectory_csv`]) with their torques interpolated linearly in time (module documentation), the phases as the
 /// samples' phases, a plastic impact where a phase change brings a new point down.
 ///
 /// Errors: [`StepError::Option`] for `substeps = 0` or a trajectory that does not belong to
@@ -365,11 +369,10 @@ fn check_inputs(
 /// [`StepError::Simulation`] when the constrained dynamics are singular.
 pub fn tree_simulate(
     step: &TreeStep,
-    trajectory: &TreeTrajectory,
+    samples: &[TreeRow],
     options: &TreeSimulateOptions,
 ) -> Result<TreeSimulation, StepError> {
-    check_inputs(step, trajectory, options)?;
-    let samples = &trajectory.samples;
+    check_inputs(step, samples, options)?;
     let mut sim = Simulator {
         model: step.model(),
         step,
@@ -446,7 +449,7 @@ impl Record {
     /// points `on_ground` of the simulated phase.
     fn add(
         &mut self,
-        plan: &TreeSample,
+        plan: &TreeRow,
         on_ground: &[(usize, Vector2<f64>)],
         got: TreeSimulatedSample,
     ) {
@@ -461,7 +464,7 @@ impl Record {
             let angle = (got.q[k] - plan.q[k]).abs();
             self.sim.angle_drift_rad = self.sim.angle_drift_rad.max(angle);
         }
-        for (f, p) in got.contact_forces.iter().zip(&plan.contact_forces) {
+        for (f, p) in got.contact_forces.iter().zip(&plan.forces) {
             let gap = (f[0] - p[0]).hypot(f[1] - p[1]);
             let worst = &mut self.sim.force_gap_n[got.phase];
             *worst = worst.max(gap);

@@ -4,9 +4,12 @@
 
 use std::path::Path;
 
+use serde::{Deserialize, Serialize};
 use stride_dynamics::{Data, Description, Model};
+use stride_gait::knots::KnotTable;
+use stride_gait::tree_path::read_tree_gait;
 use stride_gait::tree_rows::{lambda_names, tree_rows};
-use stride_gait::{TreePath, TreePoint, TreeRows};
+use stride_gait::{TreeGait, TreePath, TreePoint, TreeRows};
 use stride_phase::RegionField;
 use stride_polygon::{FamilyView, Region, RegionBounds, SerialView, Side};
 
@@ -37,9 +40,7 @@ impl TreeStep {
     /// Errors: the robot file's ([`stride_dynamics::ModelError`]) and the gait's
     /// ([`stride_gait::GaitError`], [`TreePath::read`]).
     pub fn read(robot: &Path, gait: &Path) -> Result<TreeStep, StepError> {
-        let model = Model::new(&Description::from_path(robot)?)?;
-        let path = TreePath::read(&model, gait)?;
-        Ok(TreeStep::new(model, path))
+        TreeStepInputs::read(robot, gait)?.step()
     }
 
     /// The robot's model.
@@ -82,6 +83,45 @@ impl TreeStep {
     ) -> Result<Region, StepError> {
         let (_, r) = self.rows(s, side)?;
         Ok(region_of_rows(&r, bounds)?)
+    }
+}
+
+/// The inputs of a tree robot's step as read: the robot description, the knot gait and its
+/// knots. `stride solve` writes them into the run folder (`inputs.json`) so that the step
+/// can be rebuilt from the folder alone; every `f64` reads back exactly, so the step
+/// rebuilt ([`TreeStepInputs::step`]) is the step solved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TreeStepInputs {
+    /// The robot file as read (either form, as a tree description).
+    pub robot: Description,
+    /// The knot gait file as read (its `path.knots` names the knot file it was read from).
+    pub gait: TreeGait,
+    /// The knot file's table as read.
+    pub knots: KnotTable,
+}
+
+impl TreeStepInputs {
+    /// Read a robot file (either form) and a knot gait naming its contact points with its
+    /// knot file.
+    ///
+    /// Errors: the robot file's ([`stride_dynamics::ModelError`]) and the gait's
+    /// ([`stride_gait::GaitError`], [`read_tree_gait`]).
+    pub fn read(robot: &Path, gait: &Path) -> Result<TreeStepInputs, StepError> {
+        let robot = Description::from_path(robot)?;
+        let (gait, knots) = read_tree_gait(&Model::new(&robot)?, gait)?;
+        Ok(TreeStepInputs { robot, gait, knots })
+    }
+
+    /// The step of these inputs: the robot's model (validated, [`Model::new`]) on the
+    /// checked path.
+    ///
+    /// Errors: [`stride_dynamics::ModelError`] for an invalid description, those of
+    /// [`TreePath::new`] for the gait and its knots.
+    pub fn step(&self) -> Result<TreeStep, StepError> {
+        let model = Model::new(&self.robot)?;
+        let path = TreePath::new(&model, &self.gait, &self.knots)?;
+        Ok(TreeStep::new(model, path))
     }
 }
 

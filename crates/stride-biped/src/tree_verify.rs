@@ -18,25 +18,42 @@
 //!   phase's first row, every other point not below the ground and without force; positions
 //!   in m against the path's tolerance (a knot path keeps its contacts to that tolerance
 //!   between knots), forces relative to `m g`.
+//!
+//! The rows are those of `trajectory.csv` in a run folder ([`read_trajectory_csv`]), whose
+//! columns are [`trajectory_layout`]'s.
 
 use nalgebra::{DVector, Matrix2xX};
 use stride_dynamics::{Data, Model};
+use stride_gait::tree_path::coordinate_names;
 use stride_gait::Contact;
 
 use crate::tree_step::TreeStep;
-use crate::tree_trajectory::{contact_load, TreeTrajectory};
+use crate::tree_trajectory::{contact_load, TreeSample, TreeTrajectory};
 use crate::verify::derivative::{balanced_levels, Sampled};
-use crate::verify::{eom_check_of, verification, EomCheck, Found, Verification, Violation};
+use crate::verify::whole::{RowAt, StepRow};
+use crate::verify::{
+    eom_check_of, verification, EomCheck, Found, Verification, VerifyError, Violation,
+};
 
-/// One row of a tree robot's exported time series: what the check reads.
+/// One row of a tree robot's exported time series (a row of `trajectory.csv`): what the
+/// independent check reads (`t`, `phase`, `q`, `tau`, `forces`), the whole-step check
+/// (`s`, `t`, `sdot`) and the forward simulation (`qd` of the first row, then the phases,
+/// torques and forces).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TreeRow {
     /// Time since the start of the step, s.
     pub t: f64,
+    /// Path parameter.
+    pub s: f64,
     /// The phase's index in the schedule.
     pub phase: usize,
+    /// Path speed `sdot`, 1/s.
+    pub sdot: f64,
     /// The posture `q`.
     pub q: DVector<f64>,
+    /// The exported velocity `qd = q' sdot` (not read by the independent check, which
+    /// differentiates `q(t)`; the forward simulation starts from it).
+    pub qd: DVector<f64>,
     /// Joint torques in the order of the model's actuators, N m.
     pub tau: Vec<f64>,
     /// `[normal, tangential]` ground force on every contact point of the model, N.
@@ -56,19 +73,310 @@ impl Sampled for TreeRow {
     }
 }
 
-/// The rows of an exported trajectory.
+impl StepRow for TreeRow {
+    fn place(&self) -> RowAt {
+        RowAt {
+            s: self.s,
+            t: self.t,
+            sdot: self.sdot,
+        }
+    }
+
+    /// `trajectory.csv` does not mark the smooth pieces.
+    fn piece(&self) -> Option<usize> {
+        None
+    }
+}
+
+/// The rows of an exported trajectory, as `trajectory.csv` holds them.
 pub fn tree_rows_of(trajectory: &TreeTrajectory) -> Vec<TreeRow> {
     trajectory
         .samples
         .iter()
         .map(|p| TreeRow {
             t: p.t,
+            s: p.s,
             phase: p.phase,
+            sdot: p.sdot,
             q: p.q.clone(),
+            qd: p.qd.clone(),
             tau: p.tau.clone(),
             forces: p.contact_forces.clone(),
         })
         .collect()
+}
+
+/// What one column of a tree robot's `trajectory.csv` holds ([`trajectory_layout`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrajectoryColumn {
+    /// `t`: time since the start of the step, s.
+    Time,
+    /// `s`: the path parameter.
+    Path,
+    /// `phase`: the phase's index in the schedule.
+    Phase,
+    /// `sdot`, 1/s.
+    Speed,
+    /// `sddot`, 1/s^2.
+    Acceleration,
+    /// `q_<coordinate>`: coordinate `k` of `q`.
+    Posture(usize),
+    /// `qd_<coordinate>`: coordinate `k` of `qd`.
+    Velocity(usize),
+    /// `tau_<actuator>`: the torque of actuator `k`, N m.
+    Torque(usize),
+    /// `<point>_normal`: the normal ground force on contact point `k`, N.
+    Normal(usize),
+    /// `<point>_tangential`: the tangential ground force on contact point `k`, N.
+    Tangential(usize),
+}
+
+impl TrajectoryColumn {
+    /// The cell of this column for `sample`, as `trajectory.csv` holds it: the phase as its
+    /// index, every other value with Rust's shortest representation that reads back to the
+    /// same `f64`.
+    pub fn cell(self, sample: &TreeSample) -> String {
+        let value = match self {
+            TrajectoryColumn::Phase => return sample.phase.to_string(),
+            TrajectoryColumn::Time => sample.t,
+            TrajectoryColumn::Path => sample.s,
+            TrajectoryColumn::Speed => sample.sdot,
+            TrajectoryColumn::Acceleration => sample.sddot,
+            TrajectoryColumn::Posture(k) => sample.q[k],
+            TrajectoryColumn::Velocity(k) => sample.qd[k],
+            TrajectoryColumn::Torque(k) => sample.tau[k],
+            TrajectoryColumn::Normal(k) => sample.contact_forces[k][0],
+            TrajectoryColumn::Tangential(k) => sample.contact_forces[k][1],
+        };
+        value.to_string()
+    }
+
+    /// Store `value`, read from this column, into `row` (the acceleration, which no check
+    /// reads, is dropped; the phase is stored by [`read_trajectory_csv`]).
+    fn store(self, row: &mut TreeRow, value: f64) {
+        match self {
+            TrajectoryColumn::Time => row.t = value,
+            TrajectoryColumn::Path => row.s = value,
+            TrajectoryColumn::Speed => row.sdot = value,
+            TrajectoryColumn::Phase | TrajectoryColumn::Acceleration => {}
+            TrajectoryColumn::Posture(k) => row.q[k] = value,
+            TrajectoryColumn::Velocity(k) => row.qd[k] = value,
+            TrajectoryColumn::Torque(k) => row.tau[k] = value,
+            TrajectoryColumn::Normal(k) => row.forces[k][0] = value,
+            TrajectoryColumn::Tangential(k) => row.forces[k][1] = value,
+        }
+    }
+}
+
+/// The columns of a tree robot's `trajectory.csv` for `model`, in order, with their names:
+/// `t, s, phase, sdot, sddot`, then `q_<c>` and `qd_<c>` for every coordinate `c`
+/// ([`coordinate_names`]), `tau_<a>` for every actuator `a`, and `<p>_normal,
+/// <p>_tangential` for every contact point `p`. The one layout of the file: `stride solve`
+/// writes it, [`read_trajectory_csv`] reads it.
+pub fn trajectory_layout(model: &Model) -> Vec<(String, TrajectoryColumn)> {
+    let named = |name: &str, column| (name.to_string(), column);
+    let mut out = vec![
+        named("t", TrajectoryColumn::Time),
+        named("s", TrajectoryColumn::Path),
+        named("phase", TrajectoryColumn::Phase),
+        named("sdot", TrajectoryColumn::Speed),
+        named("sddot", TrajectoryColumn::Acceleration),
+    ];
+    let coordinates = coordinate_names(model);
+    for (prefix, column) in [
+        (
+            "q",
+            TrajectoryColumn::Posture as fn(usize) -> TrajectoryColumn,
+        ),
+        ("qd", TrajectoryColumn::Velocity),
+    ] {
+        out.extend(
+            coordinates
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (format!("{prefix}_{c}"), column(k))),
+        );
+    }
+    out.extend(
+        model
+            .actuators()
+            .iter()
+            .enumerate()
+            .map(|(k, a)| (format!("tau_{}", a.name), TrajectoryColumn::Torque(k))),
+    );
+    for (k, c) in model.contacts().iter().enumerate() {
+        out.push((format!("{}_normal", c.name), TrajectoryColumn::Normal(k)));
+        out.push((
+            format!("{}_tangential", c.name),
+            TrajectoryColumn::Tangential(k),
+        ));
+    }
+    out
+}
+
+/// Fewest rows [`read_trajectory_csv`] accepts: the second derivatives need three.
+pub const MIN_TRAJECTORY_ROWS: usize = 3;
+
+/// Read a tree robot's `trajectory.csv` text for `step`: the header exactly
+/// [`trajectory_layout`]'s names, then one row per line (blank lines skipped), every cell a
+/// finite number, `phase` the index of a phase of the step's schedule, at least
+/// [`MIN_TRAJECTORY_ROWS`] rows. `origin` names the file in errors.
+///
+/// Errors: [`VerifyError::Trajectory`] naming the file, the line, the column and what is
+/// wrong (a header that differs names the column expected there);
+/// [`VerifyError::ShortTrajectory`] for too few rows.
+pub fn read_trajectory_csv(
+    step: &TreeStep,
+    text: &str,
+    origin: &str,
+) -> Result<Vec<TreeRow>, VerifyError> {
+    let layout = trajectory_layout(step.model());
+    let mut lines = text.lines().enumerate();
+    let header = lines.next().map_or("", |(_, h)| h);
+    check_header(&layout, header, origin)?;
+    let reader = RowReader {
+        layout: &layout,
+        origin,
+        phases: step.path().phases().len(),
+        blank: blank_row(step.model()),
+    };
+    let rows = lines
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| reader.row(line, i + 1))
+        .collect::<Result<Vec<_>, _>>()?;
+    if rows.len() < MIN_TRAJECTORY_ROWS {
+        return Err(VerifyError::ShortTrajectory {
+            file: origin.to_string(),
+            rows: rows.len(),
+        });
+    }
+    Ok(rows)
+}
+
+/// The header line `header` against the names of `layout`, column by column.
+fn check_header(
+    layout: &[(String, TrajectoryColumn)],
+    header: &str,
+    origin: &str,
+) -> Result<(), VerifyError> {
+    let found: Vec<&str> = header.split(',').map(str::trim).collect();
+    let error = |column: usize, name: &str, message: String| VerifyError::Trajectory {
+        file: origin.to_string(),
+        line: 1,
+        column: column + 1,
+        name: name.to_string(),
+        message,
+    };
+    for (k, (expected, _)) in layout.iter().enumerate() {
+        match found.get(k) {
+            Some(&name) if name == expected => {}
+            Some(&name) => {
+                return Err(error(
+                    k,
+                    expected,
+                    format!(
+                        "the header has `{name}` where this robot's trajectory has `{expected}`"
+                    ),
+                ))
+            }
+            None => {
+                return Err(error(
+                    k,
+                    expected,
+                    format!(
+                        "the header ends after {} columns; this robot's trajectory has {}",
+                        found.len(),
+                        layout.len()
+                    ),
+                ))
+            }
+        }
+    }
+    match found.get(layout.len()) {
+        Some(extra) => Err(error(
+            layout.len(),
+            extra,
+            format!(
+                "a column this robot's trajectory does not have (it has {})",
+                layout.len()
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A row of `model`'s trajectory with every value 0, to be filled from a line.
+fn blank_row(model: &Model) -> TreeRow {
+    let dof = model.dof();
+    TreeRow {
+        t: 0.0,
+        s: 0.0,
+        phase: 0,
+        sdot: 0.0,
+        q: DVector::zeros(dof),
+        qd: DVector::zeros(dof),
+        tau: vec![0.0; model.actuators().len()],
+        forces: vec![[0.0; 2]; model.contacts().len()],
+    }
+}
+
+/// Reads the lines of one `trajectory.csv` ([`read_trajectory_csv`]).
+struct RowReader<'a> {
+    layout: &'a [(String, TrajectoryColumn)],
+    origin: &'a str,
+    phases: usize,
+    blank: TreeRow,
+}
+
+impl RowReader<'_> {
+    /// The row of line `n` (1-based).
+    fn row(&self, line: &str, n: usize) -> Result<TreeRow, VerifyError> {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let error = |column: usize, message: String| VerifyError::Trajectory {
+            file: self.origin.to_string(),
+            line: n,
+            column: column + 1,
+            name: self
+                .layout
+                .get(column)
+                .map_or_else(|| "(none)".to_string(), |(name, _)| name.clone()),
+            message,
+        };
+        if cells.len() != self.layout.len() {
+            return Err(error(
+                cells.len().min(self.layout.len()),
+                format!(
+                    "{} cells, the header has {}",
+                    cells.len(),
+                    self.layout.len()
+                ),
+            ));
+        }
+        let mut row = self.blank.clone();
+        for (k, ((_, column), text)) in self.layout.iter().zip(&cells).enumerate() {
+            if *column == TrajectoryColumn::Phase {
+                row.phase = match text.parse::<usize>() {
+                    Ok(p) if p < self.phases => p,
+                    _ => {
+                        return Err(error(
+                            k,
+                            format!(
+                                "`{text}` is not a phase of the schedule (0 to {})",
+                                self.phases - 1
+                            ),
+                        ))
+                    }
+                };
+                continue;
+            }
+            match text.parse::<f64>() {
+                Ok(v) if v.is_finite() => column.store(&mut row, v),
+                Ok(_) => return Err(error(k, format!("not a finite number: `{text}`"))),
+                Err(_) => return Err(error(k, format!("not a number: `{text}`"))),
+            }
+        }
+        Ok(row)
+    }
 }
 
 /// `|G(q)|` at `row`, the scale of its residual.

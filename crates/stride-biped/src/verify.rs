@@ -49,7 +49,7 @@ use crate::trajectory::{ContactForces, Trajectory};
 pub use derivative::{balanced_derivatives, derivatives, Posture, Sampled, STENCIL};
 pub use export::{dense_trajectory, inputs_of, EXPORT_REFINEMENT};
 pub use run::{check_folder, FileProblem, FolderCheck, Manifest, RunId, MANIFEST};
-pub use whole::{check_whole_step, Defect, ExportSpacing, SummaryRecord, WholeStep};
+pub use whole::{check_whole_step, Defect, ExportSpacing, StepRow, SummaryRecord, WholeStep};
 
 /// Largest admissible unexplained equations-of-motion residual at any row
 /// ([`EomCheck::unexplained`], relative to `|G(q)|`). At the default export the worst rows
@@ -90,6 +90,34 @@ pub enum VerifyError {
     /// A column the check needs is missing.
     #[error("profile.csv has no column `{0}`")]
     MissingColumn(String),
+    /// The header or a cell of a tree robot's `trajectory.csv` does not fit the robot's
+    /// layout ([`crate::tree_verify::trajectory_layout`]).
+    #[error("{file} line {line}, column {column} (`{name}`): {message}")]
+    Trajectory {
+        /// The file.
+        file: String,
+        /// 1-based line number (the header is line 1).
+        line: usize,
+        /// 1-based column number.
+        column: usize,
+        /// The column's name in the robot's layout (for the header: the one expected there,
+        /// or the one found beyond the layout's last).
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A tree robot's `trajectory.csv` has too few rows
+    /// ([`crate::tree_verify::MIN_TRAJECTORY_ROWS`]).
+    #[error(
+        "{file}: {rows} rows; at least {} are needed for second derivatives",
+        crate::tree_verify::MIN_TRAJECTORY_ROWS
+    )]
+    ShortTrajectory {
+        /// The file.
+        file: String,
+        /// Its rows after the header.
+        rows: usize,
+    },
     /// The time series cannot be checked.
     #[error("profile: {0}")]
     Profile(String),
@@ -890,18 +918,20 @@ pub fn verify_step(
     spacing: &ExportSpacing,
 ) -> Result<Verification, VerifyError> {
     let v = verify(robot, gait, profile)?;
-    Ok(with_whole_step(v, profile, summary, spacing))
+    Ok(with_whole_step(v, &profile.rows, summary, spacing))
 }
 
-/// The certificate `v` that [`verify`] gave for `profile`, completed with the whole-step
-/// check against `summary` and `spacing` ([`check_whole_step`]), as [`verify_step`] does.
-pub fn with_whole_step(
+/// The certificate `v` of the time series `rows` ([`verify`] of a `profile.csv`,
+/// [`crate::tree_verify()`] of a tree robot's `trajectory.csv`), completed with the
+/// whole-step check against `summary` and `spacing` ([`check_whole_step`]), as
+/// [`verify_step`] does.
+pub fn with_whole_step<R: StepRow>(
     mut v: Verification,
-    profile: &Profile,
+    rows: &[R],
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
 ) -> Verification {
-    let whole = check_whole_step(profile, summary, spacing);
+    let whole = check_whole_step(rows, summary, spacing);
     if !whole.passed() {
         v.failed.push(Check::WholeStep);
     }

@@ -12,9 +12,9 @@ use nalgebra::DVector;
 use stride_biped::simulate::SUBSTEPS;
 use stride_biped::tree_trajectory::dense_points;
 use stride_biped::{
-    dense_trajectory, simulate, solve_step, solve_tree_step, tree_simulate, tree_trajectory,
-    Profile, SolveOptions, Step, TreeSimulateOptions, TreeSimulation, TreeSolveOptions, TreeStep,
-    TreeTrajectory,
+    dense_trajectory, simulate, solve_step, solve_tree_step, tree_rows_of, tree_simulate,
+    tree_trajectory, Profile, SolveOptions, Step, TreeSimulateOptions, TreeSimulation,
+    TreeSolveOptions, TreeStep, TreeTrajectory,
 };
 use stride_biped::{StepError, TreeSample};
 use stride_dynamics::{Data, Robot};
@@ -68,7 +68,12 @@ fn the_base_drift_is_the_second_order_response_to_the_torque_interpolation() {
                 eom < 1e-9 && bounds < 1e-6,
                 "refinement {r}: {eom:e} {bounds:e}"
             );
-            tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap()
+            tree_simulate(
+                &step,
+                &tree_rows_of(&trajectory),
+                &TreeSimulateOptions::default(),
+            )
+            .unwrap()
         })
         .collect();
     for s in &sims {
@@ -138,7 +143,12 @@ fn contact_acceleration(step: &TreeStep, data: &mut Data, sample: &TreeSample) -
 fn the_force_gap_is_the_knot_paths_contact_acceleration() {
     let (step, _, profile) = example1();
     let trajectory = tree_trajectory(&step, &dense_points(&step, &profile, 4).unwrap()).unwrap();
-    let sim = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
+    let sim = tree_simulate(
+        &step,
+        &tree_rows_of(&trajectory),
+        &TreeSimulateOptions::default(),
+    )
+    .unwrap();
     let model = step.model();
     let mut data = Data::new(model);
     let mut eps_max = vec![0.0_f64; step.path().phases().len()];
@@ -218,7 +228,7 @@ fn a_passive_simulation_conserves_energy() {
                 .collect();
             let passive = TreeTrajectory { samples };
             let options = TreeSimulateOptions { substeps: 1 };
-            let sim = tree_simulate(&step, &passive, &options).unwrap();
+            let sim = tree_simulate(&step, &tree_rows_of(&passive), &options).unwrap();
             let mut data = Data::new(step.model());
             let (kinetic, e): (Vec<f64>, Vec<f64>) = sim
                 .samples
@@ -264,7 +274,12 @@ fn the_drift_is_that_of_the_seven_link_simulation() {
     for r in [1, 2, 4] {
         let trajectory =
             tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
-        let tree = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
+        let tree = tree_simulate(
+            &step,
+            &tree_rows_of(&trajectory),
+            &TreeSimulateOptions::default(),
+        )
+        .unwrap();
         let export = Profile::from_trajectory(&dense_trajectory(&hand, &sol, r).unwrap());
         let seven = simulate(&robot, &gait, &export, SUBSTEPS).unwrap();
         let ratio = seven.hip_drift_max_m / tree.base_drift_m;
@@ -298,7 +313,7 @@ fn a_trajectory_that_does_not_fit_is_rejected() {
         (&reversed, &options, "decrease"),
         (&nan, &options, "not finite"),
     ] {
-        let e = tree_simulate(&step, trajectory, options).unwrap_err();
+        let e = tree_simulate(&step, &tree_rows_of(trajectory), options).unwrap_err();
         assert!(matches!(e, StepError::Option { .. }), "{e}");
         assert!(e.to_string().contains(what), "{e}");
     }
@@ -315,7 +330,12 @@ fn rabbit_drift_is_second_order_too() {
         .map(|&r| {
             let trajectory =
                 tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
-            let sim = tree_simulate(&step, &trajectory, &TreeSimulateOptions::default()).unwrap();
+            let sim = tree_simulate(
+                &step,
+                &tree_rows_of(&trajectory),
+                &TreeSimulateOptions::default(),
+            )
+            .unwrap();
             println!("RABBIT refinement {r}: {}", sim.summary());
             assert!(sim.contact_drift_m < 1e-8, "{}", sim.contact_drift_m);
             sim.base_drift_end_m

@@ -44,7 +44,7 @@ fn solved(boundary: Boundary) -> (Robot, Gait, Profile, SummaryRecord, ExportSpa
 
 /// The defects the whole-step check finds.
 fn defects(profile: &Profile, record: &SummaryRecord, spacing: &ExportSpacing) -> Vec<Defect> {
-    check_whole_step(profile, record, spacing).defects
+    check_whole_step(&profile.rows, record, spacing).defects
 }
 
 #[test]

@@ -95,8 +95,10 @@ fn default_tolerance() -> f64 {
     DEFAULT_TOLERANCE
 }
 
-/// One row of the knot file.
-#[derive(Debug, Clone, PartialEq)]
+/// One row of the knot file (serialised as an object of its fields, e.g. in a run's
+/// `inputs.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Knot {
     /// Its line in the file (1-based).
     pub line: usize,
@@ -109,8 +111,10 @@ pub struct Knot {
     pub dq: Option<Vec<f64>>,
 }
 
-/// The knots of a knot file, with the file they came from.
-#[derive(Debug, Clone, PartialEq)]
+/// The knots of a knot file, with the file they came from (serialised as an object of its
+/// fields; `f64` values read back exactly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct KnotTable {
     /// The file, as named in errors.
     pub origin: String,

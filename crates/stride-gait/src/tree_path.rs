@@ -234,33 +234,42 @@ fn phase_ends(gait: &TreeGait) -> Result<Vec<(f64, f64)>, GaitError> {
     Ok(out)
 }
 
+/// Read a tree gait file and its knot file (relative to the gait file's folder, the header
+/// naming the coordinates of `model` by [`coordinate_names`] or as `q1 .. qn, x, z`), as
+/// read: the gait and the knots, not yet checked against each other ([`TreePath::new`]).
+///
+/// Errors: [`GaitError::Io`] / [`GaitError::Parse`] for the files (naming the field or the
+/// line), [`GaitError::Knots`] for the knot file's table.
+pub fn read_tree_gait(model: &Model, path: &Path) -> Result<(TreeGait, KnotTable), GaitError> {
+    let (origin, text) = read_gait_file(path)?;
+    let parse_error = |message: String| GaitError::Parse {
+        origin: origin.clone(),
+        message,
+    };
+    named_fields(&text, &["path.schedule"], "a knot gait").map_err(parse_error)?;
+    let gait: TreeGait =
+        serde_json::from_str(&text).map_err(|e| parse_error(json_error_message(&text, &e)))?;
+    let base = path.parent().unwrap_or_else(|| Path::new("."));
+    let knot_file = gait.knot_file(base);
+    let knot_origin = knot_file.display().to_string();
+    let knot_text = std::fs::read_to_string(&knot_file).map_err(|e| GaitError::Io {
+        origin: knot_origin.clone(),
+        message: e.to_string(),
+    })?;
+    let (named, numbered) = (coordinate_names(model), numbered_names(model));
+    let named: Vec<&str> = named.iter().map(String::as_str).collect();
+    let numbered: Vec<&str> = numbered.iter().map(String::as_str).collect();
+    let table = KnotTable::from_csv_str_for(&knot_text, &knot_origin, &[&named, &numbered])?;
+    Ok((gait, table))
+}
+
 impl TreePath {
-    /// Read a tree gait file and its knot file (relative to the gait file's folder, the
-    /// header naming the coordinates of `model` by [`coordinate_names`] or as `q1 .. qn, x,
-    /// z`), and build the checked path ([`TreePath::new`]).
+    /// Read a tree gait file and its knot file ([`read_tree_gait`]) and build the checked
+    /// path ([`TreePath::new`]).
     ///
-    /// Errors: [`GaitError::Io`] / [`GaitError::Parse`] for the files (naming the field or
-    /// the line), and those of [`TreePath::new`].
+    /// Errors: those of [`read_tree_gait`] and of [`TreePath::new`].
     pub fn read(model: &Model, path: &Path) -> Result<TreePath, GaitError> {
-        let (origin, text) = read_gait_file(path)?;
-        let parse_error = |message: String| GaitError::Parse {
-            origin: origin.clone(),
-            message,
-        };
-        named_fields(&text, &["path.schedule"], "a knot gait").map_err(parse_error)?;
-        let gait: TreeGait =
-            serde_json::from_str(&text).map_err(|e| parse_error(json_error_message(&text, &e)))?;
-        let base = path.parent().unwrap_or_else(|| Path::new("."));
-        let knot_file = gait.knot_file(base);
-        let knot_origin = knot_file.display().to_string();
-        let knot_text = std::fs::read_to_string(&knot_file).map_err(|e| GaitError::Io {
-            origin: knot_origin.clone(),
-            message: e.to_string(),
-        })?;
-        let (named, numbered) = (coordinate_names(model), numbered_names(model));
-        let named: Vec<&str> = named.iter().map(String::as_str).collect();
-        let numbered: Vec<&str> = numbered.iter().map(String::as_str).collect();
-        let table = KnotTable::from_csv_str_for(&knot_text, &knot_origin, &[&named, &numbered])?;
+        let (gait, table) = read_tree_gait(model, path)?;
         TreePath::new(model, &gait, &table)
     }
 

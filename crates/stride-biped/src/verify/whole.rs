@@ -9,6 +9,8 @@
 //! and the export writes the piece's index in every row (`piece`). A repeated instant is
 //! allowed exactly where the piece index goes up by one; anywhere else it is a duplicated
 //! row, and a piece index that changes without a repeated instant is an altered series.
+//! A series that does not mark its pieces (a tree robot's `trajectory.csv`, [`StepRow`])
+//! may repeat an instant anywhere; the rest of the check is the same.
 
 use std::fmt;
 
@@ -16,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use stride_phase::Boundary;
 
 use super::export::CROWDED;
-use super::Profile;
+use super::ProfileRow;
 
 /// Largest admissible difference between the last row's time and the summary's step time,
 /// relative to the step time: the accuracy to which the summary states `T`. The export
@@ -222,6 +224,30 @@ pub struct RowAt {
     pub sdot: f64,
 }
 
+/// A row of a time series as the whole-step check reads it.
+pub trait StepRow {
+    /// Where the row is: its `s`, `t` and `sdot`.
+    fn place(&self) -> RowAt;
+    /// Its smooth piece where the series marks them (the 7-link biped's `piece` column);
+    /// `None` where it does not (a tree robot's `trajectory.csv`): a repeated instant is
+    /// then allowed anywhere.
+    fn piece(&self) -> Option<usize>;
+}
+
+impl StepRow for ProfileRow {
+    fn place(&self) -> RowAt {
+        RowAt {
+            s: self.s,
+            t: self.t,
+            sdot: self.sdot,
+        }
+    }
+
+    fn piece(&self) -> Option<usize> {
+        Some(self.piece)
+    }
+}
+
 /// The whole-step check: where the series starts and ends, its largest interval in `s`
 /// against the export's, and every defect found ([`Defect`]); passed when there is none.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -259,33 +285,42 @@ impl WholeStep {
     }
 }
 
-/// Check that `profile` (at least one row) is the whole step of `summary`, sampled as
-/// `spacing` says (module documentation).
-pub fn check_whole_step(
-    profile: &Profile,
+/// Check that `rows` (at least one) is the whole step of `summary`, sampled as `spacing`
+/// says (module documentation).
+pub fn check_whole_step<R: StepRow>(
+    rows: &[R],
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
 ) -> WholeStep {
-    let rows = &profile.rows;
-    let at = |k: usize| RowAt {
-        s: rows[k].s,
-        t: rows[k].t,
-        sdot: rows[k].sdot,
-    };
     let mut check = WholeStep {
-        first: at(0),
-        last: at(rows.len() - 1),
+        first: rows[0].place(),
+        last: rows[rows.len() - 1].place(),
         step_time_s: summary.step_time_s,
-        pieces: rows.last().map_or(0, |r| r.piece + 1),
+        pieces: pieces(rows),
         largest_ds: 0.0,
         ds_limit: spacing.max_interval(),
         defects: Vec::new(),
         more_defects: 0,
     };
     ends(&mut check, summary);
-    order(&mut check, profile);
-    speeds(&mut check, summary, profile);
+    order(&mut check, rows);
+    speeds(&mut check, summary, rows);
     check
+}
+
+/// The smooth pieces of `rows`: the last row's piece + 1 where the series marks them, else
+/// the repeated instants + 1.
+fn pieces<R: StepRow>(rows: &[R]) -> usize {
+    match rows.last().and_then(StepRow::piece) {
+        Some(last) => last + 1,
+        None => {
+            let places: Vec<RowAt> = rows.iter().map(StepRow::place).collect();
+            1 + places
+                .windows(2)
+                .filter(|w| w[1].t == w[0].t && w[1].s == w[0].s)
+                .count()
+        }
+    }
 }
 
 /// The first row at `s = 0`, `t = 0`; the last at `s = 1`, `t = T`.
@@ -312,28 +347,24 @@ fn ends(check: &mut WholeStep, summary: &SummaryRecord) {
     }
 }
 
-/// Consecutive rows: a repeated instant exactly where a new piece starts, otherwise `s` and
-/// `t` increasing within the piece, by at most the export's interval in `s`.
-fn order(check: &mut WholeStep, profile: &Profile) {
-    let rows = &profile.rows;
-    if rows[0].piece != 0 {
-        check.push(Defect::PieceOutOfStep {
-            row: 0,
-            piece: rows[0].piece,
-        });
+/// Consecutive rows: a repeated instant exactly where a new piece starts (anywhere in a
+/// series without pieces), otherwise `s` and `t` increasing within the piece, by at most the
+/// export's interval in `s`.
+fn order<R: StepRow>(check: &mut WholeStep, rows: &[R]) {
+    if let Some(piece) = rows[0].piece().filter(|&p| p != 0) {
+        check.push(Defect::PieceOutOfStep { row: 0, piece });
     }
     for (k, w) in rows.windows(2).enumerate().map(|(k, w)| (k + 1, w)) {
-        let (a, b) = (&w[0], &w[1]);
+        let (a, b) = (w[0].place(), w[1].place());
         let repeated = b.t == a.t && b.s == a.s;
-        if repeated && b.piece == a.piece {
-            check.push(Defect::UnmarkedRepeat { row: k, t: b.t });
-            continue;
-        }
-        if b.piece != a.piece + usize::from(repeated) {
-            check.push(Defect::PieceOutOfStep {
-                row: k,
-                piece: b.piece,
-            });
+        if let (Some(pa), Some(pb)) = (w[0].piece(), w[1].piece()) {
+            if repeated && pb == pa {
+                check.push(Defect::UnmarkedRepeat { row: k, t: b.t });
+                continue;
+            }
+            if pb != pa + usize::from(repeated) {
+                check.push(Defect::PieceOutOfStep { row: k, piece: pb });
+            }
         }
         if repeated {
             continue;
@@ -360,11 +391,10 @@ fn order(check: &mut WholeStep, profile: &Profile) {
 
 /// The summary's end speeds are the series', and the series' end speeds meet the end
 /// condition, to [`SPEED_TOLERANCE`] of the largest speed.
-fn speeds(check: &mut WholeStep, summary: &SummaryRecord, profile: &Profile) {
-    let scale = profile
-        .rows
+fn speeds<R: StepRow>(check: &mut WholeStep, summary: &SummaryRecord, rows: &[R]) {
+    let scale = rows
         .iter()
-        .map(|r| r.sdot.abs())
+        .map(|r| r.place().sdot.abs())
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     let close = |x: f64, y: f64| (x - y).abs() <= SPEED_TOLERANCE * scale;

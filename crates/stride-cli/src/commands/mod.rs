@@ -7,6 +7,7 @@ mod solve;
 mod sweep;
 mod tree;
 mod verify;
+mod verify_tree;
 
 pub use index::index;
 pub use optimize::{optimize, OptimizeArgs};

@@ -12,10 +12,10 @@ use stride_biped::solve::{
 };
 use stride_biped::tree_step::region_of_rows;
 use stride_biped::verify::run::Stamped;
-use stride_biped::verify::{ExportSpacing, RunId, Verification, MANIFEST};
-use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolution};
-use stride_biped::{TreeSolveOptions, TreeStep};
-use stride_dynamics::{Data, Description};
+use stride_biped::verify::{ExportSpacing, RunId, Verification, EXPORT_REFINEMENT, MANIFEST};
+use stride_biped::{solve_tree_step, trajectory_layout, CrossCheck, Status, TreeOutcome};
+use stride_biped::{TreeSolution, TreeSolveOptions, TreeStep, TreeStepInputs};
+use stride_dynamics::Data;
 use stride_gait::tree_path::coordinate_names;
 use stride_phase::{Boundary, Infeasible, Unbounded};
 use stride_polygon::{RegionBounds, Side};
@@ -28,6 +28,9 @@ use crate::{Inputs, SolverArgs};
 /// The time series of a tree robot's step in its run folder.
 pub(crate) const TRAJECTORY_CSV: &str = "trajectory.csv";
 
+/// The inputs of a run in its folder ([`TreeStepInputs`] for a tree robot).
+pub(crate) const INPUTS_JSON: &str = "inputs.json";
+
 /// Whether the robot file at `path` is a robot tree file (its `links` is an array). A file
 /// that cannot be read or parsed is not: the 7-link reader then reports why.
 pub fn is_tree_robot(path: &Path) -> bool {
@@ -37,10 +40,11 @@ pub fn is_tree_robot(path: &Path) -> bool {
         .is_some_and(|v| v.get("links").is_some_and(serde_json::Value::is_array))
 }
 
-/// A tree robot's step as read: its description (for the drawings) and the step.
+/// A tree robot's step as read: its inputs (the robot for the drawings; all of them for
+/// `inputs.json`) and the step.
 pub(crate) struct TreeInputs {
-    /// The robot tree file as read.
-    pub description: Description,
+    /// The robot tree file, the knot gait and its knots as read.
+    pub read: TreeStepInputs,
     /// The model on its checked path.
     pub step: TreeStep,
 }
@@ -57,8 +61,7 @@ impl TreeInputs {
                 files.gait.display()
             );
         }
-        let description = Description::from_path(&files.robot)?;
-        let step = TreeStep::read(&files.robot, &files.gait).map_err(|e| {
+        let read = TreeStepInputs::read(&files.robot, &files.gait).map_err(|e| {
             let table_i = std::fs::read_to_string(&files.gait)
                 .ok()
                 .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -74,7 +77,8 @@ impl TreeInputs {
                 error
             }
         })?;
-        Ok(TreeInputs { description, step })
+        let step = read.step()?;
+        Ok(TreeInputs { read, step })
     }
 }
 
@@ -248,36 +252,16 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
     }
 }
 
-/// `trajectory.csv`: one row per sample of the trajectory (docs/formats.md).
+/// `trajectory.csv`: one row per sample of the trajectory, the columns of
+/// [`trajectory_layout`] (docs/formats.md).
 fn trajectory_csv(step: &TreeStep, sol: &TreeSolution) -> Csv {
-    let model = step.model();
-    let coords = coordinate_names(model);
-    let mut header: Vec<String> = ["t", "s", "phase", "sdot", "sddot"]
-        .into_iter()
-        .map(str::to_string)
-        .collect();
-    for prefix in ["q", "qd"] {
-        header.extend(coords.iter().map(|c| format!("{prefix}_{c}")));
-    }
-    header.extend(model.actuators().iter().map(|a| format!("tau_{}", a.name)));
-    for c in model.contacts() {
-        header.extend([
-            format!("{}_normal", c.name),
-            format!("{}_tangential", c.name),
-        ]);
-    }
+    let layout = trajectory_layout(step.model());
+    let header: Vec<&str> = layout.iter().map(|(name, _)| name.as_str()).collect();
     let mut csv = Csv::new(&header);
     for p in &sol.export.samples {
         csv.row_with(|row| {
-            row.num(p.t).num(p.s).text(&p.phase.to_string());
-            for v in [p.sdot, p.sddot]
-                .iter()
-                .chain(p.q.iter())
-                .chain(p.qd.iter())
-                .chain(p.tau.iter())
-                .chain(p.contact_forces.iter().flatten())
-            {
-                row.num(*v);
+            for (_, column) in &layout {
+                row.text(&column.cell(p));
             }
         });
     }
@@ -295,7 +279,7 @@ impl TreeRun {
     /// The run of `inputs` with `options`: its id is that of the program, the robot as read,
     /// the checked path and every option.
     fn new(inputs: &TreeInputs, options: &TreeSolveOptions, draw: bool) -> Result<TreeRun> {
-        let robot = serde_json::to_string(&inputs.description)?;
+        let robot = serde_json::to_string(&inputs.read.robot)?;
         let request = format!(
             "{PROGRAM}\n{robot}\n{:?}\n{options:?}\nfigures: {draw}",
             inputs.step.path()
@@ -304,7 +288,7 @@ impl TreeRun {
             id: RunId::of_request(&request),
             spacing: ExportSpacing {
                 solver_step: options.ni.step,
-                refinement: 1,
+                refinement: EXPORT_REFINEMENT,
             },
             draw,
         })
@@ -320,6 +304,13 @@ fn write_run(
     summary: &TreeSummary,
 ) -> Result<()> {
     write_json(
+        &dir.join(INPUTS_JSON),
+        &Stamped {
+            run_id: &run.id,
+            body: &inputs.read,
+        },
+    )?;
+    write_json(
         &dir.join("summary.json"),
         &Stamped {
             run_id: &run.id,
@@ -330,7 +321,7 @@ fn write_run(
     let figs = match run.draw {
         true => Some(tree_figures::tree_figures(
             dir,
-            &inputs.description,
+            &inputs.read.robot,
             &inputs.step,
             sol,
         )?),

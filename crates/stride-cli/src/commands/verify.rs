@@ -55,7 +55,7 @@ pub(crate) fn check(
     let series = Profile::from_csv_str(&text).with_context(|| profile.display().to_string())?;
     let v = match known {
         Some(k) if k.profile == series => {
-            verify::with_whole_step(k.verification.clone(), &series, summary, spacing)
+            verify::with_whole_step(k.verification.clone(), &series.rows, summary, spacing)
         }
         _ => verify::verify_step(robot, gait, &series, summary, spacing)?,
     };
@@ -65,7 +65,7 @@ pub(crate) fn check(
 
 /// The whole-step check for people: where the series starts and ends, its largest interval,
 /// and each defect.
-fn whole_step_report(v: &Verification) -> String {
+pub(super) fn whole_step_report(v: &Verification) -> String {
     let Some(w) = &v.whole_step else {
         return String::new();
     };
@@ -92,7 +92,7 @@ fn whole_step_report(v: &Verification) -> String {
 }
 
 /// The folder check for people.
-fn folder_report(f: &FolderCheck) -> String {
+pub(super) fn folder_report(f: &FolderCheck) -> String {
     let mut out = format!("  files: {} of run {} ({MANIFEST})", f.files, f.run_id);
     if f.passed {
         out.push_str(", every file of the folder written by it\n");
@@ -105,8 +105,28 @@ fn folder_report(f: &FolderCheck) -> String {
     out
 }
 
-/// The certificate for people: one line per kind with its threshold, then the simulation.
+/// The certificate for people: one line per kind with its threshold, then the simulation
+/// and the whole step.
 pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
+    let mut out = checks_report(v, (verify::CONTACT_THRESHOLD, "the leg length or m g"));
+    out.push_str(&format!(
+        "  forward simulation (open loop, torques linear in time): hip drift {:.2e} m at the end, \
+         largest {:.2e} m at t = {:.4} s; contact forces within {:.1e} N of the plan's \
+         (least normal force and largest friction excess, simulated against planned)\n",
+        sim.hip_drift_end_m,
+        sim.hip_drift_max_m,
+        sim.hip_drift_max_t,
+        (sim.min_normal_force_n - sim.planned_min_normal_force_n)
+            .abs()
+            .max((sim.friction_excess_n - sim.planned_friction_excess_n).abs()),
+    ));
+    out.push_str(&whole_step_report(v));
+    out
+}
+
+/// The checks of the certificate for people: one line per kind with its threshold, the
+/// contacts' threshold and scale being `contacts`.
+pub(super) fn checks_report(v: &Verification, contacts: (f64, &str)) -> String {
     let e = &v.equations_of_motion;
     let kind = |name: &str, x: &stride_biped::verify::Violation, limit: f64, scale: &str| {
         // Where the largest value sits is named only when it breaks the threshold: a
@@ -159,24 +179,7 @@ pub(crate) fn report(v: &Verification, sim: &Simulation) -> String {
         verify::INEQUALITY_THRESHOLD,
         "m g",
     ));
-    out.push_str(&kind(
-        "contacts",
-        &v.contacts,
-        verify::CONTACT_THRESHOLD,
-        "the leg length or m g",
-    ));
-    out.push_str(&format!(
-        "  forward simulation (open loop, torques linear in time): hip drift {:.2e} m at the end, \
-         largest {:.2e} m at t = {:.4} s; contact forces within {:.1e} N of the plan's \
-         (least normal force and largest friction excess, simulated against planned)\n",
-        sim.hip_drift_end_m,
-        sim.hip_drift_max_m,
-        sim.hip_drift_max_t,
-        (sim.min_normal_force_n - sim.planned_min_normal_force_n)
-            .abs()
-            .max((sim.friction_excess_n - sim.planned_friction_excess_n).abs()),
-    ));
-    out.push_str(&whole_step_report(v));
+    out.push_str(&kind("contacts", &v.contacts, contacts.0, contacts.1));
     out
 }
 
@@ -197,79 +200,116 @@ pub(crate) fn verdict(v: &Verification, folder: Option<&FolderCheck>) -> String 
     }
 }
 
-/// `verify.json`-like output of `stride verify` on standard output.
+/// `verify.json`-like output of `stride verify` on standard output, with the forward
+/// simulation `S` of the robot's kind.
 #[derive(Debug, Serialize)]
-struct VerifyOutput<'a> {
+struct VerifyOutput<'a, S> {
     verification: &'a Verification,
     files: &'a FolderCheck,
-    forward_simulation: &'a Simulation,
+    forward_simulation: &'a S,
     certified: bool,
 }
 
+/// What every run folder has besides its time series: the manifest, the summary and the
+/// check of its files against the manifest.
+pub(super) struct RunFiles {
+    /// `run.json`.
+    pub manifest: Manifest,
+    /// What `stride verify` reads of `summary.json`.
+    pub summary: SummaryRecord,
+    /// Every file against the manifest.
+    pub folder: FolderCheck,
+}
+
+impl RunFiles {
+    /// Read the manifest and the summary of the run in `dir` and check its files.
+    pub(super) fn read(dir: &Path) -> Result<RunFiles> {
+        let manifest_path = dir.join(MANIFEST);
+        let manifest = Manifest::from_json_str(
+            &read(&manifest_path, "written by `stride solve`")?,
+            &manifest_path.display().to_string(),
+        )?;
+        let summary_path = dir.join("summary.json");
+        let (_, summary): (RunId, SummaryRecord) = read_stamped(
+            &read(&summary_path, "written by `stride solve`")?,
+            &summary_path.display().to_string(),
+        )?;
+        let folder = check_folder(dir, &manifest)?;
+        Ok(RunFiles {
+            manifest,
+            summary,
+            folder,
+        })
+    }
+
+    /// The status of a run that found no step (infeasible or unbounded), whose folder has
+    /// no time series to check ([`no_time_series`]).
+    pub(super) fn without_step(&self) -> Option<Status> {
+        self.summary
+            .status
+            .filter(|s| matches!(s, Status::Infeasible | Status::Unbounded))
+    }
+
+    /// Print the report `report` of the time series' certificate `v` with the folder check
+    /// and the verdict on standard error, the JSON on standard output (with the forward
+    /// simulation `sim`); [`VerificationFailed`] unless every check passed.
+    pub(super) fn finish<S: Serialize>(
+        &self,
+        v: &Verification,
+        report: &str,
+        sim: &S,
+    ) -> Result<()> {
+        let folder = &self.folder;
+        eprint!("{report}{}", folder_report(folder));
+        eprint!("{}", verdict(v, Some(folder)));
+        let certified = v.passed && folder.passed;
+        crate::print_json(&VerifyOutput {
+            verification: v,
+            files: folder,
+            forward_simulation: sim,
+            certified,
+        })?;
+        if certified {
+            Ok(())
+        } else {
+            Err(VerificationFailed.into())
+        }
+    }
+}
+
 /// `stride verify DIR`: the certificate of the solution in `DIR` — `profile.csv` for the
-/// robot and gait of `DIR/inputs.json` (or the files given instead), against `summary.json`,
-/// every file checked against `run.json`. Prints the report on standard error and the
-/// figures as JSON on standard output; fails with [`VerificationFailed`] when a check fails,
-/// with another error when a file cannot be read.
+/// robot and gait of `DIR/inputs.json` (or the files given instead), or a tree robot's
+/// `trajectory.csv` ([`super::verify_tree`]), against `summary.json`, every file checked
+/// against `run.json`. Prints the report on standard error and the figures as JSON on
+/// standard output; fails with [`VerificationFailed`] when a check fails, with another
+/// error when a file cannot be read.
 pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Result<()> {
     if !dir.is_dir() {
         bail!("{}", missing_folder(dir));
     }
-    if dir.join(super::tree::TRAJECTORY_CSV).is_file() && !dir.join("profile.csv").exists() {
-        bail!(
-            "{} holds the step of a tree robot ({}): `stride verify` reads the 7-link biped's \
-             profile.csv only; the independent check of a tree robot's rows is the one \
-             `stride solve` ran, in its summary.json (`verification`)",
-            dir.display(),
-            super::tree::TRAJECTORY_CSV
-        );
+    if super::verify_tree::is_tree_run(dir, robot) {
+        return super::verify_tree::verify_tree_dir(dir, robot, gait);
     }
     let (robot, gait) = inputs(dir, robot, gait)?;
-    let manifest_path = dir.join(MANIFEST);
-    let manifest = Manifest::from_json_str(
-        &read(&manifest_path, "written by `stride solve`")?,
-        &manifest_path.display().to_string(),
-    )?;
-    let summary_path = dir.join("summary.json");
-    let (_, summary): (RunId, SummaryRecord) = read_stamped(
-        &read(&summary_path, "written by `stride solve`")?,
-        &summary_path.display().to_string(),
-    )?;
-    let folder = check_folder(dir, &manifest)?;
-    if let Some(status) = summary
-        .status
-        .filter(|s| matches!(s, Status::Infeasible | Status::Unbounded))
-    {
-        return no_time_series(status, &folder);
+    let run = RunFiles::read(dir)?;
+    if let Some(status) = run.without_step() {
+        return no_time_series(status, &run.folder);
     }
     let (v, sim) = check(
         &robot,
         gait,
         &dir.join("profile.csv"),
-        &summary,
-        &manifest.export,
+        &run.summary,
+        &run.manifest.export,
         None,
     )?;
-    eprint!("{}{}", report(&v, &sim), folder_report(&folder));
-    eprint!("{}", verdict(&v, Some(&folder)));
-    let certified = v.passed && folder.passed;
-    crate::print_json(&VerifyOutput {
-        verification: &v,
-        files: &folder,
-        forward_simulation: &sim,
-        certified,
-    })?;
-    if certified {
-        Ok(())
-    } else {
-        Err(VerificationFailed.into())
-    }
+    run.finish(&v, &report(&v, &sim), &sim)
 }
 
 /// `stride verify` of a run that found no step (infeasible or unbounded): there is no time
 /// series to certify, so only the folder is checked; the exit is that of the status (3 or
 /// 4) when every file belongs to the run, else [`VerificationFailed`].
-fn no_time_series(status: Status, folder: &FolderCheck) -> Result<()> {
+pub(super) fn no_time_series(status: Status, folder: &FolderCheck) -> Result<()> {
     eprintln!(
         "no time series to verify: the run's status is {status} (the reason is in \
          summary.json)"
@@ -284,7 +324,7 @@ fn no_time_series(status: Status, folder: &FolderCheck) -> Result<()> {
 }
 
 /// The text of `path`, or an error that says what the file is.
-fn read(path: &Path, what: &str) -> Result<String> {
+pub(super) fn read(path: &Path, what: &str) -> Result<String> {
     std::fs::read_to_string(path)
         .with_context(|| format!("cannot read {} ({what})", path.display()))
 }
