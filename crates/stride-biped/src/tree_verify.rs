@@ -343,8 +343,9 @@ impl RowReader<'_> {
             message,
         };
         if cells.len() != self.layout.len() {
+            // The first column missing, or the last one when there are cells beyond it.
             return Err(error(
-                cells.len().min(self.layout.len()),
+                cells.len().min(self.layout.len() - 1),
                 format!(
                     "{} cells, the header has {}",
                     cells.len(),

@@ -1,6 +1,7 @@
 //! The commands on a robot tree file (docs/own_robot.md): `stride solve` of Example 1's
 //! robot as a tree (`data/robots/table2_tree.json`) on its knot gait writes the summary,
-//! the trajectory and the figures (each with its legend) and certifies the step (exit 0); a
+//! the trajectory and the figures (each with its legend) and certifies the step (exit 0),
+//! and `stride verify` certifies the folder; a
 //! schedule naming a point the robot does not have is refused naming the key, with nothing
 //! written; `stride inspect` prints the region and its rows; RABBIT solved and certified.
 
@@ -77,7 +78,13 @@ fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     let run = example1();
     assert_eq!(run.code, 0, "{}", run.stdout);
     assert_eq!(run.stdout.lines().last().unwrap(), "status: ok");
-    for file in ["summary.json", "trajectory.csv", "run.json", "index.html"] {
+    for file in [
+        "inputs.json",
+        "summary.json",
+        "trajectory.csv",
+        "run.json",
+        "index.html",
+    ] {
         assert!(run.dir.join(file).is_file(), "{file}");
     }
     let summary = json(&run.dir.join("summary.json"));
@@ -104,14 +111,12 @@ fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     assert_eq!(listed("actuators"), names(&robot, "actuators"));
     assert_eq!(listed("contact_points"), names(&robot, "contacts"));
     assert!(summary["infeasible"].is_null());
-    // `stride verify` has no independent check of a tree robot's step and says so.
+    // `stride verify` certifies the folder as written, figures and page included.
     let verify = stride(&["verify", run.dir.to_str().unwrap()]);
-    assert_eq!(verify.status.code(), Some(1));
-    assert!(
-        stderr(&verify).contains("tree robot"),
-        "{}",
-        stderr(&verify)
-    );
+    assert_eq!(verify.status.code(), Some(0), "{}", stderr(&verify));
+    let out: Value = serde_json::from_slice(&verify.stdout).unwrap();
+    assert_eq!(out["certified"], true);
+    assert_eq!(out["files"]["passed"], true);
 }
 
 #[test]

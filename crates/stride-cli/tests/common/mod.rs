@@ -78,17 +78,35 @@ pub fn stderr(out: &Output) -> String {
 /// Example 1's knot gait written into a fresh scratch folder `stride-PREFIX-...` with `from`
 /// replaced by `to` in its text, beside a copy of its knot file: the gait file's path.
 pub fn example1_knot_gait_with(prefix: &str, from: &str, to: &str) -> PathBuf {
+    knot_gait_with(prefix, "data/gaits/example1_knots.json", from, to)
+}
+
+/// The knot gait `gait` (relative to the workspace root) written into a fresh scratch folder
+/// `stride-PREFIX-...` with `from` replaced by `to` in its text, beside a copy of its knot
+/// file: the gait file's path.
+pub fn knot_gait_with(prefix: &str, gait: &str, from: &str, to: &str) -> PathBuf {
     let dir = scratch(prefix);
-    let text = std::fs::read_to_string(root().join("data/gaits/example1_knots.json"))
-        .expect("the knot gait");
+    let path = root().join(gait);
+    let text = std::fs::read_to_string(&path).expect("the knot gait");
     assert!(text.contains(from), "`{from}` is not in the gait");
     std::fs::write(dir.join("gait.json"), text.replace(from, to)).expect("a gait file");
-    std::fs::copy(
-        root().join("data/gaits/example1_knots.csv"),
-        dir.join("example1_knots.csv"),
-    )
-    .expect("the knot file");
+    let value: serde_json::Value = serde_json::from_str(&text).expect("a JSON gait");
+    let knots = value["path"]["knots"].as_str().expect("a knot gait");
+    let folder = path.parent().expect("the gait's folder");
+    std::fs::copy(folder.join(knots), dir.join(knots)).expect("the knot file");
     dir.join("gait.json")
+}
+
+/// Write the manifest of the run in `dir` again for the files now in it (its run id, program
+/// and export spacing kept): a folder edited and re-stamped, whose folder check passes.
+pub fn restamp(dir: &Path) {
+    use stride_biped::verify::{Manifest, MANIFEST};
+    let path = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&path).expect("a manifest");
+    let old = Manifest::from_json_str(&text, MANIFEST).expect("a valid manifest");
+    let new = Manifest::of_folder(dir, old.run_id, old.program, old.export).expect("hashed");
+    let json = serde_json::to_string_pretty(&new).expect("JSON");
+    std::fs::write(&path, json + "\n").expect("the manifest written");
 }
 
 /// The text of every `<text>` element of an SVG, trimmed.
