@@ -170,8 +170,8 @@ impl TrajectoryColumn {
 
 /// The columns of a tree robot's `trajectory.csv` for `model`, in order, with their names:
 /// `t, s, phase, sdot, sddot`, then `q_<c>` and `qd_<c>` for every coordinate `c`
-/// ([`coordinate_names`]), `tau_<a>` for every actuator `a`, and `<p>_normal,
-/// <p>_tangential` for every contact point `p`. The one layout of the file: `stride solve`
+/// ([`coordinate_names`]), `tau_<a>` for every actuator `a`, and `<p>_normal`,
+/// `<p>_tangential` for every contact point `p`. The one layout of the file: `stride solve`
 /// writes it, [`read_trajectory_csv`] reads it.
 pub fn trajectory_layout(model: &Model) -> Vec<(String, TrajectoryColumn)> {
     let named = |name: &str, column| (name.to_string(), column);

@@ -1,7 +1,7 @@
 //! `stride verify` of a tree robot's run folder (docs/own_robot.md): the step rebuilt from
 //! `inputs.json` (or `--robot` / `--gait`), `trajectory.csv` read and checked by the
-//! independent check ([`tree_verify`]) and the whole-step check, every file against
-//! `run.json`, and the rows simulated forward ([`tree_simulate`]).
+//! independent check ([`tree_verify()`]) and the whole-step check, every file against
+//! `run.json`, and the rows simulated forward ([`tree_simulate()`]).
 
 use std::path::Path;
 
