@@ -234,7 +234,8 @@ enum Command {
     /// summary.json, every file against run.json, and a forward simulation.
     /// Exit code 0 if certified, 2 if a check fails, 1 if an input cannot be read, 3 or 4 for an infeasible or unbounded run whose files are its own.
     Verify {
-        /// The folder with profile.csv and inputs.json.
+        /// The folder written by `stride solve`: inputs.json with profile.csv, or with
+        /// trajectory.csv for a tree robot.
         dir: PathBuf,
         /// Check against this robot file instead of the one in DIR/inputs.json.
         #[arg(long)]
