@@ -3,7 +3,7 @@
 //! as the solver's in-memory check of the rows; a torque off by 2 % in one row of
 //! `trajectory.csv` fails the equations of motion (and the folder check, and the
 //! equations of motion alone once the manifest is stamped again), a heavier torso given
-//! with `--robot` fails them too; a missing or malformed `trajectory.csv` is unreadable
+//! with `--robot` fails them too, a cut or thinned series fails the whole step; a missing or malformed `trajectory.csv` is unreadable
 //! input naming the file, line and column; an infeasible run exits with its status.
 
 #![allow(clippy::unwrap_used)]
@@ -155,6 +155,45 @@ fn a_torque_off_by_two_percent_fails_the_equations_of_motion() {
         .as_f64()
         .unwrap();
     assert!(unexplained > 1e-3, "{unexplained}");
+}
+
+/// The kinds of the whole-step check's defects in `out`.
+fn defects(out: &Value) -> Vec<String> {
+    out["verification"]["whole_step"]["defects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["kind"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn a_cut_or_thinned_trajectory_is_not_the_whole_step() {
+    let text = std::fs::read_to_string(rabbit().join("trajectory.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let n = lines.len();
+    let cut = lines[..n - 40].join("\n") + "\n";
+    let mut thinned: Vec<&str> = lines[..n / 2].to_vec();
+    thinned.extend(lines[n / 2 + 1..].iter().copied());
+    let thinned = thinned.join("\n") + "\n";
+    for (edited, expected) in [(cut, "ends_off"), (thinned, "gap")] {
+        let dir = rabbit_copy("tree-verify-whole");
+        std::fs::write(dir.join("trajectory.csv"), edited).unwrap();
+        restamp(&dir);
+        let out = verify(&dir, &[]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        let json = stdout_json(&out);
+        assert_eq!(json["files"]["passed"], true);
+        assert!(
+            failed(&json).contains(&"whole_step".to_string()),
+            "{expected}"
+        );
+        assert!(
+            defects(&json).contains(&expected.to_string()),
+            "{:?}",
+            defects(&json)
+        );
+    }
 }
 
 #[test]
