@@ -8,6 +8,7 @@ mod sweep;
 mod tree;
 mod tree_sweep;
 mod verify;
+mod verify_tree;
 
 pub use index::index;
 pub use optimize::{optimize, OptimizeArgs};
