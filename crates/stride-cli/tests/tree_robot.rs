@@ -90,6 +90,20 @@ fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     let summary = json(&run.dir.join("summary.json"));
     assert_eq!(summary["status"], "ok");
     assert_eq!(summary["verification"]["passed"], true);
+    // The rows as written pass the whole-step check, and were simulated forward.
+    let whole = &summary["verification"]["whole_step"];
+    assert_eq!(whole["first"]["s"], 0.0);
+    assert_eq!(whole["last"]["s"], 1.0);
+    let (last, t) = (
+        whole["last"]["t"].as_f64().unwrap(),
+        summary["step_time_s"].as_f64().unwrap(),
+    );
+    assert!((last - t).abs() <= 1e-9 * t, "{last} against {t}");
+    assert!(whole["defects"].as_array().unwrap().is_empty());
+    let drift = summary["forward_simulation"]["base_drift_end_m"]
+        .as_f64()
+        .unwrap();
+    assert!(drift > 0.0 && drift < 1e-3, "{drift}");
     let speed = summary["speed_kmh"].as_f64().unwrap();
     assert!(
         (speed / EXAMPLE_1_KMH - 1.0).abs() < 5e-4,

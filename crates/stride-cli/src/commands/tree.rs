@@ -11,8 +11,11 @@ use stride_biped::solve::{InfeasibleSummary, MaxViolation, UnboundedSummary};
 use stride_biped::tree_report::{infeasible_summary, unbounded_summary};
 use stride_biped::tree_step::region_of_rows;
 use stride_biped::verify::run::Stamped;
-use stride_biped::verify::{ExportSpacing, RunId, Verification, EXPORT_REFINEMENT, MANIFEST};
-use stride_biped::{solve_tree_step, trajectory_layout, CrossCheck, Status, TreeOutcome};
+use stride_biped::verify::{
+    with_whole_step, ExportSpacing, RunId, SummaryRecord, Verification, EXPORT_REFINEMENT, MANIFEST,
+};
+use stride_biped::{solve_tree_step, trajectory_layout, tree_rows_of, tree_simulate};
+use stride_biped::{Check, CrossCheck, Status, TreeOutcome, TreeSimulateOptions, TreeSimulation};
 use stride_biped::{TreeSolution, TreeSolveOptions, TreeStep, TreeStepInputs};
 use stride_dynamics::Data;
 use stride_gait::tree_path::coordinate_names;
@@ -129,6 +132,7 @@ struct TreeSummary {
     max_violation: Option<MaxViolation>,
     cross_check: Option<CrossCheck>,
     verification: Option<Verification>,
+    forward_simulation: Option<TreeSimulation>,
     coordinates: Vec<String>,
     actuators: Vec<String>,
     contact_points: Vec<String>,
@@ -169,6 +173,7 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
         }),
         cross_check: sol.cross_check,
         verification: sol.verification.clone(),
+        forward_simulation: None,
         coordinates: coordinate_names(model),
         actuators: model.actuators().iter().map(|a| a.name.clone()).collect(),
         contact_points: model.contacts().iter().map(|c| c.name.clone()).collect(),
@@ -227,6 +232,33 @@ impl TreeRun {
             draw,
         })
     }
+}
+
+/// What `stride verify` checks of the rows `trajectory.csv` will hold, checked before any
+/// file is written: the independent check of the solve with the whole-step check added
+/// (the rows start at `s = 0` and end at `s = 1` at the summary's step time, with no gap
+/// wider than the export's spacing), and the forward simulation. A step whose files would
+/// not pass `stride verify` is not ok.
+fn check_as_written(
+    step: &TreeStep,
+    sol: &TreeSolution,
+    spacing: &ExportSpacing,
+    summary: &mut TreeSummary,
+) -> Result<()> {
+    let Some(v) = &sol.verification else {
+        return Ok(());
+    };
+    let rows = tree_rows_of(&sol.export);
+    let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&*summary)?)?;
+    let v = with_whole_step(v.clone(), &rows, &record, spacing);
+    if !v.passed && summary.status.is_ok() {
+        summary.status = Status::CheckFailed {
+            which: Check::IndependentCheck,
+        };
+    }
+    summary.verification = Some(v);
+    summary.forward_simulation = Some(tree_simulate(step, &rows, &TreeSimulateOptions::default())?);
+    Ok(())
 }
 
 /// Write the files of the run into `dir`, the manifest last.
@@ -316,6 +348,12 @@ fn console(s: &TreeSummary) {
     if let Some(v) = &s.verification {
         println!("{} (contacts in m)", v.brief());
     }
+    if let Some(sim) = &s.forward_simulation {
+        println!(
+            "forward simulation (open loop): base drift {:.2e} m at the end, largest {:.2e} m",
+            sim.base_drift_end_m, sim.base_drift_m
+        );
+    }
     match &s.cross_check {
         Some(c) => println!("reachability solver: {}", describe_cross_check(c)),
         None => println!("reachability solver: not run (--no-cross-check)"),
@@ -340,7 +378,8 @@ pub fn solve(
     let sol = solve_tree_step(&tree.step, &options)?;
     let elapsed = started.elapsed();
     let run = TreeRun::new(&tree, &options, draw)?;
-    let summary = summary(&tree.step, &options, &sol);
+    let mut summary = summary(&tree.step, &options, &sol);
+    check_as_written(&tree.step, &sol, &run.spacing, &mut summary)?;
     folder.build(|dir| write_run(dir, &run, &tree, &sol, &summary))?;
     console(&summary);
     close_report(elapsed, out, &run.id, summary.status)
