@@ -274,19 +274,7 @@ struct InfeasibleWords<'a> {
 fn infeasible_message(w: &InfeasibleWords) -> String {
     let head = format!("no step: at s = {:.4} ({})", w.s, w.phase);
     if let Some(d) = w.diagnosis {
-        let remedies = if d.remedies.is_empty() {
-            "no single limit can be relaxed enough (a normal force must stay >= 0)".to_string()
-        } else {
-            format!(
-                "it would take one of (each alone, the other limits as they are): {}",
-                d.remedies.join("; ")
-            )
-        };
-        return format!(
-            "{head} no motion is admissible: {} cannot hold together at any speed and \
-             acceleration; {remedies}",
-            d.conflict.join(", ")
-        );
+        return format!("{head} {}", d.sentence());
     }
     if w.upper.is_empty() && w.lower.is_empty() {
         return format!(

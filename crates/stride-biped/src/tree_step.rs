@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use stride_dynamics::{Data, Description, Model};
-use stride_gait::tree_rows::{lambda_names, tree_rows};
-use stride_gait::{TreePath, TreePoint, TreeRows};
+use stride_gait::tree_rows::{lambda_names, row_kinds, tree_rows};
+use stride_gait::{RowKind, TreePath, TreePoint, TreeRows};
 use stride_phase::RegionField;
 use stride_polygon::{FamilyView, Region, RegionBounds, SerialView, Side};
 
@@ -70,6 +70,27 @@ impl TreeStep {
     pub fn row_names(&self, phase: usize, underactuated: bool) -> Vec<String> {
         let contacts = &self.path.phases()[phase].contacts;
         lambda_names(&self.model, contacts, underactuated)
+    }
+
+    /// What each row of `phase` bounds ([`row_kinds`], from the actuators and the contacts),
+    /// in the order of [`TreeStep::row_names`].
+    pub fn row_kinds(&self, phase: usize, underactuated: bool) -> Vec<RowKind> {
+        let contacts = &self.path.phases()[phase].contacts;
+        row_kinds(&self.model, contacts, underactuated)
+    }
+
+    /// The projected rows at `point` of this step's path with the friction coefficient `mu`
+    /// instead of the gait's ([`TreePath::with_mu`]).
+    ///
+    /// Errors: as [`TreeStep::rows`].
+    pub fn rows_with_mu(&self, point: &TreePoint, mu: f64) -> Result<TreeRows, StepError> {
+        let mut data = Data::new(&self.model);
+        Ok(tree_rows(
+            &self.model,
+            &mut data,
+            &self.path.with_mu(mu),
+            point,
+        )?)
     }
 
     /// The admissible region in the `(sddot, sdot^2)` plane at `(s, side)`, within `bounds`:

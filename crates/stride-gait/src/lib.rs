@@ -32,7 +32,8 @@ pub use knots::{ContactPoint, KnotGait, KnotMove, KnotPath, KnotTable, PathSpec,
 pub use path_point::{PathPoint, Phase};
 pub use polynomial::Polynomial;
 pub use projection::{
-    lambda_names, rows, rows_at, ConstraintRows, DspFamily, DspRows, SspRows, FAMILY_RANK_TOL,
+    lambda_names, row_kinds, rows, rows_at, ConstraintRows, DspFamily, DspRows, RowKind, SspRows,
+    FAMILY_RANK_TOL,
 };
 pub use source::{AnyPath, GaitSpec, KnotSpec, StepPath, StepTerms};
 pub use spline::CubicSpline;

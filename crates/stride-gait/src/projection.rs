@@ -267,6 +267,36 @@ pub fn lambda_names(phase: Phase) -> [&'static str; 10] {
     std::array::from_fn(|i| if i < 6 { TORQUES[i] } else { e[i - 6] })
 }
 
+/// What one row of `Lambda` bounds: the structure the diagnosis of an empty region reads
+/// (which limits a remedy can move, and in which unit a limit is stated).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowKind {
+    /// An actuator's torque, `|tau| <= tau_max` (N m).
+    Torque,
+    /// A normal force, `>= 0` (N).
+    NormalForce,
+    /// A friction-cone entry `mu N +- F_t >= 0` (N): it widens with `mu`.
+    Friction,
+    /// The zero dynamics of an underactuated phase, `= 0` (the unactuated equation of
+    /// motion).
+    ZeroDynamics,
+}
+
+/// What each of the ten entries of `Lambda` bounds in `phase`, in the order of
+/// [`lambda_names`]: six torques, then SSP's two normal forces and two friction entries, or
+/// DSP's four friction entries.
+pub fn row_kinds(phase: Phase) -> [RowKind; 10] {
+    let normal_forces = match phase {
+        Phase::Ssp => 2,
+        Phase::Dsp => 0,
+    };
+    std::array::from_fn(|i| match i {
+        0..6 => RowKind::Torque,
+        _ if i < 6 + normal_forces => RowKind::NormalForce,
+        _ => RowKind::Friction,
+    })
+}
+
 /// The path-projected constraint rows at `point` (docs/model.md, Eqs 29-30) for `robot` walking
 /// `pattern` (any [`StepPath`]; it supplies `mu`).
 ///

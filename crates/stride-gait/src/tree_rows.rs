@@ -29,6 +29,7 @@ use nalgebra::{DMatrix, DVector, Matrix2xX};
 use stride_dynamics::{Data, Model};
 
 use crate::error::GaitError;
+use crate::projection::RowKind;
 use crate::tree_path::{Contact, TreePath, TreePoint};
 
 /// Singular values below this fraction of the largest count as zero in the rank of `A`.
@@ -100,10 +101,33 @@ pub fn force_names(model: &Model, contacts: &[Contact]) -> Vec<String> {
 /// The names of the rows of [`TreeRows`] for `contacts`: the actuators' torques, the entries
 /// of `E`, and the zero-dynamics equation when `underactuated`.
 pub fn lambda_names(model: &Model, contacts: &[Contact], underactuated: bool) -> Vec<String> {
-    let mut out: Vec<String> = model
+    labelled_rows(model, contacts, underactuated)
+        .into_iter()
+        .map(|(_, name)| name)
+        .collect()
+}
+
+/// What each row of [`TreeRows`] for `contacts` bounds, in the order of [`lambda_names`]:
+/// one [`RowKind::Torque`] per actuator, per point contact two [`RowKind::Friction`], per
+/// line contact two [`RowKind::NormalForce`] and two [`RowKind::Friction`], and the
+/// [`RowKind::ZeroDynamics`] when `underactuated`.
+pub fn row_kinds(model: &Model, contacts: &[Contact], underactuated: bool) -> Vec<RowKind> {
+    labelled_rows(model, contacts, underactuated)
+        .into_iter()
+        .map(|(kind, _)| kind)
+        .collect()
+}
+
+/// Each row's kind and name, from the actuators and the contacts' structure.
+fn labelled_rows(
+    model: &Model,
+    contacts: &[Contact],
+    underactuated: bool,
+) -> Vec<(RowKind, String)> {
+    let mut out: Vec<(RowKind, String)> = model
         .actuators()
         .iter()
-        .map(|a| format!("{} torque", a.name))
+        .map(|a| (RowKind::Torque, format!("{} torque", a.name)))
         .collect();
     for contact in contacts {
         let (points, holder) = match *contact {
@@ -114,13 +138,18 @@ pub fn lambda_names(model: &Model, contacts: &[Contact], underactuated: bool) ->
             ),
         };
         for p in points {
-            out.push(format!("{} normal force", model.contacts()[p].name));
+            let name = format!("{} normal force", model.contacts()[p].name);
+            out.push((RowKind::NormalForce, name));
         }
-        out.push(format!("{holder} friction (backward)"));
-        out.push(format!("{holder} friction (forward)"));
+        for side in ["backward", "forward"] {
+            out.push((RowKind::Friction, format!("{holder} friction ({side})")));
+        }
     }
     if underactuated {
-        out.push("zero dynamics (the unactuated equation of motion)".to_string());
+        out.push((
+            RowKind::ZeroDynamics,
+            "zero dynamics (the unactuated equation of motion)".to_string(),
+        ));
     }
     out
 }

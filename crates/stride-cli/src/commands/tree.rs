@@ -7,6 +7,7 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use serde::Serialize;
+use stride_biped::diagnosis::diagnose_tree;
 use stride_biped::solve::{
     named_sources, unbounded_in, InfeasibleSummary, MaxViolation, UnboundedSummary,
 };
@@ -17,7 +18,7 @@ use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolutio
 use stride_biped::{TreeSolveOptions, TreeStep};
 use stride_dynamics::{Data, Description};
 use stride_gait::tree_path::coordinate_names;
-use stride_phase::{Boundary, Infeasible, Unbounded};
+use stride_phase::{Boundary, Infeasible, InfeasibleReason, Unbounded};
 use stride_polygon::{RegionBounds, Side};
 
 use super::solve::{close_report, finish_folder, PROGRAM};
@@ -148,8 +149,14 @@ fn rows_at(step: &TreeStep, s: f64, side: Side) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Why no step exists, with the rows named: where the band closes and what bounds it.
-fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
+/// Why no step exists, with the rows named: where the band closes and what bounds it; where
+/// no motion is admissible at all (`empty_region`), the limits that conflict there and what
+/// would have to change ([`diagnose_tree`]).
+fn infeasible_summary(
+    step: &TreeStep,
+    inf: &Infeasible,
+    bounds: &RegionBounds,
+) -> InfeasibleSummary {
     let s = inf.s.clamp(0.0, 1.0);
     let names = rows_at(step, s, Side::Before);
     let (upper, lower) = (
@@ -163,7 +170,12 @@ fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
         inf.s
     );
     let reason = inf.reason.code().replace('_', " ");
-    let message = if upper.is_empty() && lower.is_empty() {
+    let diagnosis = matches!(inf.reason, InfeasibleReason::EmptyRegion)
+        .then(|| diagnose_tree(step, s, Side::Before, bounds))
+        .flatten();
+    let message = if let Some(d) = &diagnosis {
+        format!("{head} {}", d.sentence())
+    } else if upper.is_empty() && lower.is_empty() {
         format!(
             "{head} no motion is admissible ({reason}: no speed and acceleration satisfy the \
              limits together)"
@@ -182,13 +194,15 @@ fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
             list(&lower)
         )
     };
+    let (conflict, remedies) =
+        diagnosis.map_or_else(Default::default, |d| (d.conflict, d.remedies));
     InfeasibleSummary {
         s: inf.s,
         reason: inf.reason.code().to_string(),
         upper,
         lower,
-        conflict: Vec::new(),
-        remedies: Vec::new(),
+        conflict,
+        remedies,
         message,
     }
 }
@@ -206,7 +220,11 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
     let samples = &sol.trajectory.samples;
     let (infeasible, unbounded, step_time_s) = match &sol.outcome {
         TreeOutcome::Step(t) => (None, None, Some(*t)),
-        TreeOutcome::Infeasible(i) => (Some(infeasible_summary(step, i)), None, None),
+        TreeOutcome::Infeasible(i) => (
+            Some(infeasible_summary(step, i, &options.ni.bounds)),
+            None,
+            None,
+        ),
         TreeOutcome::Unbounded(u) => (
             None,
             Some(unbounded_summary(step, u, &options.ni.bounds)),
