@@ -370,6 +370,71 @@ fn rabbit_is_solved_and_certified() {
     assert!(eom < 1e-9, "{eom}");
 }
 
+/// RABBIT at 30 % of its torque limits cannot start its step: `stride solve` exits 3, and
+/// `summary.json` names the limits that conflict where no motion is admissible (each a
+/// torque limit of the robot file as written) and the limit that would admit one, as the
+/// message does.
+#[test]
+fn an_infeasible_tree_step_names_its_conflict_and_remedies() {
+    let dir = scratch("tree-infeasible");
+    let text = read(&root().join("data/robots/rabbit.json"));
+    assert_eq!(text.matches("\"torque_limit\": 75").count(), 4);
+    let robot = dir.join("weak_rabbit.json");
+    std::fs::write(
+        &robot,
+        text.replace("\"torque_limit\": 75", "\"torque_limit\": 22.5"),
+    )
+    .unwrap();
+    let run = solve(
+        "tree-infeasible-run",
+        robot.to_str().unwrap(),
+        "data/gaits/rabbit_knots.json",
+        &["--no-figures"],
+    );
+    assert_eq!(run.code, 3, "{}", run.stdout);
+    let summary = json(&run.dir.join("summary.json"));
+    assert_eq!(summary["status"], "infeasible");
+    let infeasible = &summary["infeasible"];
+    assert_eq!(infeasible["reason"], "empty_region");
+    let texts = |key: &str| -> Vec<String> {
+        infeasible[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    let (conflict, remedies) = (texts("conflict"), texts("remedies"));
+    assert!(!conflict.is_empty() && !remedies.is_empty(), "{infeasible}");
+    let actuators: Vec<&str> = summary["actuators"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    let names_an_actuator = |t: &str| {
+        actuators
+            .iter()
+            .any(|a| t.starts_with(&format!("{a} torque ")))
+    };
+    for limit in &conflict {
+        assert!(names_an_actuator(limit), "{limit}");
+        assert!(
+            limit.ends_with("= 22.5 N m") || limit.ends_with("= -22.5 N m"),
+            "{limit}"
+        );
+    }
+    for remedy in &remedies {
+        assert!(names_an_actuator(remedy), "{remedy}");
+        assert!(remedy.ends_with("(now 22.5)"), "{remedy}");
+    }
+    let message = infeasible["message"].as_str().unwrap();
+    for part in conflict.iter().chain(&remedies) {
+        assert!(message.contains(part.as_str()), "{message} lacks {part}");
+    }
+    assert!(run.stdout.contains(message), "{}", run.stdout);
+}
+
 #[test]
 fn a_tree_robot_is_refused_by_sweep_and_with_a_table_i_gait_saying_why() {
     let dir = scratch("tree-sweep").join("out");
