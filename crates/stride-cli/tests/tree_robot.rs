@@ -58,6 +58,16 @@ fn json(path: &Path) -> Value {
     serde_json::from_str(&read(path)).unwrap()
 }
 
+/// The strings of the JSON array `value`.
+fn strings(value: &Value) -> Vec<String> {
+    value
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
+
 /// The robot tree file as JSON: the names the outputs must use, read from the file itself.
 fn robot() -> Value {
     json(&root().join(TREE))
@@ -93,14 +103,7 @@ fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     assert!((3.6 * 0.45 / t / speed - 1.0).abs() < 1e-12);
     assert_eq!(summary["cross_check"]["kind"], "agree");
     let robot = robot();
-    let listed = |key: &str| -> Vec<String> {
-        summary[key]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap().to_string())
-            .collect()
-    };
+    let listed = |key: &str| strings(&summary[key]);
     assert_eq!(listed("actuators"), names(&robot, "actuators"));
     assert_eq!(listed("contact_points"), names(&robot, "contacts"));
     assert!(summary["infeasible"].is_null());
@@ -396,22 +399,12 @@ fn an_infeasible_tree_step_names_its_conflict_and_remedies() {
     assert_eq!(summary["status"], "infeasible");
     let infeasible = &summary["infeasible"];
     assert_eq!(infeasible["reason"], "empty_region");
-    let texts = |key: &str| -> Vec<String> {
-        infeasible[key]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap().to_string())
-            .collect()
-    };
-    let (conflict, remedies) = (texts("conflict"), texts("remedies"));
+    let (conflict, remedies) = (
+        strings(&infeasible["conflict"]),
+        strings(&infeasible["remedies"]),
+    );
     assert!(!conflict.is_empty() && !remedies.is_empty(), "{infeasible}");
-    let actuators: Vec<&str> = summary["actuators"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|a| a.as_str().unwrap())
-        .collect();
+    let actuators = strings(&summary["actuators"]);
     let names_an_actuator = |t: &str| {
         actuators
             .iter()
