@@ -8,7 +8,9 @@
 //!   bound within `1e-6`, relative), the independent check of the exported rows and the
 //!   cross-check with the reachability solver to pass; the suite also requires the exact
 //!   check's numbers and every sample finite;
-//! - **infeasible** or **unbounded**, confirmed by the reachability solver;
+//! - **infeasible** or **unbounded**, confirmed by the reachability solver; where the region
+//!   is empty (`empty_region`) the suite counts the cases whose diagnosis names a conflict
+//!   (`diagnose_tree`) and those with a remedy;
 //! - **rejected**: a robot the description's validation refuses, with a message.
 //!
 //! Anything else fails the suite: a panic, a solver error, a check that fails (a step that
@@ -21,9 +23,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use stride_biped::diagnosis::diagnose_tree;
 use stride_biped::{solve_tree_step, CrossCheck, Status, TreeOutcome, TreeSolveOptions, TreeStep};
 use stride_dynamics::{Description, Model};
 use stride_gait::TreePath;
+use stride_phase::{Infeasible, InfeasibleReason};
+use stride_polygon::{RegionBounds, Side};
 
 use common::Rng;
 
@@ -88,6 +93,45 @@ struct Tally {
     worst: (f64, f64, f64),
     /// Largest unexplained equations-of-motion residual of the independent check.
     unexplained: f64,
+    /// Infeasible with `empty_region`; of those, with a diagnosis (a conflict) where the band
+    /// closes, and with at least one remedy.
+    empty_region: usize,
+    diagnosed: usize,
+    remedied: usize,
+}
+
+impl Tally {
+    /// Add the counts of `other`, keep the largest of its worst values.
+    fn merge(&mut self, other: Tally) {
+        self.certified += other.certified;
+        self.infeasible += other.infeasible;
+        self.unbounded += other.unbounded;
+        self.rejected += other.rejected;
+        self.failures.extend(other.failures);
+        self.worst = (
+            self.worst.0.max(other.worst.0),
+            self.worst.1.max(other.worst.1),
+            self.worst.2.max(other.worst.2),
+        );
+        self.unexplained = self.unexplained.max(other.unexplained);
+        self.empty_region += other.empty_region;
+        self.diagnosed += other.diagnosed;
+        self.remedied += other.remedied;
+    }
+
+    /// Count the diagnosis of `step` where its band closes at `inf`, for an empty region.
+    fn diagnosis(&mut self, step: &TreeStep, inf: &Infeasible) {
+        if inf.reason != InfeasibleReason::EmptyRegion {
+            return;
+        }
+        self.empty_region += 1;
+        let s = inf.s.clamp(0.0, 1.0);
+        if let Some(d) = diagnose_tree(step, s, Side::Before, &RegionBounds::default()) {
+            assert!(!d.conflict.is_empty(), "{d:?}");
+            self.diagnosed += 1;
+            self.remedied += usize::from(!d.remedies.is_empty());
+        }
+    }
 }
 
 /// One case: solved and held to the outcomes of the module documentation.
@@ -138,7 +182,10 @@ fn run_case(base: &Base, index: usize, tally: &mut Tally) {
                     .push(fail(format!("T {t}, eom {eom:e}, bounds {bounds:e}")));
             }
         }
-        (TreeOutcome::Infeasible(_), Status::Infeasible) => tally.infeasible += 1,
+        (TreeOutcome::Infeasible(inf), Status::Infeasible) => {
+            tally.infeasible += 1;
+            tally.diagnosis(&step, inf);
+        }
         (TreeOutcome::Unbounded(_), Status::Unbounded) => tally.unbounded += 1,
         (outcome, status) => tally.failures.push(fail(format!(
             "status {status} for {outcome:?}, cross-check {:?}",
@@ -176,19 +223,7 @@ fn tree_robots_end_in_a_defined_outcome() {
             local
         }));
         match result {
-            Ok(local) => {
-                tally.certified += local.certified;
-                tally.infeasible += local.infeasible;
-                tally.unbounded += local.unbounded;
-                tally.rejected += local.rejected;
-                tally.failures.extend(local.failures);
-                tally.worst = (
-                    tally.worst.0.max(local.worst.0),
-                    tally.worst.1.max(local.worst.1),
-                    tally.worst.2.max(local.worst.2),
-                );
-                tally.unexplained = tally.unexplained.max(local.unexplained);
-            }
+            Ok(local) => tally.merge(local),
             Err(_) => tally.failures.push(format!("case {index}: panic")),
         }
     }
@@ -205,6 +240,10 @@ fn tree_robots_end_in_a_defined_outcome() {
          the extrapolated reachability solver {:.1e}, unexplained residual of the independent \
          check {:.1e}",
         tally.worst.0, tally.worst.1, tally.worst.2, tally.unexplained
+    );
+    println!(
+        "empty_region {}: diagnosed where the band closes {}, with a remedy {}",
+        tally.empty_region, tally.diagnosed, tally.remedied
     );
     for f in &tally.failures {
         println!("  {f}");
