@@ -6,7 +6,7 @@
 //! `Lambda_j = c_j a + d_j b + e_j + n_j t`, with `lo_j <= Lambda_j <= hi_j` and `b >= 0`: the
 //! ten rows of the 7-link biped (the internal force of its double support from
 //! [`DspFamily`](stride_gait::DspFamily)), or the rows of any tree robot
-//! ([`TreeRows`](stride_gait::TreeRows): its actuators' torques, its contacts' entries and,
+//! ([`TreeRows`]: its actuators' torques, its contacts' entries and,
 //! in an underactuated phase, the zero dynamics, a row with `lo_j = hi_j = 0` that counts as
 //! one equation `Lambda_j = 0`). Both go through the same filter and remedies.
 //! When no `(a, b, t)` satisfies them all, a *deletion filter* (Chinneck and Dravnieks,
