@@ -119,14 +119,15 @@ impl Tally {
         self.remedied += other.remedied;
     }
 
-    /// Count the diagnosis of `step` where its band closes at `inf`, for an empty region.
+    /// Count the diagnosis of `step` where its band closes at `inf`, for an empty region (on
+    /// the later side of a breakpoint, as `stride solve` takes it).
     fn diagnosis(&mut self, step: &TreeStep, inf: &Infeasible) {
         if inf.reason != InfeasibleReason::EmptyRegion {
             return;
         }
         self.empty_region += 1;
         let s = inf.s.clamp(0.0, 1.0);
-        if let Some(d) = diagnose_tree(step, s, Side::Before, &RegionBounds::default()) {
+        if let Some(d) = diagnose_tree(step, s, Side::After, &RegionBounds::default()) {
             assert!(!d.conflict.is_empty(), "{d:?}");
             self.diagnosed += 1;
             self.remedied += usize::from(!d.remedies.is_empty());

@@ -163,16 +163,22 @@ fn infeasible_summary(
         named_sources(&names, &inf.upper),
         named_sources(&names, &inf.lower),
     );
-    let phase = step.phase(s, Side::Before);
+    // An empty region found at the start of a segment lies on the later side of its
+    // breakpoint; the rows bounding the band are those of the last region before it.
+    let diagnosis = matches!(inf.reason, InfeasibleReason::EmptyRegion)
+        .then(|| diagnose_tree(step, s, Side::After, bounds))
+        .flatten();
+    let side = match diagnosis {
+        Some(_) => Side::After,
+        None => Side::Before,
+    };
+    let phase = step.phase(s, side);
     let on_ground = contact_names(step, &step.path().phases()[phase].contacts).join(", ");
     let head = format!(
         "no step: at s = {:.4} (phase {phase}, on {on_ground})",
         inf.s
     );
     let reason = inf.reason.code().replace('_', " ");
-    let diagnosis = matches!(inf.reason, InfeasibleReason::EmptyRegion)
-        .then(|| diagnose_tree(step, s, Side::Before, bounds))
-        .flatten();
     let message = if let Some(d) = &diagnosis {
         format!("{head} {}", d.sentence())
     } else if upper.is_empty() && lower.is_empty() {
