@@ -2,9 +2,10 @@
 //! which named rows bound it, or where no constraint limits the step (the `infeasible` and
 //! `unbounded` of `stride solve`'s summary, and the reason of a sweep point).
 
-use stride_phase::{Infeasible, Unbounded};
+use stride_phase::{Infeasible, InfeasibleReason, Unbounded};
 use stride_polygon::{RegionBounds, Side};
 
+use crate::diagnosis::diagnose_tree;
 use crate::solve::{named_sources, unbounded_in, InfeasibleSummary, UnboundedSummary};
 use crate::tree_solve::{TreeOutcome, TreeSolution};
 use crate::tree_step::TreeStep;
@@ -18,15 +19,30 @@ fn rows_at(step: &TreeStep, s: f64, side: Side) -> Vec<String> {
 }
 
 /// Why no step exists, with the rows named: where the band closes (`inf.s`, its phase and
-/// the points on the ground) and the rows that bound the speeds from above and below there.
-pub fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummary {
+/// the points on the ground) and the rows that bound the speeds from above and below there;
+/// where no motion is admissible at all (`empty_region`), the limits that conflict there and
+/// what would have to change ([`diagnose_tree`], within the regions' `bounds`).
+pub fn infeasible_summary(
+    step: &TreeStep,
+    inf: &Infeasible,
+    bounds: &RegionBounds,
+) -> InfeasibleSummary {
     let s = inf.s.clamp(0.0, 1.0);
     let names = rows_at(step, s, Side::Before);
     let (upper, lower) = (
         named_sources(&names, &inf.upper),
         named_sources(&names, &inf.lower),
     );
-    let phase = step.phase(s, Side::Before);
+    // An empty region found at the start of a segment lies on the later side of its
+    // breakpoint; the rows bounding the band are those of the last region before it.
+    let diagnosis = matches!(inf.reason, InfeasibleReason::EmptyRegion)
+        .then(|| diagnose_tree(step, s, Side::After, bounds))
+        .flatten();
+    let side = match diagnosis {
+        Some(_) => Side::After,
+        None => Side::Before,
+    };
+    let phase = step.phase(s, side);
     let on_ground = step
         .contact_names(&step.path().phases()[phase].contacts)
         .join(", ");
@@ -35,7 +51,9 @@ pub fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummar
         inf.s
     );
     let reason = inf.reason.code().replace('_', " ");
-    let message = if upper.is_empty() && lower.is_empty() {
+    let message = if let Some(d) = &diagnosis {
+        format!("{head} {}", d.sentence())
+    } else if upper.is_empty() && lower.is_empty() {
         format!(
             "{head} no motion is admissible ({reason}: no speed and acceleration satisfy the \
              limits together)"
@@ -54,13 +72,15 @@ pub fn infeasible_summary(step: &TreeStep, inf: &Infeasible) -> InfeasibleSummar
             list(&lower)
         )
     };
+    let (conflict, remedies) =
+        diagnosis.map_or_else(Default::default, |d| (d.conflict, d.remedies));
     InfeasibleSummary {
         s: inf.s,
         reason: inf.reason.code().to_string(),
         upper,
         lower,
-        conflict: Vec::new(),
-        remedies: Vec::new(),
+        conflict,
+        remedies,
         message,
     }
 }
@@ -80,7 +100,7 @@ pub fn unbounded_summary(
 /// check does not certify; `None` for a certified step.
 pub fn not_ok_reason(step: &TreeStep, sol: &TreeSolution, bounds: &RegionBounds) -> Option<String> {
     match &sol.outcome {
-        TreeOutcome::Infeasible(i) => Some(infeasible_summary(step, i).message),
+        TreeOutcome::Infeasible(i) => Some(infeasible_summary(step, i, bounds).message),
         TreeOutcome::Unbounded(u) => Some(unbounded_summary(step, u, bounds).message),
         TreeOutcome::Step(_) => (!sol.status.is_ok()).then(|| sol.status.to_string()),
     }

@@ -59,6 +59,16 @@ fn json(path: &Path) -> Value {
     serde_json::from_str(&read(path)).unwrap()
 }
 
+/// The strings of the JSON array `value`.
+fn strings(value: &Value) -> Vec<String> {
+    value
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
+
 /// The robot tree file as JSON: the names the outputs must use, read from the file itself.
 fn robot() -> Value {
     json(&root().join(TREE))
@@ -114,14 +124,7 @@ fn solve_of_a_tree_robot_writes_its_files_and_certifies_the_step() {
     assert!((3.6 * 0.45 / t / speed - 1.0).abs() < 1e-12);
     assert_eq!(summary["cross_check"]["kind"], "agree");
     let robot = robot();
-    let listed = |key: &str| -> Vec<String> {
-        summary[key]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap().to_string())
-            .collect()
-    };
+    let listed = |key: &str| strings(&summary[key]);
     assert_eq!(listed("actuators"), names(&robot, "actuators"));
     assert_eq!(listed("contact_points"), names(&robot, "contacts"));
     assert!(summary["infeasible"].is_null());
@@ -387,6 +390,61 @@ fn rabbit_is_solved_and_certified() {
         .as_f64()
         .unwrap();
     assert!(eom < 1e-9, "{eom}");
+}
+
+/// RABBIT at 30 % of its torque limits cannot start its step: `stride solve` exits 3, and
+/// `summary.json` names the limits that conflict where no motion is admissible (each a
+/// torque limit of the robot file as written) and the limit that would admit one, as the
+/// message does.
+#[test]
+fn an_infeasible_tree_step_names_its_conflict_and_remedies() {
+    let dir = scratch("tree-infeasible");
+    let text = read(&root().join("data/robots/rabbit.json"));
+    assert_eq!(text.matches("\"torque_limit\": 75").count(), 4);
+    let robot = dir.join("weak_rabbit.json");
+    std::fs::write(
+        &robot,
+        text.replace("\"torque_limit\": 75", "\"torque_limit\": 22.5"),
+    )
+    .unwrap();
+    let run = solve(
+        "tree-infeasible-run",
+        robot.to_str().unwrap(),
+        "data/gaits/rabbit_knots.json",
+        &["--no-figures"],
+    );
+    assert_eq!(run.code, 3, "{}", run.stdout);
+    let summary = json(&run.dir.join("summary.json"));
+    assert_eq!(summary["status"], "infeasible");
+    let infeasible = &summary["infeasible"];
+    assert_eq!(infeasible["reason"], "empty_region");
+    let (conflict, remedies) = (
+        strings(&infeasible["conflict"]),
+        strings(&infeasible["remedies"]),
+    );
+    assert!(!conflict.is_empty() && !remedies.is_empty(), "{infeasible}");
+    let actuators = strings(&summary["actuators"]);
+    let names_an_actuator = |t: &str| {
+        actuators
+            .iter()
+            .any(|a| t.starts_with(&format!("{a} torque ")))
+    };
+    for limit in &conflict {
+        assert!(names_an_actuator(limit), "{limit}");
+        assert!(
+            limit.ends_with("= 22.5 N m") || limit.ends_with("= -22.5 N m"),
+            "{limit}"
+        );
+    }
+    for remedy in &remedies {
+        assert!(names_an_actuator(remedy), "{remedy}");
+        assert!(remedy.ends_with("(now 22.5)"), "{remedy}");
+    }
+    let message = infeasible["message"].as_str().unwrap();
+    for part in conflict.iter().chain(&remedies) {
+        assert!(message.contains(part.as_str()), "{message} lacks {part}");
+    }
+    assert!(run.stdout.contains(message), "{}", run.stdout);
 }
 
 #[test]

@@ -148,7 +148,11 @@ fn summary(step: &TreeStep, options: &TreeSolveOptions, sol: &TreeSolution) -> T
     let samples = &sol.trajectory.samples;
     let (infeasible, unbounded, step_time_s) = match &sol.outcome {
         TreeOutcome::Step(t) => (None, None, Some(*t)),
-        TreeOutcome::Infeasible(i) => (Some(infeasible_summary(step, i)), None, None),
+        TreeOutcome::Infeasible(i) => (
+            Some(infeasible_summary(step, i, &options.ni.bounds)),
+            None,
+            None,
+        ),
         TreeOutcome::Unbounded(u) => (
             None,
             Some(unbounded_summary(step, u, &options.ni.bounds)),
