@@ -37,6 +37,22 @@ pub struct CheckOptions {
     pub length_tolerance: f64,
     /// Round-off tolerance of the knee flexion, rad. Default `1e-12`.
     pub angle_tolerance: f64,
+    /// The scan between samples: where a link angle of `q` moves by more than
+    /// `jump.angle` between two neighbouring samples of the check (a leg turning over inside
+    /// one grid interval, where the inverse kinematics passes a singularity, or an angle's
+    /// `2 pi` jump), that interval is sampled `jump.samples` times more densely. Default 1 rad
+    /// and 64 (the margins of a walking pattern move by far less than 1 rad in `1e-3` of a
+    /// phase).
+    pub jump: JumpScan,
+}
+
+/// Where the check samples more densely than its grid ([`CheckOptions::jump`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JumpScan {
+    /// Largest change of a link angle between neighbouring samples taken as smooth, rad.
+    pub angle: f64,
+    /// Sub-intervals of an interval where an angle changes by more.
+    pub samples: usize,
 }
 
 impl Default for CheckOptions {
@@ -49,6 +65,10 @@ impl Default for CheckOptions {
             },
             length_tolerance: 1e-12,
             angle_tolerance: 1e-12,
+            jump: JumpScan {
+                angle: 1.0,
+                samples: 64,
+            },
         }
     }
 }
@@ -269,10 +289,17 @@ pub fn margins(
     let mut out = Vec::with_capacity(2 * MARGINS);
     for (phase, interval) in [(Phase::Ssp, (0.0, s_c)), (Phase::Dsp, (s_c, 1.0))] {
         let quantities = quantities(phase, robot, step_length, options);
-        let values =
-            |s: f64| posture(s, phase).map(|q| margin_values(&q, phase, robot, step_length));
+        let sampled = std::cell::RefCell::new(Vec::new());
+        let values = |s: f64| {
+            posture(s, phase).map(|q| {
+                sampled.borrow_mut().push((s, q));
+                margin_values(&q, phase, robot, step_length)
+            })
+        };
         let tolerances = quantities.map(|(_, t)| t);
-        let extremes = extremum::smallest(values, interval, tolerances, &options.refinement)?;
+        let mut extremes = extremum::smallest(values, interval, tolerances, &options.refinement)?;
+        let values = |s: f64| posture(s, phase).map(|q| margin_values(&q, phase, robot, step_length));
+        lower_at_jumps(&mut extremes, sampled.into_inner(), &values, &options.jump)?;
         for ((quantity, tolerance), e) in quantities.into_iter().zip(extremes) {
             out.push(Margin {
                 quantity,
@@ -284,6 +311,39 @@ pub fn margins(
         }
     }
     Ok(out)
+}
+
+/// The number of link angles at the start of `q` (all coordinates but the hip's position
+/// `x`, `z`).
+const LINK_ANGLES: usize = 7;
+
+/// Lower `extremes` by the margins (`values`) sampled `scan.samples` times more densely on
+/// every interval between neighbouring samples of `sampled` (the postures the grid and its
+/// refinement evaluated) over which a link angle moves by more than `scan.angle`: a jump the
+/// grid steps over.
+fn lower_at_jumps<const M: usize>(
+    extremes: &mut [extremum::Extreme; M],
+    mut sampled: Vec<(f64, Coords)>,
+    values: &dyn Fn(f64) -> Result<[f64; M], GaitError>,
+    scan: &JumpScan,
+) -> Result<(), GaitError> {
+    sampled.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for pair in sampled.windows(2) {
+        let ((s0, q0), (s1, q1)) = (&pair[0], &pair[1]);
+        let jumps = (0..LINK_ANGLES).any(|j| (q1[j] - q0[j]).abs() > scan.angle);
+        if !jumps {
+            continue;
+        }
+        for k in 1..scan.samples {
+            let s = s0 + (s1 - s0) * k as f64 / scan.samples as f64;
+            for (e, v) in extremes.iter_mut().zip(values(s)?) {
+                if v < e.value {
+                    *e = extremum::Extreme { s, value: v };
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The failure to report of `margins`: the most negative margin of the first group that

@@ -24,7 +24,7 @@ pub mod tree_rows;
 pub mod two_link;
 pub mod walking_pattern;
 
-pub use check::{CheckOptions, Landmark, Margin, Quantity};
+pub use check::{CheckOptions, JumpScan, Landmark, Margin, Quantity};
 pub use error::{Change, GaitError, KeyChange, Leg, PatternCheck, PatternFailure, PatternKey};
 pub use gait::{Gait, GaitRanges, Pattern};
 pub use jet::{Jet, PointJet};

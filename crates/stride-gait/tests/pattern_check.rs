@@ -402,6 +402,51 @@ fn the_reach_extreme_is_refined() {
     assert!((s - at).abs() < 1e-4, "{s} vs {at}");
 }
 
+/// A swing leg that turns over inside one interval of the check's grid: near `s = 0.3047`
+/// the swing knee folds through `pi` (the two-link inverse kinematics passes its singularity)
+/// and its absolute angles turn by about 2 rad within `1e-4` in `s`, while its flexion
+/// `q_shin - q_thigh` reads `-pi` there. The grid's samples on either side show a folded knee
+/// (flexion just below `pi`) and nothing else; the scan between samples
+/// ([`stride_gait::JumpScan`]) finds the window, as a sampling 25 times denser does.
+#[test]
+fn a_leg_turning_over_inside_one_grid_interval_is_seen() {
+    let robot = robot("table2");
+    let pattern = Pattern {
+        apex_height: 0.627090703513577,
+        theta: 2.1295978189998683,
+        apex_x: 0.1191077298322283,
+        hip_margin: 0.13003070515530502,
+        hip_bob: 0.0,
+        ..Pattern::default()
+    };
+    let gait = Gait {
+        step_length: 0.15,
+        s_c: 0.6386062492158566,
+        mu: 0.5,
+        pattern,
+    };
+    let unchecked = WalkingPattern::unchecked(&robot, &gait).unwrap();
+    let knee = |options: &CheckOptions| {
+        let margins = unchecked.margins(&robot, options).unwrap();
+        *margins
+            .iter()
+            .find(|m| m.quantity == Quantity::KneeFlexion(Leg::Swing) && m.phase == Phase::Ssp)
+            .unwrap()
+    };
+    let without = CheckOptions {
+        jump: stride_gait::JumpScan {
+            angle: f64::INFINITY,
+            samples: 1,
+        },
+        ..CheckOptions::default()
+    };
+    let missed = knee(&without);
+    assert!(missed.value > 1.0, "{missed:?}");
+    let seen = knee(&CheckOptions::default());
+    assert!(seen.fails() && seen.value < -3.0, "{seen:?}");
+    assert!((seen.s - 0.3047).abs() < 1e-3, "{seen:?}");
+}
+
 /// The brute-force factor: the sampling is this many times denser than the check's grid.
 const DENSER: usize = 25;
 
