@@ -298,7 +298,8 @@ pub fn margins(
         };
         let tolerances = quantities.map(|(_, t)| t);
         let mut extremes = extremum::smallest(values, interval, tolerances, &options.refinement)?;
-        let values = |s: f64| posture(s, phase).map(|q| margin_values(&q, phase, robot, step_length));
+        let values =
+            |s: f64| posture(s, phase).map(|q| margin_values(&q, phase, robot, step_length));
         lower_at_jumps(&mut extremes, sampled.into_inner(), &values, &options.jump)?;
         for ((quantity, tolerance), e) in quantities.into_iter().zip(extremes) {
             out.push(Margin {
