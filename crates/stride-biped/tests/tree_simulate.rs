@@ -52,28 +52,37 @@ fn solved(robot: &str, gait: &str) -> (TreeStep, TreeTrajectory, MinimumTimeProf
     (step, sol.trajectory, profile)
 }
 
+/// The trajectory of `profile` refined `r` times per solver interval (the export's points).
+fn refined(step: &TreeStep, profile: &MinimumTimeProfile, r: usize) -> TreeTrajectory {
+    tree_trajectory(step, &dense_points(step, profile, r).unwrap()).unwrap()
+}
+
+/// The forward simulation of `trajectory` with the default options.
+fn simulated(step: &TreeStep, trajectory: &TreeTrajectory) -> TreeSimulation {
+    tree_simulate(
+        step,
+        &tree_rows_of(trajectory),
+        &TreeSimulateOptions::default(),
+    )
+    .unwrap()
+}
+
 #[test]
 fn the_base_drift_is_the_second_order_response_to_the_torque_interpolation() {
     let (step, solved, profile) = example1();
     // Refinement 1 is the solver's own trajectory.
-    let coarse = tree_trajectory(&step, &dense_points(&step, &profile, 1).unwrap()).unwrap();
+    let coarse = refined(&step, &profile, 1);
     assert_eq!(coarse, solved);
     let sims: Vec<TreeSimulation> = [1, 2, 4]
         .iter()
         .map(|&r| {
-            let trajectory =
-                tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
+            let trajectory = refined(&step, &profile, r);
             let (eom, bounds) = trajectory.max_violation();
             assert!(
                 eom < 1e-9 && bounds < 1e-6,
                 "refinement {r}: {eom:e} {bounds:e}"
             );
-            tree_simulate(
-                &step,
-                &tree_rows_of(&trajectory),
-                &TreeSimulateOptions::default(),
-            )
-            .unwrap()
+            simulated(&step, &trajectory)
         })
         .collect();
     for s in &sims {
@@ -142,13 +151,8 @@ fn contact_acceleration(step: &TreeStep, data: &mut Data, sample: &TreeSample) -
 #[test]
 fn the_force_gap_is_the_knot_paths_contact_acceleration() {
     let (step, _, profile) = example1();
-    let trajectory = tree_trajectory(&step, &dense_points(&step, &profile, 4).unwrap()).unwrap();
-    let sim = tree_simulate(
-        &step,
-        &tree_rows_of(&trajectory),
-        &TreeSimulateOptions::default(),
-    )
-    .unwrap();
+    let trajectory = refined(&step, &profile, 4);
+    let sim = simulated(&step, &trajectory);
     let model = step.model();
     let mut data = Data::new(model);
     let mut eps_max = vec![0.0_f64; step.path().phases().len()];
@@ -272,14 +276,7 @@ fn the_drift_is_that_of_the_seven_link_simulation() {
     let hand = Step::new(robot.clone(), gait).unwrap();
     let sol = solve_step(&hand, &SolveOptions::default()).unwrap();
     for r in [1, 2, 4] {
-        let trajectory =
-            tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
-        let tree = tree_simulate(
-            &step,
-            &tree_rows_of(&trajectory),
-            &TreeSimulateOptions::default(),
-        )
-        .unwrap();
+        let tree = simulated(&step, &refined(&step, &profile, r));
         let export = Profile::from_trajectory(&dense_trajectory(&hand, &sol, r).unwrap());
         let seven = simulate(&robot, &gait, &export, SUBSTEPS).unwrap();
         let ratio = seven.hip_drift_max_m / tree.base_drift_m;
@@ -328,14 +325,7 @@ fn rabbit_drift_is_second_order_too() {
     let drift: Vec<f64> = [1, 2, 4]
         .iter()
         .map(|&r| {
-            let trajectory =
-                tree_trajectory(&step, &dense_points(&step, &profile, r).unwrap()).unwrap();
-            let sim = tree_simulate(
-                &step,
-                &tree_rows_of(&trajectory),
-                &TreeSimulateOptions::default(),
-            )
-            .unwrap();
+            let sim = simulated(&step, &refined(&step, &profile, r));
             println!("RABBIT refinement {r}: {}", sim.summary());
             assert!(sim.contact_drift_m < 1e-8, "{}", sim.contact_drift_m);
             sim.base_drift_end_m

@@ -23,6 +23,14 @@ fn root() -> PathBuf {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).to_path_buf()
 }
 
+/// The 7-link biped of Table II written as a tree on Example 1's knot gait.
+fn example1_tree() -> TreeStep {
+    tree_step(
+        "data/robots/table2_tree.json",
+        "data/gaits/example1_knots.json",
+    )
+}
+
 fn tree_step(robot: &str, gait: &str) -> TreeStep {
     TreeStep::read(&root().join(robot), &root().join(gait)).unwrap()
 }
@@ -49,10 +57,7 @@ fn ni_time<F: stride_phase::RegionField>(field: &F) -> f64 {
 #[test]
 fn generic_rows_equal_the_hand_written_rows() {
     let hand = table_i_step("data/robots/table2.json", "data/gaits/example1.json");
-    let tree = tree_step(
-        "data/robots/table2_tree.json",
-        "data/gaits/example1_knots.json",
-    );
+    let tree = example1_tree();
     let mut data = Data::new(tree.model());
     let (mut worst_row, mut worst_vertex) = (0.0_f64, 0.0_f64);
     for (s, side) in sample_grid(100, &[hand.pattern().s_c()]) {
@@ -108,10 +113,7 @@ fn generic_rows_equal_the_hand_written_rows() {
 /// pattern: the step time of the Table I pattern to 0.05 %.
 #[test]
 fn example_1_through_the_tree_description() {
-    let tree = tree_step(
-        "data/robots/table2_tree.json",
-        "data/gaits/example1_knots.json",
-    );
+    let tree = example1_tree();
     let t = ni_time(&tree);
     let hand = table_i_step("data/robots/table2.json", "data/gaits/example1.json");
     let t_hand = ni_time(&stride_biped::BipedField::new(&hand));
@@ -126,10 +128,7 @@ fn example_1_through_the_tree_description() {
 /// cross-check with the reachability solver pass: certified.
 #[test]
 fn example_1_tree_step_is_exactly_checked_and_cross_checked() {
-    let tree = tree_step(
-        "data/robots/table2_tree.json",
-        "data/gaits/example1_knots.json",
-    );
+    let tree = example1_tree();
     let sol = solve_tree_step(&tree, &TreeSolveOptions::default()).unwrap();
     let (eom, bounds) = sol.max_violation;
     println!(
@@ -222,10 +221,7 @@ fn the_knot_spacing_sets_the_step_time_error_faster_than_second_order() {
 #[test]
 fn the_tree_independent_check_catches_what_is_wrong() {
     use stride_biped::verify::Check;
-    let tree = tree_step(
-        "data/robots/table2_tree.json",
-        "data/gaits/example1_knots.json",
-    );
+    let tree = example1_tree();
     let sol = solve_tree_step(&tree, &TreeSolveOptions::default()).unwrap();
     let rows = tree_rows_of(&sol.export);
     assert!(tree_verify(&tree, &rows).passed);

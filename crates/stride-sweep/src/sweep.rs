@@ -283,6 +283,12 @@ impl SweepInputs {
         }
     }
 
+    /// The step of `gait` on the inputs' robot, its double support built by the recorded
+    /// method.
+    pub fn step(&self, gait: Gait) -> Result<Step, StepError> {
+        Ok(Step::new(self.robot.clone(), gait)?.with_method(self.solver.method))
+    }
+
     /// The options of one solve: the recorded NI options, and every check of the
     /// certification with its defaults (a point is `ok` only when certified).
     pub fn solve_options(&self) -> SolveOptions {
@@ -444,7 +450,7 @@ pub fn solve_point(inputs: &SweepInputs, at: GridPoint) -> SweepPoint {
 /// Solve and certify the step of `gait` (its own pattern, not `inputs.pattern`) on the
 /// inputs' robot with their solver options, as every point of a sweep is solved.
 pub fn solve_gait(inputs: &SweepInputs, gait: Gait) -> Result<(Step, Solution), StepError> {
-    let step = Step::new(inputs.robot.clone(), gait)?.with_method(inputs.solver.method);
+    let step = inputs.step(gait)?;
     let solution = solve_step(&step, &inputs.solve_options())?;
     Ok((step, solution))
 }
@@ -571,10 +577,7 @@ pub fn refine(inputs: &SweepInputs, points: &[SweepPoint]) -> Option<Best> {
 /// The speed of a step length by the cheap solve ([`screened_speed`]); a step that cannot
 /// be built or solved has none.
 fn screen_point(inputs: &SweepInputs, at: GridPoint) -> Option<f64> {
-    let gait = inputs.gait(at);
-    let step = Step::new(inputs.robot.clone(), gait)
-        .ok()?
-        .with_method(inputs.solver.method);
+    let step = inputs.step(inputs.gait(at)).ok()?;
     screened_speed(&step, &inputs.solve_options())
         .ok()
         .flatten()
