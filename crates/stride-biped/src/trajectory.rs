@@ -3,6 +3,7 @@
 //! exact check of docs/verification.md at every sample.
 
 use nalgebra::SVector;
+use rayon::prelude::*;
 use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords, Robot};
@@ -186,13 +187,19 @@ pub fn times(profile: &[ProfilePoint]) -> Vec<f64> {
 pub const DSP_WEIGHTS: [f64; 10] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
 
 /// Recover torques, forces, ZMP and the exact check at each profile point of `step`.
+///
+/// The points are independent of one another once their times are known, so they are
+/// computed in parallel; an error is that of the first failing point in profile order.
 pub fn trajectory(step: &Step, profile: &[ProfilePoint]) -> Result<Trajectory, StepError> {
     let t = times(profile);
-    let mut samples = Vec::with_capacity(profile.len());
-    for (p, &time) in profile.iter().zip(&t) {
-        samples.push(sample(step, p, time)?);
-    }
-    Ok(Trajectory { samples })
+    let samples: Vec<Result<Sample, StepError>> = profile
+        .par_iter()
+        .zip(t.par_iter())
+        .map(|(p, &time)| sample(step, p, time))
+        .collect();
+    Ok(Trajectory {
+        samples: samples.into_iter().collect::<Result<_, _>>()?,
+    })
 }
 
 /// The efforts at one profile point: `Lambda`, the torques and the contact forces.
