@@ -229,7 +229,7 @@ pub fn certify(
     let (coarse, cross) = match &options.cross_check {
         Some(o) => {
             let solver = StepError::Solver;
-            let coarse = coarse_answer(&field, boundary, o).map_err(solver)?;
+            let coarse = coarse_answer(&field, boundary, answer, o).map_err(solver)?;
             let cc = cross_check(&field, boundary, answer, coarse, o).map_err(solver)?;
             (coarse.step_time(), Some(cc))
         }

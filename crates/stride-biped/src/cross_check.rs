@@ -21,15 +21,21 @@ pub struct CrossCheckOptions {
     /// Largest admissible relative difference of the two solvers' step times (default
     /// `2e-3`, 0.2 %).
     pub bound: f64,
-    /// The first, coarsest grid of the reachability solver (default 2000 intervals, its own
-    /// default); the pairs of the extrapolation are this and twice this, then twice and
-    /// four times this, and so on.
+    /// The first, coarsest grid of the reachability solver for a step the NI solver finds
+    /// (default 250 intervals); the pairs of the extrapolation are this and twice this, then
+    /// twice and four times this, and so on. A pair is accepted only where the two grids
+    /// differ by at most the bound, so a coarse first grid costs nothing in what agreement
+    /// means: where it is too coarse for the step the next pairs are tried.
     pub first_grid: usize,
+    /// The grid on which the reachability solver must confirm an NI answer of no step (it
+    /// finds none there, or none on [`CrossCheckOptions::infeasible_grid`] either) or of an
+    /// unlimited step (default 2000 intervals, the reachability solver's own default).
+    pub confirm_grid: usize,
     /// The finest grid the refinement may use (default 256000 intervals: a corridor of the
     /// band a few per cent of `b` wide needs 128000 and 256000, docs/robustness.md).
     pub finest_grid: usize,
     /// The grid on which the reachability solver must find no step either when the NI
-    /// solver finds none, if it finds one on [`CrossCheckOptions::first_grid`] (default
+    /// solver finds none, if it finds one on [`CrossCheckOptions::confirm_grid`] (default
     /// 16000 intervals: a coarse grid checks the constraints at its nodes only, so it can
     /// step over a closure of the band).
     pub infeasible_grid: usize,
@@ -43,7 +49,8 @@ impl Default for CrossCheckOptions {
     fn default() -> Self {
         CrossCheckOptions {
             bound: 2.0e-3,
-            first_grid: ReachOptions::default().intervals,
+            first_grid: 250,
+            confirm_grid: ReachOptions::default().intervals,
             finest_grid: 256_000,
             infeasible_grid: 16_000,
             bounds: RegionBounds::DEFAULT,
@@ -95,8 +102,8 @@ pub enum CrossCheck {
         /// The grid of the reachability solver.
         grid: usize,
     },
-    /// The NI solver finds no step, the reachability solver one (on the first grid and on
-    /// [`CrossCheckOptions::infeasible_grid`]).
+    /// The NI solver finds no step, the reachability solver one (on the confirming grid and
+    /// on [`CrossCheckOptions::infeasible_grid`]).
     ReachabilityStep {
         /// The reachability solver's step time on the infeasible grid, s.
         step_time_s: f64,
@@ -167,23 +174,35 @@ fn reachability<F: RegionField + ?Sized>(
     })
 }
 
-/// The reachability solver's answer on the first grid of `options`: its step time is the
-/// raw value `stride solve` prints beside the cross-check.
+/// The grid of the reachability solver's first answer for the NI solver's answer `ni`:
+/// [`CrossCheckOptions::first_grid`] for a step, [`CrossCheckOptions::confirm_grid`]
+/// otherwise.
+pub fn coarse_grid(ni: NiAnswer, options: &CrossCheckOptions) -> usize {
+    match ni {
+        NiAnswer::Step(_) => options.first_grid,
+        NiAnswer::NoStep | NiAnswer::Unbounded => options.confirm_grid,
+    }
+}
+
+/// The reachability solver's answer on the first grid for the NI solver's answer `ni`
+/// ([`coarse_grid`]): its step time is the raw value `stride solve` prints beside the
+/// cross-check.
 pub fn coarse_answer<F: RegionField + ?Sized>(
     field: &F,
     boundary: Boundary,
+    ni: NiAnswer,
     options: &CrossCheckOptions,
 ) -> Result<Reach, SolveError> {
-    reachability(field, boundary, options.first_grid, options.bounds)
+    reachability(field, boundary, coarse_grid(ni, options), options.bounds)
 }
 
 /// Cross-check the NI solver's answer `ni` on `field` with `boundary`, given the
-/// reachability solver's answer `coarse` on the first grid ([`coarse_answer`]): for a
+/// reachability solver's answer `coarse` on the first grid for it ([`coarse_answer`]): for a
 /// step, the extrapolations `(4 T(2N) - T(N)) / 3` of the grids `N = first_grid,
 /// 2 first_grid, ...` up to `finest_grid`, until one is within `bound` relative to the NI
 /// step time and `|T(2N) - T(N)|` is too; for an infeasible step,
-/// no reachability step on the first grid or on the infeasible grid; for an unbounded one,
-/// an unbounded reachability answer on the first grid.
+/// no reachability step on the confirming grid or on the infeasible grid; for an unbounded
+/// one, an unbounded reachability answer on the confirming grid.
 pub fn cross_check<F: RegionField + ?Sized>(
     field: &F,
     boundary: Boundary,
@@ -191,7 +210,7 @@ pub fn cross_check<F: RegionField + ?Sized>(
     coarse: Reach,
     options: &CrossCheckOptions,
 ) -> Result<CrossCheck, SolveError> {
-    let grid = options.first_grid;
+    let grid = options.confirm_grid;
     match ni {
         NiAnswer::Step(t) => refine(field, boundary, t, coarse.step_time(), options),
         NiAnswer::NoStep => confirm_infeasible(field, boundary, coarse.step_time(), options),
@@ -246,7 +265,7 @@ fn confirm_infeasible<F: RegionField + ?Sized>(
 ) -> Result<CrossCheck, SolveError> {
     if coarse.is_none() {
         return Ok(CrossCheck::BothInfeasible {
-            grid: options.first_grid,
+            grid: options.confirm_grid,
         });
     }
     let grid = options.infeasible_grid;

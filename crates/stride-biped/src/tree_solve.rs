@@ -152,7 +152,7 @@ fn solve_once(
         (!export.samples.is_empty()).then(|| tree_verify(step, &tree_rows_of(&export)));
     let cross = match &options.cross_check {
         Some(o) => {
-            let coarse = coarse_answer(step, boundary, o)?;
+            let coarse = coarse_answer(step, boundary, ni, o)?;
             Some(cross_check(step, boundary, ni, coarse, o)?)
         }
         None => None,
