@@ -551,20 +551,20 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             if seed.b >= value_at(&switching, seed.s) - self.tol(seed.b) {
                 continue;
             }
-            let runs = [
-                (Control::MinAcceleration, seed.backward),
-                (Control::MaxAcceleration, seed.forward),
-            ];
-            for (control, seg) in runs {
-                let Some(seg) = seg else { continue };
-                let br = self.integ.integrate(
-                    seed.s,
-                    seed.b,
-                    seg,
-                    control,
-                    BranchRole::Switching,
-                    &switching,
-                );
+            // The two branches of a seed lie on either side of it, so neither can meet the
+            // other: they are integrated side by side, each against the earlier branches.
+            let run = |control, seg: Option<usize>| {
+                seg.map(|seg| {
+                    let role = BranchRole::Switching;
+                    self.integ
+                        .integrate(seed.s, seed.b, seg, control, role, &switching)
+                })
+            };
+            let (backward, forward) = rayon::join(
+                || run(Control::MinAcceleration, seed.backward),
+                || run(Control::MaxAcceleration, seed.forward),
+            );
+            for br in [backward, forward].into_iter().flatten() {
                 let reason = InfeasibleReason::SwitchingCurveAtLowerBoundary { seed_s: seed.s };
                 let hit = self.at_lower_boundary(&br, reason);
                 switching.push(br);
@@ -579,7 +579,9 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
     /// Step 6: the switching curve, the start and end branches from the speeds `ends`, and
     /// the arcs of the NFB; with the infeasibility if the start or end branch falls to the
     /// lower boundary. An end branch integrated before the start branch existed is still
-    /// right if the start branch has no length (nothing to meet).
+    /// right if the start branch has no length (nothing to meet), or if the two lie further
+    /// apart in `s` than two integration steps ([`apart`]: no step of the end branch reaches
+    /// the start branch's range, so it cannot have met it).
     fn with_start_and_end(
         &self,
         switching: Vec<Branch>,
@@ -593,7 +595,7 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             .unwrap_or_else(|| self.start_branch(ends.b0, &all));
         let start_fails = self.at_lower_boundary(&start, reason);
         let end = match ends.end {
-            Some(end) if !start.has_length() => end,
+            Some(end) if !start.has_length() || apart(&start, &end, self.probe) => end,
             _ => {
                 all.push(start.clone());
                 let end = self.end_branch(ends.b1, &all);
@@ -733,9 +735,9 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
         let reach_start = |br: &Branch, w: f64| reached(br, br.nodes.first(), u0) - w;
         let w0 = u0.min(u1);
         let tol = PERIODIC_TOL * (1.0 + w0.abs());
-        let (start, end) = (
-            self.start_branch(w0, switching),
-            self.end_branch(w0, switching),
+        let (start, end) = rayon::join(
+            || self.start_branch(w0, switching),
+            || self.end_branch(w0, switching),
         );
         if reach_end(&start, w0) >= -tol && reach_start(&end, w0) >= -tol {
             return Some(Ends {
@@ -762,6 +764,17 @@ impl<F: RegionField + ?Sized> Solver<'_, '_, F> {
             end: None,
         })
     }
+}
+
+/// Whether the start branch `start` ends further than two of the longest integration steps
+/// of `probe` before the end branch `end` begins.
+fn apart<F: RegionField + ?Sized>(start: &Branch, end: &Branch, probe: &Probe<'_, F>) -> bool {
+    let longest = probe
+        .segments
+        .iter()
+        .map(|sg| sg.step())
+        .fold(0.0, f64::max);
+    end.s_range().0 - start.s_range().1 > 2.0 * longest
 }
 
 /// The speeds `b = sdot^2` prescribed at the ends, with the start and end branches if they
