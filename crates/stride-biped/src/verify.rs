@@ -37,9 +37,10 @@ use std::collections::HashMap;
 
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+use stride_dynamics::bias::velocity_terms;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::kinematics::{self, Points};
-use stride_dynamics::{actuation, Coords, Robot};
+use stride_dynamics::{actuation, Coords, MassMatrix, Robot};
 use stride_gait::projection::lambda_names;
 use stride_gait::{Gait, Phase, StepTerms};
 use thiserror::Error;
@@ -605,14 +606,63 @@ impl Verification {
     }
 }
 
-/// The relative residual vector `(M(q) qdd + H(q, qd) - B tau - J^T F) / |G(q)|` at one row.
-fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> Coords {
-    let eom = EquationsOfMotion::new(robot, &row.q, qd);
-    let tau = SVector::<f64, 6>::from_column_slice(&row.tau);
-    let r = eom.mass_matrix * qdd + eom.bias()
-        - actuation::actuation_matrix() * tau
-        - row.forces.generalised(robot, &row.q, row.phase);
-    r / eom.gravity.norm()
+/// The terms of the residual at one row that depend on `q`, `tau` and `F` only, not on the
+/// stride's `qd` and `qdd`: computed once per row for every stride.
+struct RowTerms {
+    /// `M(q)`.
+    mass_matrix: MassMatrix,
+    /// `G(q)`.
+    gravity: Coords,
+    /// `B tau`.
+    actuation: Coords,
+    /// `J^T F`.
+    contact: Coords,
+}
+
+impl RowTerms {
+    /// The terms of `row`, with `M(q)` and `G(q)` of `eom` (evaluated at `row.q`).
+    fn new(robot: &Robot, row: &ProfileRow, eom: &EquationsOfMotion) -> RowTerms {
+        let tau = SVector::<f64, 6>::from_column_slice(&row.tau);
+        RowTerms {
+            mass_matrix: eom.mass_matrix,
+            gravity: eom.gravity,
+            actuation: actuation::actuation_matrix() * tau,
+            contact: row.forces.generalised(robot, &row.q, row.phase),
+        }
+    }
+
+    /// The relative residual vector `(M(q) qdd + C(q, qd) qd + G(q) - B tau - J^T F) / |G(q)|`
+    /// with the velocity terms `velocity_terms = C(q, qd) qd`.
+    fn residual(&self, velocity_terms: &Coords, qdd: &Coords) -> Coords {
+        let r = self.mass_matrix * qdd + (velocity_terms + self.gravity)
+            - self.actuation
+            - self.contact;
+        r / self.gravity.norm()
+    }
+}
+
+/// The relative residual vector at one row for each of its strides' `qd`, `qdd` (`None`
+/// where a stride has none): `M(q)`, `G(q)`, `B tau` and `J^T F` evaluated once
+/// ([`RowTerms`]), `C(q, qd) qd` at every stride.
+fn row_residuals(
+    robot: &Robot,
+    row: &ProfileRow,
+    rates: [derivative::Rates<Coords>; 3],
+) -> [Option<Coords>; 3] {
+    let Some((qd, _)) = rates.iter().flatten().next() else {
+        return [None, None, None];
+    };
+    let (first_qd, eom) = (*qd, EquationsOfMotion::new(robot, &row.q, qd));
+    let terms = RowTerms::new(robot, row, &eom);
+    rates.map(|rate| {
+        let (qd, qdd) = rate?;
+        let velocity_terms = if qd == first_qd {
+            eom.velocity_terms
+        } else {
+            velocity_terms(robot, &row.q, &qd)
+        };
+        Some(terms.residual(&velocity_terms, &qdd))
+    })
 }
 
 /// The relative residual vector at every row at the stride of the stencil chosen there
@@ -621,15 +671,13 @@ fn eom_residual(robot: &Robot, row: &ProfileRow, qd: &Coords, qdd: &Coords) -> C
 /// is no such level. Also the largest stride chosen, in rows.
 fn residuals(robot: &Robot, rows: &[ProfileRow]) -> ([Vec<Option<Coords>>; 3], usize) {
     let levels = derivative::balanced_levels(rows);
-    let out = [0, 1, 2].map(|up| {
-        rows.iter()
-            .enumerate()
-            .map(|(k, row)| {
-                let (qd, qdd) = levels.at(k, up)?;
-                Some(eom_residual(robot, row, &qd, &qdd))
-            })
-            .collect()
-    });
+    let mut out = [0, 1, 2].map(|_| Vec::with_capacity(rows.len()));
+    for (k, row) in rows.iter().enumerate() {
+        let rates = [0, 1, 2].map(|up| levels.at(k, up));
+        for (level, r) in out.iter_mut().zip(row_residuals(robot, row, rates)) {
+            level.push(r);
+        }
+    }
     let top = levels.chosen.iter().copied().max().unwrap_or(0);
     (out, 1 << top)
 }

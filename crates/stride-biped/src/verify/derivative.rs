@@ -127,18 +127,13 @@ fn roughness<R: Sampled>(window: &[R]) -> f64 {
 /// `q(t)` is smoothest ([`roughness`], essentially non-oscillatory selection), so that a
 /// stencil does not straddle a kink of the acceleration (a change of the saturated
 /// constraint) when a window on one side of it exists; the centred window when it is within
-/// a factor [`ENO_PREFERENCE`] of the smoothest.
-fn stencil_start<R: Sampled>(
-    rows: &[R],
-    start: usize,
-    end: usize,
-    k: usize,
-    width: usize,
-) -> usize {
+/// a factor [`ENO_PREFERENCE`] of the smoothest. `scores[f - start]` is the roughness of the
+/// window from row `f` ([`window_roughness`]), computed once for every row of the piece.
+fn stencil_start(scores: &[f64], start: usize, end: usize, k: usize, width: usize) -> usize {
     let lo = k.saturating_sub(width - 1).max(start);
     let hi = k.min(end - width);
     let centred = k.saturating_sub(width / 2).clamp(lo, hi);
-    let score = |first: usize| roughness(&rows[first..first + width]);
+    let score = |first: usize| scores[first - start];
     let (best, best_score) =
         (lo..=hi)
             .map(|f| (f, score(f)))
@@ -154,6 +149,14 @@ fn stencil_start<R: Sampled>(
     } else {
         best
     }
+}
+
+/// The [`roughness`] of every window of `width` consecutive rows of the piece `start..end`,
+/// by its first row (`start ..= end - width`).
+fn window_roughness<R: Sampled>(rows: &[R], start: usize, end: usize, width: usize) -> Vec<f64> {
+    (start..=end - width)
+        .map(|first| roughness(&rows[first..first + width]))
+        .collect()
 }
 
 /// A centred stencil is kept unless another window is this many times smoother.
@@ -191,8 +194,9 @@ pub fn derivatives<R: Sampled>(rows: &[R]) -> Vec<Rates<R::Q>> {
             continue;
         }
         let width = n.min(STENCIL);
+        let scores = window_roughness(rows, start, end, width);
         for (k, slot) in out.iter_mut().enumerate().take(end).skip(start) {
-            let first = stencil_start(rows, start, end, k, width);
+            let first = stencil_start(&scores, start, end, k, width);
             let window = &rows[first..first + width];
             let x: Vec<f64> = window.iter().map(|r| r.time()).collect();
             let w = derivative_weights(rows[k].time(), &x);
