@@ -7,7 +7,7 @@ use serde::Serialize;
 use stride_dynamics::eom::EquationsOfMotion;
 use stride_dynamics::{actuation, contact, kinematics, zmp, Coords, Robot};
 use stride_gait::projection::{lambda_names, ConstraintRows, DspRows};
-use stride_gait::Phase;
+use stride_gait::{PathPoint, Phase};
 use stride_polygon::{row_t_interval, ParallelRows, Region, RegionBounds, Side};
 
 use crate::error::StepError;
@@ -187,12 +187,48 @@ pub const DSP_WEIGHTS: [f64; 10] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0,
 
 /// Recover torques, forces, ZMP and the exact check at each profile point of `step`.
 pub fn trajectory(step: &Step, profile: &[ProfilePoint]) -> Result<Trajectory, StepError> {
+    trajectory_with(step, profile, |p| Evaluation::at(step, p.s, p.side))
+}
+
+/// [`trajectory`] with the rows and region at each profile point from `evaluate` (which
+/// must give [`Evaluation::at`]'s, computed or kept from before).
+pub(crate) fn trajectory_with(
+    step: &Step,
+    profile: &[ProfilePoint],
+    mut evaluate: impl FnMut(&ProfilePoint) -> Result<Evaluation, StepError>,
+) -> Result<Trajectory, StepError> {
     let t = times(profile);
     let mut samples = Vec::with_capacity(profile.len());
     for (p, &time) in profile.iter().zip(&t) {
-        samples.push(sample(step, p, time)?);
+        samples.push(sample(step, p, time, &evaluate(p)?)?);
     }
     Ok(Trajectory { samples })
+}
+
+/// What the efforts of a sample are recovered from: the step's posture and constraint rows
+/// at `(s, side)` ([`Step::rows`]) and their region within the default bounds
+/// ([`Step::region_of_rows`], the region of [`Step::region`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Evaluation {
+    /// The posture and its path derivatives.
+    pub(crate) point: PathPoint,
+    /// The constraint rows.
+    pub(crate) rows: ConstraintRows,
+    /// Their admissible region within [`RegionBounds::default`].
+    pub(crate) region: Region,
+}
+
+impl Evaluation {
+    /// The evaluation of `step` at `(s, side)`.
+    pub(crate) fn at(step: &Step, s: f64, side: Side) -> Result<Evaluation, StepError> {
+        let (point, rows) = step.rows(s, side)?;
+        let region = step.region_of_rows(&rows, RegionBounds::default())?;
+        Ok(Evaluation {
+            point,
+            rows,
+            region,
+        })
+    }
 }
 
 /// The efforts at one profile point: `Lambda`, the torques and the contact forces.
@@ -264,21 +300,21 @@ fn zmp_of(robot: &Robot, q: &Coords, phase: Phase, forces: &ContactForces) -> Op
     }
 }
 
-fn sample(step: &Step, p: &ProfilePoint, t: f64) -> Result<Sample, StepError> {
+/// The sample at profile point `p` and time `t`, from the evaluation `at` of the step there.
+fn sample(step: &Step, p: &ProfilePoint, t: f64, at: &Evaluation) -> Result<Sample, StepError> {
     let robot = step.robot();
-    let (point, rows) = step.rows(p.s, p.side)?;
+    let (point, rows, region) = (at.point, &at.rows, &at.region);
     let b = p.b.max(0.0);
     // A profile point located by root finding (a switch, an event) carries the solver's
     // tolerance: its `a` can sit outside the slice `[a_min(b), a_max(b)]` by ~1e-6 relative.
     // The admissible acceleration nearest to it is used, so the recovered efforts are
     // admissible and consistent with the motion.
-    let region = step.region_of_rows(&rows, RegionBounds::default())?;
-    let a = admissible_acceleration(&region, p.a, b);
+    let a = admissible_acceleration(region, p.a, b);
     let sdot = b.sqrt();
     let qd = point.dq * sdot;
     let qdd = point.dq * a + point.ddq * b;
     let weight = robot.total_mass() * robot.gravity;
-    let e = efforts(&rows, a, b, weight)?;
+    let e = efforts(rows, a, b, weight)?;
     // Exact check (docs/verification.md): M qdd + H = B tau + J^T F with the recovered efforts.
     let eom = EquationsOfMotion::new(robot, &point.q, &qd);
     let lhs = eom.mass_matrix * qdd + eom.bias();

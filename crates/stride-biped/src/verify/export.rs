@@ -4,18 +4,21 @@
 //! [`DenseProfile`]), re-integrated where needed with the solver's own RK4
 //! ([`integrate_control`]).
 
+use std::collections::HashMap;
+use std::sync::{Mutex, PoisonError};
+
 use stride_gait::Phase;
 use stride_phase::{
     control_acceleration, integrate_control, Control, DenseProfile, HermiteInterval, Knot,
-    ProfileSample, Rk4Options,
+    ProfileSample, RegionField, Rk4Options,
 };
-use stride_polygon::Side;
+use stride_polygon::{Region, RegionBounds, Side};
 
 use super::SolvedInputs;
 use crate::error::StepError;
 use crate::solve::{BipedField, Solution};
 use crate::step::Step;
-use crate::trajectory::{trajectory, ProfilePoint, Sample, Trajectory};
+use crate::trajectory::{trajectory_with, Evaluation, ProfilePoint, Sample, Trajectory};
 
 /// Profile points inserted per solver interval in the exported time series by default
 /// ([`dense_trajectory`] with `refinement = EXPORT_REFINEMENT`).
@@ -38,6 +41,75 @@ pub const ROUGH_REFINEMENT: usize = 4;
 /// the export's spacing overshoots the NFB, where no effort is admissible.
 pub const MAX_HALVINGS: u32 = 12;
 
+/// The step's rows and default region ([`Evaluation`]) at every `(s, side)` evaluated for
+/// one interval of the export, each computed once: the re-integration's RK4 evaluates the
+/// regions at its nodes, where the samples are then recovered, and a forward
+/// re-integration's nodes fall on the interval's inserted points (the same `s` to the bit).
+/// As a [`RegionField`] it is the step's ([`BipedField`]); regions within other bounds are
+/// the step's, not kept.
+struct Evaluated<'a> {
+    step: &'a Step,
+    field: BipedField<'a>,
+    kept: Mutex<HashMap<(u64, Side), Evaluation>>,
+}
+
+impl<'a> Evaluated<'a> {
+    fn new(step: &'a Step) -> Evaluated<'a> {
+        Evaluated {
+            step,
+            field: BipedField::new(step),
+            kept: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// The evaluation at `(s, side)` ([`Evaluation::at`]), kept from before if it was made.
+    fn at(&self, s: f64, side: Side) -> Result<Evaluation, StepError> {
+        let key = (s.to_bits(), side);
+        let kept = || self.kept.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(e) = kept().get(&key) {
+            return Ok(e.clone());
+        }
+        let e = Evaluation::at(self.step, s, side)?;
+        kept().insert(key, e.clone());
+        Ok(e)
+    }
+
+    /// The region within the default bounds at `(s, side)`.
+    fn region_at(&self, s: f64, side: Side) -> Result<Region, StepError> {
+        Ok(self.at(s, side)?.region)
+    }
+
+    /// The trajectory of `profile` ([`crate::trajectory::trajectory`]) from the kept
+    /// evaluations.
+    fn trajectory(&self, profile: &[ProfilePoint]) -> Result<Trajectory, StepError> {
+        trajectory_with(self.step, profile, |p| self.at(p.s, p.side))
+    }
+
+    /// Forget the evaluations (at the start of another interval).
+    fn forget(&mut self) {
+        self.kept
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clear();
+    }
+}
+
+impl RegionField for Evaluated<'_> {
+    type Error = StepError;
+
+    fn region(&self, s: f64, side: Side, bounds: RegionBounds) -> Result<Region, StepError> {
+        if bounds == RegionBounds::default() {
+            self.region_at(s, side)
+        } else {
+            self.field.region(s, side, bounds)
+        }
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        self.field.breakpoints()
+    }
+}
+
 /// The profile from `p` to `q` (same side, `q.s > p.s`) re-integrated under `control` in the
 /// direction the solver integrates it (maximum acceleration forward from `p`, minimum
 /// acceleration backward from `q`: the stable direction next to the NFB, where the other
@@ -48,7 +120,7 @@ pub const MAX_HALVINGS: u32 = 12;
 /// start, `a` by half its slope), so that the points join `p` and `q` exactly. Returns the
 /// points strictly inside, in increasing `s`; `None` if the region empties on the way.
 fn reintegrate(
-    step: &Step,
+    at: &Evaluated,
     p: &ProfilePoint,
     q: &ProfilePoint,
     control: Control,
@@ -62,9 +134,7 @@ fn reintegrate(
         .with_intervals(intervals)
         .with_max_halvings(MAX_HALVINGS);
     let start = Knot::new(from.s, from.b, from.a);
-    let field = BipedField::new(step);
-    let Some(mut nodes) = integrate_control(&field, from.side, start, to.s, control, &options)?
-    else {
+    let Some(mut nodes) = integrate_control(at, from.side, start, to.s, control, &options)? else {
         return Ok(None);
     };
     let Some(b_end) = nodes.last().map(|n| n.b) else {
@@ -223,7 +293,7 @@ fn split_at(nodes: &[Node], k: usize) -> bool {
 /// before `s = 1`, or at `s = 0` itself): that end piece cannot be differentiated (fewer
 /// than 3 rows) and does not move the step, so it is dropped and the next piece extended to
 /// the end (its first node moved there, with its efforts recovered at the end).
-fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepError> {
+fn trim_negligible_ends(at: &Evaluated, nodes: &mut Vec<Node>) -> Result<(), StepError> {
     let n = nodes.len();
     if n < 4 {
         return Ok(());
@@ -232,7 +302,7 @@ fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepEr
         if negligible(nodes, 0, j) {
             let start = nodes[0].point.s;
             nodes.drain(..=j);
-            move_node(step, &mut nodes[0], start)?;
+            move_node(at, &mut nodes[0], start)?;
         }
     }
     let n = nodes.len();
@@ -240,7 +310,7 @@ fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepEr
         if negligible(nodes, j + 1, n - 1) {
             let end = nodes[n - 1].point.s;
             nodes.truncate(j + 1);
-            move_node(step, &mut nodes[j], end)?;
+            move_node(at, &mut nodes[j], end)?;
         }
     }
     Ok(())
@@ -248,13 +318,14 @@ fn trim_negligible_ends(step: &Step, nodes: &mut Vec<Node>) -> Result<(), StepEr
 
 /// `node` moved to `s` (a negligible distance) with its `b`, its control's acceleration there
 /// and its efforts recovered.
-fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
-    let region = step.region(s, node.point.side)?;
+fn move_node(at: &Evaluated, node: &mut Node, s: f64) -> Result<(), StepError> {
+    let region = at.region_at(s, node.point.side)?;
     let a = control_acceleration(&region, node.point.b, node.control).map_or(node.point.a, |x| x.a);
     node.point = ProfilePoint { s, a, ..node.point };
     node.kink = false;
     let t = node.sample.t;
-    node.sample = trajectory(step, &[node.point])?
+    node.sample = at
+        .trajectory(&[node.point])?
         .samples
         .pop()
         .unwrap_or_else(|| node.sample.clone());
@@ -273,7 +344,7 @@ fn move_node(step: &Step, node: &mut Node, s: f64) -> Result<(), StepError> {
 /// profile; not a kink, whose row is shared with the next piece). `None` where the node's
 /// acceleration is the control's within [`INTERPOLANT_TOLERANCE`] or it is no branch start.
 fn branch_start(
-    step: &Step,
+    at: &Evaluated,
     nodes: &[Node],
     j: usize,
     control: Control,
@@ -286,7 +357,7 @@ fn branch_start(
     if !piece_end || node.kink {
         return Ok(None);
     }
-    let region = step.region(node.point.s, node.point.side)?;
+    let region = at.region_at(node.point.s, node.point.side)?;
     let Some(a) = control_acceleration(&region, node.point.b, control).map(|x| x.a) else {
         return Ok(None);
     };
@@ -299,7 +370,7 @@ fn branch_start(
         kink: false,
         sample: node.sample.clone(),
     };
-    move_node(step, &mut start, node.point.s)?;
+    move_node(at, &mut start, node.point.s)?;
     Ok(Some(start))
 }
 
@@ -348,7 +419,8 @@ pub fn dense_trajectory(
             reason: "must be at least 1".to_string(),
         });
     }
-    let (mut nodes, min_gap) = export_nodes(step, solution)?;
+    let mut at = Evaluated::new(step);
+    let (mut nodes, min_gap) = export_nodes(&at, solution)?;
     let lone = in_short_pieces(&nodes);
     let mut series = Series::with_capacity(nodes.len() * refinement);
     for j in 0..nodes.len() {
@@ -361,7 +433,8 @@ pub fn dense_trajectory(
         // differentiate without it.
         let crowded = q.s - p.s < min_gap && !lone[j];
         if q.s > p.s && q.side == p.side && refinement > 1 && !crowded {
-            refine_interval(step, &mut nodes, j, refinement, &mut series)?;
+            at.forget();
+            refine_interval(&at, &mut nodes, j, refinement, &mut series)?;
         }
     }
     let Series {
@@ -376,7 +449,7 @@ pub fn dense_trajectory(
 /// The solver's samples of `solution` to export, as nodes with their efforts: thinned
 /// (`thinned`) and with negligible end pieces trimmed (`trim_negligible_ends`); and the
 /// shortest interval worth refining.
-fn export_nodes(step: &Step, solution: &Solution) -> Result<(Vec<Node>, f64), StepError> {
+fn export_nodes(at: &Evaluated, solution: &Solution) -> Result<(Vec<Node>, f64), StepError> {
     let all = solver_profile(solution)?;
     let (points, min_gap) = thinned(&all);
     let mut nodes: Vec<Node> = points
@@ -388,7 +461,7 @@ fn export_nodes(step: &Step, solution: &Solution) -> Result<(Vec<Node>, f64), St
             sample: solution.trajectory.samples[k].clone(),
         })
         .collect();
-    trim_negligible_ends(step, &mut nodes)?;
+    trim_negligible_ends(at, &mut nodes)?;
     Ok((nodes, min_gap))
 }
 
@@ -435,7 +508,7 @@ impl Series {
 /// (`reintegrated`), with the branch's start node moved onto the control
 /// (`branch_start`) in `nodes` and `series`.
 fn refine_interval(
-    step: &Step,
+    at: &Evaluated,
     nodes: &mut [Node],
     j: usize,
     refinement: usize,
@@ -443,11 +516,11 @@ fn refine_interval(
 ) -> Result<(), StepError> {
     let (p, q, control) = (nodes[j].point, nodes[j + 1].point, nodes[j].control);
     let inserted = interpolated(&p, &q, refinement);
-    let recovered = trajectory(step, &inserted)?.samples;
+    let recovered = at.trajectory(&inserted)?.samples;
     let redone = if follows_interpolant(&inserted, &recovered) {
         None
     } else {
-        reintegrated(step, nodes, j, control, refinement)?
+        reintegrated(at, nodes, j, control, refinement)?
     };
     let Some((fine, start)) = redone else {
         series.extend(inserted, recovered);
@@ -461,7 +534,7 @@ fn refine_interval(
             nodes[j] = start;
         }
     }
-    let samples = trajectory(step, &fine)?.samples;
+    let samples = at.trajectory(&fine)?.samples;
     series.extend(fine, samples);
     Ok(())
 }
@@ -499,7 +572,7 @@ fn follows_interpolant(inserted: &[ProfilePoint], recovered: &[Sample]) -> bool 
 /// region empties on the way.
 #[allow(clippy::type_complexity)]
 fn reintegrated(
-    step: &Step,
+    at: &Evaluated,
     nodes: &[Node],
     j: usize,
     control: Control,
@@ -508,17 +581,14 @@ fn reintegrated(
     if control == Control::FollowBoundary {
         return Ok(None);
     }
-    let start = branch_start(step, nodes, j, control)?;
+    let start = branch_start(at, nodes, j, control)?;
     let (p, q) = (nodes[j].point, nodes[j + 1].point);
     let (p, q) = match (&start, control) {
         (Some(n), Control::MinAcceleration) => (p, n.point),
         (Some(n), _) => (n.point, q),
         (None, _) => (p, q),
     };
-    Ok(
-        reintegrate(step, &p, &q, control, ROUGH_REFINEMENT * refinement)?
-            .map(|fine| (fine, start)),
-    )
+    Ok(reintegrate(at, &p, &q, control, ROUGH_REFINEMENT * refinement)?.map(|fine| (fine, start)))
 }
 
 /// The time of every sample: `integral ds / sdot` along the interpolant of consecutive
