@@ -11,6 +11,7 @@
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
+use stride_phase::Boundary;
 
 use crate::cross_check::{coarse_answer, cross_check, CrossCheck, CrossCheckOptions, NiAnswer};
 use crate::error::StepError;
@@ -187,6 +188,25 @@ impl Checks {
     }
 }
 
+/// The reachability solver's step time on its first grid and the cross-check of the NI
+/// solver's answer `answer` on `step` with `boundary` (both `None` without cross-check
+/// options).
+fn reach_cross_check(
+    step: &Step,
+    boundary: Boundary,
+    answer: NiAnswer,
+    options: &CertifyOptions,
+) -> Result<(Option<f64>, Option<CrossCheck>), StepError> {
+    let Some(o) = &options.cross_check else {
+        return Ok((None, None));
+    };
+    let field = BipedField::new(step);
+    let solver = StepError::Solver;
+    let coarse = coarse_answer(&field, boundary, answer, o).map_err(solver)?;
+    let cc = cross_check(&field, boundary, answer, coarse, o).map_err(solver)?;
+    Ok((coarse.step_time(), Some(cc)))
+}
+
 /// The export of `solution` and its independent check: the series (empty on failure), the
 /// export's error, and the check (`None` without a series of at least 3 rows).
 fn export_and_verify(
@@ -224,21 +244,16 @@ pub fn certify(
         (None, Some(_)) => NiAnswer::Unbounded,
         (None, None) => NiAnswer::NoStep,
     };
-    let field = BipedField::new(step);
-    let boundary = solution.summary.boundary;
-    let (coarse, cross) = match &options.cross_check {
-        Some(o) => {
-            let solver = StepError::Solver;
-            let coarse = coarse_answer(&field, boundary, answer, o).map_err(solver)?;
-            let cc = cross_check(&field, boundary, answer, coarse, o).map_err(solver)?;
-            (coarse.step_time(), Some(cc))
-        }
-        None => (None, None),
-    };
-    let (export, export_error, verification) = match feasible {
-        Some(_) => export_and_verify(step, solution, options.export_refinement),
-        None => (Trajectory::empty(), None, None),
-    };
+    // The cross-check and the export with its check are independent of each other.
+    let (cross_checked, exported) = rayon::join(
+        || reach_cross_check(step, solution.summary.boundary, answer, options),
+        || match feasible {
+            Some(_) => export_and_verify(step, solution, options.export_refinement),
+            None => (Trajectory::empty(), None, None),
+        },
+    );
+    let (coarse, cross) = cross_checked?;
+    let (export, export_error, verification) = exported;
     let status = Checks {
         answer,
         exact: exact_passes(solution.summary.max_violation.as_ref(), options.exact_bound),
