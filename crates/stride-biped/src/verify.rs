@@ -36,6 +36,7 @@ pub mod whole;
 use std::collections::HashMap;
 
 use nalgebra::SVector;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use stride_dynamics::bias::velocity_terms;
 use stride_dynamics::eom::EquationsOfMotion;
@@ -671,10 +672,15 @@ fn row_residuals(
 /// is no such level. Also the largest stride chosen, in rows.
 fn residuals(robot: &Robot, rows: &[ProfileRow]) -> ([Vec<Option<Coords>>; 3], usize) {
     let levels = derivative::balanced_levels(rows);
+    // Each row's residuals depend on that row and its derivatives only.
+    let per_row: Vec<_> = rows
+        .par_iter()
+        .enumerate()
+        .map(|(k, row)| row_residuals(robot, row, [0, 1, 2].map(|up| levels.at(k, up))))
+        .collect();
     let mut out = [0, 1, 2].map(|_| Vec::with_capacity(rows.len()));
-    for (k, row) in rows.iter().enumerate() {
-        let rates = [0, 1, 2].map(|up| levels.at(k, up));
-        for (level, r) in out.iter_mut().zip(row_residuals(robot, row, rates)) {
+    for residuals in per_row {
+        for (level, r) in out.iter_mut().zip(residuals) {
             level.push(r);
         }
     }
