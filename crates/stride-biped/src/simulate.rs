@@ -39,9 +39,9 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use serde::Serialize;
-use stride_dynamics::eom::EquationsOfMotion;
+use stride_dynamics::eom::{EomCoefficients, EquationsOfMotion};
 use stride_dynamics::kinematics::{self, BodyPoint};
-use stride_dynamics::{actuation, contact, Coords, MassMatrix, Robot};
+use stride_dynamics::{actuation, contact, Angles, Coords, Robot};
 use stride_gait::{Phase, StepTerms};
 
 use crate::trajectory::ContactForces;
@@ -101,80 +101,121 @@ pub struct Simulation {
 /// The state `(q, qd)`.
 type State = (Coords, Coords);
 
+/// The robot and the constant coefficients of its equations of motion, built once per
+/// simulation.
+struct Plant<'a> {
+    robot: &'a Robot,
+    eom: EomCoefficients,
+}
+
+impl Plant<'_> {
+    /// The trigonometric functions of `q` and the equations of motion at `(q, qd)`, with the
+    /// Cholesky factor of `M(q)`; `None` if `M` is not numerically positive definite.
+    fn at(&self, q: &Coords, qd: &Coords) -> Option<(Angles, EquationsOfMotion, Cholesky<9>)> {
+        let angles = Angles::new(q);
+        let eom = self.eom.at(&angles, qd);
+        let factor = Cholesky::new(&eom.mass_matrix)?;
+        Some((angles, eom, factor))
+    }
+}
+
+/// The Cholesky factor `L` (lower triangular) of a symmetric positive definite `a = L L^T`.
+struct Cholesky<const N: usize> {
+    l: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Cholesky<N> {
+    /// The factor of `a` (its lower triangle is read); `None` when `a` is not numerically
+    /// positive definite (for the contact complement: dependent contact rows).
+    fn new(a: &SMatrix<f64, N, N>) -> Option<Cholesky<N>> {
+        let mut l = SMatrix::<f64, N, N>::zeros();
+        for i in 0..N {
+            for k in 0..=i {
+                let dot: f64 = (0..k).map(|m| l[(i, m)] * l[(k, m)]).sum();
+                if i == k {
+                    let d = a[(i, i)] - dot;
+                    if d <= f64::EPSILON * a[(i, i)].abs() {
+                        return None;
+                    }
+                    l[(i, i)] = d.sqrt();
+                } else {
+                    l[(i, k)] = (a[(i, k)] - dot) / l[(k, k)];
+                }
+            }
+        }
+        Some(Cholesky { l })
+    }
+
+    /// `L^-1 b`, column by column (forward substitution).
+    fn forward<const K: usize>(&self, b: &SMatrix<f64, N, K>) -> SMatrix<f64, N, K> {
+        let l = &self.l;
+        let mut y = SMatrix::<f64, N, K>::zeros();
+        for c in 0..K {
+            for i in 0..N {
+                let dot: f64 = (0..i).map(|m| l[(i, m)] * y[(m, c)]).sum();
+                y[(i, c)] = (b[(i, c)] - dot) / l[(i, i)];
+            }
+        }
+        y
+    }
+
+    /// `L^-T y` (back substitution).
+    fn backward(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let l = &self.l;
+        let mut x = SVector::<f64, N>::zeros();
+        for i in (0..N).rev() {
+            let dot: f64 = (i + 1..N).map(|m| l[(m, i)] * x[m]).sum();
+            x[i] = (y[i] - dot) / l[(i, i)];
+        }
+        x
+    }
+
+    /// `a^-1 b = L^-T L^-1 b`.
+    fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        self.backward(&self.forward(b))
+    }
+}
+
 /// `qdd` and the contact forces `F` of the KKT system (module documentation) by its Schur
-/// complement: with `f = B tau - H`, `qdd = M^-1 (f + J^T F)` and
-/// `(J M^-1 J^T) F = -Jdot qd - J M^-1 f`; `M` factored once (fixed-size LU) for the
-/// right-hand sides `f` and `J^T`, the `C x C` complement (symmetric positive definite for
-/// independent contacts) by Cholesky ([`spd_solve`]). `None` if either is singular.
+/// complement: with `f = B tau - H` and `M = L L^T` ([`Cholesky`]), `Y = L^-1 J^T` and
+/// `y = L^-1 f`, the complement is `J M^-1 J^T = Y^T Y`, `(Y^T Y) F = -Jdot qd - Y^T y`
+/// (symmetric positive definite for independent contacts, by Cholesky) and
+/// `qdd = M^-1 (f + J^T F) = L^-T (y + Y F)`. `None` if the complement is singular.
 fn schur_solve<const C: usize>(
-    m: &MassMatrix,
+    m: &Cholesky<9>,
     f: &Coords,
     j: &SMatrix<f64, C, 9>,
     jdot_qd: &SVector<f64, C>,
 ) -> Option<(Coords, SVector<f64, C>)> {
-    let lu = m.lu();
-    let minv_f = lu.solve(f)?;
-    let minv_jt = lu.solve(&j.transpose())?;
-    let complement = j * minv_jt;
-    let forces = spd_solve(&complement, &(-jdot_qd - j * minv_f))?;
-    Some((minv_f + minv_jt * forces, forces))
-}
-
-/// `x` with `a x = b` for a small symmetric positive definite `a`, by Cholesky
-/// (`a = L L^T`, forward and back substitution); `None` when `a` is not numerically
-/// positive definite (dependent contact rows).
-fn spd_solve<const C: usize>(
-    a: &SMatrix<f64, C, C>,
-    b: &SVector<f64, C>,
-) -> Option<SVector<f64, C>> {
-    let mut l = SMatrix::<f64, C, C>::zeros();
-    for i in 0..C {
-        for k in 0..=i {
-            let dot: f64 = (0..k).map(|m| l[(i, m)] * l[(k, m)]).sum();
-            if i == k {
-                let d = a[(i, i)] - dot;
-                if d <= f64::EPSILON * a[(i, i)].abs() {
-                    return None;
-                }
-                l[(i, i)] = d.sqrt();
-            } else {
-                l[(i, k)] = (a[(i, k)] - dot) / l[(k, k)];
-            }
-        }
-    }
-    let mut y = SVector::<f64, C>::zeros();
-    for i in 0..C {
-        let dot: f64 = (0..i).map(|m| l[(i, m)] * y[m]).sum();
-        y[i] = (b[i] - dot) / l[(i, i)];
-    }
-    let mut x = SVector::<f64, C>::zeros();
-    for i in (0..C).rev() {
-        let dot: f64 = (i + 1..C).map(|m| l[(m, i)] * x[m]).sum();
-        x[i] = (y[i] - dot) / l[(i, i)];
-    }
-    Some(x)
+    let y = m.forward(f);
+    let y_jt = m.forward(&j.transpose());
+    let complement = y_jt.transpose() * y_jt;
+    let forces = Cholesky::new(&complement)?.solve(&(-jdot_qd - y_jt.transpose() * y));
+    Some((m.backward(&(y + y_jt * forces)), forces))
 }
 
 /// `qdd` and the contact forces of the constrained dynamics (module documentation) at the
 /// state `(q, qd)` with joint torques `tau`; `None` if the system is singular.
 fn constrained_dynamics(
-    robot: &Robot,
+    plant: &Plant,
     phase: Phase,
     (q, qd): &State,
     tau: &[f64; 6],
 ) -> Option<(Coords, ContactForces)> {
-    let eom = EquationsOfMotion::new(robot, q, qd);
+    let robot = plant.robot;
+    let (angles, eom, m) = plant.at(q, qd)?;
     let f = actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
-    let m = &eom.mass_matrix;
     let (qdd, forces) = match phase {
         Phase::Ssp => {
-            let j = contact::jacobian_ssp(robot, q);
-            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_ssp(robot, q, qd))?;
+            let j = contact::jacobian_ssp_at(robot, &angles);
+            let jdot_qd = contact::jdot_qd_ssp_at(robot, &angles, qd);
+            let (qdd, x) = schur_solve(&m, &f, &j, &jdot_qd)?;
             (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
         Phase::Dsp => {
-            let j = contact::jacobian_dsp(robot, q);
-            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_dsp(robot, q, qd))?;
+            let j = contact::jacobian_dsp_at(robot, &angles);
+            let jdot_qd = contact::jdot_qd_dsp_at(robot, &angles, qd);
+            let (qdd, x) = schur_solve(&m, &f, &j, &jdot_qd)?;
             (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
     };
@@ -182,25 +223,25 @@ fn constrained_dynamics(
 }
 
 /// The M-orthogonal projection of `qd` onto `J qd = 0`: `qd - M^-1 J^T (J M^-1 J^T)^-1 J qd`,
-/// and `|J qd|` before it.
+/// with `M = L L^T` and `Y = L^-1 J^T` as in [`schur_solve`]; and `|J qd|` before it.
 fn project_onto<const C: usize>(
-    m: &MassMatrix,
+    m: &Cholesky<9>,
     j: &SMatrix<f64, C, 9>,
     qd: &Coords,
 ) -> Option<(Coords, f64)> {
-    let minv_jt = m.lu().solve(&j.transpose())?;
+    let y_jt = m.forward(&j.transpose());
     let jv = j * qd;
-    let impulse = spd_solve(&(j * minv_jt), &jv)?;
-    Some((qd - minv_jt * impulse, jv.norm()))
+    let impulse = Cholesky::new(&(y_jt.transpose() * y_jt))?.solve(&jv);
+    Some((qd - m.backward(&(y_jt * impulse)), jv.norm()))
 }
 
 /// The projection of `qd` onto the contacts of `phase` at `q` (a plastic impact,
 /// [`project_onto`]), and `|J qd|` before it.
-fn project_velocity(robot: &Robot, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
-    let m = EquationsOfMotion::new(robot, q, qd).mass_matrix;
+fn project_velocity(plant: &Plant, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
+    let (angles, _, m) = plant.at(q, qd)?;
     match phase {
-        Phase::Ssp => project_onto(&m, &contact::jacobian_ssp(robot, q), qd),
-        Phase::Dsp => project_onto(&m, &contact::jacobian_dsp(robot, q), qd),
+        Phase::Ssp => project_onto(&m, &contact::jacobian_ssp_at(plant.robot, &angles), qd),
+        Phase::Dsp => project_onto(&m, &contact::jacobian_dsp_at(plant.robot, &angles), qd),
     }
 }
 
@@ -266,8 +307,12 @@ pub fn simulate(
             "no velocity at the first sample: its smooth piece is too short".to_string(),
         ));
     };
+    let plant = Plant {
+        robot,
+        eom: EomCoefficients::new(robot),
+    };
     let q0 = rows[0].q;
-    let (qd0, _) = project_velocity(robot, Phase::Ssp, &q0, &qd0).ok_or_else(|| singular(0.0))?;
+    let (qd0, _) = project_velocity(&plant, Phase::Ssp, &q0, &qd0).ok_or_else(|| singular(0.0))?;
     let mut state: State = (q0, qd0);
     let mut phase = Phase::Ssp;
     let mut pinned = contact_points(robot, phase, &q0);
@@ -291,7 +336,7 @@ pub fn simulate(
             let prev = &rows[k - 1];
             if row.phase != phase {
                 // Heel strike: the DSP contacts engage where the feet are.
-                let (qd, jump) = project_velocity(robot, row.phase, &state.0, &state.1)
+                let (qd, jump) = project_velocity(&plant, row.phase, &state.0, &state.1)
                     .ok_or_else(|| singular(row.t))?;
                 sim.heel_strike_velocity_m_s = jump;
                 state.1 = qd;
@@ -299,11 +344,11 @@ pub fn simulate(
                 pinned = contact_points(robot, phase, &state.0);
             }
             if row.t > prev.t {
-                state = integrate(robot, phase, state, prev, row, substeps)?;
+                state = integrate(&plant, phase, state, prev, row, substeps)?;
             }
         }
         let (_, forces) =
-            constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
+            constrained_dynamics(&plant, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
         let point = SimulatedPoint {
             phase,
             state: &state,
@@ -384,7 +429,7 @@ fn record(sim: &mut Simulation, robot: &Robot, gait: &StepTerms, point: &Simulat
 /// RK4 over the interval from sample `a` to sample `b` with `tau` linear in time between
 /// theirs.
 fn integrate(
-    robot: &Robot,
+    plant: &Plant,
     phase: Phase,
     start: State,
     a: &ProfileRow,
@@ -397,7 +442,7 @@ fn integrate(
     };
     let rate = |t: f64, s: &State| -> Result<State, VerifyError> {
         let (qdd, _) =
-            constrained_dynamics(robot, phase, s, &tau_at(t)).ok_or_else(|| singular(t))?;
+            constrained_dynamics(plant, phase, s, &tau_at(t)).ok_or_else(|| singular(t))?;
         Ok((s.1, qdd))
     };
     let h = (b.t - a.t) / substeps as f64;

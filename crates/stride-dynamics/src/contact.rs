@@ -55,9 +55,13 @@ pub fn jacobian_ssp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 3, 9> {
 
 /// SSP `Jdot(q, qd) qd` (3-vector), exact: the velocity part of `φ̈`.
 pub fn jdot_qd_ssp(robot: &Robot, q: &Coords, qd: &Coords) -> SVector<f64, 3> {
-    let angles = Angles::new(q);
-    let aa = body_chain(robot, BodyPoint::StanceHeel).jdot_qd(&angles, qd);
-    let ab = body_chain(robot, BodyPoint::StanceToe).jdot_qd(&angles, qd);
+    jdot_qd_ssp_at(robot, &Angles::new(q), qd)
+}
+
+/// [`jdot_qd_ssp`] at a configuration whose trigonometric functions are already known.
+pub fn jdot_qd_ssp_at(robot: &Robot, angles: &Angles, qd: &Coords) -> SVector<f64, 3> {
+    let aa = body_chain(robot, BodyPoint::StanceHeel).jdot_qd(angles, qd);
+    let ab = body_chain(robot, BodyPoint::StanceToe).jdot_qd(angles, qd);
     SVector::<f64, 3>::new(aa.y, ab.y, ab.x)
 }
 
@@ -81,9 +85,13 @@ pub fn jacobian_dsp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 4, 9> {
 
 /// DSP `Jdot(q, qd) qd` (4-vector), exact: the velocity part of `φ̈`.
 pub fn jdot_qd_dsp(robot: &Robot, q: &Coords, qd: &Coords) -> SVector<f64, 4> {
-    let angles = Angles::new(q);
-    let ab = body_chain(robot, BodyPoint::StanceToe).jdot_qd(&angles, qd);
-    let ac = body_chain(robot, BodyPoint::SwingHeel).jdot_qd(&angles, qd);
+    jdot_qd_dsp_at(robot, &Angles::new(q), qd)
+}
+
+/// [`jdot_qd_dsp`] at a configuration whose trigonometric functions are already known.
+pub fn jdot_qd_dsp_at(robot: &Robot, angles: &Angles, qd: &Coords) -> SVector<f64, 4> {
+    let ab = body_chain(robot, BodyPoint::StanceToe).jdot_qd(angles, qd);
+    let ac = body_chain(robot, BodyPoint::SwingHeel).jdot_qd(angles, qd);
     SVector::<f64, 4>::new(ab.x, ab.y, ac.x, ac.y)
 }
 

@@ -4,7 +4,7 @@
 use nalgebra::Vector2;
 
 use crate::bias::{gravity_from, velocity_terms_from};
-use crate::coords::{self, Coords, MassMatrix, Segment};
+use crate::coords::{self, Coords, MassMatrix, Segment, ANGLES};
 use crate::inertia::mass_matrix_from;
 use crate::kinematics::{segment_com_chains, Angles};
 use crate::params::Robot;
@@ -37,6 +37,127 @@ impl EquationsOfMotion {
     /// The bias `H(q, qd) = C(q, qd) qd + G(q)`.
     pub fn bias(&self) -> Coords {
         self.velocity_terms + self.gravity
+    }
+}
+
+/// Number of pairs `i < j` of the seven link angles.
+const PAIRS: usize = ANGLES * (ANGLES - 1) / 2;
+
+/// The constant coefficients of a closed form of [`EquationsOfMotion`] in the differences of
+/// the link angles, for evaluating it at many states of one robot (the forward simulation).
+///
+/// With `p_k = (x, z) + sum_i R(q_i) r_ki` the centre of mass of segment `k` (mass `m_k`,
+/// inertia `I_k`), `A_ij = sum_k m_k r_ki . r_kj`, `B_ij = sum_k m_k (r_ki x r_kj)` (the
+/// planar cross product `u_x v_z - u_z v_x`) and the first moments `c_i = sum_k m_k r_ki`.
+/// Because `R'(q_i)^T R'(q_j) = R(q_j - q_i)` and `R'(q_i)^T R(q_j) = sin δ I - cos δ K`
+/// (`δ = q_j - q_i`, `K = R(π/2)`, so that `r^T K s = r x s`), Eq 5's terms are, for link angles
+/// `i`, `j`,
+///
+/// ```text
+/// M_ij        = A_ij cos δ_ij + B_ij sin δ_ij          (+ I_i on the diagonal)
+/// M_i,(x,z)   = R'(q_i) c_i,   M_(x,z),(x,z) = m I
+/// (C qd)_i    = -sum_j qd_j^2 (A_ij sin δ_ij - B_ij cos δ_ij)
+/// (C qd)_(x,z) = -sum_j qd_j^2 R(q_j) c_j
+/// G_i = g (R'(q_i) c_i)_z,   G_x = 0,   G_z = g m
+/// ```
+///
+/// with `m` the total mass; `sin δ` and `cos δ` come from the sines and cosines of the
+/// angles, and only the pairs that share a segment (non-zero `A_ij` or `B_ij`) are visited.
+/// Equal to [`EquationsOfMotion::new`] to round-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EomCoefficients {
+    /// The coupled pairs `(i, j, A_ij, B_ij)`, `i < j`; the first `len` are in use.
+    pairs: [(usize, usize, f64, f64); PAIRS],
+    len: usize,
+    /// `M_ii = A_ii + I_i`, constant.
+    diagonal: [f64; ANGLES],
+    /// The first moments `c_i`.
+    moments: [Vector2<f64>; ANGLES],
+    /// The total mass `m`.
+    mass: f64,
+    /// The gravitational acceleration `g`.
+    gravity: f64,
+}
+
+impl EomCoefficients {
+    /// The coefficients of `robot`.
+    pub fn new(robot: &Robot) -> EomCoefficients {
+        let mut a = [[0.0; ANGLES]; ANGLES];
+        let mut b = [[0.0; ANGLES]; ANGLES];
+        let mut moments = [Vector2::zeros(); ANGLES];
+        let mut diagonal = [0.0; ANGLES];
+        for (segment, chain) in Segment::ALL.iter().zip(segment_com_chains(robot).iter()) {
+            let mass = robot.segment_mass(*segment);
+            for &(i, r) in chain.terms() {
+                moments[i] += r * mass;
+                for &(j, s) in chain.terms() {
+                    a[i][j] += mass * r.dot(&s);
+                    b[i][j] += mass * (r.x * s.y - r.y * s.x);
+                }
+            }
+            diagonal[segment.index()] += robot.segment_inertia(*segment);
+        }
+        let mut pairs = [(0, 0, 0.0, 0.0); PAIRS];
+        let mut len = 0;
+        for i in 0..ANGLES {
+            diagonal[i] += a[i][i];
+            for j in i + 1..ANGLES {
+                if a[i][j] != 0.0 || b[i][j] != 0.0 {
+                    pairs[len] = (i, j, a[i][j], b[i][j]);
+                    len += 1;
+                }
+            }
+        }
+        EomCoefficients {
+            pairs,
+            len,
+            diagonal,
+            moments,
+            mass: robot.total_mass(),
+            gravity: robot.gravity,
+        }
+    }
+
+    /// `M(q)`, `C(q, qd) qd` and `G(q)` at the configuration with trigonometric functions
+    /// `angles` and the velocities `qd` (the closed form of the type's documentation).
+    pub fn at(&self, angles: &Angles, qd: &Coords) -> EquationsOfMotion {
+        let (x, z) = (coords::X, coords::Z);
+        let mut m = MassMatrix::zeros();
+        let mut h = Coords::zeros();
+        let mut g = Coords::zeros();
+        let w: [f64; ANGLES] = std::array::from_fn(|i| qd[i] * qd[i]);
+        for i in 0..ANGLES {
+            m[(i, i)] = self.diagonal[i];
+            // R'(q_i) c_i = (u_z, -u_x) with u = R(q_i) c_i.
+            let u = angles.rotate(i, self.moments[i]);
+            m[(i, x)] = u.y;
+            m[(x, i)] = u.y;
+            m[(i, z)] = -u.x;
+            m[(z, i)] = -u.x;
+            g[i] = -self.gravity * u.x;
+            h[x] -= u.x * w[i];
+            h[z] -= u.y * w[i];
+        }
+        m[(x, x)] = self.mass;
+        m[(z, z)] = self.mass;
+        g[z] = self.gravity * self.mass;
+        for &(i, j, a, b) in &self.pairs[..self.len] {
+            let (si, ci) = angles.sin_cos(i);
+            let (sj, cj) = angles.sin_cos(j);
+            let (sin, cos) = (sj * ci - cj * si, cj * ci + sj * si);
+            let mij = a * cos + b * sin;
+            m[(i, j)] = mij;
+            m[(j, i)] = mij;
+            // The (j, i) term of (C qd)_j is the negative of the (i, j) term of (C qd)_i.
+            let t = a * sin - b * cos;
+            h[i] -= w[j] * t;
+            h[j] += w[i] * t;
+        }
+        EquationsOfMotion {
+            mass_matrix: m,
+            velocity_terms: h,
+            gravity: g,
+        }
     }
 }
 
@@ -121,6 +242,36 @@ mod tests {
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn the_closed_form_in_angle_differences_equals_the_equations_of_motion() {
+        let mut state = 11;
+        for name in ["table2.json", "table3.json", "table2_sole_com.json"] {
+            let r = robot(name);
+            let coefficients = EomCoefficients::new(&r);
+            for _ in 0..50 {
+                let mut v = || Coords::from_fn(|_, _| 4.0 * lcg(&mut state));
+                let (q, qd) = (v(), v());
+                let got = coefficients.at(&Angles::new(&q), &qd);
+                let want = EquationsOfMotion::new(&r, &q, &qd);
+                let err =
+                    (got.mass_matrix - want.mass_matrix).amax() / (1.0 + want.mass_matrix.amax());
+                assert!(
+                    err < 1e-13,
+                    "{name}: M {} vs {}",
+                    got.mass_matrix,
+                    want.mass_matrix
+                );
+                for (got, want) in [
+                    (got.velocity_terms, want.velocity_terms),
+                    (got.gravity, want.gravity),
+                ] {
+                    let err = (got - want).amax() / (1.0 + want.amax());
+                    assert!(err < 1e-13, "{name}: {got} vs {want}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -29,7 +29,7 @@ pub mod zmp;
 pub use contact::ContactSet;
 pub use coords::{Coords, MassMatrix, Segment};
 pub use description::Description;
-pub use eom::{EquationsOfMotion, PathDynamics};
+pub use eom::{EomCoefficients, EquationsOfMotion, PathDynamics};
 pub use error::{ModelError, Num};
 pub use kinematics::Angles;
 pub use multibody::{Data, Model};
