@@ -39,13 +39,14 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use serde::Serialize;
-use stride_dynamics::eom::{EomCoefficients, EquationsOfMotion};
-use stride_dynamics::kinematics::{self, BodyPoint};
+use stride_dynamics::eom::EomCoefficients;
+use stride_dynamics::kinematics;
 use stride_dynamics::{actuation, contact, Angles, Coords, Robot};
 use stride_gait::{Phase, StepTerms};
 
 use crate::trajectory::ContactForces;
-use crate::verify::{derivatives, Profile, ProfileRow, VerifyError};
+use crate::verify::derivative::first_derivatives;
+use crate::verify::{Profile, ProfileRow, VerifyError};
 
 /// RK4 steps per interval between two samples of the time series, by default.
 pub const SUBSTEPS: usize = 2;
@@ -108,66 +109,72 @@ struct Plant<'a> {
     eom: EomCoefficients,
 }
 
-impl Plant<'_> {
-    /// The trigonometric functions of `q` and the equations of motion at `(q, qd)`, with the
-    /// Cholesky factor of `M(q)`; `None` if `M` is not numerically positive definite.
-    fn at(&self, q: &Coords, qd: &Coords) -> Option<(Angles, EquationsOfMotion, Cholesky<9>)> {
-        let angles = Angles::new(q);
-        let eom = self.eom.at(&angles, qd);
-        let factor = Cholesky::new(&eom.mass_matrix)?;
-        Some((angles, eom, factor))
-    }
-}
-
-/// The Cholesky factor `L` (lower triangular) of a symmetric positive definite `a = L L^T`.
+/// The Cholesky factor `L` (lower triangular) of a symmetric positive definite `a = L L^T`,
+/// within the envelope of `a`: row `i` of `L` is zero before `first[i]`, the first column
+/// where row `i` of `a` is non-zero (the factor fills in only inside the envelope), so the
+/// products with those zeros are skipped. For `M` of the biped, whose link angles couple only
+/// within a leg, this leaves a fourth of the dense factor's products; the result is the dense
+/// factor's (the terms skipped are exact zeros).
 struct Cholesky<const N: usize> {
-    l: SMatrix<f64, N, N>,
+    /// `l[i][k]`, row-major; zero above the diagonal and before `first[i]`.
+    l: [[f64; N]; N],
+    first: [usize; N],
 }
 
 impl<const N: usize> Cholesky<N> {
     /// The factor of `a` (its lower triangle is read); `None` when `a` is not numerically
     /// positive definite (for the contact complement: dependent contact rows).
     fn new(a: &SMatrix<f64, N, N>) -> Option<Cholesky<N>> {
-        let mut l = SMatrix::<f64, N, N>::zeros();
+        let first: [usize; N] =
+            std::array::from_fn(|i| (0..i).find(|&k| a[(i, k)] != 0.0).unwrap_or(i));
+        let mut l = [[0.0; N]; N];
         for i in 0..N {
-            for k in 0..=i {
-                let dot: f64 = (0..k).map(|m| l[(i, m)] * l[(k, m)]).sum();
+            for k in first[i]..=i {
+                let mut v = a[(i, k)];
+                for m in first[i].max(first[k])..k {
+                    v -= l[i][m] * l[k][m];
+                }
                 if i == k {
-                    let d = a[(i, i)] - dot;
-                    if d <= f64::EPSILON * a[(i, i)].abs() {
+                    if v <= f64::EPSILON * a[(i, i)].abs() {
                         return None;
                     }
-                    l[(i, i)] = d.sqrt();
+                    l[i][i] = v.sqrt();
                 } else {
-                    l[(i, k)] = (a[(i, k)] - dot) / l[(k, k)];
+                    l[i][k] = v / l[k][k];
                 }
             }
         }
-        Some(Cholesky { l })
+        Some(Cholesky { l, first })
     }
 
-    /// `L^-1 b`, column by column (forward substitution).
+    /// `L^-1 b` (forward substitution, all columns of `b` together).
     fn forward<const K: usize>(&self, b: &SMatrix<f64, N, K>) -> SMatrix<f64, N, K> {
-        let l = &self.l;
-        let mut y = SMatrix::<f64, N, K>::zeros();
-        for c in 0..K {
-            for i in 0..N {
-                let dot: f64 = (0..i).map(|m| l[(i, m)] * y[(m, c)]).sum();
-                y[(i, c)] = (b[(i, c)] - dot) / l[(i, i)];
+        let mut y = [[0.0; K]; N];
+        for i in 0..N {
+            let mut acc: [f64; K] = std::array::from_fn(|c| b[(i, c)]);
+            for m in self.first[i]..i {
+                let lim = self.l[i][m];
+                for (v, ym) in acc.iter_mut().zip(&y[m]) {
+                    *v -= lim * ym;
+                }
+            }
+            let d = self.l[i][i];
+            y[i] = acc.map(|v| v / d);
+        }
+        SMatrix::<f64, N, K>::from_fn(|i, c| y[i][c])
+    }
+
+    /// `L^-T y` (back substitution, by the rows of `L`).
+    fn backward(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut v: [f64; N] = (*y).into();
+        for i in (0..N).rev() {
+            let xi = v[i] / self.l[i][i];
+            v[i] = xi;
+            for m in self.first[i]..i {
+                v[m] -= self.l[i][m] * xi;
             }
         }
-        y
-    }
-
-    /// `L^-T y` (back substitution).
-    fn backward(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
-        let l = &self.l;
-        let mut x = SVector::<f64, N>::zeros();
-        for i in (0..N).rev() {
-            let dot: f64 = (i + 1..N).map(|m| l[(m, i)] * x[m]).sum();
-            x[i] = (y[i] - dot) / l[(i, i)];
-        }
-        x
+        SVector::<f64, N>::from(v)
     }
 
     /// `a^-1 b = L^-T L^-1 b`.
@@ -203,7 +210,9 @@ fn constrained_dynamics(
     tau: &[f64; 6],
 ) -> Option<(Coords, ContactForces)> {
     let robot = plant.robot;
-    let (angles, eom, m) = plant.at(q, qd)?;
+    let angles = Angles::new(q);
+    let eom = plant.eom.at(&angles, qd);
+    let m = Cholesky::new(&eom.mass_matrix)?;
     let f = actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
     let (qdd, forces) = match phase {
         Phase::Ssp => {
@@ -238,40 +247,40 @@ fn project_onto<const C: usize>(
 /// The projection of `qd` onto the contacts of `phase` at `q` (a plastic impact,
 /// [`project_onto`]), and `|J qd|` before it.
 fn project_velocity(plant: &Plant, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
-    let (angles, _, m) = plant.at(q, qd)?;
+    let angles = Angles::new(q);
+    let m = Cholesky::new(&plant.eom.at(&angles, qd).mass_matrix)?;
     match phase {
         Phase::Ssp => project_onto(&m, &contact::jacobian_ssp_at(plant.robot, &angles), qd),
         Phase::Dsp => project_onto(&m, &contact::jacobian_dsp_at(plant.robot, &angles), qd),
     }
 }
 
-/// Normal forces of the contacts in use, and `(|F_x|, F_z)` pairs of the friction cones.
-fn normal_and_friction(phase: Phase, f: &ContactForces) -> (Vec<f64>, Vec<(f64, f64)>) {
+/// Normal forces of the two contacts in use.
+fn normals(phase: Phase, f: &ContactForces) -> [f64; 2] {
     match phase {
-        Phase::Ssp => (
-            vec![f.stance_heel_z, f.stance_toe_z],
-            vec![(f.stance_x.abs(), f.stance_heel_z + f.stance_toe_z)],
-        ),
-        Phase::Dsp => (
-            vec![f.stance_toe_z, f.swing_heel_z],
-            vec![
-                (f.stance_x.abs(), f.stance_toe_z),
-                (f.swing_x.abs(), f.swing_heel_z),
-            ],
-        ),
+        Phase::Ssp => [f.stance_heel_z, f.stance_toe_z],
+        Phase::Dsp => [f.stance_toe_z, f.swing_heel_z],
+    }
+}
+
+/// Largest `|F_x| - mu F_z` over the friction cones of the contacts in use (SSP: the whole
+/// stance foot; DSP: each of the two contacts).
+fn friction_excess(phase: Phase, f: &ContactForces, mu: f64) -> f64 {
+    match phase {
+        Phase::Ssp => f.stance_x.abs() - mu * (f.stance_heel_z + f.stance_toe_z),
+        Phase::Dsp => {
+            (f.stance_x.abs() - mu * f.stance_toe_z).max(f.swing_x.abs() - mu * f.swing_heel_z)
+        }
     }
 }
 
 /// The contact points of `phase` and where they are at `q`.
-fn contact_points(robot: &Robot, phase: Phase, q: &Coords) -> Vec<Vector2<f64>> {
-    let points: &[BodyPoint] = match phase {
-        Phase::Ssp => &[BodyPoint::StanceHeel, BodyPoint::StanceToe],
-        Phase::Dsp => &[BodyPoint::StanceToe, BodyPoint::SwingHeel],
-    };
-    points
-        .iter()
-        .map(|p| kinematics::point(robot, q, *p))
-        .collect()
+fn contact_points(robot: &Robot, phase: Phase, q: &Coords) -> [Vector2<f64>; 2] {
+    let p = kinematics::points(robot, q);
+    match phase {
+        Phase::Ssp => [p.stance_heel, p.stance_toe],
+        Phase::Dsp => [p.stance_toe, p.swing_heel],
+    }
 }
 
 fn singular(t: f64) -> VerifyError {
@@ -302,7 +311,7 @@ pub fn simulate(
             "the time series must start in single support".to_string(),
         ));
     }
-    let Some((qd0, _)) = derivatives(rows)[0] else {
+    let Some((qd0, _)) = first_derivatives(rows) else {
         return Err(VerifyError::Profile(
             "no velocity at the first sample: its smooth piece is too short".to_string(),
         ));
@@ -403,23 +412,21 @@ fn record(sim: &mut Simulation, robot: &Robot, gait: &StepTerms, point: &Simulat
         sim.hip_drift_max_m = drift;
         sim.hip_drift_max_t = row.t;
     }
-    let (normal, friction) = normal_and_friction(phase, &forces);
-    for n in normal {
+    for n in normals(phase, &forces) {
         if n < sim.min_normal_force_n {
             sim.min_normal_force_n = n;
             sim.min_normal_force_t = row.t;
         }
     }
-    for (tangential, n) in friction {
-        sim.friction_excess_n = sim.friction_excess_n.max(tangential - gait.mu * n);
-    }
-    let (planned, planned_friction) = normal_and_friction(row.phase, &row.forces);
-    for n in planned {
+    sim.friction_excess_n = sim
+        .friction_excess_n
+        .max(friction_excess(phase, &forces, gait.mu));
+    for n in normals(row.phase, &row.forces) {
         sim.planned_min_normal_force_n = sim.planned_min_normal_force_n.min(n);
     }
-    for (tangential, n) in planned_friction {
-        sim.planned_friction_excess_n = sim.planned_friction_excess_n.max(tangential - gait.mu * n);
-    }
+    sim.planned_friction_excess_n =
+        sim.planned_friction_excess_n
+            .max(friction_excess(row.phase, &row.forces, gait.mu));
     for (now, at) in contact_points(robot, phase, q).iter().zip(pinned) {
         sim.contact_drift_m = sim.contact_drift_m.max((now - at).norm());
     }

@@ -190,22 +190,34 @@ pub fn derivatives<R: Sampled>(rows: &[R]) -> Vec<Rates<R::Q>> {
         if n < 3 {
             continue;
         }
-        let width = n.min(STENCIL);
         for (k, slot) in out.iter_mut().enumerate().take(end).skip(start) {
-            let first = stencil_start(rows, start, end, k, width);
-            let window = &rows[first..first + width];
-            let x: Vec<f64> = window.iter().map(|r| r.time()).collect();
-            let w = derivative_weights(rows[k].time(), &x);
-            let mut qd = rows[k].posture().zeros_like();
-            let mut qdd = qd.clone();
-            for (j, r) in window.iter().enumerate() {
-                qd += r.posture().clone() * w[1][j];
-                qdd += r.posture().clone() * w[2][j];
-            }
-            *slot = Some((qd, qdd));
+            *slot = Some(rates_in_piece(rows, start, end, k));
         }
     }
     out
+}
+
+/// `qd` and `qdd` at row `k` of the smooth piece `start..end` (at least 3 rows), as
+/// [`derivatives`] computes them.
+fn rates_in_piece<R: Sampled>(rows: &[R], start: usize, end: usize, k: usize) -> (R::Q, R::Q) {
+    let width = (end - start).min(STENCIL);
+    let first = stencil_start(rows, start, end, k, width);
+    let window = &rows[first..first + width];
+    let x: Vec<f64> = window.iter().map(|r| r.time()).collect();
+    let w = derivative_weights(rows[k].time(), &x);
+    let mut qd = rows[k].posture().zeros_like();
+    let mut qdd = qd.clone();
+    for (j, r) in window.iter().enumerate() {
+        qd += r.posture().clone() * w[1][j];
+        qdd += r.posture().clone() * w[2][j];
+    }
+    (qd, qdd)
+}
+
+/// The first row's entry of [`derivatives`], computed alone (from the first smooth piece).
+pub(crate) fn first_derivatives<R: Sampled>(rows: &[R]) -> Rates<R::Q> {
+    let &(start, end) = pieces(rows).first()?;
+    (end - start >= 3).then(|| rates_in_piece(rows, start, end, start))
 }
 
 /// Numerical `qd` and `qdd` at every row from every `stride`-th row: each smooth piece
