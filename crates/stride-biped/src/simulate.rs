@@ -468,3 +468,51 @@ fn integrate(
     }
     Ok(state)
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use stride_dynamics::EquationsOfMotion;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// The envelope Cholesky of the biped's `M` (legs uncoupled: zeros in its envelope's
+    /// complement) reproduces `M = L L^T`, its substitutions invert `L`, and its solve agrees
+    /// with nalgebra's LU; a singular matrix is refused.
+    #[test]
+    fn the_envelope_cholesky_factors_and_solves_the_mass_matrix() {
+        let path = format!(
+            "{}/../../data/robots/table2.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let robot = Robot::from_path(std::path::Path::new(&path)).unwrap();
+        let mut state = 5;
+        for _ in 0..50 {
+            let mut v = || Coords::from_fn(|_, _| 2.0 * lcg(&mut state));
+            let (q, qd, b) = (v(), v(), v());
+            let m = EquationsOfMotion::new(&robot, &q, &qd).mass_matrix;
+            let factor = Cholesky::new(&m).unwrap();
+            assert!(factor.first.iter().any(|&f| f > 0), "{:?}", factor.first);
+            let l = SMatrix::<f64, 9, 9>::from_fn(|i, k| factor.l[i][k]);
+            let err = (l * l.transpose() - m).amax() / m.amax();
+            assert!(err < 1e-14, "L L^T - M: {err}");
+            let rhs = SMatrix::<f64, 9, 3>::from_fn(|_, _| lcg(&mut state));
+            let err = (l * factor.forward(&rhs) - rhs).amax();
+            assert!(err < 1e-13, "L L^-1 B - B: {err}");
+            let err = (l.transpose() * factor.backward(&b) - b).amax();
+            assert!(err < 1e-13, "L^T L^-T b - b: {err}");
+            let want = m.lu().solve(&b).unwrap();
+            let err = (factor.solve(&b) - want).amax() / want.amax();
+            assert!(err < 1e-10, "against LU: {err}");
+        }
+        let singular = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 3.0, 6.0, 9.0);
+        assert!(Cholesky::new(&singular).is_none());
+    }
+}
