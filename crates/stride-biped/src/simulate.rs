@@ -121,6 +121,9 @@ struct Cholesky<const N: usize> {
     first: [usize; N],
 }
 
+// Index loops over the envelope: about 10 % fewer instructions of the whole simulation than
+// the same loops over zipped slices (measured with callgrind on Example 1).
+#[allow(clippy::needless_range_loop)]
 impl<const N: usize> Cholesky<N> {
     /// The factor of `a` (its lower triangle is read); `None` when `a` is not numerically
     /// positive definite (for the contact complement: dependent contact rows).
@@ -131,9 +134,8 @@ impl<const N: usize> Cholesky<N> {
         for i in 0..N {
             for k in first[i]..=i {
                 let mut v = a[(i, k)];
-                let lo = first[i].max(first[k]);
-                for (x, y) in l[i][lo..k].iter().zip(&l[k][lo..k]) {
-                    v -= x * y;
+                for m in first[i].max(first[k])..k {
+                    v -= l[i][m] * l[k][m];
                 }
                 if i == k {
                     if v <= f64::EPSILON * a[(i, i)].abs() {
@@ -153,10 +155,10 @@ impl<const N: usize> Cholesky<N> {
         let mut y = [[0.0; K]; N];
         for i in 0..N {
             let mut acc: [f64; K] = std::array::from_fn(|c| b[(i, c)]);
-            let lo = self.first[i];
-            for (lim, ym) in self.l[i][lo..i].iter().zip(&y[lo..i]) {
-                for (v, y) in acc.iter_mut().zip(ym) {
-                    *v -= lim * y;
+            for m in self.first[i]..i {
+                let lim = self.l[i][m];
+                for (v, ym) in acc.iter_mut().zip(&y[m]) {
+                    *v -= lim * ym;
                 }
             }
             let d = self.l[i][i];
@@ -171,9 +173,8 @@ impl<const N: usize> Cholesky<N> {
         for i in (0..N).rev() {
             let xi = v[i] / self.l[i][i];
             v[i] = xi;
-            let lo = self.first[i];
-            for (vm, lim) in v[lo..i].iter_mut().zip(&self.l[i][lo..i]) {
-                *vm -= lim * xi;
+            for m in self.first[i]..i {
+                v[m] -= self.l[i][m] * xi;
             }
         }
         SVector::<f64, N>::from(v)
