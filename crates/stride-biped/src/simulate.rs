@@ -39,13 +39,14 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use serde::Serialize;
-use stride_dynamics::eom::EquationsOfMotion;
-use stride_dynamics::kinematics::{self, BodyPoint};
-use stride_dynamics::{actuation, contact, Coords, MassMatrix, Robot};
+use stride_dynamics::eom::EomCoefficients;
+use stride_dynamics::kinematics;
+use stride_dynamics::{actuation, contact, Angles, Coords, Robot};
 use stride_gait::{Phase, StepTerms};
 
 use crate::trajectory::ContactForces;
-use crate::verify::{derivatives, Profile, ProfileRow, VerifyError};
+use crate::verify::derivative::first_derivatives;
+use crate::verify::{Profile, ProfileRow, VerifyError};
 
 /// RK4 steps per interval between two samples of the time series, by default.
 pub const SUBSTEPS: usize = 2;
@@ -101,80 +102,132 @@ pub struct Simulation {
 /// The state `(q, qd)`.
 type State = (Coords, Coords);
 
+/// The robot and the constant coefficients of its equations of motion, built once per
+/// simulation.
+struct Plant<'a> {
+    robot: &'a Robot,
+    eom: EomCoefficients,
+}
+
+/// The Cholesky factor `L` (lower triangular) of a symmetric positive definite `a = L L^T`,
+/// within the envelope of `a`: row `i` of `L` is zero before `first[i]`, the first column
+/// where row `i` of `a` is non-zero (the factor fills in only inside the envelope), so the
+/// products with those zeros are skipped. For `M` of the biped, whose link angles couple only
+/// within a leg, this leaves a fourth of the dense factor's products; the result is the dense
+/// factor's (the terms skipped are exact zeros).
+struct Cholesky<const N: usize> {
+    /// `l[i][k]`, row-major; zero above the diagonal and before `first[i]`.
+    l: [[f64; N]; N],
+    first: [usize; N],
+}
+
+// Index loops over the envelope: about 10 % fewer instructions of the whole simulation than
+// the same loops over zipped slices (measured with callgrind on Example 1).
+#[allow(clippy::needless_range_loop)]
+impl<const N: usize> Cholesky<N> {
+    /// The factor of `a` (its lower triangle is read); `None` when `a` is not numerically
+    /// positive definite (for the contact complement: dependent contact rows).
+    fn new(a: &SMatrix<f64, N, N>) -> Option<Cholesky<N>> {
+        let first: [usize; N] =
+            std::array::from_fn(|i| (0..i).find(|&k| a[(i, k)] != 0.0).unwrap_or(i));
+        let mut l = [[0.0; N]; N];
+        for i in 0..N {
+            for k in first[i]..=i {
+                let mut v = a[(i, k)];
+                for m in first[i].max(first[k])..k {
+                    v -= l[i][m] * l[k][m];
+                }
+                if i == k {
+                    if v <= f64::EPSILON * a[(i, i)].abs() {
+                        return None;
+                    }
+                    l[i][i] = v.sqrt();
+                } else {
+                    l[i][k] = v / l[k][k];
+                }
+            }
+        }
+        Some(Cholesky { l, first })
+    }
+
+    /// `L^-1 b` (forward substitution, all columns of `b` together).
+    fn forward<const K: usize>(&self, b: &SMatrix<f64, N, K>) -> SMatrix<f64, N, K> {
+        let mut y = [[0.0; K]; N];
+        for i in 0..N {
+            let mut acc: [f64; K] = std::array::from_fn(|c| b[(i, c)]);
+            for m in self.first[i]..i {
+                let lim = self.l[i][m];
+                for (v, ym) in acc.iter_mut().zip(&y[m]) {
+                    *v -= lim * ym;
+                }
+            }
+            let d = self.l[i][i];
+            y[i] = acc.map(|v| v / d);
+        }
+        SMatrix::<f64, N, K>::from_fn(|i, c| y[i][c])
+    }
+
+    /// `L^-T y` (back substitution, by the rows of `L`).
+    fn backward(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut v: [f64; N] = (*y).into();
+        for i in (0..N).rev() {
+            let xi = v[i] / self.l[i][i];
+            v[i] = xi;
+            for m in self.first[i]..i {
+                v[m] -= self.l[i][m] * xi;
+            }
+        }
+        SVector::<f64, N>::from(v)
+    }
+
+    /// `a^-1 b = L^-T L^-1 b`.
+    fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        self.backward(&self.forward(b))
+    }
+}
+
 /// `qdd` and the contact forces `F` of the KKT system (module documentation) by its Schur
-/// complement: with `f = B tau - H`, `qdd = M^-1 (f + J^T F)` and
-/// `(J M^-1 J^T) F = -Jdot qd - J M^-1 f`; `M` factored once (fixed-size LU) for the
-/// right-hand sides `f` and `J^T`, the `C x C` complement (symmetric positive definite for
-/// independent contacts) by Cholesky ([`spd_solve`]). `None` if either is singular.
+/// complement: with `f = B tau - H` and `M = L L^T` ([`Cholesky`]), `Y = L^-1 J^T` and
+/// `y = L^-1 f`, the complement is `J M^-1 J^T = Y^T Y`, `(Y^T Y) F = -Jdot qd - Y^T y`
+/// (symmetric positive definite for independent contacts, by Cholesky) and
+/// `qdd = M^-1 (f + J^T F) = L^-T (y + Y F)`. `None` if the complement is singular.
 fn schur_solve<const C: usize>(
-    m: &MassMatrix,
+    m: &Cholesky<9>,
     f: &Coords,
     j: &SMatrix<f64, C, 9>,
     jdot_qd: &SVector<f64, C>,
 ) -> Option<(Coords, SVector<f64, C>)> {
-    let lu = m.lu();
-    let minv_f = lu.solve(f)?;
-    let minv_jt = lu.solve(&j.transpose())?;
-    let complement = j * minv_jt;
-    let forces = spd_solve(&complement, &(-jdot_qd - j * minv_f))?;
-    Some((minv_f + minv_jt * forces, forces))
-}
-
-/// `x` with `a x = b` for a small symmetric positive definite `a`, by Cholesky
-/// (`a = L L^T`, forward and back substitution); `None` when `a` is not numerically
-/// positive definite (dependent contact rows).
-fn spd_solve<const C: usize>(
-    a: &SMatrix<f64, C, C>,
-    b: &SVector<f64, C>,
-) -> Option<SVector<f64, C>> {
-    let mut l = SMatrix::<f64, C, C>::zeros();
-    for i in 0..C {
-        for k in 0..=i {
-            let dot: f64 = (0..k).map(|m| l[(i, m)] * l[(k, m)]).sum();
-            if i == k {
-                let d = a[(i, i)] - dot;
-                if d <= f64::EPSILON * a[(i, i)].abs() {
-                    return None;
-                }
-                l[(i, i)] = d.sqrt();
-            } else {
-                l[(i, k)] = (a[(i, k)] - dot) / l[(k, k)];
-            }
-        }
-    }
-    let mut y = SVector::<f64, C>::zeros();
-    for i in 0..C {
-        let dot: f64 = (0..i).map(|m| l[(i, m)] * y[m]).sum();
-        y[i] = (b[i] - dot) / l[(i, i)];
-    }
-    let mut x = SVector::<f64, C>::zeros();
-    for i in (0..C).rev() {
-        let dot: f64 = (i + 1..C).map(|m| l[(m, i)] * x[m]).sum();
-        x[i] = (y[i] - dot) / l[(i, i)];
-    }
-    Some(x)
+    let y = m.forward(f);
+    let y_jt = m.forward(&j.transpose());
+    let complement = y_jt.transpose() * y_jt;
+    let forces = Cholesky::new(&complement)?.solve(&(-jdot_qd - y_jt.transpose() * y));
+    Some((m.backward(&(y + y_jt * forces)), forces))
 }
 
 /// `qdd` and the contact forces of the constrained dynamics (module documentation) at the
 /// state `(q, qd)` with joint torques `tau`; `None` if the system is singular.
 fn constrained_dynamics(
-    robot: &Robot,
+    plant: &Plant,
     phase: Phase,
     (q, qd): &State,
     tau: &[f64; 6],
 ) -> Option<(Coords, ContactForces)> {
-    let eom = EquationsOfMotion::new(robot, q, qd);
+    let robot = plant.robot;
+    let angles = Angles::new(q);
+    let eom = plant.eom.at(&angles, qd);
+    let m = Cholesky::new(&eom.mass_matrix)?;
     let f = actuation::actuation_matrix() * SVector::<f64, 6>::from_column_slice(tau) - eom.bias();
-    let m = &eom.mass_matrix;
     let (qdd, forces) = match phase {
         Phase::Ssp => {
-            let j = contact::jacobian_ssp(robot, q);
-            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_ssp(robot, q, qd))?;
+            let j = contact::jacobian_ssp_at(robot, &angles);
+            let jdot_qd = contact::jdot_qd_ssp_at(robot, &angles, qd);
+            let (qdd, x) = schur_solve(&m, &f, &j, &jdot_qd)?;
             (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
         Phase::Dsp => {
-            let j = contact::jacobian_dsp(robot, q);
-            let (qdd, x) = schur_solve(m, &f, &j, &contact::jdot_qd_dsp(robot, q, qd))?;
+            let j = contact::jacobian_dsp_at(robot, &angles);
+            let jdot_qd = contact::jdot_qd_dsp_at(robot, &angles, qd);
+            let (qdd, x) = schur_solve(&m, &f, &j, &jdot_qd)?;
             (qdd, ContactForces::from_phase_vector(phase, x.as_slice()))
         }
     };
@@ -182,55 +235,55 @@ fn constrained_dynamics(
 }
 
 /// The M-orthogonal projection of `qd` onto `J qd = 0`: `qd - M^-1 J^T (J M^-1 J^T)^-1 J qd`,
-/// and `|J qd|` before it.
+/// with `M = L L^T` and `Y = L^-1 J^T` as in [`schur_solve`]; and `|J qd|` before it.
 fn project_onto<const C: usize>(
-    m: &MassMatrix,
+    m: &Cholesky<9>,
     j: &SMatrix<f64, C, 9>,
     qd: &Coords,
 ) -> Option<(Coords, f64)> {
-    let minv_jt = m.lu().solve(&j.transpose())?;
+    let y_jt = m.forward(&j.transpose());
     let jv = j * qd;
-    let impulse = spd_solve(&(j * minv_jt), &jv)?;
-    Some((qd - minv_jt * impulse, jv.norm()))
+    let impulse = Cholesky::new(&(y_jt.transpose() * y_jt))?.solve(&jv);
+    Some((qd - m.backward(&(y_jt * impulse)), jv.norm()))
 }
 
 /// The projection of `qd` onto the contacts of `phase` at `q` (a plastic impact,
 /// [`project_onto`]), and `|J qd|` before it.
-fn project_velocity(robot: &Robot, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
-    let m = EquationsOfMotion::new(robot, q, qd).mass_matrix;
+fn project_velocity(plant: &Plant, phase: Phase, q: &Coords, qd: &Coords) -> Option<(Coords, f64)> {
+    let angles = Angles::new(q);
+    let m = Cholesky::new(&plant.eom.at(&angles, qd).mass_matrix)?;
     match phase {
-        Phase::Ssp => project_onto(&m, &contact::jacobian_ssp(robot, q), qd),
-        Phase::Dsp => project_onto(&m, &contact::jacobian_dsp(robot, q), qd),
+        Phase::Ssp => project_onto(&m, &contact::jacobian_ssp_at(plant.robot, &angles), qd),
+        Phase::Dsp => project_onto(&m, &contact::jacobian_dsp_at(plant.robot, &angles), qd),
     }
 }
 
-/// Normal forces of the contacts in use, and `(|F_x|, F_z)` pairs of the friction cones.
-fn normal_and_friction(phase: Phase, f: &ContactForces) -> (Vec<f64>, Vec<(f64, f64)>) {
+/// Normal forces of the two contacts in use.
+fn normals(phase: Phase, f: &ContactForces) -> [f64; 2] {
     match phase {
-        Phase::Ssp => (
-            vec![f.stance_heel_z, f.stance_toe_z],
-            vec![(f.stance_x.abs(), f.stance_heel_z + f.stance_toe_z)],
-        ),
-        Phase::Dsp => (
-            vec![f.stance_toe_z, f.swing_heel_z],
-            vec![
-                (f.stance_x.abs(), f.stance_toe_z),
-                (f.swing_x.abs(), f.swing_heel_z),
-            ],
-        ),
+        Phase::Ssp => [f.stance_heel_z, f.stance_toe_z],
+        Phase::Dsp => [f.stance_toe_z, f.swing_heel_z],
+    }
+}
+
+/// Largest `|F_x| - mu F_z` over the friction cones of the contacts in use (SSP: the whole
+/// stance foot; DSP: each of the two contacts).
+fn friction_excess(phase: Phase, f: &ContactForces, mu: f64) -> f64 {
+    match phase {
+        Phase::Ssp => f.stance_x.abs() - mu * (f.stance_heel_z + f.stance_toe_z),
+        Phase::Dsp => {
+            (f.stance_x.abs() - mu * f.stance_toe_z).max(f.swing_x.abs() - mu * f.swing_heel_z)
+        }
     }
 }
 
 /// The contact points of `phase` and where they are at `q`.
-fn contact_points(robot: &Robot, phase: Phase, q: &Coords) -> Vec<Vector2<f64>> {
-    let points: &[BodyPoint] = match phase {
-        Phase::Ssp => &[BodyPoint::StanceHeel, BodyPoint::StanceToe],
-        Phase::Dsp => &[BodyPoint::StanceToe, BodyPoint::SwingHeel],
-    };
-    points
-        .iter()
-        .map(|p| kinematics::point(robot, q, *p))
-        .collect()
+fn contact_points(robot: &Robot, phase: Phase, q: &Coords) -> [Vector2<f64>; 2] {
+    let p = kinematics::points(robot, q);
+    match phase {
+        Phase::Ssp => [p.stance_heel, p.stance_toe],
+        Phase::Dsp => [p.stance_toe, p.swing_heel],
+    }
 }
 
 fn singular(t: f64) -> VerifyError {
@@ -261,13 +314,17 @@ pub fn simulate(
             "the time series must start in single support".to_string(),
         ));
     }
-    let Some((qd0, _)) = derivatives(rows)[0] else {
+    let Some((qd0, _)) = first_derivatives(rows) else {
         return Err(VerifyError::Profile(
             "no velocity at the first sample: its smooth piece is too short".to_string(),
         ));
     };
+    let plant = Plant {
+        robot,
+        eom: EomCoefficients::new(robot),
+    };
     let q0 = rows[0].q;
-    let (qd0, _) = project_velocity(robot, Phase::Ssp, &q0, &qd0).ok_or_else(|| singular(0.0))?;
+    let (qd0, _) = project_velocity(&plant, Phase::Ssp, &q0, &qd0).ok_or_else(|| singular(0.0))?;
     let mut state: State = (q0, qd0);
     let mut phase = Phase::Ssp;
     let mut pinned = contact_points(robot, phase, &q0);
@@ -291,7 +348,7 @@ pub fn simulate(
             let prev = &rows[k - 1];
             if row.phase != phase {
                 // Heel strike: the DSP contacts engage where the feet are.
-                let (qd, jump) = project_velocity(robot, row.phase, &state.0, &state.1)
+                let (qd, jump) = project_velocity(&plant, row.phase, &state.0, &state.1)
                     .ok_or_else(|| singular(row.t))?;
                 sim.heel_strike_velocity_m_s = jump;
                 state.1 = qd;
@@ -299,11 +356,11 @@ pub fn simulate(
                 pinned = contact_points(robot, phase, &state.0);
             }
             if row.t > prev.t {
-                state = integrate(robot, phase, state, prev, row, substeps)?;
+                state = integrate(&plant, phase, state, prev, row, substeps)?;
             }
         }
         let (_, forces) =
-            constrained_dynamics(robot, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
+            constrained_dynamics(&plant, phase, &state, &row.tau).ok_or_else(|| singular(row.t))?;
         let point = SimulatedPoint {
             phase,
             state: &state,
@@ -358,23 +415,21 @@ fn record(sim: &mut Simulation, robot: &Robot, gait: &StepTerms, point: &Simulat
         sim.hip_drift_max_m = drift;
         sim.hip_drift_max_t = row.t;
     }
-    let (normal, friction) = normal_and_friction(phase, &forces);
-    for n in normal {
+    for n in normals(phase, &forces) {
         if n < sim.min_normal_force_n {
             sim.min_normal_force_n = n;
             sim.min_normal_force_t = row.t;
         }
     }
-    for (tangential, n) in friction {
-        sim.friction_excess_n = sim.friction_excess_n.max(tangential - gait.mu * n);
-    }
-    let (planned, planned_friction) = normal_and_friction(row.phase, &row.forces);
-    for n in planned {
+    sim.friction_excess_n = sim
+        .friction_excess_n
+        .max(friction_excess(phase, &forces, gait.mu));
+    for n in normals(row.phase, &row.forces) {
         sim.planned_min_normal_force_n = sim.planned_min_normal_force_n.min(n);
     }
-    for (tangential, n) in planned_friction {
-        sim.planned_friction_excess_n = sim.planned_friction_excess_n.max(tangential - gait.mu * n);
-    }
+    sim.planned_friction_excess_n =
+        sim.planned_friction_excess_n
+            .max(friction_excess(row.phase, &row.forces, gait.mu));
     for (now, at) in contact_points(robot, phase, q).iter().zip(pinned) {
         sim.contact_drift_m = sim.contact_drift_m.max((now - at).norm());
     }
@@ -384,7 +439,7 @@ fn record(sim: &mut Simulation, robot: &Robot, gait: &StepTerms, point: &Simulat
 /// RK4 over the interval from sample `a` to sample `b` with `tau` linear in time between
 /// theirs.
 fn integrate(
-    robot: &Robot,
+    plant: &Plant,
     phase: Phase,
     start: State,
     a: &ProfileRow,
@@ -397,7 +452,7 @@ fn integrate(
     };
     let rate = |t: f64, s: &State| -> Result<State, VerifyError> {
         let (qdd, _) =
-            constrained_dynamics(robot, phase, s, &tau_at(t)).ok_or_else(|| singular(t))?;
+            constrained_dynamics(plant, phase, s, &tau_at(t)).ok_or_else(|| singular(t))?;
         Ok((s.1, qdd))
     };
     let h = (b.t - a.t) / substeps as f64;
@@ -415,4 +470,52 @@ fn integrate(
         );
     }
     Ok(state)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use stride_dynamics::EquationsOfMotion;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// The envelope Cholesky of the biped's `M` (legs uncoupled: zeros in its envelope's
+    /// complement) reproduces `M = L L^T`, its substitutions invert `L`, and its solve agrees
+    /// with nalgebra's LU; a singular matrix is refused.
+    #[test]
+    fn the_envelope_cholesky_factors_and_solves_the_mass_matrix() {
+        let path = format!(
+            "{}/../../data/robots/table2.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let robot = Robot::from_path(std::path::Path::new(&path)).unwrap();
+        let mut state = 5;
+        for _ in 0..50 {
+            let mut v = || Coords::from_fn(|_, _| 2.0 * lcg(&mut state));
+            let (q, qd, b) = (v(), v(), v());
+            let m = EquationsOfMotion::new(&robot, &q, &qd).mass_matrix;
+            let factor = Cholesky::new(&m).unwrap();
+            assert!(factor.first.iter().any(|&f| f > 0), "{:?}", factor.first);
+            let l = SMatrix::<f64, 9, 9>::from_fn(|i, k| factor.l[i][k]);
+            let err = (l * l.transpose() - m).amax() / m.amax();
+            assert!(err < 1e-14, "L L^T - M: {err}");
+            let rhs = SMatrix::<f64, 9, 3>::from_fn(|_, _| lcg(&mut state));
+            let err = (l * factor.forward(&rhs) - rhs).amax();
+            assert!(err < 1e-13, "L L^-1 B - B: {err}");
+            let err = (l.transpose() * factor.backward(&b) - b).amax();
+            assert!(err < 1e-13, "L^T L^-T b - b: {err}");
+            let want = m.lu().solve(&b).unwrap();
+            let err = (factor.solve(&b) - want).amax() / want.amax();
+            assert!(err < 1e-10, "against LU: {err}");
+        }
+        let singular = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 3.0, 6.0, 9.0);
+        assert!(Cholesky::new(&singular).is_none());
+    }
 }
