@@ -326,9 +326,12 @@ impl Profile {
         };
         let columns = CsvColumns::of_header(header)?;
         let mut rows = Vec::new();
+        // One buffer of cells for every line (the cells borrow from `text`).
+        let mut cells = Vec::new();
         for (i, line) in lines {
             if !line.trim().is_empty() {
-                rows.push(columns.row(line, i + 1)?);
+                split_cells(line, &mut cells);
+                rows.push(columns.row(&cells, i + 1)?);
             }
         }
         Ok(Profile { rows })
@@ -349,6 +352,21 @@ pub fn pieces_of(trajectory: &Trajectory) -> Vec<usize> {
         out.push(piece);
     }
     out
+}
+
+/// Split a CSV `line` at every comma into `cells` (emptied first, its allocation kept), as
+/// `line.split(',')` would, in one pass over its bytes (a comma is one byte in UTF-8, never
+/// part of another character).
+fn split_cells<'a>(line: &'a str, cells: &mut Vec<&'a str>) {
+    cells.clear();
+    let mut start = 0;
+    for (i, byte) in line.bytes().enumerate() {
+        if byte == b',' {
+            cells.push(&line[start..i]);
+            start = i + 1;
+        }
+    }
+    cells.push(&line[start..]);
 }
 
 /// The positions of the columns the check reads in a `profile.csv` header.
@@ -391,10 +409,9 @@ impl CsvColumns {
         })
     }
 
-    /// The row of CSV line `n` (1-based).
-    fn row(&self, line: &str, n: usize) -> Result<ProfileRow, VerifyError> {
+    /// The row of CSV line `n` (1-based), split into `cells` ([`split_cells`]).
+    fn row(&self, cells: &[&str], n: usize) -> Result<ProfileRow, VerifyError> {
         let error = |message: String| VerifyError::Csv { line: n, message };
-        let cells: Vec<&str> = line.split(',').collect();
         let cell = |c: usize| -> Result<&str, VerifyError> {
             cells.get(c).map(|s| s.trim()).ok_or_else(|| {
                 error(format!(
@@ -435,11 +452,10 @@ impl CsvColumns {
         for (k, &c) in self.tau.iter().enumerate() {
             tau[k] = number(c)?;
         }
-        let f: Vec<f64> = self
-            .forces
-            .iter()
-            .map(|&c| number(c))
-            .collect::<Result<_, _>>()?;
+        let mut f = [0.0; 5];
+        for (k, &c) in self.forces.iter().enumerate() {
+            f[k] = number(c)?;
+        }
         Ok(ProfileRow {
             t: number(self.t)?,
             s: number(self.s)?,

@@ -3,12 +3,15 @@
 //! leaves the old file or the new one, never half of one. A run's folder is built whole and
 //! swapped into place ([`RunFolder`]).
 
-use std::fmt::Write as _;
+mod float;
+
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+
+pub use float::push_f64;
 
 /// Write `bytes` to `path` atomically (write a sibling temporary file, flush, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -114,10 +117,11 @@ impl CsvRow<'_> {
         self.cells += 1;
     }
 
-    /// A number, in Rust's shortest positional representation that reads back.
+    /// A number, in Rust's shortest positional representation that reads back (the text of
+    /// `{v}`, written by [`push_f64`]).
     pub fn num(&mut self, v: f64) -> &mut Self {
         self.separate();
-        let _ = write!(self.text, "{v}");
+        push_f64(self.text, v);
         self
     }
 
