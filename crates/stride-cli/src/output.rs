@@ -1,7 +1,8 @@
 //! Output files, written atomically: the bytes go to a temporary file in the same folder
 //! (its name carries the process id), which is then renamed over the target, so a killed run
 //! leaves the old file or the new one, never half of one. A run's folder is built whole and
-//! swapped into place ([`RunFolder`]).
+//! swapped into place ([`RunFolder`]); the files inside it are written directly, unflushed
+//! ([`write_atomic`] says why).
 
 mod float;
 
@@ -13,8 +14,24 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 pub use float::push_f64;
 
-/// Write `bytes` to `path` atomically (write a sibling temporary file, flush, rename).
+/// Write `bytes` to `path` atomically: write a sibling temporary file, flush it to the disk
+/// (`fsync`), rename it over `path`. After a crash or power cut `path` is then the old file
+/// or the new one, complete.
+///
+/// A file of this process's staging folder ([`RunFolder`]) is written directly, without a
+/// temporary file and without `fsync`: nobody sees the folder before it is renamed into
+/// place whole, so a killed run never publishes part of a file, and the run's manifest
+/// (`run.json`, written last) holds the SHA-256 of every file, so a set that a power cut
+/// tore (a file or the manifest itself not on the disk) fails `stride verify` instead of
+/// passing. A flush per file would buy that the new set survives a power cut intact, at
+/// 1-10 ms per file (more for the 2 MB of `profile.csv`), for a set that the deterministic
+/// solver writes again bit for bit; the figures, written by their backends, were never
+/// flushed anyway.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if in_staging_folder(path) {
+        return std::fs::write(path, bytes)
+            .with_context(|| format!("cannot write {}", path.display()));
+    }
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
     if let Some(d) = dir {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
@@ -155,6 +172,20 @@ pub fn temp_sibling(path: &Path, extension: Option<&str>) -> PathBuf {
     })
 }
 
+/// The end of the name of this process's staging folders ([`RunFolder`]):
+/// `.<name>.new-<pid>`.
+fn staging_suffix() -> String {
+    format!(".new-{}", std::process::id())
+}
+
+/// Whether `path` is in a staging folder of this process ([`staging_suffix`]).
+fn in_staging_folder(path: &Path) -> bool {
+    path.parent()
+        .and_then(Path::file_name)
+        .map(|d| d.to_string_lossy())
+        .is_some_and(|d| d.starts_with('.') && d.ends_with(&staging_suffix()))
+}
+
 /// Times a run tries to put its folder in place when concurrent runs keep replacing it.
 pub const SWAP_ATTEMPTS: usize = 16;
 
@@ -211,7 +242,7 @@ impl RunFolder {
     /// The staging folder of this process.
     fn staging(&self) -> PathBuf {
         self.parent
-            .join(format!(".{}.new-{}", self.name, std::process::id()))
+            .join(format!(".{}{}", self.name, staging_suffix()))
     }
 
     /// Build the run's files with `fill` in a fresh staging folder, then swap it into place
