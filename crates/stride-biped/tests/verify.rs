@@ -316,6 +316,71 @@ fn profile_csv_is_read_by_column_name_exactly() {
     }
 }
 
+/// Each malformed `profile.csv` gives its line and its message, word for word (as the reader
+/// that split each line into a new `Vec` gave them); spaces around a cell are ignored.
+#[test]
+fn profile_csv_errors_name_the_line_and_the_cell() {
+    let (_, _, step) = example1();
+    let profile = exported(&step, 1);
+    let mut columns: Vec<&str> = vec!["note", "phase"];
+    columns.extend(stride_biped::verify::FORCE_COLUMNS);
+    columns.extend(stride_biped::verify::COORD_COLUMNS);
+    columns.extend(["t", "piece", "sdot", "s"]);
+    columns.extend(stride_biped::verify::TORQUE_COLUMNS);
+    let text = csv(&profile, &columns);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let cells = |line: &str| -> Vec<String> { line.split(',').map(str::to_string).collect() };
+    let spaced: Vec<String> = cells(&lines[1]).iter().map(|c| format!(" {c}\t")).collect();
+    lines[1] = spaced.join(",");
+    let spaced_text = lines.join("\n");
+    assert_eq!(
+        Profile::from_csv_str(&spaced_text).unwrap().rows,
+        profile.rows
+    );
+    // Line 3 edited: cell `column` (0-based) set to `value`, or the line cut to `keep` cells.
+    let edited = |column: usize, value: &str| {
+        let mut all = lines.clone();
+        let mut row = cells(&all[2]);
+        row[column] = value.to_string();
+        all[2] = row.join(",");
+        all.join("\n")
+    };
+    let cut = |keep: usize| {
+        let mut all = lines.clone();
+        all[2] = cells(&all[2])[..keep].join(",");
+        all.join("\n")
+    };
+    let message = |text: &str| match Profile::from_csv_str(text) {
+        Err(e @ VerifyError::Csv { line: 3, .. }) => e.to_string(),
+        other => panic!("{other:?}"),
+    };
+    // Columns: note 0, phase 1, forces 2-6, q 7-15, t 16, piece 17, sdot 18, s 19, tau 20-25.
+    let cases = [
+        (cut(5), "5 cells, expected at least 18"),
+        (cut(19), "19 cells, expected at least 21"),
+        (
+            edited(1, "flying"),
+            "phase must be \"ssp\" or \"dsp\", got \"flying\"",
+        ),
+        (
+            edited(17, "1.5"),
+            "piece must be a whole number, got \"1.5\"",
+        ),
+        (edited(9, " abc "), "not a number: \"abc\""),
+        (edited(4, "inf"), "not a finite number: \"inf\""),
+        (edited(19, ""), "not a number: \"\""),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(message(&text), format!("profile.csv line 3: {expected}"));
+    }
+    match Profile::from_csv_str("") {
+        Err(e @ VerifyError::Csv { line: 1, .. }) => {
+            assert_eq!(e.to_string(), "profile.csv line 1: empty file")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 /// The 90 % quantile over the rows of `|qdd - qdd_exact|`, for the derivatives `d`.
 fn qdd_error_quantile(
     rows: &[ProfileRow],

@@ -11,8 +11,8 @@
 
 use std::fmt::Write as _;
 
-/// The significant digits of a finite float and where its decimal point goes: the value is
-/// `sign 0.digits × 10^point` (`digits` empty for a zero).
+/// The significant digits of a finite float other than zero and where its decimal point
+/// goes: the value is `sign 0.digits × 10^point`.
 struct Shortest<'a> {
     negative: bool,
     digits: &'a str,
@@ -70,7 +70,8 @@ const MAX_TIE_FRACTION_BITS: i32 = 25;
 const DIGITS_CAPACITY: usize = 32;
 
 /// Read zmij's text (`[-]int[.frac][e±exp]`, positional or exponential) into its significant
-/// digits (copied into `digits`, leading and trailing zeros dropped) and decimal point.
+/// digits (copied into `digits`, leading and trailing zeros dropped) and decimal point;
+/// `None` for a text of another form or a zero.
 fn parse<'d>(text: &str, digits: &'d mut [u8; DIGITS_CAPACITY]) -> Option<Shortest<'d>> {
     let (negative, unsigned) = match text.strip_prefix('-') {
         Some(rest) => (true, rest),
@@ -89,6 +90,10 @@ fn parse<'d>(text: &str, digits: &'d mut [u8; DIGITS_CAPACITY]) -> Option<Shorte
         return None;
     }
     let lead = joined.iter().take_while(|&&d| d == b'0').count();
+    if lead == all {
+        // A zero: zmij writes it positionally (`0.0`), never here.
+        return None;
+    }
     let trail = joined[lead..]
         .iter()
         .rev()
@@ -103,7 +108,7 @@ fn parse<'d>(text: &str, digits: &'d mut [u8; DIGITS_CAPACITY]) -> Option<Shorte
 }
 
 /// Write `value` as `Display` does (`core::num::flt2dec::digits_to_dec_str` without
-/// fractional digits asked for): `0.000ddd`, `dd.ddd` or `ddd000`; a zero as `0`.
+/// fractional digits asked for): `0.000ddd`, `dd.ddd` or `ddd000`.
 fn lay_out(text: &mut String, value: &Shortest<'_>) {
     if value.negative {
         text.push('-');
@@ -111,7 +116,6 @@ fn lay_out(text: &mut String, value: &Shortest<'_>) {
     let digits = value.digits;
     let zeros = |text: &mut String, n: usize| text.extend(std::iter::repeat_n('0', n));
     match usize::try_from(value.point) {
-        _ if digits.is_empty() => text.push('0'),
         Err(_) | Ok(0) => {
             text.push_str("0.");
             zeros(text, value.point.unsigned_abs() as usize);
