@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use stride_biped::simulate::SUBSTEPS;
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{
     self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, MANIFEST,
@@ -13,7 +14,7 @@ use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
 
 use super::index::write_index;
-use super::verify::{check, report, verdict, Certified};
+use super::verify::{check, read_series, report, verdict, Certified};
 use super::StatusExit;
 use crate::figures;
 use crate::output::{write_json, Csv, RunFolder};
@@ -124,33 +125,41 @@ fn write_run(
     sol: &Solution,
     export: &Trajectory,
 ) -> Result<(Summary, Checked)> {
-    write_json(
-        &dir.join("inputs.json"),
-        &Stamped {
-            run_id: &run.id,
-            body: &verify::inputs_of(step),
-        },
-    )?;
-    nfb_csv(sol).write(&dir.join("nfb.csv"))?;
     let profile_path = dir.join("profile.csv");
-    profile_csv(export).write(&profile_path)?;
+    let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
+    // The forward simulation of the series in memory runs while the files are written and
+    // `profile.csv` is read back; it is the file's if the file reads back to the same
+    // series (`check`).
+    let (read, simulated) = rayon::join(
+        || {
+            write_series(dir, run, step, sol, export)?;
+            let read = series.as_ref().map(|_| read_series(&profile_path));
+            read.transpose()
+        },
+        || {
+            series
+                .as_ref()
+                .map(|p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS))
+        },
+    );
     let mut summary = sol.summary.clone();
-    let checked = if export.samples.is_empty() {
-        None
-    } else {
+    let checked = if let (Some(series), Some(read)) = (series, read?) {
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
         let known = sol.summary.verification.as_ref().map(|v| Certified {
-            profile: Profile::from_trajectory(export),
+            profile: series,
             verification: v,
+            simulation: simulated.and_then(Result::ok),
         });
         Some(check(
             step.robot(),
             step.terms(),
-            &profile_path,
+            &read,
             &record,
             &run.spacing,
             known.as_ref(),
         )?)
+    } else {
+        None
     };
     if let Some((v, sim)) = &checked {
         // The files as written must pass `stride verify` too (the whole step, the folder).
@@ -175,6 +184,25 @@ fn write_run(
     };
     finish_folder(dir, figs, &run.id, run.spacing)?;
     Ok((summary, checked))
+}
+
+/// The files of `run` in `dir` before its check: `inputs.json`, `nfb.csv` and `profile.csv`.
+fn write_series(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    export: &Trajectory,
+) -> Result<()> {
+    write_json(
+        &dir.join("inputs.json"),
+        &Stamped {
+            run_id: &run.id,
+            body: &verify::inputs_of(step),
+        },
+    )?;
+    nfb_csv(sol).write(&dir.join("nfb.csv"))?;
+    profile_csv(export).write(&dir.join("profile.csv"))
 }
 
 /// The last files of a solve folder `dir`: the page of its figures `figs` (when drawn) and

@@ -35,31 +35,41 @@ pub(crate) struct Certified<'a> {
     pub profile: Profile,
     /// Its certificate.
     pub verification: &'a Verification,
+    /// Its forward simulation, when it was run beside the writing of the files (`None`:
+    /// not run, or it failed and the file's rows are simulated instead).
+    pub simulation: Option<Simulation>,
 }
 
-/// The certificate of the whole solution and the forward simulation of the time series in
-/// `profile` (a `profile.csv`) against its `summary`, as `stride verify` computes them. When
-/// the file reads back bit for bit to a series already certified in memory (`known`), that
-/// certificate is the file's (it is a function of the rows alone) and only the whole-step
-/// check is added; otherwise the file's rows are checked.
+/// The time series of the file `profile` (a `profile.csv`).
+pub(crate) fn read_series(profile: &Path) -> Result<Profile> {
+    let text = std::fs::read_to_string(profile)
+        .with_context(|| format!("cannot read {}", profile.display()))?;
+    Profile::from_csv_str(&text).with_context(|| profile.display().to_string())
+}
+
+/// The certificate of the whole solution and the forward simulation of the time series
+/// `series` read from a `profile.csv` ([`read_series`]) against its `summary`, as `stride
+/// verify` computes them. When the file reads back bit for bit to a series already
+/// certified in memory (`known`), that certificate is the file's (it is a function of the
+/// rows alone) and only the whole-step check is added, and so is its forward simulation if
+/// it has one; otherwise the file's rows are checked and simulated.
 pub(crate) fn check(
     robot: &Robot,
     gait: StepTerms,
-    profile: &Path,
+    series: &Profile,
     summary: &SummaryRecord,
     spacing: &ExportSpacing,
     known: Option<&Certified>,
 ) -> Result<(Verification, Simulation)> {
-    let text = std::fs::read_to_string(profile)
-        .with_context(|| format!("cannot read {}", profile.display()))?;
-    let series = Profile::from_csv_str(&text).with_context(|| profile.display().to_string())?;
-    let v = match known {
-        Some(k) if k.profile == series => {
-            verify::with_whole_step(k.verification.clone(), &series.rows, summary, spacing)
-        }
-        _ => verify::verify_step(robot, gait, &series, summary, spacing)?,
+    let same = known.filter(|k| k.profile == *series);
+    let v = match same {
+        Some(k) => verify::with_whole_step(k.verification.clone(), &series.rows, summary, spacing),
+        None => verify::verify_step(robot, gait, series, summary, spacing)?,
     };
-    let sim = simulate(robot, gait, &series, SUBSTEPS)?;
+    let sim = match same.and_then(|k| k.simulation.clone()) {
+        Some(sim) => sim,
+        None => simulate(robot, gait, series, SUBSTEPS)?,
+    };
     Ok((v, sim))
 }
 
@@ -298,7 +308,7 @@ pub fn verify_dir(dir: &Path, robot: Option<&Path>, gait: Option<&Path>) -> Resu
     let (v, sim) = check(
         &robot,
         gait,
-        &dir.join("profile.csv"),
+        &read_series(&dir.join("profile.csv"))?,
         &run.summary,
         &run.manifest.export,
         None,
