@@ -17,10 +17,11 @@ the export with its independent check, the cross-check, the forward simulation, 
 folder), so the command's figure stands next to toppra's and the solve's from the same run.
 
 With --baseline OTHER_BINARY (the same example built from another commit), each round also
-times that binary, so a before/after ratio comes from the same run.
+times that binary, so a before/after ratio comes from the same run; --stride-baseline
+OTHER_STRIDE does the same for the whole command.
 
 Usage: toppra_example1.py UNCERTIFIED_BINARY [--stride STRIDE_BINARY] [--baseline BINARY]
-       [--rounds R] [--inner K] [--n N]
+       [--stride-baseline STRIDE_BINARY] [--rounds R] [--inner K] [--n N]
 Exits with status 2 and a message when toppra cannot be imported.
 """
 
@@ -104,6 +105,8 @@ def main():
     p.add_argument("--n", type=int, default=1000, help="toppra's number of grid intervals")
     p.add_argument("--baseline", help="the same example of another commit, timed alongside")
     p.add_argument("--stride", help="the `stride` binary: also time the whole certified command")
+    p.add_argument("--stride-baseline",
+                   help="the `stride` binary of another commit, its command timed alongside")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         csv = os.path.join(tmp, "polygons.csv")
@@ -125,7 +128,12 @@ def main():
         binaries["baseline"] = args.baseline
     for binary in binaries.values():
         stride_time(binary, 2)  # warm-up
-    names = ["toppra"] + list(binaries) + (["command"] if args.stride else [])
+    commands = {}
+    if args.stride:
+        commands["command"] = args.stride
+    if args.stride_baseline:
+        commands["baseline command"] = args.stride_baseline
+    names = ["toppra"] + list(binaries) + list(commands)
     times = {who: [] for who in names}
     ratios = []
     scratch = tempfile.TemporaryDirectory(prefix="stride-bench-")
@@ -139,8 +147,8 @@ def main():
                 start = time.perf_counter()
                 algo.compute_parameterization(v, v)
                 got[who] = time.perf_counter() - start
-            elif who == "command":
-                got[who] = command_time(args.stride, os.path.join(out, "run"))
+            elif who in commands:
+                got[who] = command_time(commands[who], os.path.join(out, "run"))
             else:
                 got[who] = stride_time(binaries[who], args.inner)
             times[who].append(got[who])
@@ -163,9 +171,17 @@ def main():
         rs = [r[who] for r in ratios]
         print(f"  toppra / {who}: median of the per-round ratios {statistics.median(rs):.1f}x "
               f"(min {min(rs):.1f}x, max {max(rs):.1f}x)")
+    if args.stride_baseline:
+        print(f"  baseline command:                median "
+              f"{1e3 * statistics.median(times['baseline command']):.1f} ms "
+              f"({args.stride_baseline})")
     if args.baseline:
         rs = [r["stride"] / r["baseline"] for r in ratios]
         print(f"  baseline / stride: median of the per-round ratios {statistics.median(rs):.2f}x")
+    if args.stride and args.stride_baseline:
+        rs = [r["command"] / r["baseline command"] for r in ratios]
+        print(f"  baseline command / command: median of the per-round ratios "
+              f"{statistics.median(rs):.2f}x")
     if args.stride:
         rs = [r["stride"] / r["command"] for r in ratios]
         print(f"  command / solve_uncertified: median of the per-round ratios "
