@@ -186,6 +186,10 @@ pub fn times(profile: &[ProfilePoint]) -> Vec<f64> {
 /// within the admissible interval.
 pub const DSP_WEIGHTS: [f64; 10] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
 
+/// The fewest profile points [`trajectory`] hands to one thread: a few points (the export's
+/// inserted points of one interval) cost less than waking another thread.
+const MIN_PARALLEL_POINTS: usize = 32;
+
 /// Recover torques, forces, ZMP and the exact check at each profile point of `step`.
 ///
 /// The points are independent of one another once their times are known, so they are
@@ -206,6 +210,7 @@ pub(crate) fn trajectory_with(
     let samples: Vec<Result<Sample, StepError>> = profile
         .par_iter()
         .zip(t.par_iter())
+        .with_min_len(MIN_PARALLEL_POINTS)
         .map(|(p, &time)| sample(step, p, time, &evaluate(p)?))
         .collect();
     Ok(Trajectory {
