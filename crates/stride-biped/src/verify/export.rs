@@ -7,8 +7,6 @@
 use std::collections::HashMap;
 use std::sync::{Mutex, PoisonError};
 
-use rayon::prelude::*;
-
 use stride_gait::Phase;
 use stride_phase::{
     control_acceleration, integrate_control, Control, DenseProfile, HermiteInterval, Knot,
@@ -424,13 +422,6 @@ pub fn dense_trajectory(
     let mut at = Evaluated::new(step);
     let (mut nodes, min_gap) = export_nodes(&at, solution)?;
     let lone = in_short_pieces(&nodes);
-    // A crowded interval is not refined, unless its piece has too few rows to differentiate
-    // without it.
-    let refined = |j: usize, p: &ProfilePoint, q: &ProfilePoint| {
-        let crowded = q.s - p.s < min_gap && !lone[j];
-        q.s > p.s && q.side == p.side && refinement > 1 && !crowded
-    };
-    let mut ahead = prepare_intervals(step, &nodes, refinement, &refined);
     let mut series = Series::with_capacity(nodes.len() * refinement);
     for j in 0..nodes.len() {
         series.push_node(&nodes[j]);
@@ -438,28 +429,12 @@ pub fn dense_trajectory(
             break;
         };
         let p = nodes[j].point;
-        if !refined(j, &p, &q) {
-            continue;
-        }
-        match ahead[j].take() {
-            // The interval's nodes are those it was prepared from (the previous interval
-            // moved neither): its inserted points are already recovered.
-            Some(prepared) if prepared.p == p && prepared.q == q => {
-                let (at, inserted, recovered) = prepared.recovered?;
-                finish_interval(
-                    &at,
-                    &mut nodes,
-                    j,
-                    refinement,
-                    &mut series,
-                    inserted,
-                    recovered,
-                )?;
-            }
-            _ => {
-                at.forget();
-                refine_interval(&at, &mut nodes, j, refinement, &mut series)?;
-            }
+        // A crowded interval is not refined, unless its piece has too few rows to
+        // differentiate without it.
+        let crowded = q.s - p.s < min_gap && !lone[j];
+        if q.s > p.s && q.side == p.side && refinement > 1 && !crowded {
+            at.forget();
+            refine_interval(&at, &mut nodes, j, refinement, &mut series)?;
         }
     }
     let Series {
@@ -539,57 +514,9 @@ fn refine_interval(
     refinement: usize,
     series: &mut Series,
 ) -> Result<(), StepError> {
-    let inserted = interpolated(&nodes[j].point, &nodes[j + 1].point, refinement);
+    let (p, q, control) = (nodes[j].point, nodes[j + 1].point, nodes[j].control);
+    let inserted = interpolated(&p, &q, refinement);
     let recovered = at.trajectory(&inserted)?.samples;
-    finish_interval(at, nodes, j, refinement, series, inserted, recovered)
-}
-
-/// An interval's inserted points prepared ahead of the export's pass over the nodes (in
-/// parallel, [`prepare_intervals`]), from the nodes `p` and `q` as they were then: the
-/// evaluations made (the interval's own cache, as [`refine_interval`] starts it) and the
-/// points with the samples recovered at them.
-struct Prepared<'a> {
-    p: ProfilePoint,
-    q: ProfilePoint,
-    recovered: Result<(Evaluated<'a>, Vec<ProfilePoint>, Vec<Sample>), StepError>,
-}
-
-/// [`Prepared`] for every interval of `nodes` that `refined` says is refined (`None` for
-/// the others), computed in parallel: an interval depends on its two nodes only, so its
-/// preparation holds unless an earlier interval moves one of them (checked where it is
-/// used).
-fn prepare_intervals<'a>(
-    step: &'a Step,
-    nodes: &[Node],
-    refinement: usize,
-    refined: &(dyn Fn(usize, &ProfilePoint, &ProfilePoint) -> bool + Sync),
-) -> Vec<Option<Prepared<'a>>> {
-    (0..nodes.len().saturating_sub(1))
-        .into_par_iter()
-        .map(|j| {
-            let (p, q) = (nodes[j].point, nodes[j + 1].point);
-            refined(j, &p, &q).then(|| {
-                let at = Evaluated::new(step);
-                let inserted = interpolated(&p, &q, refinement);
-                let recovered = at.trajectory(&inserted).map(|t| (at, inserted, t.samples));
-                Prepared { p, q, recovered }
-            })
-        })
-        .collect()
-}
-
-/// [`refine_interval`] after its inserted points (the interpolant's) and the samples
-/// recovered at them.
-fn finish_interval(
-    at: &Evaluated,
-    nodes: &mut [Node],
-    j: usize,
-    refinement: usize,
-    series: &mut Series,
-    inserted: Vec<ProfilePoint>,
-    recovered: Vec<Sample>,
-) -> Result<(), StepError> {
-    let control = nodes[j].control;
     let redone = if follows_interpolant(&inserted, &recovered) {
         None
     } else {
