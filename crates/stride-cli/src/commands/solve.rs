@@ -127,20 +127,20 @@ fn write_run(
 ) -> Result<(Summary, Checked)> {
     let profile_path = dir.join("profile.csv");
     let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
-    // The forward simulation of the series in memory runs while the files are written and
-    // `profile.csv` is read back; it is the file's if the file reads back to the same
-    // series (`check`).
+    // The forward simulation of the series certified in memory runs while the files are
+    // written and `profile.csv` is read back; it is the file's if the file reads back to the
+    // same series (`check`). A series not certified in memory stands for nothing: the file's
+    // rows are then checked and simulated.
+    let certified = series
+        .as_ref()
+        .filter(|_| sol.summary.verification.is_some());
     let (read, simulated) = rayon::join(
         || {
-            write_series(dir, run, step, sol, export)?;
+            write_series(dir, run, step, sol, export, &profile_path)?;
             let read = series.as_ref().map(|_| read_series(&profile_path));
             read.transpose()
         },
-        || {
-            series
-                .as_ref()
-                .map(|p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS))
-        },
+        || certified.map(|p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS)),
     );
     let mut summary = sol.summary.clone();
     let checked = if let (Some(series), Some(read)) = (series, read?) {
@@ -186,13 +186,15 @@ fn write_run(
     Ok((summary, checked))
 }
 
-/// The files of `run` in `dir` before its check: `inputs.json`, `nfb.csv` and `profile.csv`.
+/// The files of `run` in `dir` before its check: `inputs.json`, `nfb.csv` and the series
+/// `export` as `profile` (`dir/profile.csv`).
 fn write_series(
     dir: &Path,
     run: &Run,
     step: &Step,
     sol: &Solution,
     export: &Trajectory,
+    profile: &Path,
 ) -> Result<()> {
     write_json(
         &dir.join("inputs.json"),
@@ -202,7 +204,7 @@ fn write_series(
         },
     )?;
     nfb_csv(sol).write(&dir.join("nfb.csv"))?;
-    profile_csv(export).write(&dir.join("profile.csv"))
+    profile_csv(export).write(profile)
 }
 
 /// The last files of a solve folder `dir`: the page of its figures `figs` (when drawn) and
