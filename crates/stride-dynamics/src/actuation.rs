@@ -9,6 +9,7 @@ use nalgebra::{SMatrix, SVector};
 /// link `j` does virtual work `tau (dq_j - dq_i)`: its column has `-1` at row `i` and `+1` at
 /// row `j`, for the pairs `(q1, q2), (q2, q3), (q3, q4), (q4, q5), (q5, q6), (q6, q7)`. The
 /// rows of `x` and `z` are zero (internal torques exert no net force).
+#[inline]
 pub fn actuation_matrix() -> SMatrix<f64, 9, 6> {
     let mut b = SMatrix::<f64, 9, 6>::zeros();
     for k in 0..6 {
@@ -34,6 +35,7 @@ pub fn torque_free_rows() -> SMatrix<f64, 3, 9> {
 
 /// `W r` for the rows `W` of [`torque_free_rows`]: the sum of the seven angle entries of `r`,
 /// its `x` entry and its `z` entry.
+#[inline]
 pub fn torque_free(r: &SVector<f64, 9>) -> SVector<f64, 3> {
     SVector::<f64, 3>::new(r.fixed_rows::<7>(0).sum(), r[7], r[8])
 }
@@ -42,6 +44,7 @@ pub fn torque_free(r: &SVector<f64, 9>) -> SVector<f64, 3> {
 /// ([`torque_free`]`(r) = 0`): row `k` of `B tau` is `tau_{k-1} - tau_k` (with
 /// `tau_{-1} = 0`), so `tau_k = -(r_0 + ... + r_k)` for `k = 0 .. 5`. The last angle row and
 /// the `(x, z)` rows hold by the assumption on `r` and are not used.
+#[inline]
 pub fn torques_for(r: &SVector<f64, 9>) -> SVector<f64, 6> {
     let mut tau = SVector::<f64, 6>::zeros();
     let mut sum = 0.0;

@@ -43,6 +43,7 @@ pub fn jacobian_ssp(robot: &Robot, q: &Coords) -> SMatrix<f64, 3, 9> {
 }
 
 /// [`jacobian_ssp`] at a configuration whose trigonometric functions are already known.
+#[inline]
 pub fn jacobian_ssp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 3, 9> {
     let ja = body_chain(robot, BodyPoint::StanceHeel).jacobian(angles);
     let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(angles);
@@ -72,6 +73,7 @@ pub fn jacobian_dsp(robot: &Robot, q: &Coords) -> SMatrix<f64, 4, 9> {
 }
 
 /// [`jacobian_dsp`] at a configuration whose trigonometric functions are already known.
+#[inline]
 pub fn jacobian_dsp_at(robot: &Robot, angles: &Angles) -> SMatrix<f64, 4, 9> {
     let jb = body_chain(robot, BodyPoint::StanceToe).jacobian(angles);
     let jc = body_chain(robot, BodyPoint::SwingHeel).jacobian(angles);
@@ -98,6 +100,7 @@ pub fn jdot_qd_dsp_at(robot: &Robot, angles: &Angles, qd: &Coords) -> SVector<f6
 /// SSP stability and non-slip matrix `D` of Eq. (8): `E = D F >= 0` with
 /// `F = [F_A^z, F_B^z, F_AB^x]` states `F_A^z >= 0`, `F_B^z >= 0` and
 /// `mu (F_A^z + F_B^z) >= |F_AB^x|` (Eq 7).
+#[inline]
 pub fn stability_matrix_ssp(mu: f64) -> SMatrix<f64, 4, 3> {
     SMatrix::<f64, 4, 3>::new(
         1.0, 0.0, 0.0, //
@@ -110,6 +113,7 @@ pub fn stability_matrix_ssp(mu: f64) -> SMatrix<f64, 4, 3> {
 /// DSP stability and non-slip matrix `D` (Eq 9 in the form of Eq 8): `E = D F >= 0` with
 /// `F = [F_B^x, F_B^z, F_C^x, F_C^z]` states `mu F_B^z >= |F_B^x|` and
 /// `mu F_C^z >= |F_C^x|`.
+#[inline]
 pub fn stability_matrix_dsp(mu: f64) -> SMatrix<f64, 4, 4> {
     SMatrix::<f64, 4, 4>::new(
         1.0, mu, 0.0, 0.0, //
@@ -122,6 +126,7 @@ pub fn stability_matrix_dsp(mu: f64) -> SMatrix<f64, 4, 4> {
 /// Bounds of `Lambda = [tau; E]` (Eqs 11-14), the same in SSP and DSP:
 /// `Lambda_min = [-tau_max; 0, 0, 0, 0]`, `Lambda_max = [tau_max; +inf x 4]`, with `tau_max`
 /// in the order of [`crate::TorqueLimits::as_array`].
+#[inline]
 pub fn lambda_bounds(robot: &Robot) -> ([f64; 10], [f64; 10]) {
     let tau_max = robot.torque_limits.as_array();
     let mut lo = [0.0; 10];

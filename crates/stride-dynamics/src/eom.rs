@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 use crate::bias::{gravity_from, velocity_terms_from};
 use crate::coords::{self, Coords, MassMatrix, Segment, ANGLES};
 use crate::inertia::mass_matrix_from;
-use crate::kinematics::{segment_com_chains, Angles};
+use crate::kinematics::{segment_com_chains, Angles, Chain};
 use crate::params::Robot;
 
 /// `M(q)`, `C(q, qd) qd` and `G(q)` of `M qdd + C qd + G = B tau + J^T F` (Eq 5), equal to
@@ -189,40 +189,67 @@ impl PathDynamics {
 
     /// [`PathDynamics::new`] at a configuration whose trigonometric functions are known.
     pub fn at(robot: &Robot, angles: &Angles, dq: &Coords, ddq: &Coords) -> PathDynamics {
-        let chains = segment_com_chains(robot);
-        let (mut c, mut d, mut e) = (Coords::zeros(), Coords::zeros(), Coords::zeros());
-        for (segment, chain) in Segment::ALL.iter().zip(chains.iter()) {
-            let terms = chain.terms();
-            // Column i of J_k is R'(q_i) r_i = (w_z, -w_x) with w = R(q_i) r_i; the (x, z)
-            // block is the identity.
-            let mut partials = [(0, Vector2::zeros()); 3];
-            let mut v = Vector2::new(dq[coords::X], dq[coords::Z]);
-            let mut w = Vector2::new(ddq[coords::X], ddq[coords::Z]);
-            for (p, &(i, r)) in partials.iter_mut().zip(terms) {
-                let rot = angles.rotate(i, r);
-                let col = Vector2::new(rot.y, -rot.x);
-                v += col * dq[i];
-                w += col * ddq[i] - rot * (dq[i] * dq[i]);
-                *p = (i, col);
-            }
-            let mass = robot.segment_mass(*segment);
-            let (fc, fd, weight) = (v * mass, w * mass, robot.gravity * mass);
-            for &(i, col) in &partials[..terms.len()] {
-                c[i] += col.dot(&fc);
-                d[i] += col.dot(&fd);
-                e[i] += weight * col.y;
-            }
-            c[coords::X] += fc.x;
-            c[coords::Z] += fc.y;
-            d[coords::X] += fd.x;
-            d[coords::Z] += fd.y;
-            e[coords::Z] += weight;
-            let k = segment.index();
-            let inertia = robot.segment_inertia(*segment);
-            c[k] += inertia * dq[k];
-            d[k] += inertia * ddq[k];
+        let [stance_foot, stance_shin, stance_thigh, trunk, swing_thigh, swing_shin, swing_foot] =
+            segment_com_chains(robot);
+        let mut sums = PathDynamics {
+            c: Coords::zeros(),
+            d: Coords::zeros(),
+            e: Coords::zeros(),
+        };
+        let path = (angles, dq, ddq);
+        // Written out (rather than a loop over `Segment::ALL`) so that the length and the
+        // angle indices of every chain are known at compile time and its loops unroll.
+        sums.add_segment(robot, Segment::StanceFoot, &stance_foot, path);
+        sums.add_segment(robot, Segment::StanceShin, &stance_shin, path);
+        sums.add_segment(robot, Segment::StanceThigh, &stance_thigh, path);
+        sums.add_segment(robot, Segment::Trunk, &trunk, path);
+        sums.add_segment(robot, Segment::SwingThigh, &swing_thigh, path);
+        sums.add_segment(robot, Segment::SwingShin, &swing_shin, path);
+        sums.add_segment(robot, Segment::SwingFoot, &swing_foot, path);
+        sums
+    }
+
+    /// Add segment `segment`'s terms (centre of mass `chain`) to `c`, `d` and `e`:
+    /// `m_k J_k^T v_k + I_k q'_k e_k`, `m_k J_k^T w_k + I_k q''_k e_k` and `m_k g J_k^T z` at
+    /// `(angles, q', q'')`.
+    #[inline(always)]
+    fn add_segment(
+        &mut self,
+        robot: &Robot,
+        segment: Segment,
+        chain: &Chain,
+        (angles, dq, ddq): (&Angles, &Coords, &Coords),
+    ) {
+        let PathDynamics { c, d, e } = self;
+        let terms = chain.terms();
+        // Column i of J_k is R'(q_i) r_i = (w_z, -w_x) with w = R(q_i) r_i; the (x, z)
+        // block is the identity.
+        let mut partials = [(0, Vector2::zeros()); 3];
+        let mut v = Vector2::new(dq[coords::X], dq[coords::Z]);
+        let mut w = Vector2::new(ddq[coords::X], ddq[coords::Z]);
+        for (p, &(i, r)) in partials.iter_mut().zip(terms) {
+            let rot = angles.rotate(i, r);
+            let col = Vector2::new(rot.y, -rot.x);
+            v += col * dq[i];
+            w += col * ddq[i] - rot * (dq[i] * dq[i]);
+            *p = (i, col);
         }
-        PathDynamics { c, d, e }
+        let mass = robot.segment_mass(segment);
+        let (fc, fd, weight) = (v * mass, w * mass, robot.gravity * mass);
+        for &(i, col) in &partials[..terms.len()] {
+            c[i] += col.dot(&fc);
+            d[i] += col.dot(&fd);
+            e[i] += weight * col.y;
+        }
+        c[coords::X] += fc.x;
+        c[coords::Z] += fc.y;
+        d[coords::X] += fd.x;
+        d[coords::Z] += fd.y;
+        e[coords::Z] += weight;
+        let k = segment.index();
+        let inertia = robot.segment_inertia(segment);
+        c[k] += inertia * dq[k];
+        d[k] += inertia * ddq[k];
     }
 }
 

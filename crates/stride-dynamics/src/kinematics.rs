@@ -111,11 +111,13 @@ impl Angles {
     /// kinematics that produced them): `sin[i] = sin q_{i+1}`, `cos[i] = cos q_{i+1}`. The
     /// caller is responsible for their consistency (`sin^2 + cos^2 = 1` to round-off, and the
     /// angles of the configuration the quantities are then evaluated at).
+    #[inline]
     pub fn from_sin_cos(sin: [f64; ANGLES], cos: [f64; ANGLES]) -> Angles {
         Angles { sin, cos }
     }
 
     /// `(sin q_{i+1}, cos q_{i+1})` for `i` in `0 .. 7`.
+    #[inline]
     pub fn sin_cos(&self, i: usize) -> (f64, f64) {
         (self.sin[i], self.cos[i])
     }
@@ -169,6 +171,7 @@ impl Chain {
     }
 
     /// The rotated body vectors `(angle index, r_i)`.
+    #[inline]
     pub(crate) fn terms(&self) -> &[(usize, Vector2<f64>)] {
         &self.terms[..self.len]
     }
@@ -181,6 +184,7 @@ impl Chain {
     }
 
     /// The non-zero angle columns `(i, ∂p/∂q_i)` of the Jacobian; the `(x, z)` block is `I`.
+    #[inline]
     pub(crate) fn partials(&self, angles: &Angles) -> ([(usize, Vector2<f64>); 3], usize) {
         let mut out = [(0, Vector2::zeros()); 3];
         for (o, &(i, r)) in out.iter_mut().zip(self.terms()) {
@@ -190,6 +194,7 @@ impl Chain {
     }
 
     /// The full 2x9 Jacobian.
+    #[inline]
     pub(crate) fn jacobian(&self, angles: &Angles) -> PointJacobian {
         let mut j = PointJacobian::zeros();
         let (cols, n) = self.partials(angles);
@@ -279,6 +284,7 @@ pub(crate) fn body_chain(robot: &Robot, p: BodyPoint) -> Chain {
 
 /// The chains of the seven segment centres of mass, in the order of [`Segment::ALL`]
 /// (crate-internal building block of the dynamics).
+#[inline(always)]
 pub(crate) fn segment_com_chains(robot: &Robot) -> [Chain; 7] {
     let v = BodyVectors::new(robot);
     // Written out (rather than mapped over `Segment::ALL`) so that each `chain` is resolved
