@@ -123,6 +123,30 @@ pub fn stability_matrix_dsp(mu: f64) -> SMatrix<f64, 4, 4> {
     )
 }
 
+/// The friction-dependent matrices of the constraint rows for one friction coefficient
+/// `mu`, computed once per gait rather than at every path sample: the SSP's `D` of
+/// [`stability_matrix_ssp`] and the inverse of the DSP's [`stability_matrix_dsp`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionCones {
+    /// The friction coefficient `mu`.
+    pub mu: f64,
+    /// `D_ssp` (4x3, Eq 8).
+    pub ssp: SMatrix<f64, 4, 3>,
+    /// `D_dsp^-1` (4x4), `None` where `D_dsp` is singular (`mu = 0`).
+    pub dsp_inverse: Option<SMatrix<f64, 4, 4>>,
+}
+
+impl FrictionCones {
+    /// The matrices at `mu`.
+    pub fn new(mu: f64) -> FrictionCones {
+        FrictionCones {
+            mu,
+            ssp: stability_matrix_ssp(mu),
+            dsp_inverse: stability_matrix_dsp(mu).try_inverse(),
+        }
+    }
+}
+
 /// Bounds of `Lambda = [tau; E]` (Eqs 11-14), the same in SSP and DSP:
 /// `Lambda_min = [-tau_max; 0, 0, 0, 0]`, `Lambda_max = [tau_max; +inf x 4]`, with `tau_max`
 /// in the order of [`crate::TorqueLimits::as_array`].

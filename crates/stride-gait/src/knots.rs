@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
+use stride_dynamics::contact::FrictionCones;
 use stride_dynamics::kinematics;
 use stride_dynamics::{Angles, Coords, Robot};
 
@@ -444,7 +445,7 @@ pub struct KnotPath {
     dsp: CubicSpline,
     s_c: f64,
     step_length: f64,
-    mu: f64,
+    friction: FrictionCones,
     tolerance: f64,
     geometry: Geometry,
     reach: (f64, f64),
@@ -564,7 +565,7 @@ impl KnotPath {
             dsp: phase_spline(table, (s_c, 1.0))?,
             s_c,
             step_length: gait.step_length,
-            mu: gait.mu,
+            friction: FrictionCones::new(gait.mu),
             tolerance: gait.path.tolerance,
             geometry,
             reach: reach_of(&geometry),
@@ -748,12 +749,20 @@ impl KnotPath {
 
     /// Coulomb friction coefficient `mu`.
     pub fn mu(&self) -> f64 {
-        self.mu
+        self.friction.mu
+    }
+
+    /// The friction-dependent matrices of the constraint rows at this gait's `mu`.
+    pub fn friction(&self) -> &FrictionCones {
+        &self.friction
     }
 
     /// The same path with friction coefficient `mu`.
     pub fn with_mu(&self, mu: f64) -> KnotPath {
-        KnotPath { mu, ..self.clone() }
+        KnotPath {
+            friction: FrictionCones::new(mu),
+            ..self.clone()
+        }
     }
 
     /// The knots of both phases strictly inside `(0, 1)`, increasing (`s_c` among them).

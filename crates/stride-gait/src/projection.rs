@@ -321,6 +321,7 @@ pub fn rows_at<P: StepPath + ?Sized>(
 ) -> Result<ConstraintRows, GaitError> {
     let PathDynamics { c, d, e } = PathDynamics::at(robot, angles, &point.dq, &point.ddq);
     let (lo, hi) = contact::lambda_bounds(robot);
+    let friction = pattern.friction();
     let singular = GaitError::SingularContact {
         s: point.s,
         phase: point.phase,
@@ -343,7 +344,7 @@ pub fn rows_at<P: StepPath + ?Sized>(
                 Coords::from_fn(|i, _| if i < 6 { tau[i] } else { f[i - 6] })
             };
             let u = [solve(&c), solve(&d), solve(&e)];
-            let dm = contact::stability_matrix_ssp(pattern.mu());
+            let dm = friction.ssp;
             let project = |col: &Coords| -> [f64; 10] {
                 let e = dm * col.fixed_rows::<3>(6);
                 std::array::from_fn(|i| if i < 6 { col[i] } else { e[i - 6] })
@@ -359,9 +360,7 @@ pub fn rows_at<P: StepPath + ?Sized>(
         }
         Phase::Dsp => {
             let jt = contact::jacobian_dsp_at(robot, angles).transpose();
-            let d_inv = contact::stability_matrix_dsp(pattern.mu())
-                .try_inverse()
-                .ok_or(singular)?;
+            let d_inv = friction.dsp_inverse.ok_or(singular)?;
             let jt_d_inv = jt * d_inv;
             let b = actuation::actuation_matrix();
             let abar = SMatrix::<f64, 9, 10>::from_fn(|i, j| {

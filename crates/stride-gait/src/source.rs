@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use stride_dynamics::error::{json_error_message, named_fields};
 
 use crate::gait::read_gait_file;
+use stride_dynamics::contact::FrictionCones;
 use stride_dynamics::{Angles, Robot};
 
 use crate::error::GaitError;
@@ -29,6 +30,9 @@ pub trait StepPath {
     fn mu(&self) -> f64;
     /// Step length `D_s`, in m.
     fn step_length(&self) -> f64;
+    /// The friction-dependent matrices of the constraint rows at `mu`
+    /// ([`FrictionCones::new`], kept from the construction).
+    fn friction(&self) -> &FrictionCones;
     /// `q`, `q'`, `q''` at `s` in `phase` with the sines and cosines of the seven angles.
     fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError>;
 }
@@ -42,6 +46,9 @@ impl StepPath for WalkingPattern {
     }
     fn step_length(&self) -> f64 {
         WalkingPattern::step_length(self)
+    }
+    fn friction(&self) -> &FrictionCones {
+        WalkingPattern::friction(self)
     }
     fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
         WalkingPattern::point_and_angles(self, s, phase)
@@ -57,6 +64,9 @@ impl StepPath for KnotPath {
     }
     fn step_length(&self) -> f64 {
         KnotPath::step_length(self)
+    }
+    fn friction(&self) -> &FrictionCones {
+        KnotPath::friction(self)
     }
     fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
         KnotPath::point_and_angles(self, s, phase)
@@ -254,6 +264,14 @@ impl AnyPath {
         }
     }
 
+    /// The friction-dependent matrices of the constraint rows at the gait's `mu`.
+    pub fn friction(&self) -> &FrictionCones {
+        match self {
+            AnyPath::TableI(p) => p.friction(),
+            AnyPath::Knots(k) => k.friction(),
+        }
+    }
+
     /// The same path with friction coefficient `mu`.
     pub fn with_mu(&self, mu: f64) -> AnyPath {
         match self {
@@ -294,6 +312,9 @@ impl StepPath for AnyPath {
     }
     fn step_length(&self) -> f64 {
         AnyPath::step_length(self)
+    }
+    fn friction(&self) -> &FrictionCones {
+        AnyPath::friction(self)
     }
     fn point_and_angles(&self, s: f64, phase: Phase) -> Result<(PathPoint, Angles), GaitError> {
         AnyPath::point_and_angles(self, s, phase)

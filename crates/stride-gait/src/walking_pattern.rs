@@ -9,6 +9,7 @@
 //! kinematics (module [`crate::two_link`]).
 
 use nalgebra::Vector2;
+use stride_dynamics::contact::FrictionCones;
 use stride_dynamics::{Angles, Coords, Num, Robot};
 
 use crate::check::{self, CheckOptions};
@@ -212,7 +213,7 @@ struct Targets {
 pub struct WalkingPattern {
     step_length: f64,
     s_c: f64,
-    mu: f64,
+    friction: FrictionCones,
     pattern: Pattern,
     geometry: Geometry,
     table: TableI,
@@ -325,7 +326,7 @@ impl WalkingPattern {
         Ok(WalkingPattern {
             step_length: ds,
             s_c,
-            mu: gait.mu,
+            friction: FrictionCones::new(gait.mu),
             pattern: gait.pattern,
             geometry,
             table,
@@ -378,13 +379,21 @@ impl WalkingPattern {
 
     /// Coulomb friction coefficient `mu` of the gait.
     pub fn mu(&self) -> f64 {
-        self.mu
+        self.friction.mu
+    }
+
+    /// The friction-dependent matrices of the constraint rows at this gait's `mu`.
+    pub fn friction(&self) -> &FrictionCones {
+        &self.friction
     }
 
     /// The same pattern with the friction coefficient `mu` (the path does not depend on it,
     /// only the friction cones of the constraint rows do).
     pub fn with_mu(&self, mu: f64) -> WalkingPattern {
-        WalkingPattern { mu, ..self.clone() }
+        WalkingPattern {
+            friction: FrictionCones::new(mu),
+            ..self.clone()
+        }
     }
 
     /// The Table I quantities in metres and radians.
