@@ -214,6 +214,82 @@ mod tests {
         Step::new(robot, gait).unwrap()
     }
 
+    /// FNV-1a (64 bit) over the little-endian bytes of `bits`, continuing from `hash`.
+    fn fnv1a(hash: u64, bits: impl IntoIterator<Item = u64>) -> u64 {
+        bits.into_iter()
+            .flat_map(u64::to_le_bytes)
+            .fold(hash, |h, byte| {
+                (h ^ u64::from(byte)).wrapping_mul(0x100000001b3)
+            })
+    }
+
+    /// The bits of every number [`Step::rows`] returns at `(s, side)`, in a fixed order: the
+    /// path point, the rows, and for DSP the solution family of [`DspRows::family`].
+    fn row_bits(st: &Step, s: f64, side: Side) -> Vec<u64> {
+        let (p, rows) = st.rows(s, side).unwrap();
+        let mut out: Vec<f64> = vec![p.s];
+        out.extend(p.q.iter().chain(&p.dq).chain(&p.ddq));
+        match rows {
+            ConstraintRows::Ssp(r) => {
+                out.extend(r.cbar.iter().chain(&r.dbar).chain(&r.ebar));
+                out.extend(r.lo.iter().chain(&r.hi));
+                out.extend(r.u.iter().flat_map(|u| u.iter()));
+            }
+            ConstraintRows::Dsp(r) => {
+                out.extend(r.c.iter().chain(&r.d).chain(&r.e).chain(r.abar.iter()));
+                out.extend(r.lo.iter().chain(&r.hi).chain(r.stability_inverse.iter()));
+                let f = r.family().unwrap();
+                out.extend(f.lambda_c.iter().chain(&f.lambda_d).chain(&f.lambda_e));
+                out.extend(&f.null);
+            }
+        }
+        out.into_iter().map(f64::to_bits).collect()
+    }
+
+    /// Every number of the rows (and path point, and DSP family) at 401 points of the step
+    /// and around `s_c`, on both sides, bit for bit against the digests of the same values
+    /// from the code before the rows were made cheaper (commit 8cfa6a6, whose straightforward
+    /// loops define the order of every floating-point operation): Examples 1 and 2, the sole
+    /// COM robot and the knot gaits (same results to the last bit, signed zeros included).
+    #[test]
+    fn rows_are_bit_for_bit_those_of_the_reference() {
+        let cases = [
+            ("table2.json", "example1.json", 0xad8c_fac3_edb9_030d_u64),
+            ("table3.json", "example2.json", 0x83e7_8cd3_d633_3451),
+            (
+                "table2_sole_com.json",
+                "example1.json",
+                0x66bc_d165_f2a6_5ddd,
+            ),
+            ("table2.json", "example1_knots.json", 0xa93d_1313_46cc_01b5),
+            ("table3.json", "example2_knots.json", 0x8d68_09c9_96af_32c1),
+            ("table2.json", "lean_knots.json", 0x7ad4_738e_6d9b_7971),
+        ];
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data"));
+        for (robot, gait_file, want) in cases {
+            let robot = Robot::from_path(&root.join("robots").join(robot)).unwrap();
+            let gait = GaitSpec::from_path(&root.join("gaits").join(gait_file)).unwrap();
+            let st = Step::from_spec(robot, gait).unwrap();
+            let s_c = st.pattern().s_c();
+            let around = [
+                s_c,
+                f64::from_bits(s_c.to_bits() + 1),
+                f64::from_bits(s_c.to_bits() - 1),
+            ];
+            let grid = (0..=400).map(|i| f64::from(i) / 400.0).chain(around);
+            let mut hash = 0xcbf2_9ce4_8422_2325;
+            let mut phases = [0, 0];
+            for s in grid {
+                for side in [Side::Before, Side::After] {
+                    hash = fnv1a(hash, row_bits(&st, s, side));
+                    phases[usize::from(st.phase(s, side) == Phase::Dsp)] += 1;
+                }
+            }
+            assert!(phases[0] > 100 && phases[1] > 100, "{phases:?}");
+            assert_eq!(hash, want, "{gait_file}: {hash:#x}");
+        }
+    }
+
     /// The direct construction of [`Step::region`] against the canonical form factored by
     /// the polygon crate: the same polygon, edge for edge, to round-off.
     #[test]
