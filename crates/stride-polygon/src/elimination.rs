@@ -392,8 +392,8 @@ fn region_of(
     half_planes.clear();
     split_rows(rows, bounds, half_planes);
     clip.reset(region_bounds);
-    for (index, hp) in half_planes.iter().enumerate() {
-        if clip.add(hp, index) == Clip::Empty {
+    for hp in half_planes.iter() {
+        if clip.add(hp) == Clip::Empty {
             return Region::empty();
         }
     }
@@ -411,13 +411,13 @@ fn region_of(
         }
         cuts += 1;
         half_planes.push(hp);
-        match clip.add(&hp, half_planes.len() - 1) {
+        match clip.add(&hp) {
             Clip::Empty => return Region::empty(),
             Clip::Cut => {}
             Clip::Unchanged => clip.check(k),
         }
     }
-    clip.region(half_planes)
+    clip.region()
 }
 
 /// The pair of the largest lower and the smallest upper bound on `t` at `(a, b)` as a

@@ -6,6 +6,8 @@
 //! which limits bound the speed at its top (the NFB), which limit saturates at `a_min(b)` and
 //! `a_max(b)` (the paper's Fig. 17), and which limits conflict where it closes.
 
+use std::fmt;
+
 use crate::bounds::RegionBounds;
 use crate::workspace::with_workspace;
 
@@ -121,11 +123,25 @@ pub struct Slice {
 
 /// A convex polygon in the `(a, b)` plane, stored as its vertices in counter-clockwise order
 /// with the source of each edge. Empty when no `(a, b)` satisfies every half-plane.
-#[derive(Debug, Clone, PartialEq, Default)]
+///
+/// Two regions are equal when their vertices are (the range of `b` kept with them is a
+/// function of the vertices); `Debug` shows the vertices.
+#[derive(Clone, PartialEq, Default)]
 pub struct Region {
     /// Vertices `v_0 .. v_{k-1}`; edge `i` runs from `v_i` to `v_{i+1}` and has source
     /// `v_i.outgoing == v_{i+1}.incoming`.
     vertices: Vec<Vertex>,
+    /// `(b_min, b_max)` of the vertices, `None` when empty: computed once, read by most
+    /// queries.
+    b_range: Option<(f64, f64)>,
+}
+
+impl fmt::Debug for Region {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Region")
+            .field("vertices", &self.vertices)
+            .finish()
+    }
 }
 
 /// Relative tolerance used to decide that a vertex lies on a clipping line. Points whose
@@ -139,9 +155,14 @@ impl Region {
     }
 
     /// A region from vertices already in counter-clockwise order with consistent edge
-    /// sources (used by the convex hull of the subset polygons).
+    /// sources (used by the convex hull of the subset polygons and by the clipper).
     pub(crate) fn from_vertices(vertices: Vec<Vertex>) -> Region {
-        Region { vertices }
+        let b_min = vertices.iter().map(|v| v.b).reduce(f64::min);
+        let b_max = vertices.iter().map(|v| v.b).reduce(f64::max);
+        Region {
+            vertices,
+            b_range: b_min.zip(b_max),
+        }
     }
 
     /// Intersection of the half-planes with `b >= 0` and the box of `bounds`
@@ -170,8 +191,8 @@ impl Region {
         with_workspace(|w| {
             let clip = &mut w.clip;
             clip.load(self);
-            for (index, hp) in half_planes.iter().enumerate() {
-                if clip.add(hp, index) == Clip::Empty {
+            for hp in half_planes {
+                if clip.add(hp) == Clip::Empty {
                     return None;
                 }
             }
@@ -200,23 +221,13 @@ impl Region {
     /// `b_max = sdot_max^2`, the highest admissible `b` (a point of the NFB), or `None` if
     /// empty.
     pub fn b_max(&self) -> Option<f64> {
-        self.vertices.iter().map(|v| v.b).reduce(f64::max)
+        self.b_range.map(|(_, hi)| hi)
     }
 
     /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible,
     /// docs/algorithm.md).
     pub fn b_min(&self) -> Option<f64> {
-        self.vertices.iter().map(|v| v.b).reduce(f64::min)
-    }
-
-    /// `(b_min, b_max)` in one pass.
-    fn b_range(&self) -> Option<(f64, f64)> {
-        let first = self.vertices.first()?.b;
-        Some(
-            self.vertices[1..]
-                .iter()
-                .fold((first, first), |(lo, hi), v| (lo.min(v.b), hi.max(v.b))),
-        )
+        self.b_range.map(|(lo, _)| lo)
     }
 
     /// The edges `(v_i, v_{i+1})` in order, the last one closing the polygon.
@@ -314,7 +325,7 @@ impl Region {
         if !b.is_finite() {
             return None;
         }
-        let (b_lo, b_hi) = self.b_range()?;
+        let (b_lo, b_hi) = self.b_range?;
         let tol = CLIP_TOL * (1.0 + b.abs());
         if b < b_lo - tol || b > b_hi + tol {
             return None;
@@ -398,12 +409,12 @@ pub(crate) fn clip_box(
     buffers: &mut ClipBuffers,
 ) -> Region {
     buffers.reset(bounds);
-    for (index, hp) in half_planes.iter().enumerate() {
-        if buffers.add(hp, index) == Clip::Empty {
+    for hp in half_planes {
+        if buffers.add(hp) == Clip::Empty {
             return Region::empty();
         }
     }
-    buffers.region(half_planes)
+    buffers.region()
 }
 
 /// What [`ClipBuffers::add`] did.
@@ -425,10 +436,10 @@ impl ClipBuffers {
         // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
         self.lines.clear();
         self.lines.extend_from_slice(&[
-            Line::new([0.0, -1.0, 0.0], Label::Speed),
-            Line::new([1.0, 0.0, a], Label::Box),
-            Line::new([0.0, 1.0, b], Label::Box),
-            Line::new([-1.0, 0.0, a], Label::Box),
+            Line::new([0.0, -1.0, 0.0], Source::NonNegativeSpeed),
+            Line::new([1.0, 0.0, a], Source::BoundingBox),
+            Line::new([0.0, 1.0, b], Source::BoundingBox),
+            Line::new([-1.0, 0.0, a], Source::BoundingBox),
         ]);
         self.poly.clear();
         self.poly.extend_from_slice(&[
@@ -441,7 +452,7 @@ impl ClipBuffers {
 
     /// Start from the polygon of `region` (non-empty), the line of each edge through its two
     /// vertices (outward unit normal; a zero-length edge gets no line and its crossings are
-    /// interpolated), labelled with the edge's source.
+    /// interpolated), with the edge's source.
     fn load(&mut self, region: &Region) {
         self.lines.clear();
         self.poly.clear();
@@ -454,7 +465,7 @@ impl ClipBuffers {
             } else {
                 [0.0; 3]
             };
-            self.lines.push(Line::new(coef, Label::Edge(p.outgoing)));
+            self.lines.push(Line::new(coef, p.outgoing));
             self.poly.push(Corner::new(p.a, p.b, k));
         }
     }
@@ -469,11 +480,12 @@ impl ClipBuffers {
             })
     }
 
-    /// Clip the polygon by `hp`, labelled `index` (its position in the list the sources are
-    /// taken from at the end, [`ClipBuffers::region`]). The half-plane is normalised so that
+    /// Clip the polygon by `hp` (its edge, if any, has the source of `hp`). The half-plane is
+    /// normalised so that
     /// `(alpha, beta)` has unit length; a degenerate normal ([`DEGENERATE_NORMAL`]) leaves the
     /// polygon unchanged when `gamma >= 0` and empties it otherwise.
-    pub(crate) fn add(&mut self, hp: &HalfPlane, index: usize) -> Clip {
+    #[inline]
+    pub(crate) fn add(&mut self, hp: &HalfPlane) -> Clip {
         let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
         if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
         {
@@ -495,7 +507,7 @@ impl ClipBuffers {
         let inv = 1.0 / norm;
         self.lines.push(Line::new(
             [hp.alpha * inv, hp.beta * inv, hp.gamma * inv],
-            Label::Plane(index),
+            hp.source,
         ));
         clip(&self.poly, &self.lines, &mut self.next);
         std::mem::swap(&mut self.poly, &mut self.next);
@@ -521,15 +533,9 @@ impl ClipBuffers {
         self.poly[k].checked = true;
     }
 
-    /// The polygon as a [`Region`], edge sources from `half_planes` (by the labels given to
-    /// [`ClipBuffers::add`]).
-    pub(crate) fn region(&self, half_planes: &[HalfPlane]) -> Region {
-        let source = |c: &Corner| match self.lines[c.line].label {
-            Label::Speed => Source::NonNegativeSpeed,
-            Label::Box => Source::BoundingBox,
-            Label::Plane(i) => half_planes[i].source,
-            Label::Edge(source) => source,
-        };
+    /// The polygon as a [`Region`], with the source of the line of every edge.
+    pub(crate) fn region(&self) -> Region {
+        let source = |c: &Corner| self.lines[c.line].source;
         let Some(last) = self.poly.last() else {
             return Region::empty();
         };
@@ -549,35 +555,24 @@ impl ClipBuffers {
                 v
             })
             .collect();
-        Region { vertices }
+        Region::from_vertices(vertices)
     }
 }
 
-/// Where the edge on a [`Line`] comes from.
-#[derive(Debug, Clone, Copy)]
-enum Label {
-    /// `b >= 0`.
-    Speed,
-    /// An edge of the box of the [`RegionBounds`].
-    Box,
-    /// The half-plane with this index (in the list given to [`ClipBuffers::region`]).
-    Plane(usize),
-    /// An edge of a region the clipping started from ([`ClipBuffers::load`]).
-    Edge(Source),
-}
-
 /// The line `alpha a + beta b = gamma` (unit normal) of an edge of the polygon being
-/// clipped, with the edge's label. New vertices are exact line intersections rather than
-/// interpolations along the huge bounding-box edges.
+/// clipped, with the edge's source: `b >= 0`, the box of the [`RegionBounds`], a clipping
+/// half-plane, or an edge of the region the clipping started from ([`ClipBuffers::load`]).
+/// New vertices are exact line intersections rather than interpolations along the huge
+/// bounding-box edges.
 #[derive(Debug, Clone, Copy)]
 struct Line {
     coef: [f64; 3],
-    label: Label,
+    source: Source,
 }
 
 impl Line {
-    fn new(coef: [f64; 3], label: Label) -> Line {
-        Line { coef, label }
+    fn new(coef: [f64; 3], source: Source) -> Line {
+        Line { coef, source }
     }
 }
 
@@ -739,8 +734,14 @@ fn push(out: &mut Vec<Corner>, c: Corner) -> bool {
     true
 }
 
+/// Whether `p` and `q` coincide to [`CLIP_TOL`] relative to their largest coordinates.
+///
+/// The larger coordinate is taken by a comparison rather than `f64::max`: the two differ
+/// only when one is NaN, and then a difference compared below is NaN too, so that the points
+/// are never the same either way.
 fn same_point(p: &Corner, q: &Corner) -> bool {
-    let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
+    let larger = |x: f64, y: f64| if x > y { x } else { y };
+    let scale = 1.0 + larger(p.a.abs(), q.a.abs()) + larger(p.b.abs(), q.b.abs());
     (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
 }
 

@@ -164,7 +164,13 @@ pub(crate) fn push_strip(
 }
 
 /// Every entry of `v` must be finite.
+///
+/// The common case, all finite, is one pass without an early exit (which the compiler
+/// vectorises); the first offending index is looked for only after it fails.
 pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), PolygonError> {
+    if v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(PolygonError::NotFinite { what, index }),
         None => Ok(()),
@@ -172,13 +178,22 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), PolygonE
 }
 
 /// `lo_i <= hi_i`, no NaN, `lo_i < +inf`, `hi_i > -inf`. Lengths must already match.
+///
+/// As [`check_finite`], one pass without an early exit first.
 pub(crate) fn check_bounds(lo: &[f64], hi: &[f64]) -> Result<(), PolygonError> {
-    for (row, (&l, &h)) in lo.iter().zip(hi).enumerate() {
-        if l.is_nan() || h.is_nan() || l > h || l == f64::INFINITY || h == f64::NEG_INFINITY {
-            return Err(PolygonError::InvalidBounds { row, lo: l, hi: h });
-        }
+    // `l <= h` is false when either is NaN.
+    let valid = |l: f64, h: f64| (l <= h) & (l != f64::INFINITY) & (h != f64::NEG_INFINITY);
+    if lo.iter().zip(hi).fold(true, |ok, (&l, &h)| ok & valid(l, h)) {
+        return Ok(());
     }
-    Ok(())
+    match lo.iter().zip(hi).position(|(&l, &h)| !valid(l, h)) {
+        Some(row) => Err(PolygonError::InvalidBounds {
+            row,
+            lo: lo[row],
+            hi: hi[row],
+        }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]
