@@ -893,6 +893,93 @@ mod tests {
         assert_eq!(r.bottom().unwrap().b, 1.0);
     }
 
+    /// The range of `b` kept with a region, and the queries that read it, against scans of
+    /// the vertices (plain comparisons, no `f64::max`), on random regions of 0 to 12
+    /// half-planes: `b_max`/`b_min` bit for bit, `slice` defined exactly between them (to
+    /// its tolerance), and regions equal to themselves rebuilt from their vertices.
+    #[test]
+    fn b_range_matches_a_scan_of_the_vertices() {
+        let mut rng = Lcg(11);
+        let mut non_empty = 0;
+        for case in 0..3000 {
+            let hps: Vec<HalfPlane> = (0..case % 13)
+                .map(|i| row(rng.next(), rng.next(), 0.5 + rng.next(), i))
+                .collect();
+            let r = Region::from_half_planes(&hps, BOUNDS);
+            let bs = r.vertices().iter().map(|v| v.b);
+            let hi = bs.clone().fold(None, |m: Option<f64>, b| match m {
+                Some(m) if m >= b => Some(m),
+                _ => Some(b),
+            });
+            let lo = bs.fold(None, |m: Option<f64>, b| match m {
+                Some(m) if m <= b => Some(m),
+                _ => Some(b),
+            });
+            assert_eq!(r.b_max().map(f64::to_bits), hi.map(f64::to_bits));
+            assert_eq!(r.b_min().map(f64::to_bits), lo.map(f64::to_bits));
+            assert_eq!(Region::from_vertices(r.vertices().to_vec()), r);
+            assert_eq!(
+                format!("{r:?}"),
+                format!("Region {{ vertices: {:?} }}", r.vertices())
+            );
+            let (Some(lo), Some(hi)) = (lo, hi) else {
+                assert!(r.is_empty() && r.slice(0.0).is_none());
+                continue;
+            };
+            non_empty += 1;
+            let tol = |b: f64| CLIP_TOL * (1.0 + b.abs());
+            for b in [lo, hi, 0.5 * (lo + hi)] {
+                assert!(r.slice(b).is_some(), "{b} in [{lo}, {hi}]");
+            }
+            for b in [lo - 4.0 * tol(lo), hi + 4.0 * tol(hi)] {
+                assert!(r.slice(b).is_none(), "{b} outside [{lo}, {hi}]");
+            }
+        }
+        assert!(non_empty > 1500, "only {non_empty} non-empty regions");
+    }
+
+    /// `same_point` against its definition with `f64::max`, on coordinates that include
+    /// NaN, infinities and signed zeros (where a comparison and `f64::max` differ).
+    #[test]
+    fn same_point_agrees_with_its_definition() {
+        let reference = |p: &Corner, q: &Corner| {
+            let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
+            (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
+        };
+        let special = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + 1e-13,
+            -2.0,
+        ];
+        let mut rng = Lcg(3);
+        let mut pick = || {
+            let u = rng.next();
+            if u < 0.0 {
+                special[((u + 1.0) * 8.0) as usize % 8]
+            } else {
+                u
+            }
+        };
+        let (mut same, mut differ) = (0, 0);
+        for _ in 0..20000 {
+            let p = Corner::new(pick(), pick(), 0);
+            let q = Corner::new(pick(), pick(), 0);
+            let expected = reference(&p, &q);
+            assert_eq!(same_point(&p, &q), expected, "{p:?} {q:?}");
+            if expected {
+                same += 1;
+            } else {
+                differ += 1;
+            }
+        }
+        assert!(same > 100 && differ > 100, "{same} {differ}");
+    }
+
     /// Two lines at an angle of `1e-8 .. 1e-5` through a point of the biped's scales
     /// (`|a| <= 40`, `b <= 60`): the vertex lies on both to round-off of the residual
     /// (`1e-14` of the scale), where Cramer's rule alone leaves `eps |gamma| / angle`

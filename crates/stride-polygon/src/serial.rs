@@ -183,7 +183,11 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), PolygonE
 pub(crate) fn check_bounds(lo: &[f64], hi: &[f64]) -> Result<(), PolygonError> {
     // `l <= h` is false when either is NaN.
     let valid = |l: f64, h: f64| (l <= h) & (l != f64::INFINITY) & (h != f64::NEG_INFINITY);
-    if lo.iter().zip(hi).fold(true, |ok, (&l, &h)| ok & valid(l, h)) {
+    if lo
+        .iter()
+        .zip(hi)
+        .fold(true, |ok, (&l, &h)| ok & valid(l, h))
+    {
         return Ok(());
     }
     match lo.iter().zip(hi).position(|(&l, &h)| !valid(l, h)) {
@@ -230,6 +234,63 @@ mod tests {
                 bound: Bound::Lower
             })
         );
+    }
+
+    /// The input checks report the first offending index, as a scan that stops there
+    /// (the definition), for one bad value (NaN, an infinity, or bounds out of order) at
+    /// every position of rows of every length up to 9, and none when all are valid.
+    #[test]
+    fn checks_report_the_first_bad_index() {
+        let first_bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
+        for n in 0..10 {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for k in 0..=n {
+                    let mut v: Vec<f64> = (0..n).map(|i| i as f64 - 3.5).collect();
+                    let mut lo = v.clone();
+                    let mut hi: Vec<f64> = v.iter().map(|x| x + 1.0).collect();
+                    if k < n {
+                        v[k] = bad;
+                        v[n - 1 - k.min(n - 1)] = bad;
+                        lo[k] = if bad == f64::NEG_INFINITY {
+                            hi[k] + 1.0
+                        } else {
+                            bad
+                        };
+                        hi[n - 1] = if bad == f64::INFINITY {
+                            f64::NEG_INFINITY
+                        } else {
+                            hi[n - 1]
+                        };
+                    }
+                    let expected = first_bad(&v);
+                    match check_finite("v", &v) {
+                        Ok(()) => assert_eq!(expected, None),
+                        Err(PolygonError::NotFinite { what, index }) => {
+                            assert_eq!((what, Some(index)), ("v", expected));
+                        }
+                        Err(e) => panic!("{e}"),
+                    }
+                    let expected = lo.iter().zip(&hi).position(|(&l, &h)| {
+                        l.is_nan()
+                            || h.is_nan()
+                            || l > h
+                            || l == f64::INFINITY
+                            || h == f64::NEG_INFINITY
+                    });
+                    match check_bounds(&lo, &hi) {
+                        Ok(()) => assert_eq!(expected, None),
+                        Err(PolygonError::InvalidBounds { row, lo: l, hi: h }) => {
+                            assert_eq!(Some(row), expected);
+                            assert_eq!(
+                                (l.to_bits(), h.to_bits()),
+                                (lo[row].to_bits(), hi[row].to_bits())
+                            );
+                        }
+                        Err(e) => panic!("{e}"),
+                    }
+                }
+            }
+        }
     }
 
     #[test]
