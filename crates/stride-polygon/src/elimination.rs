@@ -411,7 +411,7 @@ fn region_of(
         }
         cuts += 1;
         half_planes.push(hp);
-        match clip.add(&hp) {
+        match clip.add_violated(&hp) {
             Clip::Empty => return Region::empty(),
             Clip::Cut => {}
             Clip::Unchanged => clip.check(k),
@@ -446,8 +446,7 @@ fn violated_pair(bounds: &[TBound], lowers: usize, a: f64, b: f64, tol: f64) -> 
         return None;
     }
     let hp = pair_half_plane(l, u);
-    let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
-    (hp.residual(a, b) > tol * norm).then_some(hp)
+    (hp.residual(a, b) > tol * hp.normal_length()).then_some(hp)
 }
 
 /// Append the half-planes of [`Elimination::half_planes`] for `rows` to `out`, with `bounds`

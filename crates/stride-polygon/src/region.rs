@@ -89,6 +89,13 @@ impl HalfPlane {
     pub fn residual(&self, a: f64, b: f64) -> f64 {
         self.alpha * a + self.beta * b - self.gamma
     }
+
+    /// The length of the normal, `sqrt(alpha^2 + beta^2)`, that the clipper divides by (and
+    /// scales its tolerances by, [`CLIP_TOL`]).
+    #[inline]
+    pub(crate) fn normal_length(&self) -> f64 {
+        (self.alpha * self.alpha + self.beta * self.beta).sqrt()
+    }
 }
 
 /// Rows whose normal `(alpha, beta)` is shorter than this (relative to `1 + |gamma|`) carry no
@@ -400,6 +407,9 @@ pub(crate) struct ClipBuffers {
     poly: Vec<Corner>,
     next: Vec<Corner>,
     lines: Vec<Line>,
+    /// Every vertex of `poly` before this index is marked checked (a lower bound, where
+    /// [`ClipBuffers::unchecked`] starts looking); zero whenever `poly` changes.
+    checked_below: usize,
 }
 
 /// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
@@ -441,6 +451,7 @@ impl ClipBuffers {
             Line::new([0.0, 1.0, b], Source::BoundingBox),
             Line::new([-1.0, 0.0, a], Source::BoundingBox),
         ]);
+        self.checked_below = 0;
         self.poly.clear();
         self.poly.extend_from_slice(&[
             Corner::new(-a, 0.0, 0),
@@ -456,6 +467,7 @@ impl ClipBuffers {
     fn load(&mut self, region: &Region) {
         self.lines.clear();
         self.poly.clear();
+        self.checked_below = 0;
         for (k, (p, q)) in region.edges().enumerate() {
             let (ea, eb) = (q.a - p.a, q.b - p.b);
             let len = ea.hypot(eb);
@@ -486,24 +498,61 @@ impl ClipBuffers {
     /// polygon unchanged when `gamma >= 0` and empties it otherwise.
     #[inline]
     pub(crate) fn add(&mut self, hp: &HalfPlane) -> Clip {
-        let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
+        let norm = match self.normal_length(hp) {
+            Ok(norm) => norm,
+            Err(outcome) => return outcome,
+        };
+        // Redundant half-planes (the common case once the polygon is small) cost one
+        // residual per vertex, tested before normalising, and no copy.
+        if self.is_inside(hp, norm) {
+            return Clip::Unchanged;
+        }
+        self.cut(hp, norm)
+    }
+
+    /// [`ClipBuffers::add`] of a half-plane that a vertex `c` of the polygon violates,
+    /// `hp.residual(c.a, c.b) > c.tol * hp.normal_length()` (the cutting planes of
+    /// [`crate::Elimination::region`]): the redundancy test of `add`, which evaluates the
+    /// same expression at every vertex and so fails at `c` at the latest, is skipped.
+    pub(crate) fn add_violated(&mut self, hp: &HalfPlane) -> Clip {
+        let norm = match self.normal_length(hp) {
+            Ok(norm) => norm,
+            Err(outcome) => return outcome,
+        };
+        debug_assert!(!self.is_inside(hp, norm));
+        self.cut(hp, norm)
+    }
+
+    /// The length of the normal of `hp`, or what [`ClipBuffers::add`] does when it is
+    /// degenerate ([`DEGENERATE_NORMAL`], or NaN): nothing when `gamma >= 0`, else empty the
+    /// polygon.
+    #[inline]
+    fn normal_length(&mut self, hp: &HalfPlane) -> Result<f64, Clip> {
+        let norm = hp.normal_length();
         if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
         {
             if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
                 self.poly.clear();
-                return Clip::Empty;
+                self.checked_below = 0;
+                return Err(Clip::Empty);
             }
-            return Clip::Unchanged;
+            return Err(Clip::Unchanged);
         }
-        // Redundant half-planes (the common case once the polygon is small) cost one
-        // residual per vertex, tested before normalising, and no copy.
-        if self
-            .poly
+        Ok(norm)
+    }
+
+    /// Whether every vertex is inside `hp` to its tolerance (`norm`: the length of the
+    /// normal of `hp`).
+    #[inline]
+    fn is_inside(&self, hp: &HalfPlane, norm: f64) -> bool {
+        self.poly
             .iter()
             .all(|c| hp.residual(c.a, c.b) <= c.tol * norm)
-        {
-            return Clip::Unchanged;
-        }
+    }
+
+    /// Clip the polygon by `hp` (normal of length `norm`, not degenerate).
+    #[inline]
+    fn cut(&mut self, hp: &HalfPlane, norm: f64) -> Clip {
         let inv = 1.0 / norm;
         self.lines.push(Line::new(
             [hp.alpha * inv, hp.beta * inv, hp.gamma * inv],
@@ -511,6 +560,7 @@ impl ClipBuffers {
         ));
         clip(&self.poly, &self.lines, &mut self.next);
         std::mem::swap(&mut self.poly, &mut self.next);
+        self.checked_below = 0;
         if self.poly.is_empty() {
             Clip::Empty
         } else {
@@ -520,17 +570,25 @@ impl ClipBuffers {
 
     /// The first vertex not yet marked checked: its index, coordinates and clipping
     /// tolerance. Vertices created by a cut are unchecked; kept vertices keep their mark.
-    pub(crate) fn unchecked(&self) -> Option<(usize, f64, f64, f64)> {
-        self.poly
+    /// The search starts after the vertices known to be checked.
+    pub(crate) fn unchecked(&mut self) -> Option<(usize, f64, f64, f64)> {
+        let from = self.checked_below;
+        let (k, c) = self
+            .poly
+            .get(from..)?
             .iter()
             .enumerate()
-            .find(|(_, c)| !c.checked)
-            .map(|(k, c)| (k, c.a, c.b, c.tol))
+            .find(|(_, c)| !c.checked)?;
+        self.checked_below = from + k;
+        Some((from + k, c.a, c.b, c.tol))
     }
 
     /// Mark vertex `k` checked.
     pub(crate) fn check(&mut self, k: usize) {
         self.poly[k].checked = true;
+        if k == self.checked_below {
+            self.checked_below += 1;
+        }
     }
 
     /// The polygon as a [`Region`], with the source of the line of every edge.
