@@ -122,15 +122,14 @@ impl SerialView<'_> {
         }))
     }
 
+    /// The half-planes of every finite bound, row by row, appended to `out` (the slices
+    /// have the same length, [`SerialView::validate`]).
     fn push_half_planes(&self, out: &mut Vec<HalfPlane>) {
-        for i in 0..self.c.len() {
-            push_strip(
-                out,
-                [self.c[i], self.d[i], self.e[i]],
-                self.lo[i],
-                self.hi[i],
-                |bound| Source::Row(Limit { row: i, bound }),
-            );
+        let rows = self.c.iter().zip(self.d).zip(self.e).zip(self.lo).zip(self.hi);
+        for (i, ((((&c, &d), &e), &lo), &hi)) in rows.enumerate() {
+            push_strip(out, [c, d, e], lo, hi, |bound| {
+                Source::Row(Limit { row: i, bound })
+            });
         }
     }
 }
