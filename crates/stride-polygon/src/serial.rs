@@ -125,7 +125,13 @@ impl SerialView<'_> {
     /// The half-planes of every finite bound, row by row, appended to `out` (the slices
     /// have the same length, [`SerialView::validate`]).
     fn push_half_planes(&self, out: &mut Vec<HalfPlane>) {
-        let rows = self.c.iter().zip(self.d).zip(self.e).zip(self.lo).zip(self.hi);
+        let rows = self
+            .c
+            .iter()
+            .zip(self.d)
+            .zip(self.e)
+            .zip(self.lo)
+            .zip(self.hi);
         for (i, ((((&c, &d), &e), &lo), &hi)) in rows.enumerate() {
             push_strip(out, [c, d, e], lo, hi, |bound| {
                 Source::Row(Limit { row: i, bound })
