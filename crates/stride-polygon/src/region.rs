@@ -996,6 +996,61 @@ mod tests {
         assert!(non_empty > 1500, "only {non_empty} non-empty regions");
     }
 
+    /// `add_violated` against `add` (with its redundancy test), bit for bit, on random
+    /// polygons cut by random half-planes that one of their vertices violates (the
+    /// precondition of `add_violated`), some of them barely, some with a degenerate normal.
+    #[test]
+    fn add_violated_is_add_for_a_violated_half_plane() {
+        let mut rng = Lcg(17);
+        let (mut cuts, mut empty) = (0, 0);
+        let vertex_bits = |r: &Region| -> Vec<(u64, u64, Source, Source)> {
+            r.vertices()
+                .iter()
+                .map(|v| (v.a.to_bits(), v.b.to_bits(), v.incoming, v.outgoing))
+                .collect()
+        };
+        for case in 0..4000 {
+            let mut with_test = ClipBuffers::default();
+            let mut without = ClipBuffers::default();
+            with_test.reset(BOUNDS);
+            without.reset(BOUNDS);
+            for i in 0..case % 6 {
+                let hp = row(rng.next(), rng.next(), 1.0 + rng.next(), i);
+                assert_eq!(with_test.add(&hp), without.add(&hp));
+            }
+            let n = with_test.poly.len();
+            if n == 0 {
+                continue;
+            }
+            let c = with_test.poly[(case / 6) % n];
+            let (alpha, beta) = if case % 50 == 0 {
+                (1e-16, 0.0)
+            } else {
+                (rng.next(), rng.next())
+            };
+            // Through the vertex, then moved so that it is violated by more than its
+            // tolerance (by a factor between 1 and 1e6).
+            let depth = c.tol * 10f64.powf(3.0 * (1.0 + rng.next()));
+            let norm = (alpha * alpha + beta * beta).sqrt();
+            let hp = row(alpha, beta, alpha * c.a + beta * c.b - depth * norm, 9);
+            if !(hp.residual(c.a, c.b) > c.tol * hp.normal_length()) {
+                continue;
+            }
+            let outcome = with_test.add(&hp);
+            assert_eq!(outcome, without.add_violated(&hp), "case {case}");
+            assert_eq!(
+                vertex_bits(&with_test.region()),
+                vertex_bits(&without.region())
+            );
+            match outcome {
+                Clip::Cut => cuts += 1,
+                Clip::Empty => empty += 1,
+                Clip::Unchanged => {}
+            }
+        }
+        assert!(cuts > 2000 && empty > 10, "{cuts} cuts, {empty} empty");
+    }
+
     /// `same_point` against its definition with `f64::max`, on coordinates that include
     /// NaN, infinities and signed zeros (where a comparison and `f64::max` differ).
     #[test]
