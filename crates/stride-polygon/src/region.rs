@@ -407,9 +407,6 @@ pub(crate) struct ClipBuffers {
     poly: Vec<Corner>,
     next: Vec<Corner>,
     lines: Vec<Line>,
-    /// Every vertex of `poly` before this index is marked checked (a lower bound, where
-    /// [`ClipBuffers::unchecked`] starts looking); zero whenever `poly` changes.
-    checked_below: usize,
 }
 
 /// [`Region::from_half_planes`] with the working buffers `buffers` (any contents).
@@ -451,7 +448,6 @@ impl ClipBuffers {
             Line::new([0.0, 1.0, b], Source::BoundingBox),
             Line::new([-1.0, 0.0, a], Source::BoundingBox),
         ]);
-        self.checked_below = 0;
         self.poly.clear();
         self.poly.extend_from_slice(&[
             Corner::new(-a, 0.0, 0),
@@ -467,7 +463,6 @@ impl ClipBuffers {
     fn load(&mut self, region: &Region) {
         self.lines.clear();
         self.poly.clear();
-        self.checked_below = 0;
         for (k, (p, q)) in region.edges().enumerate() {
             let (ea, eb) = (q.a - p.a, q.b - p.b);
             let len = ea.hypot(eb);
@@ -533,7 +528,6 @@ impl ClipBuffers {
         {
             if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
                 self.poly.clear();
-                self.checked_below = 0;
                 return Err(Clip::Empty);
             }
             return Err(Clip::Unchanged);
@@ -560,7 +554,6 @@ impl ClipBuffers {
         ));
         clip(&self.poly, &self.lines, &mut self.next);
         std::mem::swap(&mut self.poly, &mut self.next);
-        self.checked_below = 0;
         if self.poly.is_empty() {
             Clip::Empty
         } else {
@@ -570,25 +563,17 @@ impl ClipBuffers {
 
     /// The first vertex not yet marked checked: its index, coordinates and clipping
     /// tolerance. Vertices created by a cut are unchecked; kept vertices keep their mark.
-    /// The search starts after the vertices known to be checked.
-    pub(crate) fn unchecked(&mut self) -> Option<(usize, f64, f64, f64)> {
-        let from = self.checked_below;
-        let (k, c) = self
-            .poly
-            .get(from..)?
+    pub(crate) fn unchecked(&self) -> Option<(usize, f64, f64, f64)> {
+        self.poly
             .iter()
             .enumerate()
-            .find(|(_, c)| !c.checked)?;
-        self.checked_below = from + k;
-        Some((from + k, c.a, c.b, c.tol))
+            .find(|(_, c)| !c.checked)
+            .map(|(k, c)| (k, c.a, c.b, c.tol))
     }
 
     /// Mark vertex `k` checked.
     pub(crate) fn check(&mut self, k: usize) {
         self.poly[k].checked = true;
-        if k == self.checked_below {
-            self.checked_below += 1;
-        }
     }
 
     /// The polygon as a [`Region`], with the source of the line of every edge.
