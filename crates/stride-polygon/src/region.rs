@@ -1018,7 +1018,8 @@ mod tests {
             let depth = c.tol * 10f64.powf(3.0 * (1.0 + rng.next()));
             let norm = (alpha * alpha + beta * beta).sqrt();
             let hp = row(alpha, beta, alpha * c.a + beta * c.b - depth * norm, 9);
-            if !(hp.residual(c.a, c.b) > c.tol * hp.normal_length()) {
+            let violated = hp.residual(c.a, c.b) > c.tol * hp.normal_length();
+            if !violated {
                 continue;
             }
             let outcome = with_test.add(&hp);
