@@ -6,6 +6,8 @@
 //! which limits bound the speed at its top (the NFB), which limit saturates at `a_min(b)` and
 //! `a_max(b)` (the paper's Fig. 17), and which limits conflict where it closes.
 
+use std::fmt;
+
 use crate::bounds::RegionBounds;
 use crate::workspace::with_workspace;
 
@@ -87,6 +89,13 @@ impl HalfPlane {
     pub fn residual(&self, a: f64, b: f64) -> f64 {
         self.alpha * a + self.beta * b - self.gamma
     }
+
+    /// The length of the normal, `sqrt(alpha^2 + beta^2)`, that the clipper divides by (and
+    /// scales its tolerances by, [`CLIP_TOL`]).
+    #[inline]
+    pub(crate) fn normal_length(&self) -> f64 {
+        (self.alpha * self.alpha + self.beta * self.beta).sqrt()
+    }
 }
 
 /// Rows whose normal `(alpha, beta)` is shorter than this (relative to `1 + |gamma|`) carry no
@@ -121,11 +130,25 @@ pub struct Slice {
 
 /// A convex polygon in the `(a, b)` plane, stored as its vertices in counter-clockwise order
 /// with the source of each edge. Empty when no `(a, b)` satisfies every half-plane.
-#[derive(Debug, Clone, PartialEq, Default)]
+///
+/// Two regions are equal when their vertices are (the range of `b` kept with them is a
+/// function of the vertices); `Debug` shows the vertices.
+#[derive(Clone, PartialEq, Default)]
 pub struct Region {
     /// Vertices `v_0 .. v_{k-1}`; edge `i` runs from `v_i` to `v_{i+1}` and has source
     /// `v_i.outgoing == v_{i+1}.incoming`.
     vertices: Vec<Vertex>,
+    /// `(b_min, b_max)` of the vertices, `None` when empty: computed once, read by most
+    /// queries.
+    b_range: Option<(f64, f64)>,
+}
+
+impl fmt::Debug for Region {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Region")
+            .field("vertices", &self.vertices)
+            .finish()
+    }
 }
 
 /// Relative tolerance used to decide that a vertex lies on a clipping line. Points whose
@@ -139,9 +162,14 @@ impl Region {
     }
 
     /// A region from vertices already in counter-clockwise order with consistent edge
-    /// sources (used by the convex hull of the subset polygons).
+    /// sources (used by the convex hull of the subset polygons and by the clipper).
     pub(crate) fn from_vertices(vertices: Vec<Vertex>) -> Region {
-        Region { vertices }
+        let b_min = vertices.iter().map(|v| v.b).reduce(f64::min);
+        let b_max = vertices.iter().map(|v| v.b).reduce(f64::max);
+        Region {
+            vertices,
+            b_range: b_min.zip(b_max),
+        }
     }
 
     /// Intersection of the half-planes with `b >= 0` and the box of `bounds`
@@ -170,8 +198,8 @@ impl Region {
         with_workspace(|w| {
             let clip = &mut w.clip;
             clip.load(self);
-            for (index, hp) in half_planes.iter().enumerate() {
-                if clip.add(hp, index) == Clip::Empty {
+            for hp in half_planes {
+                if clip.add(hp) == Clip::Empty {
                     return None;
                 }
             }
@@ -200,23 +228,13 @@ impl Region {
     /// `b_max = sdot_max^2`, the highest admissible `b` (a point of the NFB), or `None` if
     /// empty.
     pub fn b_max(&self) -> Option<f64> {
-        self.vertices.iter().map(|v| v.b).reduce(f64::max)
+        self.b_range.map(|(_, hi)| hi)
     }
 
     /// `b_min`, the lowest admissible `b` (0 unless low speeds are inadmissible,
     /// docs/algorithm.md).
     pub fn b_min(&self) -> Option<f64> {
-        self.vertices.iter().map(|v| v.b).reduce(f64::min)
-    }
-
-    /// `(b_min, b_max)` in one pass.
-    fn b_range(&self) -> Option<(f64, f64)> {
-        let first = self.vertices.first()?.b;
-        Some(
-            self.vertices[1..]
-                .iter()
-                .fold((first, first), |(lo, hi), v| (lo.min(v.b), hi.max(v.b))),
-        )
+        self.b_range.map(|(lo, _)| lo)
     }
 
     /// The edges `(v_i, v_{i+1})` in order, the last one closing the polygon.
@@ -314,7 +332,7 @@ impl Region {
         if !b.is_finite() {
             return None;
         }
-        let (b_lo, b_hi) = self.b_range()?;
+        let (b_lo, b_hi) = self.b_range?;
         let tol = CLIP_TOL * (1.0 + b.abs());
         if b < b_lo - tol || b > b_hi + tol {
             return None;
@@ -398,12 +416,12 @@ pub(crate) fn clip_box(
     buffers: &mut ClipBuffers,
 ) -> Region {
     buffers.reset(bounds);
-    for (index, hp) in half_planes.iter().enumerate() {
-        if buffers.add(hp, index) == Clip::Empty {
+    for hp in half_planes {
+        if buffers.add(hp) == Clip::Empty {
             return Region::empty();
         }
     }
-    buffers.region(half_planes)
+    buffers.region()
 }
 
 /// What [`ClipBuffers::add`] did.
@@ -425,10 +443,10 @@ impl ClipBuffers {
         // Counter-clockwise box; the bottom edge is b >= 0 (line -b <= 0).
         self.lines.clear();
         self.lines.extend_from_slice(&[
-            Line::new([0.0, -1.0, 0.0], Label::Speed),
-            Line::new([1.0, 0.0, a], Label::Box),
-            Line::new([0.0, 1.0, b], Label::Box),
-            Line::new([-1.0, 0.0, a], Label::Box),
+            Line::new([0.0, -1.0, 0.0], Source::NonNegativeSpeed),
+            Line::new([1.0, 0.0, a], Source::BoundingBox),
+            Line::new([0.0, 1.0, b], Source::BoundingBox),
+            Line::new([-1.0, 0.0, a], Source::BoundingBox),
         ]);
         self.poly.clear();
         self.poly.extend_from_slice(&[
@@ -441,7 +459,7 @@ impl ClipBuffers {
 
     /// Start from the polygon of `region` (non-empty), the line of each edge through its two
     /// vertices (outward unit normal; a zero-length edge gets no line and its crossings are
-    /// interpolated), labelled with the edge's source.
+    /// interpolated), with the edge's source.
     fn load(&mut self, region: &Region) {
         self.lines.clear();
         self.poly.clear();
@@ -454,7 +472,7 @@ impl ClipBuffers {
             } else {
                 [0.0; 3]
             };
-            self.lines.push(Line::new(coef, Label::Edge(p.outgoing)));
+            self.lines.push(Line::new(coef, p.outgoing));
             self.poly.push(Corner::new(p.a, p.b, k));
         }
     }
@@ -469,33 +487,70 @@ impl ClipBuffers {
             })
     }
 
-    /// Clip the polygon by `hp`, labelled `index` (its position in the list the sources are
-    /// taken from at the end, [`ClipBuffers::region`]). The half-plane is normalised so that
+    /// Clip the polygon by `hp` (its edge, if any, has the source of `hp`). The half-plane is
+    /// normalised so that
     /// `(alpha, beta)` has unit length; a degenerate normal ([`DEGENERATE_NORMAL`]) leaves the
     /// polygon unchanged when `gamma >= 0` and empties it otherwise.
-    pub(crate) fn add(&mut self, hp: &HalfPlane, index: usize) -> Clip {
-        let norm = (hp.alpha * hp.alpha + hp.beta * hp.beta).sqrt();
+    #[inline]
+    pub(crate) fn add(&mut self, hp: &HalfPlane) -> Clip {
+        let norm = match self.normal_length(hp) {
+            Ok(norm) => norm,
+            Err(outcome) => return outcome,
+        };
+        // Redundant half-planes (the common case once the polygon is small) cost one
+        // residual per vertex, tested before normalising, and no copy.
+        if self.is_inside(hp, norm) {
+            return Clip::Unchanged;
+        }
+        self.cut(hp, norm)
+    }
+
+    /// [`ClipBuffers::add`] of a half-plane that a vertex `c` of the polygon violates,
+    /// `hp.residual(c.a, c.b) > c.tol * hp.normal_length()` (the cutting planes of
+    /// [`crate::Elimination::region`]): the redundancy test of `add`, which evaluates the
+    /// same expression at every vertex and so fails at `c` at the latest, is skipped.
+    pub(crate) fn add_violated(&mut self, hp: &HalfPlane) -> Clip {
+        let norm = match self.normal_length(hp) {
+            Ok(norm) => norm,
+            Err(outcome) => return outcome,
+        };
+        debug_assert!(!self.is_inside(hp, norm));
+        self.cut(hp, norm)
+    }
+
+    /// The length of the normal of `hp`, or what [`ClipBuffers::add`] does when it is
+    /// degenerate ([`DEGENERATE_NORMAL`], or NaN): nothing when `gamma >= 0`, else empty the
+    /// polygon.
+    #[inline]
+    fn normal_length(&mut self, hp: &HalfPlane) -> Result<f64, Clip> {
+        let norm = hp.normal_length();
         if norm.is_nan() || hp.gamma.is_nan() || norm <= DEGENERATE_NORMAL * (1.0 + hp.gamma.abs())
         {
             if hp.gamma < 0.0 || hp.gamma.is_nan() || norm.is_nan() {
                 self.poly.clear();
-                return Clip::Empty;
+                return Err(Clip::Empty);
             }
-            return Clip::Unchanged;
+            return Err(Clip::Unchanged);
         }
-        // Redundant half-planes (the common case once the polygon is small) cost one
-        // residual per vertex, tested before normalising, and no copy.
-        if self
-            .poly
+        Ok(norm)
+    }
+
+    /// Whether every vertex is inside `hp` to its tolerance (`norm`: the length of the
+    /// normal of `hp`).
+    #[inline]
+    fn is_inside(&self, hp: &HalfPlane, norm: f64) -> bool {
+        self.poly
             .iter()
             .all(|c| hp.residual(c.a, c.b) <= c.tol * norm)
-        {
-            return Clip::Unchanged;
-        }
+    }
+
+    /// Clip the polygon by `hp` (normal of length `norm`, not degenerate).
+    #[inline]
+    fn cut(&mut self, hp: &HalfPlane, norm: f64) -> Clip {
         let inv = 1.0 / norm;
         self.lines.push(Line::new(
             [hp.alpha * inv, hp.beta * inv, hp.gamma * inv],
-            Label::Plane(index),
+            hp.source,
         ));
         clip(&self.poly, &self.lines, &mut self.next);
         std::mem::swap(&mut self.poly, &mut self.next);
@@ -521,15 +576,9 @@ impl ClipBuffers {
         self.poly[k].checked = true;
     }
 
-    /// The polygon as a [`Region`], edge sources from `half_planes` (by the labels given to
-    /// [`ClipBuffers::add`]).
-    pub(crate) fn region(&self, half_planes: &[HalfPlane]) -> Region {
-        let source = |c: &Corner| match self.lines[c.line].label {
-            Label::Speed => Source::NonNegativeSpeed,
-            Label::Box => Source::BoundingBox,
-            Label::Plane(i) => half_planes[i].source,
-            Label::Edge(source) => source,
-        };
+    /// The polygon as a [`Region`], with the source of the line of every edge.
+    pub(crate) fn region(&self) -> Region {
+        let source = |c: &Corner| self.lines[c.line].source;
         let Some(last) = self.poly.last() else {
             return Region::empty();
         };
@@ -549,35 +598,24 @@ impl ClipBuffers {
                 v
             })
             .collect();
-        Region { vertices }
+        Region::from_vertices(vertices)
     }
 }
 
-/// Where the edge on a [`Line`] comes from.
-#[derive(Debug, Clone, Copy)]
-enum Label {
-    /// `b >= 0`.
-    Speed,
-    /// An edge of the box of the [`RegionBounds`].
-    Box,
-    /// The half-plane with this index (in the list given to [`ClipBuffers::region`]).
-    Plane(usize),
-    /// An edge of a region the clipping started from ([`ClipBuffers::load`]).
-    Edge(Source),
-}
-
 /// The line `alpha a + beta b = gamma` (unit normal) of an edge of the polygon being
-/// clipped, with the edge's label. New vertices are exact line intersections rather than
-/// interpolations along the huge bounding-box edges.
+/// clipped, with the edge's source: `b >= 0`, the box of the [`RegionBounds`], a clipping
+/// half-plane, or an edge of the region the clipping started from ([`ClipBuffers::load`]).
+/// New vertices are exact line intersections rather than interpolations along the huge
+/// bounding-box edges.
 #[derive(Debug, Clone, Copy)]
 struct Line {
     coef: [f64; 3],
-    label: Label,
+    source: Source,
 }
 
 impl Line {
-    fn new(coef: [f64; 3], label: Label) -> Line {
-        Line { coef, label }
+    fn new(coef: [f64; 3], source: Source) -> Line {
+        Line { coef, source }
     }
 }
 
@@ -739,8 +777,14 @@ fn push(out: &mut Vec<Corner>, c: Corner) -> bool {
     true
 }
 
+/// Whether `p` and `q` coincide to [`CLIP_TOL`] relative to their largest coordinates.
+///
+/// The larger coordinate is taken by a comparison rather than `f64::max`: the two differ
+/// only when one is NaN, and then a difference compared below is NaN too, so that the points
+/// are never the same either way.
 fn same_point(p: &Corner, q: &Corner) -> bool {
-    let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
+    let larger = |x: f64, y: f64| if x > y { x } else { y };
+    let scale = 1.0 + larger(p.a.abs(), q.a.abs()) + larger(p.b.abs(), q.b.abs());
     (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
 }
 
@@ -890,6 +934,149 @@ mod tests {
         let s = r.slice(1.0).unwrap();
         assert!((s.a_max - 2.0).abs() < 1e-12 && (s.a_min + 2.0).abs() < 1e-12);
         assert_eq!(r.bottom().unwrap().b, 1.0);
+    }
+
+    /// The range of `b` kept with a region, and the queries that read it, against scans of
+    /// the vertices (plain comparisons, no `f64::max`), on random regions of 0 to 12
+    /// half-planes: `b_max`/`b_min` bit for bit, `slice` defined exactly between them (to
+    /// its tolerance), and regions equal to themselves rebuilt from their vertices.
+    #[test]
+    fn b_range_matches_a_scan_of_the_vertices() {
+        let mut rng = Lcg(11);
+        let mut non_empty = 0;
+        for case in 0..3000 {
+            let hps: Vec<HalfPlane> = (0..case % 13)
+                .map(|i| row(rng.next(), rng.next(), 0.5 + rng.next(), i))
+                .collect();
+            let r = Region::from_half_planes(&hps, BOUNDS);
+            let bs = r.vertices().iter().map(|v| v.b);
+            let hi = bs.clone().fold(None, |m: Option<f64>, b| match m {
+                Some(m) if m >= b => Some(m),
+                _ => Some(b),
+            });
+            let lo = bs.fold(None, |m: Option<f64>, b| match m {
+                Some(m) if m <= b => Some(m),
+                _ => Some(b),
+            });
+            assert_eq!(r.b_max().map(f64::to_bits), hi.map(f64::to_bits));
+            assert_eq!(r.b_min().map(f64::to_bits), lo.map(f64::to_bits));
+            assert_eq!(Region::from_vertices(r.vertices().to_vec()), r);
+            assert_eq!(
+                format!("{r:?}"),
+                format!("Region {{ vertices: {:?} }}", r.vertices())
+            );
+            let (Some(lo), Some(hi)) = (lo, hi) else {
+                assert!(r.is_empty() && r.slice(0.0).is_none());
+                continue;
+            };
+            non_empty += 1;
+            let tol = |b: f64| CLIP_TOL * (1.0 + b.abs());
+            for b in [lo, hi, 0.5 * (lo + hi)] {
+                assert!(r.slice(b).is_some(), "{b} in [{lo}, {hi}]");
+            }
+            for b in [lo - 4.0 * tol(lo), hi + 4.0 * tol(hi)] {
+                assert!(r.slice(b).is_none(), "{b} outside [{lo}, {hi}]");
+            }
+        }
+        assert!(non_empty > 1500, "only {non_empty} non-empty regions");
+    }
+
+    /// `add_violated` against `add` (with its redundancy test), bit for bit, on random
+    /// polygons cut by random half-planes that one of their vertices violates (the
+    /// precondition of `add_violated`), some of them barely, some with a degenerate normal.
+    #[test]
+    fn add_violated_is_add_for_a_violated_half_plane() {
+        let mut rng = Lcg(17);
+        let (mut cuts, mut empty) = (0, 0);
+        let vertex_bits = |r: &Region| -> Vec<(u64, u64, Source, Source)> {
+            r.vertices()
+                .iter()
+                .map(|v| (v.a.to_bits(), v.b.to_bits(), v.incoming, v.outgoing))
+                .collect()
+        };
+        for case in 0..4000 {
+            let mut with_test = ClipBuffers::default();
+            let mut without = ClipBuffers::default();
+            with_test.reset(BOUNDS);
+            without.reset(BOUNDS);
+            for i in 0..case % 6 {
+                let hp = row(rng.next(), rng.next(), 1.0 + rng.next(), i);
+                assert_eq!(with_test.add(&hp), without.add(&hp));
+            }
+            let n = with_test.poly.len();
+            if n == 0 {
+                continue;
+            }
+            let c = with_test.poly[(case / 6) % n];
+            let (alpha, beta) = if case % 50 == 0 {
+                (1e-16, 0.0)
+            } else {
+                (rng.next(), rng.next())
+            };
+            // Through the vertex, then moved so that it is violated by more than its
+            // tolerance (by a factor between 1 and 1e6).
+            let depth = c.tol * 10f64.powf(3.0 * (1.0 + rng.next()));
+            let norm = (alpha * alpha + beta * beta).sqrt();
+            let hp = row(alpha, beta, alpha * c.a + beta * c.b - depth * norm, 9);
+            let violated = hp.residual(c.a, c.b) > c.tol * hp.normal_length();
+            if !violated {
+                continue;
+            }
+            let outcome = with_test.add(&hp);
+            assert_eq!(outcome, without.add_violated(&hp), "case {case}");
+            assert_eq!(
+                vertex_bits(&with_test.region()),
+                vertex_bits(&without.region())
+            );
+            match outcome {
+                Clip::Cut => cuts += 1,
+                Clip::Empty => empty += 1,
+                Clip::Unchanged => {}
+            }
+        }
+        assert!(cuts > 2000 && empty > 10, "{cuts} cuts, {empty} empty");
+    }
+
+    /// `same_point` against its definition with `f64::max`, on coordinates that include
+    /// NaN, infinities and signed zeros (where a comparison and `f64::max` differ).
+    #[test]
+    fn same_point_agrees_with_its_definition() {
+        let reference = |p: &Corner, q: &Corner| {
+            let scale = 1.0 + p.a.abs().max(q.a.abs()) + p.b.abs().max(q.b.abs());
+            (p.a - q.a).abs() <= CLIP_TOL * scale && (p.b - q.b).abs() <= CLIP_TOL * scale
+        };
+        let special = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + 1e-13,
+            -2.0,
+        ];
+        let mut rng = Lcg(3);
+        let mut pick = || {
+            let u = rng.next();
+            if u < 0.0 {
+                special[((u + 1.0) * 8.0) as usize % 8]
+            } else {
+                u
+            }
+        };
+        let (mut same, mut differ) = (0, 0);
+        for _ in 0..20000 {
+            let p = Corner::new(pick(), pick(), 0);
+            let q = Corner::new(pick(), pick(), 0);
+            let expected = reference(&p, &q);
+            assert_eq!(same_point(&p, &q), expected, "{p:?} {q:?}");
+            if expected {
+                same += 1;
+            } else {
+                differ += 1;
+            }
+        }
+        assert!(same > 100 && differ > 100, "{same} {differ}");
     }
 
     /// Two lines at an angle of `1e-8 .. 1e-5` through a point of the biped's scales
