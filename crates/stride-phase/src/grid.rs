@@ -166,55 +166,17 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
 
     /// The exact region at `s` (clamped into segment `seg`) as seen from that segment.
     pub fn region(&self, seg: usize, s: f64) -> Region {
-        self.kept(self.evaluate(seg, s))
-    }
-
-    /// The exact regions at `x` and `y` in segment `seg`, as [`Probe::region`] gives them,
-    /// evaluated side by side (the two stages of a step do not depend on each other). An
-    /// error at `x` is kept before one at `y`, whichever thread finishes first.
-    pub fn region_pair(&self, seg: usize, x: f64, y: f64) -> (Region, Region) {
-        let (rx, ry) = rayon::join(|| self.evaluate(seg, x), || self.evaluate(seg, y));
-        (self.kept(rx), self.kept(ry))
-    }
-
-    /// The exact region at each wanted `s` of `wanted` in segment `seg` (`None` where none
-    /// is wanted), as [`Probe::region`] gives them, evaluated side by side; errors are kept
-    /// in the order of `wanted`.
-    pub fn regions_at(&self, seg: usize, wanted: &[Option<f64>]) -> Vec<Option<Region>> {
-        let results: Vec<Option<Result<Region, SolveError>>> =
-            if wanted.iter().flatten().count() > 1 {
-                wanted
-                    .par_iter()
-                    .map(|w| w.map(|s| self.evaluate(seg, s)))
-                    .collect()
-            } else {
-                wanted
-                    .iter()
-                    .map(|w| w.map(|s| self.evaluate(seg, s)))
-                    .collect()
-            };
-        results
-            .into_iter()
-            .map(|r| r.map(|r| self.kept(r)))
-            .collect()
-    }
-
-    /// The field's region at `s` clamped into segment `seg`, seen from that segment.
-    fn evaluate(&self, seg: usize, s: f64) -> Result<Region, SolveError> {
         let sg = &self.segments[seg];
         let s = s.clamp(sg.s0, sg.s1);
-        region_of(self.field, s, side_in_segment(s, sg.s0), self.bounds)
-    }
-
-    /// The region of `result`, or the empty region with its error kept as the first error
-    /// (the solve then returns it, [`Probe::take_error`]).
-    fn kept(&self, result: Result<Region, SolveError>) -> Region {
-        result.unwrap_or_else(|e| {
-            if let Ok(mut first) = self.error.lock() {
-                first.get_or_insert(e);
+        match region_of(self.field, s, side_in_segment(s, sg.s0), self.bounds) {
+            Ok(r) => r,
+            Err(e) => {
+                if let Ok(mut first) = self.error.lock() {
+                    first.get_or_insert(e);
+                }
+                Region::empty()
             }
-            Region::empty()
-        })
+        }
     }
 
     /// The region at `s` in segment `seg`: the cached sample if `s` is one.
@@ -252,22 +214,19 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
     ) -> Option<f64> {
         let sg = &self.segments[seg];
         let d = self.delta;
-        let heights = |x: f64, y: f64| {
-            let (rx, ry) = self.region_pair(seg, x, y);
-            Some((of(&rx)?, of(&ry)?))
-        };
+        let height = |x: f64| of(&self.region(seg, x));
         let right = || {
             if s + 2.0 * d > sg.s1 {
                 return None;
             }
-            let (b1, b2) = heights(s + d, s + 2.0 * d)?;
+            let (b1, b2) = (height(s + d)?, height(s + 2.0 * d)?);
             Some((-3.0 * b + 4.0 * b1 - b2) / (2.0 * d))
         };
         let left = || {
             if s - 2.0 * d < sg.s0 {
                 return None;
             }
-            let (b1, b2) = heights(s - d, s - 2.0 * d)?;
+            let (b1, b2) = (height(s - d)?, height(s - 2.0 * d)?);
             Some((3.0 * b - 4.0 * b1 + b2) / (2.0 * d))
         };
         match diff {
@@ -275,7 +234,7 @@ impl<'a, F: RegionField + ?Sized> Probe<'a, F> {
             Difference::Right => right(),
             Difference::Central => {
                 if s - d >= sg.s0 && s + d <= sg.s1 {
-                    if let Some((bl, br)) = heights(s - d, s + d) {
+                    if let (Some(bl), Some(br)) = (height(s - d), height(s + d)) {
                         return Some((br - bl) / (2.0 * d));
                     }
                 }

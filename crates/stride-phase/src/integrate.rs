@@ -516,7 +516,8 @@ impl<'p, 'a, F: RegionField + ?Sized> Integrator<'p, 'a, F> {
         h: f64,
         control: Control,
     ) -> Option<StepEnd<'static>> {
-        let (mid, end) = self.probe.region_pair(seg, p.s + 0.5 * h, p.s + h);
+        let mid = self.probe.region(seg, p.s + 0.5 * h);
+        let end = self.probe.region(seg, p.s + h);
         let (b, db, source) = rk4(p.b, p.db, h, &mid, &end, control)?;
         Some(StepEnd {
             at: Point { s: p.s + h, b, db },
@@ -676,30 +677,24 @@ impl<'p, F: RegionField + ?Sized> Run<'_, 'p, '_, F> {
         };
         let h = s1 - s;
         let full = !shortened && sg.node_at(s).is_some();
-        let sdirk = self.h_max.is_finite();
-        // The regions off the grid (the midpoint, the end, the SDIRK stage), side by side.
-        let wanted = [
-            (!full).then_some(s + 0.5 * h),
-            shortened.then_some(s1),
-            sdirk.then_some(s + SDIRK_GAMMA * h),
-        ];
-        let mut off_grid = probe.regions_at(seg, &wanted).into_iter();
-        let mut next = |borrowed: &'p Region| match off_grid.next().flatten() {
-            Some(r) => Cow::Owned(r),
-            None => Cow::Borrowed(borrowed),
-        };
-        let before = if self.forward {
-            j.saturating_sub(1)
+        let mid: Cow<'p, Region> = if full {
+            let before = if self.forward { j - 1 } else { j + 1 };
+            Cow::Borrowed(&sg.samples[2 * j.min(before) + 1])
         } else {
-            j + 1
+            Cow::Owned(probe.region(seg, s + 0.5 * h))
         };
-        let mid: Cow<'p, Region> = next(&sg.samples[2 * j.min(before) + 1]);
-        let end: Cow<'p, Region> = next(&sg.samples[2 * j]);
+        let end: Cow<'p, Region> = if shortened {
+            Cow::Owned(probe.region(seg, s1))
+        } else {
+            Cow::Borrowed(&sg.samples[2 * j])
+        };
         // Retried steps are in a stiff stretch (see `numerical_exit`), where RK4 at the
         // lengths that keep it in the band still oscillates: an L-stable step instead.
-        let (b, db, source) = match off_grid.next().flatten() {
-            Some(stage) => sdirk2(self.at.b, h, &stage, &end, self.control),
-            None => rk4(self.at.b, self.at.db, h, &mid, &end, self.control),
+        let (b, db, source) = if self.h_max.is_finite() {
+            let stage = probe.region(seg, s + SDIRK_GAMMA * h);
+            sdirk2(self.at.b, h, &stage, &end, self.control)
+        } else {
+            rk4(self.at.b, self.at.db, h, &mid, &end, self.control)
         }?;
         Some(StepEnd {
             at: Point { s: s1, b, db },
