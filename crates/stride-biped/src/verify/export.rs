@@ -7,6 +7,8 @@
 use std::collections::HashMap;
 use std::sync::{Mutex, PoisonError};
 
+use rayon::prelude::*;
+
 use stride_gait::Phase;
 use stride_phase::{
     control_acceleration, integrate_control, Control, DenseProfile, HermiteInterval, Knot,
@@ -261,6 +263,7 @@ fn thinned(
 
 /// A solver sample to export: its profile point, the control applied after it, whether it
 /// is a kink of the acceleration, and its efforts.
+#[derive(Clone)]
 struct Node {
     point: ProfilePoint,
     control: Control,
@@ -345,15 +348,13 @@ fn move_node(at: &Evaluated, node: &mut Node, s: f64) -> Result<(), StepError> {
 /// acceleration is the control's within [`INTERPOLANT_TOLERANCE`] or it is no branch start.
 fn branch_start(
     at: &Evaluated,
-    nodes: &[Node],
-    j: usize,
+    interval: &Interval,
     control: Control,
 ) -> Result<Option<Node>, StepError> {
-    let (k, piece_end) = match control {
-        Control::MinAcceleration => (j + 1, j + 2 == nodes.len() || split_at(nodes, j + 1)),
-        _ => (j, j == 0 || split_at(nodes, j - 1)),
+    let (node, piece_end) = match control {
+        Control::MinAcceleration => (&*interval.q, interval.q_ends_piece),
+        _ => (&*interval.p, interval.p_starts_piece),
     };
-    let node = &nodes[k];
     if !piece_end || node.kink {
         return Ok(None);
     }
@@ -419,23 +420,18 @@ pub fn dense_trajectory(
             reason: "must be at least 1".to_string(),
         });
     }
-    let mut at = Evaluated::new(step);
-    let (mut nodes, min_gap) = export_nodes(&at, solution)?;
-    let lone = in_short_pieces(&nodes);
+    let (nodes, min_gap) = export_nodes(&Evaluated::new(step), solution)?;
+    let plan = Plan::of(&nodes, refinement, min_gap);
     let mut series = Series::with_capacity(nodes.len() * refinement);
-    for j in 0..nodes.len() {
-        series.push_node(&nodes[j]);
-        let Some(q) = nodes.get(j + 1).map(|n| n.point) else {
-            break;
-        };
-        let p = nodes[j].point;
-        // A crowded interval is not refined, unless its piece has too few rows to
-        // differentiate without it.
-        let crowded = q.s - p.s < min_gap && !lone[j];
-        if q.s > p.s && q.side == p.side && refinement > 1 && !crowded {
-            at.forget();
-            refine_interval(&at, &mut nodes, j, refinement, &mut series)?;
-        }
+    // The runs are independent of one another (`runs`); an error is that of the first
+    // failing interval in profile order.
+    let parts: Vec<Result<Series, StepError>> = runs(nodes, &plan)
+        .into_par_iter()
+        .map(|run| run.export(step, &plan))
+        .collect();
+    for part in parts {
+        let part = part?;
+        series.extend(part.profile, part.samples);
     }
     let Series {
         profile,
@@ -502,25 +498,147 @@ impl Series {
     }
 }
 
-/// The rows strictly inside the interval from node `j` to `j + 1` appended to `series`:
-/// `refinement - 1` points of the interpolant, or, where it leaves the admissible slice
-/// (`follows_interpolant`), the interval re-integrated under the control
-/// (`reintegrated`), with the branch's start node moved onto the control
-/// (`branch_start`) in `nodes` and `series`.
+/// One interval of the export between two consecutive nodes `p` and `q`, with whether `p`
+/// starts its piece and `q` ends its piece (an end of the step or a split of the profile:
+/// where a branch may start, `branch_start`).
+struct Interval<'n> {
+    p: &'n mut Node,
+    q: &'n mut Node,
+    p_starts_piece: bool,
+    q_ends_piece: bool,
+}
+
+/// What every interval of the export needs of the whole profile: the refinement, the
+/// shortest interval worth refining, and per node whether its piece is short
+/// (`in_short_pieces`), whether it starts a piece and whether it ends one.
+struct Plan {
+    refinement: usize,
+    min_gap: f64,
+    lone: Vec<bool>,
+    starts_piece: Vec<bool>,
+    ends_piece: Vec<bool>,
+}
+
+impl Plan {
+    /// The plan of exporting `nodes` with `refinement` and the shortest interval worth
+    /// refining `min_gap`.
+    fn of(nodes: &[Node], refinement: usize, min_gap: f64) -> Plan {
+        let n = nodes.len();
+        Plan {
+            refinement,
+            min_gap,
+            lone: in_short_pieces(nodes),
+            starts_piece: (0..n).map(|k| k == 0 || split_at(nodes, k - 1)).collect(),
+            ends_piece: (0..n).map(|k| k + 1 == n || split_at(nodes, k)).collect(),
+        }
+    }
+
+    /// Whether the intervals on either side of node `k` leave it as it is: it neither
+    /// starts nor ends a piece, so no branch starts there (`branch_start`).
+    fn fixed(&self, k: usize) -> bool {
+        !self.starts_piece[k] && !self.ends_piece[k]
+    }
+}
+
+/// About how many intervals of the export one run holds (`runs`): enough that a run's
+/// bookkeeping is small against its intervals, few enough that the runs keep both cores
+/// busy beside the cross-check.
+const RUN_INTERVALS: usize = 16;
+
+/// A run of consecutive nodes, the first at index `first` of all, exported on its own: the
+/// interval from each node to the next, the last one to `next` (the first node of the next
+/// run, a copy: no interval moves it, `Plan::fixed`).
+struct Run {
+    first: usize,
+    nodes: Vec<Node>,
+    next: Option<Node>,
+}
+
+/// `nodes` cut into runs of about [`RUN_INTERVALS`] intervals at nodes that neither interval
+/// around them moves (`Plan::fixed`): each interval depends on its two nodes only, and a
+/// node moves only as the start of a branch, so the runs are exported independently and
+/// give, in order, the series of one pass over all intervals.
+fn runs(mut nodes: Vec<Node>, plan: &Plan) -> Vec<Run> {
+    let mut firsts = vec![0];
+    let mut k = RUN_INTERVALS;
+    while k + 1 < nodes.len() {
+        if plan.fixed(k) {
+            firsts.push(k);
+            k += RUN_INTERVALS;
+        } else {
+            k += 1;
+        }
+    }
+    let mut out = Vec::with_capacity(firsts.len());
+    let mut next = None;
+    for &first in firsts.iter().rev() {
+        let run = nodes.split_off(first);
+        let head = run.first().cloned();
+        out.push(Run {
+            first,
+            nodes: run,
+            next,
+        });
+        next = head;
+    }
+    out.reverse();
+    out
+}
+
+impl Run {
+    /// The run's rows: each node's, then the refined interval to the next
+    /// (`refine_interval`), as `dense_trajectory` describes.
+    fn export(self, step: &Step, plan: &Plan) -> Result<Series, StepError> {
+        let Run {
+            first,
+            mut nodes,
+            mut next,
+        } = self;
+        let mut at = Evaluated::new(step);
+        let mut series = Series::with_capacity(nodes.len() * plan.refinement);
+        for i in 0..nodes.len() {
+            series.push_node(&nodes[i]);
+            let (left, right) = nodes.split_at_mut(i + 1);
+            let Some(q) = right.first_mut().or(next.as_mut()) else {
+                break;
+            };
+            let (j, p) = (first + i, &mut left[i]);
+            // A crowded interval is not refined, unless its piece has too few rows to
+            // differentiate without it.
+            let crowded = q.point.s - p.point.s < plan.min_gap && !plan.lone[j];
+            let refined = q.point.s > p.point.s && q.point.side == p.point.side;
+            if refined && plan.refinement > 1 && !crowded {
+                at.forget();
+                let mut interval = Interval {
+                    p,
+                    q,
+                    p_starts_piece: plan.starts_piece[j],
+                    q_ends_piece: plan.ends_piece[j + 1],
+                };
+                refine_interval(&at, &mut interval, plan.refinement, &mut series)?;
+            }
+        }
+        Ok(series)
+    }
+}
+
+/// The rows strictly inside `interval` appended to `series`: `refinement - 1` points of
+/// the interpolant, or, where it leaves the admissible slice (`follows_interpolant`), the
+/// interval re-integrated under the control (`reintegrated`), with the branch's start node
+/// moved onto the control (`branch_start`) in the interval and `series`.
 fn refine_interval(
     at: &Evaluated,
-    nodes: &mut [Node],
-    j: usize,
+    interval: &mut Interval,
     refinement: usize,
     series: &mut Series,
 ) -> Result<(), StepError> {
-    let (p, q, control) = (nodes[j].point, nodes[j + 1].point, nodes[j].control);
+    let (p, q, control) = (interval.p.point, interval.q.point, interval.p.control);
     let inserted = interpolated(&p, &q, refinement);
     let recovered = at.trajectory(&inserted)?.samples;
     let redone = if follows_interpolant(&inserted, &recovered) {
         None
     } else {
-        reintegrated(at, nodes, j, control, refinement)?
+        reintegrated(at, interval, control, refinement)?
     };
     let Some((fine, start)) = redone else {
         series.extend(inserted, recovered);
@@ -528,10 +646,10 @@ fn refine_interval(
     };
     if let Some(start) = start {
         if control == Control::MinAcceleration {
-            nodes[j + 1] = start;
+            *interval.q = start;
         } else {
             series.replace_last(&start);
-            nodes[j] = start;
+            *interval.p = start;
         }
     }
     let samples = at.trajectory(&fine)?.samples;
@@ -566,23 +684,21 @@ fn follows_interpolant(inserted: &[ProfilePoint], recovered: &[Sample]) -> bool 
         .all(|(p, r)| (r.sddot - p.a).abs() <= INTERPOLANT_TOLERANCE * (1.0 + p.a.abs()))
 }
 
-/// The interval from node `j` to `j + 1` re-integrated under `control` (`reintegrate`),
-/// from the branch's start moved onto the control where the solver gave it another
-/// acceleration (`branch_start`, returned too); `None` for an arc of the NFB, or if the
-/// region empties on the way.
+/// `interval` re-integrated under `control` (`reintegrate`), from the branch's start moved
+/// onto the control where the solver gave it another acceleration (`branch_start`,
+/// returned too); `None` for an arc of the NFB, or if the region empties on the way.
 #[allow(clippy::type_complexity)]
 fn reintegrated(
     at: &Evaluated,
-    nodes: &[Node],
-    j: usize,
+    interval: &Interval,
     control: Control,
     refinement: usize,
 ) -> Result<Option<(Vec<ProfilePoint>, Option<Node>)>, StepError> {
     if control == Control::FollowBoundary {
         return Ok(None);
     }
-    let start = branch_start(at, nodes, j, control)?;
-    let (p, q) = (nodes[j].point, nodes[j + 1].point);
+    let start = branch_start(at, interval, control)?;
+    let (p, q) = (interval.p.point, interval.q.point);
     let (p, q) = match (&start, control) {
         (Some(n), Control::MinAcceleration) => (p, n.point),
         (Some(n), _) => (n.point, q),
