@@ -207,24 +207,52 @@ fn reach_cross_check(
     Ok((coarse.step_time(), Some(cc)))
 }
 
-/// The export of `solution` and its independent check: the series (empty on failure), the
-/// export's error, and the check (`None` without a series of at least 3 rows).
-fn export_and_verify(
+/// The export of a solution with its independent check, and what ran beside the check.
+struct Exported<R> {
+    /// The series (empty on failure).
+    export: Trajectory,
+    /// Why the export failed, when it did.
+    error: Option<String>,
+    /// The independent check (`None` without a series of at least 3 rows).
+    verification: Option<Verification>,
+    /// What ran on the series beside its check (`None` without a series).
+    beside: Option<R>,
+}
+
+/// The export of `solution` and its independent check, with `beside` run on the series
+/// (first, on this thread: the check can be taken up by another one).
+fn export_and_verify<R: Send>(
     step: &Step,
     solution: &Solution,
     refinement: usize,
-) -> (Trajectory, Option<String>, Option<Verification>) {
+    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
+) -> Exported<R> {
     match dense_trajectory(step, solution, refinement) {
         Ok(export) => {
-            let v = verify(
-                step.robot(),
-                step.terms(),
-                &Profile::from_trajectory(&export),
-            )
-            .ok();
-            (export, None, v)
+            let (r, v) = rayon::join(
+                || beside(solution, &export),
+                || {
+                    verify(
+                        step.robot(),
+                        step.terms(),
+                        &Profile::from_trajectory(&export),
+                    )
+                    .ok()
+                },
+            );
+            Exported {
+                export,
+                error: None,
+                verification: v,
+                beside: Some(r),
+            }
         }
-        Err(e) => (Trajectory::empty(), Some(e.to_string()), None),
+        Err(e) => Exported {
+            export: Trajectory::empty(),
+            error: Some(e.to_string()),
+            verification: None,
+            beside: None,
+        },
     }
 }
 
@@ -237,6 +265,20 @@ pub fn certify(
     solution: &Solution,
     options: &CertifyOptions,
 ) -> Result<Certificate, StepError> {
+    certify_beside(step, solution, options, &|_: &Solution, _: &Trajectory| ()).map(|(c, _)| c)
+}
+
+/// [`certify`], with `beside` run on the exported series (`beside(solution, series)`) as
+/// soon as it exists, beside its independent check and the cross-check, and its result
+/// (`None` where there is no series: an infeasible step, or the export failed). What
+/// `beside` computes must not be taken for the certified series' until the certificate
+/// says so.
+pub fn certify_beside<R: Send>(
+    step: &Step,
+    solution: &Solution,
+    options: &CertifyOptions,
+    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
+) -> Result<(Certificate, Option<R>), StepError> {
     let outcome = &solution.phase_plane.outcome;
     let feasible = outcome.feasible();
     let answer = match (feasible, outcome.unbounded()) {
@@ -248,28 +290,33 @@ pub fn certify(
     let (cross_checked, exported) = rayon::join(
         || reach_cross_check(step, solution.summary.boundary, answer, options),
         || match feasible {
-            Some(_) => export_and_verify(step, solution, options.export_refinement),
-            None => (Trajectory::empty(), None, None),
+            Some(_) => export_and_verify(step, solution, options.export_refinement, beside),
+            None => Exported {
+                export: Trajectory::empty(),
+                error: None,
+                verification: None,
+                beside: None,
+            },
         },
     );
     let (coarse, cross) = cross_checked?;
-    let (export, export_error, verification) = exported;
     let status = Checks {
         answer,
         exact: exact_passes(solution.summary.max_violation.as_ref(), options.exact_bound),
-        export: export_error.is_none(),
-        independent: verification.as_ref().is_some_and(|v| v.passed),
+        export: exported.error.is_none(),
+        independent: exported.verification.as_ref().is_some_and(|v| v.passed),
         cross: cross.map(|c| c.agrees()),
     }
     .status();
-    Ok(Certificate {
+    let certificate = Certificate {
         status,
-        export,
-        export_error,
-        verification,
+        export: exported.export,
+        export_error: exported.error,
+        verification: exported.verification,
         reachability_step_time_s: coarse,
         cross_check: cross,
-    })
+    };
+    Ok((certificate, exported.beside))
 }
 
 #[cfg(test)]

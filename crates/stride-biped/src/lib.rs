@@ -25,13 +25,14 @@ pub mod tree_trajectory;
 pub mod tree_verify;
 pub mod verify;
 
-pub use certify::{certify, Certificate, CertifyOptions, Check, Status};
+pub use certify::{certify, certify_beside, Certificate, CertifyOptions, Check, Status};
 pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reach};
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};
 pub use simulate::{simulate, Simulation};
 pub use solve::{
-    screened_speed, solve_step, solve_uncertified, BipedField, Solution, SolveOptions, Summary,
+    screened_speed, solve_step, solve_step_beside, solve_uncertified, BipedField, Solution,
+    SolveOptions, Summary,
 };
 pub use step::Step;
 pub use trajectory::{trajectory, ProfilePoint, Sample, Trajectory};

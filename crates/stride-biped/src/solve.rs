@@ -12,7 +12,7 @@ use stride_phase::{
 };
 use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
-use crate::certify::{certify, exact_passes, CertifyOptions, Status};
+use crate::certify::{certify_beside, exact_passes, CertifyOptions, Status};
 use crate::cross_check::CrossCheck;
 use crate::diagnosis::{diagnose, Diagnosis};
 use crate::error::StepError;
@@ -394,11 +394,27 @@ pub(crate) fn effort(x: f64) -> String {
 /// finest answer the solver gave (its status says which check failed), else the solver's
 /// error. [`Summary::ni_step`] records the step used.
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
+    solve_step_beside(step, options, |_: &Solution, _: &Trajectory| ()).map(|(sol, _)| sol)
+}
+
+/// [`solve_step`], with `beside` run on the exported series of every solve it certifies
+/// (`beside(solution, series)`, the solution not yet certified: [`Solution::export`] is
+/// empty and the series is the second argument), as soon as the series exists and beside
+/// its independent check and the cross-check ([`crate::certify::certify_beside`]): work
+/// that needs only the series, such as its forward simulation or writing it, is then done
+/// while the certificate is computed. Returns the solution and `beside`'s result on its
+/// series (`None` without one). A refined solve calls `beside` again, so a call's effects
+/// outside its result may belong to a solve that is not the one returned.
+pub fn solve_step_beside<R: Send>(
+    step: &Step,
+    options: &SolveOptions,
+    beside: impl Fn(&Solution, &Trajectory) -> R + Sync,
+) -> Result<(Solution, Option<R>), StepError> {
     with_refinement(
         options.ni,
         options.certify.refinements,
-        |ni| solve_certified(step, ni, &options.certify),
-        |sol| matches!(sol.summary.status, Status::CheckFailed { .. }),
+        |ni| solve_certified(step, ni, &options.certify, &beside),
+        |(sol, _)| matches!(sol.summary.status, Status::CheckFailed { .. }),
     )
 }
 
@@ -452,18 +468,20 @@ pub(crate) fn with_refinement<T>(
     }
 }
 
-/// One solve of `step` with the NI options `ni`, certified with `certify`.
-fn solve_certified(
+/// One solve of `step` with the NI options `ni`, certified with `certify`, and `beside`'s
+/// result on its series ([`solve_step_beside`]).
+fn solve_certified<R: Send>(
     step: &Step,
     ni: &NiOptions,
     certify_options: &CertifyOptions,
-) -> Result<Solution, StepError> {
+    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
+) -> Result<(Solution, Option<R>), StepError> {
     let mut solution = solve_uncertified(step, ni)?;
     let mut certify_options = *certify_options;
     if let Some(cross) = certify_options.cross_check.as_mut() {
         cross.bounds = ni.bounds;
     }
-    let c = certify(step, &solution, &certify_options)?;
+    let (c, beside) = certify_beside(step, &solution, &certify_options, beside)?;
     let summary = &mut solution.summary;
     summary.status = c.status;
     summary.reachability_step_time_s = c.reachability_step_time_s;
@@ -471,7 +489,7 @@ fn solve_certified(
     summary.verification = c.verification;
     solution.export = c.export;
     solution.export_error = c.export_error;
-    Ok(solution)
+    Ok((solution, beside))
 }
 
 /// The summary of `phase_plane` before certification and before its outcome is filled in.

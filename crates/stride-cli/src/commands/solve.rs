@@ -1,12 +1,13 @@
 //! `stride solve`: one step solved, exported, checked and written.
 
 use std::path::Path;
+use std::sync::{Mutex, PoisonError};
 
 use anyhow::Result;
 use stride_biped::simulate::SUBSTEPS;
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{
-    self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, MANIFEST,
+    self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, VerifyError, MANIFEST,
 };
 use stride_biped::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
 use stride_biped::{Trajectory, Verification};
@@ -51,10 +52,11 @@ impl Run {
 /// The exported solution's certificate and forward simulation (none for an infeasible step).
 type Checked = Option<(Verification, Simulation)>;
 
-/// `stride solve`: the step solved, certified and exported in memory, then every file
-/// written into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error
-/// nothing is written. A step that is not certified ok ends in a [`StatusExit`] after its
-/// files are written.
+/// `stride solve`: the step solved, certified and exported in memory, every file written
+/// into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error nothing is
+/// written. The series files are written, read back and simulated beside the independent
+/// check of the series ([`stride_biped::solve_step_beside`]). A step that is not certified
+/// ok ends in a [`StatusExit`] after its files are written.
 pub fn solve(
     inputs: &Inputs,
     out: &Path,
@@ -69,10 +71,26 @@ pub fn solve(
     let options = args.options(cross_check)?;
     let folder = RunFolder::claim(out, MANIFEST)?;
     let started = std::time::Instant::now();
-    let sol = stride_biped::solve_step(&step, &options)?;
-    let elapsed = started.elapsed();
-    let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
-    let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &sol.export))?;
+    let (sol, run, summary, checked, elapsed) = folder.build(|dir| {
+        // The NI step of the last solve whose series files were written into `dir`: a
+        // refined solve writes them again, and a solve that ends in the solver's error after
+        // writing them leaves the previous answer returned with another's files.
+        let last = Mutex::new(None);
+        let (sol, written) = stride_biped::solve_step_beside(&step, &options, |sol, export| {
+            *last.lock().unwrap_or_else(PoisonError::into_inner) = Some(sol.summary.ni_step);
+            let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
+            series_files(dir, &run, &step, sol, export)
+        })?;
+        let elapsed = started.elapsed();
+        let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
+        let last = last.into_inner().unwrap_or_else(PoisonError::into_inner);
+        let written = match written {
+            Some(written) if last == Some(sol.summary.ni_step) => written?,
+            _ => series_files(dir, &run, &step, &sol, &sol.export)?,
+        };
+        let (summary, checked) = write_run(dir, &run, &step, &sol, written)?;
+        Ok((sol, run, summary, checked, elapsed))
+    })?;
     if sol.summary.ni_step < options.ni.step {
         eprintln!(
             "refined to ds = {:e}: with ds = {:e} the step was not certified or the solver failed",
@@ -112,43 +130,72 @@ pub(crate) fn write_solved(
 ) -> Result<Summary> {
     let run = Run::new(step, options, sol.summary.ni_step, draw)?;
     std::fs::create_dir_all(dir)?;
-    let (summary, _) = write_run(dir, &run, step, sol, &sol.export)?;
+    let written = series_files(dir, &run, step, sol, &sol.export)?;
+    let (summary, _) = write_run(dir, &run, step, sol, written)?;
     Ok(summary)
 }
 
-/// Write every file of `run` into `dir`, the manifest last; returns the summary written and
-/// the certificate of the time series as written.
-fn write_run(
+/// The series files of a run as written ([`series_files`]).
+struct Written {
+    /// The exported series (`None`: there is none).
+    series: Option<Profile>,
+    /// `profile.csv` as read back (`None` without a series).
+    read: Option<Profile>,
+    /// The forward simulation of the exported series (`None` without one).
+    simulation: Option<Result<Simulation, VerifyError>>,
+}
+
+/// The files of `run` in `dir` that hold the series `export` of `sol` (`write_series`),
+/// `profile.csv` read back, and the forward simulation of the series as exported, run
+/// while the files are written and read (it is the longest: it starts first). The
+/// simulation is the file's only if the series is certified in memory and the file reads
+/// back to it (`write_run`).
+fn series_files(
     dir: &Path,
     run: &Run,
     step: &Step,
     sol: &Solution,
     export: &Trajectory,
-) -> Result<(Summary, Checked)> {
+) -> Result<Written> {
     let profile_path = dir.join("profile.csv");
     let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
-    // The forward simulation of the series certified in memory runs while the files are
-    // written and `profile.csv` is read back; it is the file's if the file reads back to the
-    // same series (`check`). A series not certified in memory stands for nothing: the file's
-    // rows are then checked and simulated.
-    let certified = series
-        .as_ref()
-        .filter(|_| sol.summary.verification.is_some());
-    let (read, simulated) = rayon::join(
+    let (simulation, read) = rayon::join(
+        || {
+            let simulate = |p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS);
+            series.as_ref().map(simulate)
+        },
         || {
             write_series(dir, run, step, sol, export, &profile_path)?;
             let read = series.as_ref().map(|_| read_series(&profile_path));
             read.transpose()
         },
-        || certified.map(|p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS)),
     );
+    Ok(Written {
+        read: read?,
+        series,
+        simulation,
+    })
+}
+
+/// Write the remaining files of `run` into `dir` (the series files are `written`), the
+/// manifest last; returns the summary written and the certificate of the time series as
+/// written: the one certified in memory, with its forward simulation, where the file reads
+/// back to that series (`check`); a series not certified in memory stands for nothing, and
+/// the file's rows are then checked and simulated.
+fn write_run(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    written: Written,
+) -> Result<(Summary, Checked)> {
     let mut summary = sol.summary.clone();
-    let checked = if let (Some(series), Some(read)) = (series, read?) {
+    let checked = if let (Some(series), Some(read)) = (written.series, written.read) {
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
         let known = sol.summary.verification.as_ref().map(|v| Certified {
             profile: series,
             verification: v,
-            simulation: simulated.and_then(Result::ok),
+            simulation: written.simulation.and_then(Result::ok),
         });
         Some(check(
             step.robot(),
