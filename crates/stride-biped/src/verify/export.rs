@@ -543,7 +543,7 @@ impl Plan {
 /// About how many intervals of the export one run holds (`runs`): enough that a run's
 /// bookkeeping is small against its intervals, few enough that the runs keep both cores
 /// busy beside the cross-check.
-const RUN_INTERVALS: usize = 16;
+const RUN_INTERVALS: usize = 4;
 
 /// A run of consecutive nodes, the first at index `first` of all, exported on its own: the
 /// interval from each node to the next, the last one to `next` (the first node of the next
