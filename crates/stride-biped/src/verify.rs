@@ -327,18 +327,27 @@ impl Profile {
             });
         };
         let columns = CsvColumns::of_header(header)?;
-        let mut rows = Vec::new();
-        // One buffer of cells for every line (the cells borrow from `text`).
-        let mut cells = Vec::new();
-        for (i, line) in lines {
-            if !line.trim().is_empty() {
-                split_cells(line, &mut cells);
-                rows.push(columns.row(&cells, i + 1)?);
-            }
-        }
-        Ok(Profile { rows })
+        let lines: Vec<(usize, &str)> = lines.filter(|(_, l)| !l.trim().is_empty()).collect();
+        // The lines are independent of one another, so they are read in parallel, one
+        // buffer of cells per thread's run of lines (the cells borrow from `text`); an
+        // error is that of the first failing line.
+        let rows: Vec<Result<ProfileRow, VerifyError>> = lines
+            .par_iter()
+            .with_min_len(MIN_PARALLEL_LINES)
+            .map_init(Vec::new, |cells, &(i, line)| {
+                split_cells(line, cells);
+                columns.row(cells, i + 1)
+            })
+            .collect();
+        Ok(Profile {
+            rows: rows.into_iter().collect::<Result<_, _>>()?,
+        })
     }
 }
+
+/// The fewest lines of a `profile.csv` one thread reads ([`Profile::from_csv_str`]): a line
+/// costs a few thousand instructions, a hand-over to another thread about as much as ten.
+const MIN_PARALLEL_LINES: usize = 64;
 
 /// The smooth piece of every sample of `trajectory`: 0 at the first, one more at each
 /// repeated instant (a sample at the `t` and `s` of the one before), as the export writes

@@ -316,6 +316,51 @@ fn profile_csv_is_read_by_column_name_exactly() {
     }
 }
 
+/// The lines of a `profile.csv` are read in parallel runs: a long file with blank lines
+/// among its rows reads back to its rows, and of two malformed lines far apart (in different
+/// runs) the error names the first, with the line number it has in the file.
+#[test]
+fn a_long_profile_csv_reads_back_and_names_its_first_bad_line() {
+    let (_, _, step) = example1();
+    let profile = exported(&step, 4);
+    assert!(profile.rows.len() > 1000, "{} rows", profile.rows.len());
+    let mut columns: Vec<&str> = vec!["phase", "t", "s", "sdot", "piece"];
+    columns.extend(stride_biped::verify::FORCE_COLUMNS);
+    columns.extend(stride_biped::verify::COORD_COLUMNS);
+    columns.extend(stride_biped::verify::TORQUE_COLUMNS);
+    let text = csv(&profile, &columns);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    // Blank lines after the rows of lines 300 and 700 (file lines 301 and 702 are blank).
+    lines.insert(700, String::new());
+    lines.insert(300, "  ".to_string());
+    assert_eq!(
+        Profile::from_csv_str(&lines.join("\n")).unwrap().rows,
+        profile.rows
+    );
+    let broken = |at: &[usize]| {
+        let mut all = lines.clone();
+        for &k in at {
+            all[k - 1] = all[k - 1]
+                .replacen("ssp", "flying", 1)
+                .replacen("dsp", "flying", 1);
+        }
+        all.join("\n")
+    };
+    for (at, first) in [
+        (vec![900, 120], 120),
+        (vec![1900, 950], 950),
+        (vec![1500], 1500),
+    ] {
+        match Profile::from_csv_str(&broken(&at)) {
+            Err(VerifyError::Csv { line, message }) => {
+                assert_eq!(line, first);
+                assert!(message.contains("flying"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
 /// Each malformed `profile.csv` gives its line and its message, word for word (as the reader
 /// that split each line into a new `Vec` gave them); spaces around a cell are ignored.
 #[test]

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 
 pub use float::push_f64;
 
@@ -66,6 +67,10 @@ pub fn quoted_cell(text: Option<&str>) -> String {
     format!("\"{}\"", text.unwrap_or_default().replace(['"', ','], " "))
 }
 
+/// Rows of a [`Csv`] formatted by one thread in [`Csv::rows_with`]: a row of numbers costs a
+/// few thousand instructions, a hand-over to another thread about as much as ten.
+const PARALLEL_ROWS: usize = 64;
+
 /// A CSV table built in memory: a header and rows of numbers, written with full `f64`
 /// round-trip precision (Rust's shortest representation).
 #[derive(Debug, Clone, Default)]
@@ -103,6 +108,33 @@ impl Csv {
         cells(&mut row);
         debug_assert_eq!(row.cells, self.columns);
         self.text.push('\n');
+    }
+
+    /// Append one row per item of `items`, each written cell by cell by `cells` as
+    /// [`Csv::row_with`] writes one: the same text, formatted in parallel, a run of rows into
+    /// one buffer per thread, the buffers appended in order.
+    pub fn rows_with<T: Sync>(&mut self, items: &[T], cells: impl Fn(&mut CsvRow, &T) + Sync) {
+        let columns = self.columns;
+        let runs: Vec<String> = items
+            .par_chunks(PARALLEL_ROWS)
+            .map(|run| {
+                let mut text = String::new();
+                for item in run {
+                    let mut row = CsvRow {
+                        text: &mut text,
+                        cells: 0,
+                    };
+                    cells(&mut row, item);
+                    debug_assert_eq!(row.cells, columns);
+                    text.push('\n');
+                }
+                text
+            })
+            .collect();
+        self.text.reserve(runs.iter().map(String::len).sum());
+        for run in runs {
+            self.text.push_str(&run);
+        }
     }
 
     /// Append one row of already formatted cells.
@@ -386,4 +418,29 @@ pub fn progress_bar(len: usize, unit: &str) -> ProgressBar {
         ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows formatted in parallel runs are the text of the same rows appended one by one, in
+    /// order, for a table of many runs whose rows differ in length.
+    #[test]
+    fn rows_formatted_in_parallel_are_those_appended_one_by_one() {
+        let items: Vec<(f64, usize)> = (0..1000)
+            .map(|k| ((k as f64).sqrt() * 1e-3 - 0.01, k % 7))
+            .collect();
+        let cells = |row: &mut CsvRow, &(x, n): &(f64, usize)| {
+            row.num(x).num(-x * 1e6).text(&"ab".repeat(n));
+        };
+        let mut one_by_one = Csv::new(&["x", "y", "note"]);
+        for item in &items {
+            one_by_one.row_with(|row| cells(row, item));
+        }
+        let mut parallel = Csv::new(&["x", "y", "note"]);
+        parallel.rows_with(&items, cells);
+        assert_eq!(parallel.text, one_by_one.text);
+        assert_eq!(parallel.text.lines().count(), items.len() + 1);
+    }
 }

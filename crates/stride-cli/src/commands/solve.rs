@@ -357,31 +357,34 @@ fn profile_csv(export: &Trajectory) -> Csv {
     header.push("saturated".to_string());
     header.push(verify::PIECE_COLUMN.to_string());
     let mut csv = Csv::new(&header);
-    for (p, piece) in export.samples.iter().zip(verify::pieces_of(export)) {
+    let rows: Vec<_> = export
+        .samples
+        .iter()
+        .zip(verify::pieces_of(export))
+        .collect();
+    csv.rows_with(&rows, |row, &(p, piece)| {
         let f = &p.forces;
         let names = lambda_names(p.phase);
-        csv.row_with(|row| {
-            for v in [p.t, p.s, p.sdot, p.sddot].iter().chain(p.tau.iter()) {
-                row.num(*v);
+        for v in [p.t, p.s, p.sdot, p.sddot].iter().chain(p.tau.iter()) {
+            row.num(*v);
+        }
+        for v in [
+            f.stance_heel_z,
+            f.stance_toe_z,
+            f.stance_x,
+            f.swing_heel_z,
+            f.swing_x,
+        ] {
+            row.num(v);
+        }
+        row.opt(p.zmp_x).text(&p.phase.to_string());
+        for v in [&p.q, &p.qd, &p.qdd] {
+            for x in v.iter() {
+                row.num(*x);
             }
-            for v in [
-                f.stance_heel_z,
-                f.stance_toe_z,
-                f.stance_x,
-                f.swing_heel_z,
-                f.swing_x,
-            ] {
-                row.num(v);
-            }
-            row.opt(p.zmp_x).text(&p.phase.to_string());
-            for v in [&p.q, &p.qd, &p.qdd] {
-                for x in v.iter() {
-                    row.num(*x);
-                }
-            }
-            let saturated: Vec<&str> = p.saturated.iter().map(|&j| names[j]).collect();
-            row.text(&saturated.join(";")).text(&piece.to_string());
-        });
-    }
+        }
+        let saturated: Vec<&str> = p.saturated.iter().map(|&j| names[j]).collect();
+        row.text(&saturated.join(";")).text(&piece.to_string());
+    });
     csv
 }
