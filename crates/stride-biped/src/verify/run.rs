@@ -128,11 +128,29 @@ impl Manifest {
         program: String,
         export: ExportSpacing,
     ) -> Result<Manifest, VerifyError> {
+        Manifest::of_folder_with(dir, run_id, program, export, &BTreeMap::new())
+    }
+
+    /// [`Manifest::of_folder`], with the digests `known` of files of `dir` that their
+    /// writer hashed as it read them back (name to [`sha256_hex`] of the bytes read): those
+    /// files are not read again; every other entry is read and hashed.
+    pub fn of_folder_with(
+        dir: &Path,
+        run_id: RunId,
+        program: String,
+        export: ExportSpacing,
+        known: &BTreeMap<String, String>,
+    ) -> Result<Manifest, VerifyError> {
         let mut files = BTreeMap::new();
         for name in entries(dir)? {
-            let path = dir.join(&name);
-            let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
-            files.insert(name, sha256_hex(&bytes));
+            let digest = match known.get(&name) {
+                Some(digest) => digest.clone(),
+                None => {
+                    let path = dir.join(&name);
+                    sha256_hex(&std::fs::read(&path).map_err(|e| io_error(&path, e))?)
+                }
+            };
+            files.insert(name, digest);
         }
         Ok(Manifest {
             run_id,
@@ -257,4 +275,40 @@ pub fn check_folder(dir: &Path, manifest: &Manifest) -> Result<FolderCheck, Veri
         passed: problems.is_empty(),
         problems,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    /// A known digest stands for its file (it is not read again); every other file is read
+    /// and hashed, so that with the true digests known the manifest is the one of the files.
+    #[test]
+    fn a_manifest_takes_the_known_digests_and_hashes_the_other_files() {
+        let dir = std::env::temp_dir().join(format!("stride-manifest-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a.csv"), "t,s\n0,0\n").unwrap();
+        std::fs::write(dir.join("b.json"), "{}\n").unwrap();
+        let spacing = ExportSpacing {
+            solver_step: 0.002,
+            refinement: 4,
+        };
+        let id = RunId::of_request("test");
+        let manifest = |known: &[(&str, &str)]| {
+            let known = known
+                .iter()
+                .map(|(n, d)| (n.to_string(), d.to_string()))
+                .collect();
+            Manifest::of_folder_with(&dir, id.clone(), "p".into(), spacing, &known).unwrap()
+        };
+        let all = Manifest::of_folder(&dir, id.clone(), "p".into(), spacing).unwrap();
+        assert_eq!(all.files["a.csv"], sha256_hex(b"t,s\n0,0\n"));
+        assert_eq!(manifest(&[("a.csv", &sha256_hex(b"t,s\n0,0\n"))]), all);
+        let marked = manifest(&[("a.csv", "known")]);
+        assert_eq!(marked.files["a.csv"], "known");
+        assert_eq!(marked.files["b.json"], all.files["b.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

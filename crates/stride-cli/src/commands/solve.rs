@@ -1,5 +1,6 @@
 //! `stride solve`: one step solved, exported, checked and written.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::{Mutex, PoisonError};
 
@@ -15,11 +16,14 @@ use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
 
 use super::index::write_index;
-use super::verify::{check, read_series, report, verdict, Certified};
+use super::verify::{check, read_series_hashed, report, verdict, Certified};
 use super::StatusExit;
 use crate::figures;
 use crate::output::{write_json, Csv, RunFolder};
 use crate::{Inputs, SolverArgs};
+
+/// The file of the exported time series in a run folder.
+const PROFILE: &str = "profile.csv";
 
 /// The program that writes a run, as its manifest names it.
 pub(crate) const PROGRAM: &str = concat!("stride ", env!("CARGO_PKG_VERSION"));
@@ -141,13 +145,17 @@ struct Written {
     series: Option<Profile>,
     /// `profile.csv` as read back (`None` without a series).
     read: Option<Profile>,
+    /// The digests of the files hashed as they were read back (`profile.csv`'s), for the
+    /// manifest ([`Manifest::of_folder_with`]).
+    digests: BTreeMap<String, String>,
     /// The forward simulation of the exported series (`None` without one).
     simulation: Option<Result<Simulation, VerifyError>>,
 }
 
 /// The files of `run` in `dir` that hold the series `export` of `sol` (`write_series`),
-/// `profile.csv` read back, and the forward simulation of the series as exported, run
-/// while the files are written and read (it is the longest: it starts first). The
+/// `profile.csv` read back and hashed, and the forward simulation of the series as
+/// exported, run while the files are written and read (it is the longest: it starts
+/// first). The
 /// simulation is the file's only if the series is certified in memory and the file reads
 /// back to it (`write_run`).
 fn series_files(
@@ -157,7 +165,7 @@ fn series_files(
     sol: &Solution,
     export: &Trajectory,
 ) -> Result<Written> {
-    let profile_path = dir.join("profile.csv");
+    let profile_path = dir.join(PROFILE);
     let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
     let (simulation, read) = rayon::join(
         || {
@@ -166,12 +174,17 @@ fn series_files(
         },
         || {
             write_series(dir, run, step, sol, export, &profile_path)?;
-            let read = series.as_ref().map(|_| read_series(&profile_path));
+            let read = series.as_ref().map(|_| read_series_hashed(&profile_path));
             read.transpose()
         },
     );
+    let (read, digests) = match read? {
+        Some((read, digest)) => (Some(read), BTreeMap::from([(PROFILE.to_string(), digest)])),
+        None => (None, BTreeMap::new()),
+    };
     Ok(Written {
-        read: read?,
+        read,
+        digests,
         series,
         simulation,
     })
@@ -229,7 +242,7 @@ fn write_run(
         true => Some(figures::step_figures(dir, step, sol)?),
         false => None,
     };
-    finish_folder(dir, figs, &run.id, run.spacing)?;
+    finish_folder(dir, figs, &run.id, run.spacing, &written.digests)?;
     Ok((summary, checked))
 }
 
@@ -255,12 +268,14 @@ fn write_series(
 }
 
 /// The last files of a solve folder `dir`: the page of its figures `figs` (when drawn) and
-/// the manifest of every file in it, of run `id`.
+/// the manifest of every file in it, of run `id` (the files in `digests` hashed already as
+/// they were read back, [`Manifest::of_folder_with`]).
 pub(super) fn finish_folder(
     dir: &Path,
     figs: Option<Vec<figures::Figure>>,
     id: &RunId,
     spacing: ExportSpacing,
+    digests: &BTreeMap<String, String>,
 ) -> Result<()> {
     if let Some(figs) = figs {
         write_index(
@@ -269,7 +284,8 @@ pub(super) fn finish_folder(
             &[(std::path::PathBuf::new(), figs)],
         )?;
     }
-    let manifest = Manifest::of_folder(dir, id.clone(), PROGRAM.to_string(), spacing)?;
+    let manifest =
+        Manifest::of_folder_with(dir, id.clone(), PROGRAM.to_string(), spacing, digests)?;
     write_json(&dir.join(MANIFEST), &manifest)?;
     Ok(())
 }

@@ -297,7 +297,7 @@ fn write_run(
         )?),
         false => None,
     };
-    finish_folder(dir, figs, &run.id, run.spacing)
+    finish_folder(dir, figs, &run.id, run.spacing, &Default::default())
 }
 
 /// The cross-check for people.

@@ -42,9 +42,27 @@ pub(crate) struct Certified<'a> {
 
 /// The time series of the file `profile` (a `profile.csv`).
 pub(crate) fn read_series(profile: &Path) -> Result<Profile> {
-    let text = std::fs::read_to_string(profile)
-        .with_context(|| format!("cannot read {}", profile.display()))?;
-    Profile::from_csv_str(&text).with_context(|| profile.display().to_string())
+    Profile::from_csv_str(&read_text(profile)?).with_context(|| profile.display().to_string())
+}
+
+/// The time series of the file `profile` ([`read_series`]) and the SHA-256 of its bytes as
+/// read ([`verify::sha256::sha256_hex`], the digest its run's manifest records), computed
+/// beside the parsing.
+pub(crate) fn read_series_hashed(profile: &Path) -> Result<(Profile, String)> {
+    let text = read_text(profile)?;
+    let (series, digest) = rayon::join(
+        || Profile::from_csv_str(&text),
+        || verify::sha256::sha256_hex(text.as_bytes()),
+    );
+    Ok((
+        series.with_context(|| profile.display().to_string())?,
+        digest,
+    ))
+}
+
+/// The text of the file `path`.
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
 /// The certificate of the whole solution and the forward simulation of the time series
