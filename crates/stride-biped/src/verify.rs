@@ -915,8 +915,11 @@ pub fn verify(
         friction: Violation::none(),
         contacts: Violation::none(),
     };
-    rows.iter().for_each(|r| ineq.row(r));
-    let eom = eom_check(robot, rows);
+    // The inequalities beside the equations of motion (independent of each other).
+    let (eom, ()) = rayon::join(
+        || eom_check(robot, rows),
+        || rows.iter().for_each(|r| ineq.row(r)),
+    );
     let found = Found {
         torque: ineq.torque,
         normal: ineq.normal,

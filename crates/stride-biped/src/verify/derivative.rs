@@ -6,6 +6,7 @@
 //! ([`balanced_levels`]).
 
 use nalgebra::DVector;
+use rayon::prelude::*;
 use stride_dynamics::Coords;
 
 use super::ProfileRow;
@@ -44,9 +45,9 @@ impl Posture for DVector<f64> {
 
 /// One row of a time series of postures: its time, the contact phase it belongs to (a
 /// smooth piece never spans two), and its posture.
-pub trait Sampled: Clone {
+pub trait Sampled: Clone + Sync {
     /// The posture vector.
-    type Q: Posture;
+    type Q: Posture + Send;
     /// Time, s.
     fn time(&self) -> f64;
     /// The contact phase, as a number.
@@ -240,14 +241,25 @@ pub(crate) fn first_derivatives<R: Sampled>(rows: &[R]) -> Rates<R::Q> {
 /// [`derivatives`], so that every row gets derivatives from the `stride` times coarser
 /// sampling. `None` at rows whose sub-series has fewer than 3 samples.
 pub fn derivatives_at_stride<R: Sampled>(rows: &[R], stride: usize) -> Vec<Rates<R::Q>> {
-    let mut out = vec![None; rows.len()];
-    for (start, end) in pieces(rows) {
-        for offset in 0..stride.min(end - start) {
-            let picked: Vec<usize> = (start + offset..end).step_by(stride).collect();
+    let series: Vec<Vec<usize>> = pieces(rows)
+        .into_iter()
+        .flat_map(|(start, end)| {
+            (0..stride.min(end - start))
+                .map(move |offset| (start + offset..end).step_by(stride).collect())
+        })
+        .collect();
+    // Each sub-series is differentiated on its own, so they are in parallel.
+    let derived: Vec<Vec<Rates<R::Q>>> = series
+        .par_iter()
+        .map(|picked| {
             let sub: Vec<R> = picked.iter().map(|&k| rows[k].clone()).collect();
-            for (&k, d) in picked.iter().zip(derivatives(&sub)) {
-                out[k] = d;
-            }
+            derivatives(&sub)
+        })
+        .collect();
+    let mut out = vec![None; rows.len()];
+    for (picked, rates) in series.iter().zip(derived) {
+        for (&k, d) in picked.iter().zip(rates) {
+            out[k] = d;
         }
     }
     out
