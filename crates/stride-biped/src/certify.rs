@@ -207,6 +207,33 @@ fn reach_cross_check(
     Ok((coarse.step_time(), Some(cc)))
 }
 
+/// Work on an exported series that runs beside its independent check ([`certify_beside`]),
+/// each part called as `part(solution, series)`: `first` at once on the thread that
+/// exported the series (the longest part, such as its forward simulation), `then` handed to
+/// another thread ahead of the check (such as writing the series), the check following it
+/// there, so that the check's parallel parts find the first thread free when `first` ends.
+#[derive(Debug, Clone, Copy)]
+pub struct Beside<F, G> {
+    /// The part started at once.
+    pub first: F,
+    /// The part handed out ahead of the check.
+    pub then: G,
+}
+
+/// A part of the work beside the independent check ([`Beside`]).
+pub trait BesideFn<R>: Fn(&Solution, &Trajectory) -> R + Sync {}
+
+impl<R, F: Fn(&Solution, &Trajectory) -> R + Sync> BesideFn<R> for F {}
+
+/// No work beside the check.
+pub(crate) type Nothing = Beside<fn(&Solution, &Trajectory), fn(&Solution, &Trajectory)>;
+
+/// No work beside the check ([`certify`], [`crate::solve_step`]).
+pub(crate) const NOTHING: Nothing = Beside {
+    first: |_, _| (),
+    then: |_, _| (),
+};
+
 /// The export of a solution with its independent check, and what ran beside the check.
 struct Exported<R> {
     /// The series (empty on failure).
@@ -219,32 +246,31 @@ struct Exported<R> {
     beside: Option<R>,
 }
 
-/// The export of `solution` and its independent check, with `beside` run on the series
-/// (first, on this thread: the check can be taken up by another one).
-fn export_and_verify<R: Send>(
+/// The export of `solution` and its independent check, with the parts of `beside` run on
+/// the series ([`Beside`]: `then` and the check handed out in that order, `first` run here).
+fn export_and_verify<A: Send, B: Send>(
     step: &Step,
     solution: &Solution,
     refinement: usize,
-    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
-) -> Exported<R> {
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Exported<(A, B)> {
     match dense_trajectory(step, solution, refinement) {
         Ok(export) => {
-            let (r, v) = rayon::join(
-                || beside(solution, &export),
-                || {
-                    verify(
-                        step.robot(),
-                        step.terms(),
-                        &Profile::from_trajectory(&export),
-                    )
-                    .ok()
-                },
-            );
+            let (mut then, mut verification) = (None, None);
+            let first = rayon::scope(|s| {
+                // Another thread takes the older of the two first.
+                s.spawn(|_| then = Some((beside.then)(solution, &export)));
+                s.spawn(|_| {
+                    let profile = Profile::from_trajectory(&export);
+                    verification = verify(step.robot(), step.terms(), &profile).ok();
+                });
+                (beside.first)(solution, &export)
+            });
             Exported {
                 export,
                 error: None,
-                verification: v,
-                beside: Some(r),
+                verification,
+                beside: then.map(|then| (first, then)),
             }
         }
         Err(e) => Exported {
@@ -265,20 +291,19 @@ pub fn certify(
     solution: &Solution,
     options: &CertifyOptions,
 ) -> Result<Certificate, StepError> {
-    certify_beside(step, solution, options, &|_: &Solution, _: &Trajectory| ()).map(|(c, _)| c)
+    certify_beside(step, solution, options, &NOTHING).map(|(c, _)| c)
 }
 
-/// [`certify`], with `beside` run on the exported series (`beside(solution, series)`) as
-/// soon as it exists, beside its independent check and the cross-check, and its result
-/// (`None` where there is no series: an infeasible step, or the export failed). What
-/// `beside` computes must not be taken for the certified series' until the certificate
-/// says so.
-pub fn certify_beside<R: Send>(
+/// [`certify`], with the parts of `beside` run on the exported series as soon as it exists,
+/// beside its independent check and the cross-check ([`Beside`]), and their results
+/// (`None` where there is no series: an infeasible step, or the export failed). What they
+/// compute must not be taken for the certified series' until the certificate says so.
+pub fn certify_beside<A: Send, B: Send>(
     step: &Step,
     solution: &Solution,
     options: &CertifyOptions,
-    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
-) -> Result<(Certificate, Option<R>), StepError> {
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Certificate, Option<(A, B)>), StepError> {
     let outcome = &solution.phase_plane.outcome;
     let feasible = outcome.feasible();
     let answer = match (feasible, outcome.unbounded()) {

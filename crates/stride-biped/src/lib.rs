@@ -25,7 +25,9 @@ pub mod tree_trajectory;
 pub mod tree_verify;
 pub mod verify;
 
-pub use certify::{certify, certify_beside, Certificate, CertifyOptions, Check, Status};
+pub use certify::{
+    certify, certify_beside, Beside, BesideFn, Certificate, CertifyOptions, Check, Status,
+};
 pub use cross_check::{cross_check, CrossCheck, CrossCheckOptions, NiAnswer, Reach};
 pub use error::StepError;
 pub use inspect::{inspect, Inspection};

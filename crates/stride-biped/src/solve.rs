@@ -12,7 +12,9 @@ use stride_phase::{
 };
 use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
-use crate::certify::{certify_beside, exact_passes, CertifyOptions, Status};
+use crate::certify::{
+    certify_beside, exact_passes, Beside, BesideFn, CertifyOptions, Status, NOTHING,
+};
 use crate::cross_check::CrossCheck;
 use crate::diagnosis::{diagnose, Diagnosis};
 use crate::error::StepError;
@@ -394,22 +396,22 @@ pub(crate) fn effort(x: f64) -> String {
 /// finest answer the solver gave (its status says which check failed), else the solver's
 /// error. [`Summary::ni_step`] records the step used.
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
-    solve_step_beside(step, options, |_: &Solution, _: &Trajectory| ()).map(|(sol, _)| sol)
+    solve_step_beside(step, options, NOTHING).map(|(sol, _)| sol)
 }
 
-/// [`solve_step`], with `beside` run on the exported series of every solve it certifies
-/// (`beside(solution, series)`, the solution not yet certified: [`Solution::export`] is
-/// empty and the series is the second argument), as soon as the series exists and beside
-/// its independent check and the cross-check ([`crate::certify::certify_beside`]): work
-/// that needs only the series, such as its forward simulation or writing it, is then done
-/// while the certificate is computed. Returns the solution and `beside`'s result on its
-/// series (`None` without one). A refined solve calls `beside` again, so a call's effects
-/// outside its result may belong to a solve that is not the one returned.
-pub fn solve_step_beside<R: Send>(
+/// [`solve_step`], with the parts of `beside` run on the exported series of every solve it
+/// certifies (`part(solution, series)`, the solution not yet certified: [`Solution::export`]
+/// is empty and the series is the second argument), as soon as the series exists and
+/// beside its independent check and the cross-check ([`crate::certify::certify_beside`],
+/// [`Beside`]): work that needs only the series, such as its forward simulation or writing
+/// it, is then done while the certificate is computed. Returns the solution and the parts'
+/// results on its series (`None` without one). A refined solve calls them again, so a
+/// call's effects outside its result may belong to a solve that is not the one returned.
+pub fn solve_step_beside<A: Send, B: Send>(
     step: &Step,
     options: &SolveOptions,
-    beside: impl Fn(&Solution, &Trajectory) -> R + Sync,
-) -> Result<(Solution, Option<R>), StepError> {
+    beside: Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Solution, Option<(A, B)>), StepError> {
     with_refinement(
         options.ni,
         options.certify.refinements,
@@ -468,14 +470,14 @@ pub(crate) fn with_refinement<T>(
     }
 }
 
-/// One solve of `step` with the NI options `ni`, certified with `certify`, and `beside`'s
-/// result on its series ([`solve_step_beside`]).
-fn solve_certified<R: Send>(
+/// One solve of `step` with the NI options `ni`, certified with `certify`, and the results
+/// of `beside`'s parts on its series ([`solve_step_beside`]).
+fn solve_certified<A: Send, B: Send>(
     step: &Step,
     ni: &NiOptions,
     certify_options: &CertifyOptions,
-    beside: &(impl Fn(&Solution, &Trajectory) -> R + Sync),
-) -> Result<(Solution, Option<R>), StepError> {
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Solution, Option<(A, B)>), StepError> {
     let mut solution = solve_uncertified(step, ni)?;
     let mut certify_options = *certify_options;
     if let Some(cross) = certify_options.cross_check.as_mut() {

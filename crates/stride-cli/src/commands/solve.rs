@@ -10,7 +10,7 @@ use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{
     self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, VerifyError, MANIFEST,
 };
-use stride_biped::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
+use stride_biped::{Beside, Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
 use stride_biped::{Trajectory, Verification};
 use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
@@ -80,16 +80,24 @@ pub fn solve(
         // refined solve writes them again, and a solve that ends in the solver's error after
         // writing them leaves the previous answer returned with another's files.
         let last = Mutex::new(None);
-        let (sol, written) = stride_biped::solve_step_beside(&step, &options, |sol, export| {
-            *last.lock().unwrap_or_else(PoisonError::into_inner) = Some(sol.summary.ni_step);
-            let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
-            series_files(dir, &run, &step, sol, export)
-        })?;
+        let beside = Beside {
+            first: |_: &Solution, export: &Trajectory| simulated(&step, export),
+            then: |sol: &Solution, export: &Trajectory| {
+                *last.lock().unwrap_or_else(PoisonError::into_inner) = Some(sol.summary.ni_step);
+                let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
+                write_and_read(dir, &run, &step, sol, export)
+            },
+        };
+        let (sol, beside) = stride_biped::solve_step_beside(&step, &options, beside)?;
         let elapsed = started.elapsed();
         let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
         let last = last.into_inner().unwrap_or_else(PoisonError::into_inner);
-        let written = match written {
-            Some(written) if last == Some(sol.summary.ni_step) => written?,
+        let written = match beside {
+            Some(((series, simulation), files)) if last == Some(sol.summary.ni_step) => Written {
+                series,
+                simulation,
+                files: files?,
+            },
             _ => series_files(dir, &run, &step, &sol, &sol.export)?,
         };
         let (summary, checked) = write_run(dir, &run, &step, &sol, written)?;
@@ -143,21 +151,61 @@ pub(crate) fn write_solved(
 struct Written {
     /// The exported series (`None`: there is none).
     series: Option<Profile>,
+    /// The forward simulation of the exported series (`None` without one).
+    simulation: Option<Result<Simulation, VerifyError>>,
+    /// The files as written and read back.
+    files: SeriesFiles,
+}
+
+/// The series files of a run as written and read back ([`write_and_read`]).
+struct SeriesFiles {
     /// `profile.csv` as read back (`None` without a series).
     read: Option<Profile>,
     /// The digests of the files hashed as they were read back (`profile.csv`'s), for the
     /// manifest ([`Manifest::of_folder_with`]).
     digests: BTreeMap<String, String>,
-    /// The forward simulation of the exported series (`None` without one).
-    simulation: Option<Result<Simulation, VerifyError>>,
+}
+
+/// The exported series `export` as a time series and its forward simulation (`None`
+/// without a series). The simulation is the file's only if the series is certified in
+/// memory and the file reads back to it (`write_run`).
+type Simulated = (Option<Profile>, Option<Result<Simulation, VerifyError>>);
+
+/// [`Simulated`] of `export`, a series of `step`.
+fn simulated(step: &Step, export: &Trajectory) -> Simulated {
+    let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
+    let simulate = |p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS);
+    let simulation = series.as_ref().map(simulate);
+    (series, simulation)
 }
 
 /// The files of `run` in `dir` that hold the series `export` of `sol` (`write_series`),
-/// `profile.csv` read back and hashed, and the forward simulation of the series as
-/// exported, run while the files are written and read (it is the longest: it starts
-/// first). The
-/// simulation is the file's only if the series is certified in memory and the file reads
-/// back to it (`write_run`).
+/// and `profile.csv` read back and hashed (without a series, not read).
+fn write_and_read(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    export: &Trajectory,
+) -> Result<SeriesFiles> {
+    let profile_path = dir.join(PROFILE);
+    write_series(dir, run, step, sol, export, &profile_path)?;
+    if export.samples.is_empty() {
+        return Ok(SeriesFiles {
+            read: None,
+            digests: BTreeMap::new(),
+        });
+    }
+    let (read, digest) = read_series_hashed(&profile_path)?;
+    Ok(SeriesFiles {
+        read: Some(read),
+        digests: BTreeMap::from([(PROFILE.to_string(), digest)]),
+    })
+}
+
+/// The series files of `run` in `dir` ([`write_and_read`]) and the forward simulation of
+/// the series ([`simulated`]), run while the files are written and read (it is the
+/// longest: it starts first).
 fn series_files(
     dir: &Path,
     run: &Run,
@@ -165,28 +213,14 @@ fn series_files(
     sol: &Solution,
     export: &Trajectory,
 ) -> Result<Written> {
-    let profile_path = dir.join(PROFILE);
-    let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
-    let (simulation, read) = rayon::join(
-        || {
-            let simulate = |p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS);
-            series.as_ref().map(simulate)
-        },
-        || {
-            write_series(dir, run, step, sol, export, &profile_path)?;
-            let read = series.as_ref().map(|_| read_series_hashed(&profile_path));
-            read.transpose()
-        },
+    let ((series, simulation), files) = rayon::join(
+        || simulated(step, export),
+        || write_and_read(dir, run, step, sol, export),
     );
-    let (read, digests) = match read? {
-        Some((read, digest)) => (Some(read), BTreeMap::from([(PROFILE.to_string(), digest)])),
-        None => (None, BTreeMap::new()),
-    };
     Ok(Written {
-        read,
-        digests,
         series,
         simulation,
+        files: files?,
     })
 }
 
@@ -203,7 +237,7 @@ fn write_run(
     written: Written,
 ) -> Result<(Summary, Checked)> {
     let mut summary = sol.summary.clone();
-    let checked = if let (Some(series), Some(read)) = (written.series, written.read) {
+    let checked = if let (Some(series), Some(read)) = (written.series, written.files.read) {
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
         let known = sol.summary.verification.as_ref().map(|v| Certified {
             profile: series,
@@ -242,7 +276,7 @@ fn write_run(
         true => Some(figures::step_figures(dir, step, sol)?),
         false => None,
     };
-    finish_folder(dir, figs, &run.id, run.spacing, &written.digests)?;
+    finish_folder(dir, figs, &run.id, run.spacing, &written.files.digests)?;
     Ok((summary, checked))
 }
 
