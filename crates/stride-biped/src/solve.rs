@@ -386,9 +386,10 @@ pub(crate) fn effort(x: f64) -> String {
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
-/// the summary, then certify it ([`certify`]): the status is [`Status::Ok`] only when every
-/// check passes. Infeasibility is a normal result ([`Status::Infeasible`] with a reason), and
-/// so is a step that no constraint limits ([`Status::Unbounded`], with where and which way).
+/// the summary, then certify it ([`certify`](crate::certify::certify)): the status is
+/// [`Status::Ok`] only when every check passes. Infeasibility is a normal result
+/// ([`Status::Infeasible`] with a reason), and so is a step that no constraint limits
+/// ([`Status::Unbounded`], with where and which way).
 ///
 /// When the NI solver fails or a check does not certify its answer, the step is solved again
 /// with half the NI step (and its derivative step at most a tenth of it), at most
@@ -546,10 +547,11 @@ fn profile_points(step: &Step, samples: &[stride_phase::ProfileSample]) -> Vec<P
 
 /// The NI solver's step of `step` with its trajectory and exact check, not yet certified:
 /// the part of [`solve_step`] that finds the answer, without the certification
-/// ([`certify`]: the exported time series, its independent check and the cross-check) or
-/// the refinement of the NI step. The summary's status is [`Status::Infeasible`] until
-/// [`certify`] sets it (read [`Summary::step_time_s`], [`Summary::infeasible`] and
-/// [`Summary::unbounded`] for the outcome), and [`Solution::export`] is empty. Used by the
+/// ([`certify`](crate::certify::certify): the exported time series, its independent check
+/// and the cross-check) or the refinement of the NI step. The summary's status is
+/// [`Status::Infeasible`] until [`certify`](crate::certify::certify) sets it (read
+/// [`Summary::step_time_s`], [`Summary::infeasible`] and [`Summary::unbounded`] for the
+/// outcome), and [`Solution::export`] is empty. Used by the
 /// benchmarks (`benches/example1.rs`, the comparison with toppra of `cargo xtask bench`).
 pub fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);
