@@ -207,24 +207,78 @@ fn reach_cross_check(
     Ok((coarse.step_time(), Some(cc)))
 }
 
-/// The export of `solution` and its independent check: the series (empty on failure), the
-/// export's error, and the check (`None` without a series of at least 3 rows).
-fn export_and_verify(
+/// Work on an exported series that runs beside its independent check ([`certify_beside`]),
+/// each part called as `part(solution, series)`: `first` at once on the thread that
+/// exported the series (the longest part, such as its forward simulation), `then` handed to
+/// another thread ahead of the check (such as writing the series), the check following it
+/// there, so that the check's parallel parts find the first thread free when `first` ends.
+#[derive(Debug, Clone, Copy)]
+pub struct Beside<F, G> {
+    /// The part started at once.
+    pub first: F,
+    /// The part handed out ahead of the check.
+    pub then: G,
+}
+
+/// A part of the work beside the independent check ([`Beside`]).
+pub trait BesideFn<R>: Fn(&Solution, &Trajectory) -> R + Sync {}
+
+impl<R, F: Fn(&Solution, &Trajectory) -> R + Sync> BesideFn<R> for F {}
+
+/// No work beside the check.
+pub(crate) type Nothing = Beside<fn(&Solution, &Trajectory), fn(&Solution, &Trajectory)>;
+
+/// No work beside the check ([`certify`], [`crate::solve_step`]).
+pub(crate) const NOTHING: Nothing = Beside {
+    first: |_, _| (),
+    then: |_, _| (),
+};
+
+/// The export of a solution with its independent check, and what ran beside the check.
+struct Exported<R> {
+    /// The series (empty on failure).
+    export: Trajectory,
+    /// Why the export failed, when it did.
+    error: Option<String>,
+    /// The independent check (`None` without a series of at least 3 rows).
+    verification: Option<Verification>,
+    /// What ran on the series beside its check (`None` without a series).
+    beside: Option<R>,
+}
+
+/// The export of `solution` and its independent check, with the parts of `beside` run on
+/// the series ([`Beside`]: `then` and the check handed out in that order, `first` run here).
+fn export_and_verify<A: Send, B: Send>(
     step: &Step,
     solution: &Solution,
     refinement: usize,
-) -> (Trajectory, Option<String>, Option<Verification>) {
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Exported<(A, B)> {
     match dense_trajectory(step, solution, refinement) {
         Ok(export) => {
-            let v = verify(
-                step.robot(),
-                step.terms(),
-                &Profile::from_trajectory(&export),
-            )
-            .ok();
-            (export, None, v)
+            let (mut then, mut verification) = (None, None);
+            let first = rayon::scope(|s| {
+                // Another thread takes the older of the two first.
+                s.spawn(|_| then = Some((beside.then)(solution, &export)));
+                s.spawn(|_| {
+                    let profile = Profile::from_trajectory(&export);
+                    verification = verify(step.robot(), step.terms(), &profile).ok();
+                });
+                (beside.first)(solution, &export)
+            });
+            Exported {
+                export,
+                error: None,
+                verification,
+                beside: then.map(|then| (first, then)),
+            }
         }
-        Err(e) => (Trajectory::empty(), Some(e.to_string()), None),
+        Err(e) => Exported {
+            export: Trajectory::empty(),
+            error: Some(e.to_string()),
+            verification: None,
+            beside: None,
+        },
     }
 }
 
@@ -237,6 +291,19 @@ pub fn certify(
     solution: &Solution,
     options: &CertifyOptions,
 ) -> Result<Certificate, StepError> {
+    certify_beside(step, solution, options, &NOTHING).map(|(c, _)| c)
+}
+
+/// [`certify`], with the parts of `beside` run on the exported series as soon as it exists,
+/// beside its independent check and the cross-check ([`Beside`]), and their results
+/// (`None` where there is no series: an infeasible step, or the export failed). What they
+/// compute must not be taken for the certified series' until the certificate says so.
+pub fn certify_beside<A: Send, B: Send>(
+    step: &Step,
+    solution: &Solution,
+    options: &CertifyOptions,
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Certificate, Option<(A, B)>), StepError> {
     let outcome = &solution.phase_plane.outcome;
     let feasible = outcome.feasible();
     let answer = match (feasible, outcome.unbounded()) {
@@ -248,28 +315,33 @@ pub fn certify(
     let (cross_checked, exported) = rayon::join(
         || reach_cross_check(step, solution.summary.boundary, answer, options),
         || match feasible {
-            Some(_) => export_and_verify(step, solution, options.export_refinement),
-            None => (Trajectory::empty(), None, None),
+            Some(_) => export_and_verify(step, solution, options.export_refinement, beside),
+            None => Exported {
+                export: Trajectory::empty(),
+                error: None,
+                verification: None,
+                beside: None,
+            },
         },
     );
     let (coarse, cross) = cross_checked?;
-    let (export, export_error, verification) = exported;
     let status = Checks {
         answer,
         exact: exact_passes(solution.summary.max_violation.as_ref(), options.exact_bound),
-        export: export_error.is_none(),
-        independent: verification.as_ref().is_some_and(|v| v.passed),
+        export: exported.error.is_none(),
+        independent: exported.verification.as_ref().is_some_and(|v| v.passed),
         cross: cross.map(|c| c.agrees()),
     }
     .status();
-    Ok(Certificate {
+    let certificate = Certificate {
         status,
-        export,
-        export_error,
-        verification,
+        export: exported.export,
+        export_error: exported.error,
+        verification: exported.verification,
         reachability_step_time_s: coarse,
         cross_check: cross,
-    })
+    };
+    Ok((certificate, exported.beside))
 }
 
 #[cfg(test)]

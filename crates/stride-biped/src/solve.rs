@@ -12,7 +12,9 @@ use stride_phase::{
 };
 use stride_polygon::{Bound, Direction, Region, RegionBounds, Side, Source};
 
-use crate::certify::{certify, exact_passes, CertifyOptions, Status};
+use crate::certify::{
+    certify_beside, exact_passes, Beside, BesideFn, CertifyOptions, Status, NOTHING,
+};
 use crate::cross_check::CrossCheck;
 use crate::diagnosis::{diagnose, Diagnosis};
 use crate::error::StepError;
@@ -384,9 +386,10 @@ pub(crate) fn effort(x: f64) -> String {
 }
 
 /// Solve one step of `step` with `options`: the minimum-time profile, the trajectory, and
-/// the summary, then certify it ([`certify`]): the status is [`Status::Ok`] only when every
-/// check passes. Infeasibility is a normal result ([`Status::Infeasible`] with a reason), and
-/// so is a step that no constraint limits ([`Status::Unbounded`], with where and which way).
+/// the summary, then certify it ([`certify`](crate::certify::certify)): the status is
+/// [`Status::Ok`] only when every check passes. Infeasibility is a normal result
+/// ([`Status::Infeasible`] with a reason), and so is a step that no constraint limits
+/// ([`Status::Unbounded`], with where and which way).
 ///
 /// When the NI solver fails or a check does not certify its answer, the step is solved again
 /// with half the NI step (and its derivative step at most a tenth of it), at most
@@ -394,11 +397,27 @@ pub(crate) fn effort(x: f64) -> String {
 /// finest answer the solver gave (its status says which check failed), else the solver's
 /// error. [`Summary::ni_step`] records the step used.
 pub fn solve_step(step: &Step, options: &SolveOptions) -> Result<Solution, StepError> {
+    solve_step_beside(step, options, NOTHING).map(|(sol, _)| sol)
+}
+
+/// [`solve_step`], with the parts of `beside` run on the exported series of every solve it
+/// certifies (`part(solution, series)`, the solution not yet certified: [`Solution::export`]
+/// is empty and the series is the second argument), as soon as the series exists and
+/// beside its independent check and the cross-check ([`crate::certify::certify_beside`],
+/// [`Beside`]): work that needs only the series, such as its forward simulation or writing
+/// it, is then done while the certificate is computed. Returns the solution and the parts'
+/// results on its series (`None` without one). A refined solve calls them again, so a
+/// call's effects outside its result may belong to a solve that is not the one returned.
+pub fn solve_step_beside<A: Send, B: Send>(
+    step: &Step,
+    options: &SolveOptions,
+    beside: Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Solution, Option<(A, B)>), StepError> {
     with_refinement(
         options.ni,
         options.certify.refinements,
-        |ni| solve_certified(step, ni, &options.certify),
-        |sol| matches!(sol.summary.status, Status::CheckFailed { .. }),
+        |ni| solve_certified(step, ni, &options.certify, &beside),
+        |(sol, _)| matches!(sol.summary.status, Status::CheckFailed { .. }),
     )
 }
 
@@ -452,18 +471,20 @@ pub(crate) fn with_refinement<T>(
     }
 }
 
-/// One solve of `step` with the NI options `ni`, certified with `certify`.
-fn solve_certified(
+/// One solve of `step` with the NI options `ni`, certified with `certify`, and the results
+/// of `beside`'s parts on its series ([`solve_step_beside`]).
+fn solve_certified<A: Send, B: Send>(
     step: &Step,
     ni: &NiOptions,
     certify_options: &CertifyOptions,
-) -> Result<Solution, StepError> {
+    beside: &Beside<impl BesideFn<A>, impl BesideFn<B>>,
+) -> Result<(Solution, Option<(A, B)>), StepError> {
     let mut solution = solve_uncertified(step, ni)?;
     let mut certify_options = *certify_options;
     if let Some(cross) = certify_options.cross_check.as_mut() {
         cross.bounds = ni.bounds;
     }
-    let c = certify(step, &solution, &certify_options)?;
+    let (c, beside) = certify_beside(step, &solution, &certify_options, beside)?;
     let summary = &mut solution.summary;
     summary.status = c.status;
     summary.reachability_step_time_s = c.reachability_step_time_s;
@@ -471,7 +492,7 @@ fn solve_certified(
     summary.verification = c.verification;
     solution.export = c.export;
     solution.export_error = c.export_error;
-    Ok(solution)
+    Ok((solution, beside))
 }
 
 /// The summary of `phase_plane` before certification and before its outcome is filled in.
@@ -526,10 +547,11 @@ fn profile_points(step: &Step, samples: &[stride_phase::ProfileSample]) -> Vec<P
 
 /// The NI solver's step of `step` with its trajectory and exact check, not yet certified:
 /// the part of [`solve_step`] that finds the answer, without the certification
-/// ([`certify`]: the exported time series, its independent check and the cross-check) or
-/// the refinement of the NI step. The summary's status is [`Status::Infeasible`] until
-/// [`certify`] sets it (read [`Summary::step_time_s`], [`Summary::infeasible`] and
-/// [`Summary::unbounded`] for the outcome), and [`Solution::export`] is empty. Used by the
+/// ([`certify`](crate::certify::certify): the exported time series, its independent check
+/// and the cross-check) or the refinement of the NI step. The summary's status is
+/// [`Status::Infeasible`] until [`certify`](crate::certify::certify) sets it (read
+/// [`Summary::step_time_s`], [`Summary::infeasible`] and [`Summary::unbounded`] for the
+/// outcome), and [`Solution::export`] is empty. Used by the
 /// benchmarks (`benches/example1.rs`, the comparison with toppra of `cargo xtask bench`).
 pub fn solve_uncertified(step: &Step, options: &NiOptions) -> Result<Solution, StepError> {
     let field = BipedField::new(step);

@@ -1,24 +1,29 @@
 //! `stride solve`: one step solved, exported, checked and written.
 
+use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::{Mutex, PoisonError};
 
 use anyhow::Result;
 use stride_biped::simulate::SUBSTEPS;
 use stride_biped::verify::run::Stamped;
 use stride_biped::verify::{
-    self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, MANIFEST,
+    self, ExportSpacing, Manifest, Profile, RunId, SummaryRecord, VerifyError, MANIFEST,
 };
-use stride_biped::{Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
+use stride_biped::{Beside, Check, Simulation, Solution, SolveOptions, Status, Step, Summary};
 use stride_biped::{Trajectory, Verification};
 use stride_gait::projection::lambda_names;
 use stride_phase::Boundary;
 
 use super::index::write_index;
-use super::verify::{check, read_series, report, verdict, Certified};
+use super::verify::{check, read_series_hashed, report, verdict, Certified};
 use super::StatusExit;
 use crate::figures;
 use crate::output::{write_json, Csv, RunFolder};
 use crate::{Inputs, SolverArgs};
+
+/// The file of the exported time series in a run folder.
+const PROFILE: &str = "profile.csv";
 
 /// The program that writes a run, as its manifest names it.
 pub(crate) const PROGRAM: &str = concat!("stride ", env!("CARGO_PKG_VERSION"));
@@ -51,10 +56,11 @@ impl Run {
 /// The exported solution's certificate and forward simulation (none for an infeasible step).
 type Checked = Option<(Verification, Simulation)>;
 
-/// `stride solve`: the step solved, certified and exported in memory, then every file
-/// written into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error
-/// nothing is written. A step that is not certified ok ends in a [`StatusExit`] after its
-/// files are written.
+/// `stride solve`: the step solved, certified and exported in memory, every file written
+/// into a fresh folder that replaces `out` whole ([`RunFolder`]); on any error nothing is
+/// written. The series files are written, read back and simulated beside the independent
+/// check of the series ([`stride_biped::solve_step_beside`]). A step that is not certified
+/// ok ends in a [`StatusExit`] after its files are written.
 pub fn solve(
     inputs: &Inputs,
     out: &Path,
@@ -69,10 +75,34 @@ pub fn solve(
     let options = args.options(cross_check)?;
     let folder = RunFolder::claim(out, MANIFEST)?;
     let started = std::time::Instant::now();
-    let sol = stride_biped::solve_step(&step, &options)?;
-    let elapsed = started.elapsed();
-    let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
-    let (summary, checked) = folder.build(|dir| write_run(dir, &run, &step, &sol, &sol.export))?;
+    let (sol, run, summary, checked, elapsed) = folder.build(|dir| {
+        // The NI step of the last solve whose series files were written into `dir`: a
+        // refined solve writes them again, and a solve that ends in the solver's error after
+        // writing them leaves the previous answer returned with another's files.
+        let last = Mutex::new(None);
+        let beside = Beside {
+            first: |_: &Solution, export: &Trajectory| simulated(&step, export),
+            then: |sol: &Solution, export: &Trajectory| {
+                *last.lock().unwrap_or_else(PoisonError::into_inner) = Some(sol.summary.ni_step);
+                let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
+                write_and_read(dir, &run, &step, sol, export)
+            },
+        };
+        let (sol, beside) = stride_biped::solve_step_beside(&step, &options, beside)?;
+        let elapsed = started.elapsed();
+        let run = Run::new(&step, &options, sol.summary.ni_step, draw)?;
+        let last = last.into_inner().unwrap_or_else(PoisonError::into_inner);
+        let written = match beside {
+            Some(((series, simulation), files)) if last == Some(sol.summary.ni_step) => Written {
+                series,
+                simulation,
+                files: files?,
+            },
+            _ => series_files(dir, &run, &step, &sol, &sol.export)?,
+        };
+        let (summary, checked) = write_run(dir, &run, &step, &sol, written)?;
+        Ok((sol, run, summary, checked, elapsed))
+    })?;
     if sol.summary.ni_step < options.ni.step {
         eprintln!(
             "refined to ds = {:e}: with ds = {:e} the step was not certified or the solver failed",
@@ -112,43 +142,107 @@ pub(crate) fn write_solved(
 ) -> Result<Summary> {
     let run = Run::new(step, options, sol.summary.ni_step, draw)?;
     std::fs::create_dir_all(dir)?;
-    let (summary, _) = write_run(dir, &run, step, sol, &sol.export)?;
+    let written = series_files(dir, &run, step, sol, &sol.export)?;
+    let (summary, _) = write_run(dir, &run, step, sol, written)?;
     Ok(summary)
 }
 
-/// Write every file of `run` into `dir`, the manifest last; returns the summary written and
-/// the certificate of the time series as written.
-fn write_run(
+/// The series files of a run as written ([`series_files`]).
+struct Written {
+    /// The exported series (`None`: there is none).
+    series: Option<Profile>,
+    /// The forward simulation of the exported series (`None` without one).
+    simulation: Option<Result<Simulation, VerifyError>>,
+    /// The files as written and read back.
+    files: SeriesFiles,
+}
+
+/// The series files of a run as written and read back ([`write_and_read`]).
+struct SeriesFiles {
+    /// `profile.csv` as read back (`None` without a series).
+    read: Option<Profile>,
+    /// The digests of the files hashed as they were read back (`profile.csv`'s), for the
+    /// manifest ([`Manifest::of_folder_with`]).
+    digests: BTreeMap<String, String>,
+}
+
+/// The exported series `export` as a time series and its forward simulation (`None`
+/// without a series). The simulation is the file's only if the series is certified in
+/// memory and the file reads back to it (`write_run`).
+type Simulated = (Option<Profile>, Option<Result<Simulation, VerifyError>>);
+
+/// [`Simulated`] of `export`, a series of `step`.
+fn simulated(step: &Step, export: &Trajectory) -> Simulated {
+    let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
+    let simulate = |p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS);
+    let simulation = series.as_ref().map(simulate);
+    (series, simulation)
+}
+
+/// The files of `run` in `dir` that hold the series `export` of `sol` (`write_series`),
+/// and `profile.csv` read back and hashed (without a series, not read).
+fn write_and_read(
     dir: &Path,
     run: &Run,
     step: &Step,
     sol: &Solution,
     export: &Trajectory,
-) -> Result<(Summary, Checked)> {
-    let profile_path = dir.join("profile.csv");
-    let series = (!export.samples.is_empty()).then(|| Profile::from_trajectory(export));
-    // The forward simulation of the series certified in memory runs while the files are
-    // written and `profile.csv` is read back; it is the file's if the file reads back to the
-    // same series (`check`). A series not certified in memory stands for nothing: the file's
-    // rows are then checked and simulated.
-    let certified = series
-        .as_ref()
-        .filter(|_| sol.summary.verification.is_some());
-    let (read, simulated) = rayon::join(
-        || {
-            write_series(dir, run, step, sol, export, &profile_path)?;
-            let read = series.as_ref().map(|_| read_series(&profile_path));
-            read.transpose()
-        },
-        || certified.map(|p| stride_biped::simulate(step.robot(), step.terms(), p, SUBSTEPS)),
+) -> Result<SeriesFiles> {
+    let profile_path = dir.join(PROFILE);
+    write_series(dir, run, step, sol, export, &profile_path)?;
+    if export.samples.is_empty() {
+        return Ok(SeriesFiles {
+            read: None,
+            digests: BTreeMap::new(),
+        });
+    }
+    let (read, digest) = read_series_hashed(&profile_path)?;
+    Ok(SeriesFiles {
+        read: Some(read),
+        digests: BTreeMap::from([(PROFILE.to_string(), digest)]),
+    })
+}
+
+/// The series files of `run` in `dir` ([`write_and_read`]) and the forward simulation of
+/// the series ([`simulated`]), run while the files are written and read (it is the
+/// longest: it starts first).
+fn series_files(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    export: &Trajectory,
+) -> Result<Written> {
+    let ((series, simulation), files) = rayon::join(
+        || simulated(step, export),
+        || write_and_read(dir, run, step, sol, export),
     );
+    Ok(Written {
+        series,
+        simulation,
+        files: files?,
+    })
+}
+
+/// Write the remaining files of `run` into `dir` (the series files are `written`), the
+/// manifest last; returns the summary written and the certificate of the time series as
+/// written: the one certified in memory, with its forward simulation, where the file reads
+/// back to that series (`check`); a series not certified in memory stands for nothing, and
+/// the file's rows are then checked and simulated.
+fn write_run(
+    dir: &Path,
+    run: &Run,
+    step: &Step,
+    sol: &Solution,
+    written: Written,
+) -> Result<(Summary, Checked)> {
     let mut summary = sol.summary.clone();
-    let checked = if let (Some(series), Some(read)) = (series, read?) {
+    let checked = if let (Some(series), Some(read)) = (written.series, written.files.read) {
         let record: SummaryRecord = serde_json::from_value(serde_json::to_value(&summary)?)?;
         let known = sol.summary.verification.as_ref().map(|v| Certified {
             profile: series,
             verification: v,
-            simulation: simulated.and_then(Result::ok),
+            simulation: written.simulation.and_then(Result::ok),
         });
         Some(check(
             step.robot(),
@@ -182,7 +276,7 @@ fn write_run(
         true => Some(figures::step_figures(dir, step, sol)?),
         false => None,
     };
-    finish_folder(dir, figs, &run.id, run.spacing)?;
+    finish_folder(dir, figs, &run.id, run.spacing, &written.files.digests)?;
     Ok((summary, checked))
 }
 
@@ -208,12 +302,14 @@ fn write_series(
 }
 
 /// The last files of a solve folder `dir`: the page of its figures `figs` (when drawn) and
-/// the manifest of every file in it, of run `id`.
+/// the manifest of every file in it, of run `id` (the files in `digests` hashed already as
+/// they were read back, [`Manifest::of_folder_with`]).
 pub(super) fn finish_folder(
     dir: &Path,
     figs: Option<Vec<figures::Figure>>,
     id: &RunId,
     spacing: ExportSpacing,
+    digests: &BTreeMap<String, String>,
 ) -> Result<()> {
     if let Some(figs) = figs {
         write_index(
@@ -222,7 +318,8 @@ pub(super) fn finish_folder(
             &[(std::path::PathBuf::new(), figs)],
         )?;
     }
-    let manifest = Manifest::of_folder(dir, id.clone(), PROGRAM.to_string(), spacing)?;
+    let manifest =
+        Manifest::of_folder_with(dir, id.clone(), PROGRAM.to_string(), spacing, digests)?;
     write_json(&dir.join(MANIFEST), &manifest)?;
     Ok(())
 }
@@ -310,31 +407,34 @@ fn profile_csv(export: &Trajectory) -> Csv {
     header.push("saturated".to_string());
     header.push(verify::PIECE_COLUMN.to_string());
     let mut csv = Csv::new(&header);
-    for (p, piece) in export.samples.iter().zip(verify::pieces_of(export)) {
+    let rows: Vec<_> = export
+        .samples
+        .iter()
+        .zip(verify::pieces_of(export))
+        .collect();
+    csv.rows_with(&rows, |row, &(p, piece)| {
         let f = &p.forces;
         let names = lambda_names(p.phase);
-        csv.row_with(|row| {
-            for v in [p.t, p.s, p.sdot, p.sddot].iter().chain(p.tau.iter()) {
-                row.num(*v);
+        for v in [p.t, p.s, p.sdot, p.sddot].iter().chain(p.tau.iter()) {
+            row.num(*v);
+        }
+        for v in [
+            f.stance_heel_z,
+            f.stance_toe_z,
+            f.stance_x,
+            f.swing_heel_z,
+            f.swing_x,
+        ] {
+            row.num(v);
+        }
+        row.opt(p.zmp_x).text(&p.phase.to_string());
+        for v in [&p.q, &p.qd, &p.qdd] {
+            for x in v.iter() {
+                row.num(*x);
             }
-            for v in [
-                f.stance_heel_z,
-                f.stance_toe_z,
-                f.stance_x,
-                f.swing_heel_z,
-                f.swing_x,
-            ] {
-                row.num(v);
-            }
-            row.opt(p.zmp_x).text(&p.phase.to_string());
-            for v in [&p.q, &p.qd, &p.qdd] {
-                for x in v.iter() {
-                    row.num(*x);
-                }
-            }
-            let saturated: Vec<&str> = p.saturated.iter().map(|&j| names[j]).collect();
-            row.text(&saturated.join(";")).text(&piece.to_string());
-        });
-    }
+        }
+        let saturated: Vec<&str> = p.saturated.iter().map(|&j| names[j]).collect();
+        row.text(&saturated.join(";")).text(&piece.to_string());
+    });
     csv
 }
