@@ -246,6 +246,18 @@ struct Exported<R> {
     beside: Option<R>,
 }
 
+impl<R> Exported<R> {
+    /// No series: none to export (`error` `None`), or the export failed with `error`.
+    fn none(error: Option<String>) -> Exported<R> {
+        Exported {
+            export: Trajectory::empty(),
+            error,
+            verification: None,
+            beside: None,
+        }
+    }
+}
+
 /// The export of `solution` and its independent check, with the parts of `beside` run on
 /// the series ([`Beside`]: `then` and the check handed out in that order, `first` run here).
 fn export_and_verify<A: Send, B: Send>(
@@ -273,12 +285,7 @@ fn export_and_verify<A: Send, B: Send>(
                 beside: then.map(|then| (first, then)),
             }
         }
-        Err(e) => Exported {
-            export: Trajectory::empty(),
-            error: Some(e.to_string()),
-            verification: None,
-            beside: None,
-        },
+        Err(e) => Exported::none(Some(e.to_string())),
     }
 }
 
@@ -316,12 +323,7 @@ pub fn certify_beside<A: Send, B: Send>(
         || reach_cross_check(step, solution.summary.boundary, answer, options),
         || match feasible {
             Some(_) => export_and_verify(step, solution, options.export_refinement, beside),
-            None => Exported {
-                export: Trajectory::empty(),
-                error: None,
-                verification: None,
-                beside: None,
-            },
+            None => Exported::none(None),
         },
     );
     let (coarse, cross) = cross_checked?;

@@ -67,6 +67,15 @@ pub fn quoted_cell(text: Option<&str>) -> String {
     format!("\"{}\"", text.unwrap_or_default().replace(['"', ','], " "))
 }
 
+/// Append to `text` one row of `columns` cells written cell by cell by `cells`, and its
+/// line end ([`Csv::row_with`], [`Csv::rows_with`]).
+fn push_row(text: &mut String, columns: usize, cells: impl FnOnce(&mut CsvRow)) {
+    let mut row = CsvRow { text, cells: 0 };
+    cells(&mut row);
+    debug_assert_eq!(row.cells, columns);
+    row.text.push('\n');
+}
+
 /// Rows of a [`Csv`] formatted by one thread in [`Csv::rows_with`]: a row of numbers costs a
 /// few thousand instructions, a hand-over to another thread about as much as ten.
 const PARALLEL_ROWS: usize = 64;
@@ -101,13 +110,7 @@ impl Csv {
     /// Append one row written cell by cell into the table's buffer by `cells` (no string
     /// per cell); the number of cells must match the header.
     pub fn row_with(&mut self, cells: impl FnOnce(&mut CsvRow)) {
-        let mut row = CsvRow {
-            text: &mut self.text,
-            cells: 0,
-        };
-        cells(&mut row);
-        debug_assert_eq!(row.cells, self.columns);
-        self.text.push('\n');
+        push_row(&mut self.text, self.columns, cells);
     }
 
     /// Append one row per item of `items`, each written cell by cell by `cells` as
@@ -120,13 +123,7 @@ impl Csv {
             .map(|run| {
                 let mut text = String::new();
                 for item in run {
-                    let mut row = CsvRow {
-                        text: &mut text,
-                        cells: 0,
-                    };
-                    cells(&mut row, item);
-                    debug_assert_eq!(row.cells, columns);
-                    text.push('\n');
+                    push_row(&mut text, columns, |row| cells(row, item));
                 }
                 text
             })
